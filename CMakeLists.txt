@@ -1,0 +1,95 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+cmake_minimum_required(VERSION 3.21)
+project(surfgrasp VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Surface geometry of point clouds for grasping: normals, RSD, curvatures")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(SURFGRASP_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
+option(SURFGRASP_BUILD_BENCH "Build the Google Benchmark benches" ${PROJECT_IS_TOP_LEVEL})
+option(SURFGRASP_BUILD_CLI "Build the surfgrasp command-line tool" ${PROJECT_IS_TOP_LEVEL})
+option(SURFGRASP_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(SURFGRASP_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
+option(SURFGRASP_TEST_WITH_PCL "Build the PCL parity tests (needs libpcl-dev)" OFF)
+option(SURFGRASP_BENCH_WITH_PCL "Build bench/vs_pcl (needs libpcl-dev)" OFF)
+option(SURFGRASP_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
+
+if(SURFGRASP_SANITIZE)
+  # Applied to every target of this project (not exported): the sanitizer preset.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+# PCD binary_compressed: Debian's liblzf (a private dependency of the compiled library).
+find_package(liblzf CONFIG REQUIRED)
+
+# --- surfgrasp::headers: the header-only core -------------------------------------------------
+add_library(surfgrasp_headers INTERFACE)
+add_library(surfgrasp::headers ALIAS surfgrasp_headers)
+set_target_properties(surfgrasp_headers PROPERTIES EXPORT_NAME headers)
+target_include_directories(surfgrasp_headers INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(surfgrasp_headers INTERFACE cxx_std_17)
+target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp @ONLY)
+
+# --- surfgrasp::surfgrasp: headers + the compiled parts ----------------------------------------
+add_library(surfgrasp STATIC
+  src/io/cloud.cpp
+  src/io/pcd.cpp
+  src/io/ply.cpp
+  src/instantiate.cpp
+  src/sim/kinect.cpp
+  src/sim/shapes.cpp
+  src/umbrella.cpp)
+add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
+set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(surfgrasp PUBLIC surfgrasp_headers PRIVATE liblzf::liblzf)
+target_compile_options(surfgrasp PRIVATE -Wall -Wextra -Wpedantic)
+
+if(SURFGRASP_BUILD_CLI)
+  add_subdirectory(src/cli)
+endif()
+
+if(SURFGRASP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(SURFGRASP_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
+
+if(SURFGRASP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install + export ---------------------------------------------------------------------------
+if(SURFGRASP_INSTALL)
+  set(SURFGRASP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/surfgrasp)
+  install(DIRECTORY include/surfgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfgrasp)
+  install(TARGETS surfgrasp_headers surfgrasp EXPORT surfgraspTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT surfgraspTargets NAMESPACE surfgrasp:: DESTINATION ${SURFGRASP_CMAKE_DIR})
+  configure_package_config_file(cmake/surfgraspConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/surfgraspConfig.cmake INSTALL_DESTINATION ${SURFGRASP_CMAKE_DIR})
+  # Compiled code inside: the version file stays architecture-dependent.
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/surfgraspConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/surfgraspConfig.cmake
+                ${PROJECT_BINARY_DIR}/surfgraspConfigVersion.cmake
+          DESTINATION ${SURFGRASP_CMAKE_DIR})
+  if(SURFGRASP_BUILD_CLI)
+    install(TARGETS surfgrasp_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "surfgrasp: Google Benchmark not found, benches skipped")
+  return()
+endif()
+
+add_executable(bench_features bench_features.cpp)
+target_link_libraries(bench_features PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+
+if(SURFGRASP_BENCH_WITH_PCL)
+  add_subdirectory(peers)
+endif()

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// Per-stage benches: kd-tree build, kNN and radius queries, normals, both RSDs and principal
+// curvatures at 10k to 300k points (single-threaded). Each stage's time excludes the others'.
+
+#include <benchmark/benchmark.h>
+
+#include "bench_common.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
+#include "surfgrasp/features/rsd.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+constexpr float kRadius = 0.02f;  // RSD / PC search radius (m)
+constexpr Index kNormalK = 30;
+
+struct Fixture {
+  Matrix3Xf pts;
+  KdTree<float> tree;
+  Neighborhoods<float> knn, ball;
+  Normals<float> normals;
+  explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
+    (void)tree.build(make_point_span(pts));
+    (void)tree.knn_all(make_point_span(pts), kNormalK, knn);
+    (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball);
+    normals = estimate_normals(make_point_span(pts), knn);
+  }
+};
+
+Fixture& fixture(Index n) {
+  static std::vector<std::unique_ptr<Fixture>> cache;
+  for (auto& f : cache)
+    if (f->pts.cols() == n) return *f;
+  cache.push_back(std::make_unique<Fixture>(n));
+  return *cache.back();
+}
+
+void BM_kdtree_build(benchmark::State& st) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  for (auto _ : st) {
+    KdTree<float> t;
+    benchmark::DoNotOptimize(t.build(make_point_span(f.pts)));
+  }
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_knn_all(benchmark::State& st) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  Neighborhoods<float> nb;
+  for (auto _ : st) benchmark::DoNotOptimize(f.tree.knn_all(make_point_span(f.pts), kNormalK, nb));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_radius_all(benchmark::State& st) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  Neighborhoods<float> nb;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(f.tree.radius_all(make_point_span(f.pts), kRadius, 4096, nb));
+  st.counters["neighbours/pt"] = static_cast<double>(nb.total()) / static_cast<double>(st.range(0));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_normals(benchmark::State& st) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  Matrix3Xf n(3, f.pts.cols());
+  VectorX<float> c(f.pts.cols());
+  std::vector<PointStatus> s(static_cast<std::size_t>(f.pts.cols()));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(estimate_normals(make_point_span(f.pts), f.knn, NormalParams<float>{},
+                                              make_mutable_point_span(n), c, Span<PointStatus>(s)));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void rsd_bench(benchmark::State& st, RsdMethod m) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  VectorX<float> lo(f.pts.cols()), hi(f.pts.cols());
+  std::vector<PointStatus> s(static_cast<std::size_t>(f.pts.cols()));
+  RsdParams<float> p;
+  p.method = m;
+  p.radius = kRadius;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(estimate_rsd(make_point_span(f.pts), make_point_span(f.normals.normals),
+                                          f.ball, p, lo, hi, Span<PointStatus>(s)));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+void BM_rsd_exact(benchmark::State& st) { rsd_bench(st, RsdMethod::exact); }
+void BM_rsd_pcl(benchmark::State& st) { rsd_bench(st, RsdMethod::pcl); }
+
+void BM_principal_curvatures(benchmark::State& st) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  const Index n = f.pts.cols();
+  VectorX<float> pc1(n), pc2(n), k1(n), k2(n);
+  Matrix3Xf dir(3, n);
+  std::vector<PointStatus> s(static_cast<std::size_t>(n));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(estimate_principal_curvatures(
+        make_point_span(f.pts), make_point_span(f.normals.normals), f.knn,
+        PrincipalCurvatureOut<float>{pc1, pc2, make_mutable_point_span(dir), k1, k2,
+                                     Span<PointStatus>(s)}));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+#define SURFGRASP_SIZES ->Arg(10000)->Arg(30000)->Arg(100000)->Arg(300000)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_kdtree_build) SURFGRASP_SIZES;
+BENCHMARK(BM_knn_all) SURFGRASP_SIZES;
+BENCHMARK(BM_radius_all) SURFGRASP_SIZES;
+BENCHMARK(BM_normals) SURFGRASP_SIZES;
+BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
+BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;
+BENCHMARK(BM_principal_curvatures) SURFGRASP_SIZES;
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+// Template bodies of core/kdtree.hpp. nanoflann does the tree; this file adapts it: a dataset
+// adaptor over the compact copy, a version shim (1.4.x SearchParams vs >= 1.5
+// SearchParameters) and one result set that serves both k-nearest and capped radius search
+// without allocating.
+
+#include <algorithm>
+#include <new>
+
+#include <nanoflann.hpp>
+
+namespace surfgrasp {
+namespace detail {
+
+template <class Scalar>
+struct CompactCloudAdaptor {
+  const std::vector<Scalar>* xyz;
+  std::size_t kdtree_get_point_count() const { return xyz->size() / 3; }
+  Scalar kdtree_get_pt(std::uint32_t i, std::size_t dim) const { return (*xyz)[3 * i + dim]; }
+  template <class BBox>
+  bool kdtree_get_bbox(BBox&) const { return false; }
+};
+
+#if NANOFLANN_VERSION >= 0x150
+using NanoflannSearchParams = nanoflann::SearchParameters;
+inline NanoflannSearchParams make_search_params() { return NanoflannSearchParams(0.0f, false); }
+#else
+using NanoflannSearchParams = nanoflann::SearchParams;
+inline NanoflannSearchParams make_search_params() { return NanoflannSearchParams(32, 0.0f, false); }
+#endif
+
+template <class Scalar>
+inline bool neighbor_less(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) {
+  return a.sq_dist < b.sq_dist || (a.sq_dist == b.sq_dist && a.index < b.index);
+}
+
+// A comparator object (a function pointer would not be inlined by std::sort and the heap).
+struct NeighborLess {
+  template <class Scalar>
+  bool operator()(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) const {
+    return neighbor_less(a, b);
+  }
+};
+
+// Unsorted lists still start with their nearest entry (ties: smallest index): the reference of
+// PCL's RSD, and the query itself when it is in the cloud. One linear pass.
+template <class Scalar>
+inline void nearest_first(Neighbor<Scalar>* out, Index n) {
+  Index best = 0;
+  for (Index i = 1; i < n; ++i)
+    if (neighbor_less(out[i], out[best])) best = i;
+  if (best != 0) std::swap(out[0], out[best]);
+}
+
+// Keeps the `cap` nearest points with d^2 < bound. While it is not full it accepts everything
+// under the bound; once full it is a max-heap on distance (worst on top), so each later point
+// costs O(log cap) and the search prunes with the current worst distance. Indices stay compact
+// here; the caller maps them back to the source span.
+template <class Scalar>
+class CappedResultSet {
+ public:
+  using DistanceType = Scalar;
+  CappedResultSet(Neighbor<Scalar>* out, std::uint32_t cap, Scalar bound)
+      : out_(out), cap_(cap), bound_(bound) {}
+
+  std::size_t size() const { return count_; }
+  bool full() const { return count_ == cap_; }
+  Scalar worstDist() const { return count_ < cap_ ? bound_ : out_[0].sq_dist; }  // NOLINT
+
+  bool addPoint(Scalar dist, std::uint32_t index) {  // NOLINT(readability-identifier-naming)
+    if (count_ < cap_) {
+      if (!(dist < bound_)) return true;
+      out_[count_++] = Neighbor<Scalar>{static_cast<Index>(index), dist};
+      if (count_ == cap_) std::make_heap(out_, out_ + cap_, NeighborLess{});
+      return true;
+    }
+    const Neighbor<Scalar> cand{static_cast<Index>(index), dist};
+    if (neighbor_less(cand, out_[0])) {
+      std::pop_heap(out_, out_ + cap_, NeighborLess{});
+      out_[cap_ - 1] = cand;
+      std::push_heap(out_, out_ + cap_, NeighborLess{});
+    }
+    return true;
+  }
+
+ private:
+  Neighbor<Scalar>* out_;
+  std::uint32_t cap_;
+  std::uint32_t count_ = 0;
+  Scalar bound_;
+};
+
+// Appends every point with d^2 < bound to a vector.
+template <class Scalar>
+class UnboundedResultSet {
+ public:
+  using DistanceType = Scalar;
+  UnboundedResultSet(std::vector<Neighbor<Scalar>>& out, Scalar bound) : out_(out), bound_(bound) {}
+  std::size_t size() const { return out_.size(); }
+  bool full() const { return true; }
+  Scalar worstDist() const { return bound_; }  // NOLINT
+  bool addPoint(Scalar dist, std::uint32_t index) {  // NOLINT
+    if (dist < bound_) out_.push_back(Neighbor<Scalar>{static_cast<Index>(index), dist});
+    return true;
+  }
+
+ private:
+  std::vector<Neighbor<Scalar>>& out_;
+  Scalar bound_;
+};
+
+template <class Scalar>
+struct NanoflannIndex {
+  using Adaptor = CompactCloudAdaptor<Scalar>;
+  using Metric = nanoflann::L2_Simple_Adaptor<Scalar, Adaptor, Scalar, std::uint32_t>;
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<Metric, Adaptor, 3, std::uint32_t>;
+
+  Adaptor adaptor;
+  Tree tree;
+  NanoflannIndex(const std::vector<Scalar>* xyz, std::size_t leaf)
+      : adaptor{xyz}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(leaf)) {}
+
+  template <class ResultSet>
+  void search(ResultSet& rs, const Scalar* q) const {
+    tree.findNeighbors(rs, q, make_search_params());
+  }
+};
+
+template <class Scalar>
+inline void map_to_source(Neighbor<Scalar>* out, Index n, const std::vector<Index>& original) {
+  for (Index i = 0; i < n; ++i) out[i].index = original[static_cast<std::size_t>(out[i].index)];
+}
+
+}  // namespace detail
+
+template <class Scalar>
+KdTree<Scalar>::KdTree() = default;
+template <class Scalar>
+KdTree<Scalar>::~KdTree() = default;
+template <class Scalar>
+KdTree<Scalar>::KdTree(KdTree&&) noexcept = default;
+template <class Scalar>
+KdTree<Scalar>& KdTree<Scalar>::operator=(KdTree&&) noexcept = default;
+
+template <class Scalar>
+Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& params) {
+  detail::check_scalar<Scalar>();
+  index_.reset();
+  points_.clear();
+  original_.clear();
+  source_size_ = static_cast<Index>(points.cols());
+  if (params.leaf_size < 1) return Status::invalid_argument;
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  try {
+#endif
+    points_.reserve(3 * static_cast<std::size_t>(points.cols()));
+    original_.reserve(static_cast<std::size_t>(points.cols()));
+    for (Index i = 0; i < source_size_; ++i) {
+      const auto p = points.col(i);
+      if (!is_finite_point(p)) continue;
+      points_.push_back(p(0));
+      points_.push_back(p(1));
+      points_.push_back(p(2));
+      original_.push_back(i);
+    }
+    if (original_.empty()) return Status::empty_input;
+    index_ = std::make_unique<detail::NanoflannIndex<Scalar>>(
+        &points_, static_cast<std::size_t>(params.leaf_size));
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  } catch (const std::bad_alloc&) {
+    index_.reset();
+    points_.clear();
+    original_.clear();
+    return Status::capacity_exceeded;
+  }
+#endif
+  return Status::ok;
+}
+
+template <class Scalar>
+Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out) const {
+  if (!index_ || k <= 0 || !is_finite_point(query)) return 0;
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k),
+                                     std::numeric_limits<Scalar>::infinity());
+  index_->search(rs, query.data());
+  const Index n = static_cast<Index>(rs.size());
+  std::sort(out, out + n, detail::NeighborLess{});
+  detail::map_to_source(out, n, original_);
+  return n;
+}
+
+template <class Scalar>
+Index KdTree<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap,
+                             Neighbor<Scalar>* out, bool sorted) const {
+  if (!index_ || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius);
+  index_->search(rs, query.data());
+  const Index n = static_cast<Index>(rs.size());
+  if (sorted) std::sort(out, out + n, detail::NeighborLess{});
+  detail::map_to_source(out, n, original_);
+  if (!sorted) detail::nearest_first(out, n);
+  return n;
+}
+
+template <class Scalar>
+void KdTree<Scalar>::radius_unbounded(const Vector3<Scalar>& query, Scalar radius,
+                                      std::vector<Neighbor<Scalar>>& out) const {
+  out.clear();
+  if (!index_ || !(radius > Scalar(0)) || !is_finite_point(query)) return;
+  detail::UnboundedResultSet<Scalar> rs(out, radius * radius);
+  index_->search(rs, query.data());
+  detail::map_to_source(out.data(), static_cast<Index>(out.size()), original_);
+}
+
+template <class Scalar>
+Status KdTree<Scalar>::knn_all(PointSpan<Scalar> queries, Index k, Neighborhoods<Scalar>& out) const {
+  if (k <= 0) return Status::invalid_argument;
+  const Index nq = static_cast<Index>(queries.cols());
+  if (Status s = out.begin_fill(nq, k); s != Status::ok) return s;
+  std::vector<Neighbor<Scalar>> scratch(static_cast<std::size_t>(k));
+  for (Index q = 0; q < nq; ++q) {
+    const Index n = knn(queries.col(q), k, scratch.data());
+    if (Status s = out.append(scratch.data(), n); s != Status::ok) return s;
+  }
+  return Status::ok;
+}
+
+template <class Scalar>
+Status KdTree<Scalar>::radius_all(PointSpan<Scalar> queries, Scalar r, Index cap,
+                                  Neighborhoods<Scalar>& out, bool sorted) const {
+  if (cap <= 0 || !(r > Scalar(0))) return Status::invalid_argument;
+  const Index nq = static_cast<Index>(queries.cols());
+  if (Status s = out.begin_fill(nq, cap); s != Status::ok) return s;
+  std::vector<Neighbor<Scalar>> scratch(static_cast<std::size_t>(cap));
+  for (Index q = 0; q < nq; ++q) {
+    const Index n = radius(queries.col(q), r, cap, scratch.data(), sorted);
+    if (Status s = out.append(scratch.data(), n); s != Status::ok) return s;
+  }
+  return Status::ok;
+}
+
+}  // namespace surfgrasp

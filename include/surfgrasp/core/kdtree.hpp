@@ -1,0 +1,189 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// KdTree: exact k-nearest and radius neighbour search over a PointSpan (nanoflann inside).
+
+#include <memory>
+#include <vector>
+
+#include "surfgrasp/core/neighbors.hpp"
+#include "surfgrasp/core/point_span.hpp"
+
+namespace surfgrasp {
+
+/// Parameters of a KdTree build.
+struct KdTreeParams {
+  /// Maximum points per leaf (nanoflann's leaf_max_size), >= 1. 24 was the fastest of
+  /// {8, 12, 24, 48} for 2 cm radius and k = 30 searches on 100k Kinect-density points.
+  Index leaf_size = 24;
+};
+
+namespace detail {
+template <class Scalar>
+struct NanoflannIndex;  // defined in impl/kdtree_impl.hpp
+}
+
+/// Exact neighbour search in 3-D, built once over the finite points of a PointSpan.
+///
+/// The tree keeps a compact copy of the finite points (12 or 24 bytes each, in the input's
+/// scalar type) so that searches run over contiguous memory whatever the input stride; it does
+/// not keep a reference to the input. Every index it returns is an index into the PointSpan it
+/// was built from. Non-finite input points are left out of the tree; non-finite queries find
+/// nothing. Distances are squared and computed in `Scalar`, as FLANN does for PCL.
+///
+/// Queries are const and thread-safe. Single queries write into caller buffers and never
+/// allocate; the batch queries allocate only when their Neighborhoods must grow.
+///
+/// @note Radius search with a cap keeps the `cap` nearest points strictly inside the radius
+/// (d^2 < r^2, as FLANN and nanoflann); a list that reached the cap may miss points and is
+/// reported by Neighborhoods::saturated().
+template <class Scalar>
+class KdTree {
+ public:
+  KdTree();
+  ~KdTree();
+  KdTree(KdTree&&) noexcept;
+  KdTree& operator=(KdTree&&) noexcept;
+  KdTree(const KdTree&) = delete;
+  KdTree& operator=(const KdTree&) = delete;
+
+  /// Build over the finite points of `points`. Replaces any previous tree.
+  /// @return Status::ok; Status::empty_input when no point is finite (the tree is then empty and
+  /// every query finds nothing); Status::invalid_argument for leaf_size < 1;
+  /// Status::capacity_exceeded if memory runs out.
+  [[nodiscard]] Status build(PointSpan<Scalar> points, const KdTreeParams& params = {});
+
+  /// Number of points in the tree (the finite input points).
+  Index size() const { return static_cast<Index>(original_.size()); }
+  /// Number of points of the span the tree was built from (finite or not).
+  Index source_size() const { return source_size_; }
+
+  /// The `k` nearest points to `query`, nearest first (ties by index), into `out[0..k)`.
+  /// @return the number found: min(k, size()), or 0 for a non-finite query.
+  Index knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out) const;
+
+  /// Points strictly within `radius` of `query`: at most `cap` of them, the nearest ones, into
+  /// `out[0..cap)`: sorted by distance (ties by index) when `sorted`, else in tree order with the
+  /// nearest entry first (sorting costs ~3x the search itself for lists of ~300).
+  /// @return the number found (== cap means the list may be truncated).
+  Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
+               bool sorted = true) const;
+
+  /// All points strictly within `radius` of `query` into `out` (cleared first; it keeps its
+  /// capacity, so repeated calls stop allocating once it is large enough). Unsorted.
+  void radius_unbounded(const Vector3<Scalar>& query, Scalar radius,
+                        std::vector<Neighbor<Scalar>>& out) const;
+
+  /// k nearest neighbours of every query point (query i's list is out[i]).
+  [[nodiscard]] Status knn_all(PointSpan<Scalar> queries, Index k, Neighborhoods<Scalar>& out) const;
+
+  /// Radius neighbours of every query point, at most `cap` each (see radius()).
+  [[nodiscard]] Status radius_all(PointSpan<Scalar> queries, Scalar radius, Index cap,
+                                  Neighborhoods<Scalar>& out, bool sorted = true) const;
+
+ private:
+  std::vector<Scalar> points_;    // compact xyz of the finite points
+  std::vector<Index> original_;   // compact index -> index in the source span
+  std::unique_ptr<detail::NanoflannIndex<Scalar>> index_;
+  Index source_size_ = 0;
+  friend struct detail::NanoflannIndex<Scalar>;
+};
+
+using KdTreef = KdTree<float>;
+using KdTreed = KdTree<double>;
+
+}  // namespace surfgrasp
+
+#include "surfgrasp/core/impl/kdtree_impl.hpp"
+
+namespace surfgrasp {
+
+/// A neighbour source that searches on demand: every point's neighbours within `radius` (at most
+/// `cap`, sorted nearest first). Per-point estimators accept it in place of a Neighborhoods, so
+/// that nothing but one list of `cap` entries is held at a time (PCL's way, bounded memory).
+template <class Scalar>
+struct RadiusSearch {
+  const KdTree<Scalar>& tree;
+  Scalar radius;       ///< search radius (m), > 0
+  Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
+  bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
+};
+
+/// A neighbour source that searches on demand: every point's `k` nearest neighbours.
+template <class Scalar>
+struct KnnSearch {
+  const KdTree<Scalar>& tree;
+  Index k;  ///< neighbours per point (the point itself included), > 0
+};
+
+namespace detail {
+
+// One interface over the three neighbour sources for the per-point drivers: `get(i, q)` returns
+// point i's list. The on-demand cursors own one scratch list, allocated when the cursor is made
+// (once per batch call), never per point.
+template <class Source>
+class NeighborCursor;
+
+template <class Scalar>
+class NeighborCursor<Neighborhoods<Scalar>> {
+ public:
+  explicit NeighborCursor(const Neighborhoods<Scalar>& nb) : nb_(nb) {}
+  bool valid_for(Index n) const { return nb_.size() == n; }
+  Span<const Neighbor<Scalar>> get(Index i, const Vector3<Scalar>&) { return nb_[i]; }
+  Index max_count() const {
+    Index m = 0;
+    for (Index i = 0; i < nb_.size(); ++i) m = std::max(m, nb_.count(i));
+    return m;
+  }
+
+ private:
+  const Neighborhoods<Scalar>& nb_;
+};
+
+template <class Scalar>
+class NeighborCursor<RadiusSearch<Scalar>> {
+ public:
+  explicit NeighborCursor(const RadiusSearch<Scalar>& s)
+      : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.cap, 0))) {}
+  bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
+  Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
+    const Index n = s_.tree.radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
+    return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
+  }
+  Index max_count() const { return s_.cap; }
+
+ private:
+  RadiusSearch<Scalar> s_;
+  std::vector<Neighbor<Scalar>> buf_;
+};
+
+template <class Scalar>
+class NeighborCursor<KnnSearch<Scalar>> {
+ public:
+  explicit NeighborCursor(const KnnSearch<Scalar>& s)
+      : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.k, 0))) {}
+  bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
+  Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
+    const Index n = s_.tree.knn(q, s_.k, buf_.data());
+    return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
+  }
+  Index max_count() const { return s_.k; }
+
+ private:
+  KnnSearch<Scalar> s_;
+  std::vector<Neighbor<Scalar>> buf_;
+};
+
+template <class T>
+struct is_neighbor_source : std::false_type {};
+template <class S>
+struct is_neighbor_source<Neighborhoods<S>> : std::true_type {};
+template <class S>
+struct is_neighbor_source<RadiusSearch<S>> : std::true_type {};
+template <class S>
+struct is_neighbor_source<KnnSearch<S>> : std::true_type {};
+
+}  // namespace detail
+}  // namespace surfgrasp

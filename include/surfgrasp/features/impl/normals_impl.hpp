@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+// Template bodies of features/normals.hpp.
+
+#include <Eigen/Eigenvalues>
+
+namespace surfgrasp {
+namespace detail {
+
+// Mean and 1/N covariance of the finite neighbours, in double, two passes centred on the mean
+// (one-pass float sums lose everything for clouds a few metres from the origin). Returns the
+// number of finite neighbours used.
+template <class Scalar>
+Index neighborhood_covariance(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
+                              Eigen::Vector3d& mean, Eigen::Matrix3d& cov) {
+  mean.setZero();
+  Index n = 0;
+  for (const auto& nb : nbrs) {
+    const auto p = points.col(nb.index);
+    if (!is_finite_point(p)) continue;
+    mean += p.template cast<double>();
+    ++n;
+  }
+  cov.setZero();
+  if (n == 0) return 0;
+  mean /= static_cast<double>(n);
+  for (const auto& nb : nbrs) {
+    const auto p = points.col(nb.index);
+    if (!is_finite_point(p)) continue;
+    const Eigen::Vector3d d = p.template cast<double>() - mean;
+    cov.noalias() += d * d.transpose();
+  }
+  cov /= static_cast<double>(n);
+  return n;
+}
+
+// Relative size below which the middle eigenvalue means "no unique plane" (collinear or
+// coincident neighbours). The closed-form 3x3 solver resolves a double root at zero only to
+// ~sqrt(machine epsilon) ~ 1.5e-8 of the largest eigenvalue, so exactly collinear input reads
+// as up to ~1e-8; 1e-7 flags it with margin while any neighbourhood wider than 3e-4 of its
+// length still gets a normal.
+inline constexpr double kCollinearRatio = 1e-7;
+
+}  // namespace detail
+
+template <class Scalar>
+PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
+                      const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+                      Vector3<Scalar>& normal, Scalar& curvature) {
+  normal.setConstant(constants::nan<Scalar>);
+  curvature = constants::nan<Scalar>;
+  if (!is_finite_point(at)) return PointStatus::invalid_point;
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d cov;
+  const Index n = detail::neighborhood_covariance(points, nbrs, mean, cov);
+  if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  const double sum = ev.sum();
+  if (!(sum > 0.0) || ev(1) <= detail::kCollinearRatio * ev(2)) return PointStatus::degenerate;
+  Eigen::Vector3d nrm = es.eigenvectors().col(0).normalized();
+  const Eigen::Vector3d to_view = (params.viewpoint - at).template cast<double>();
+  if (to_view.dot(nrm) < 0.0) nrm = -nrm;
+  normal = nrm.cast<Scalar>();
+  curvature = static_cast<Scalar>(std::max(ev(0), 0.0) / sum);
+  return PointStatus::ok;
+}
+
+template <class Scalar, class Source>
+BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
+                             const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
+                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status) {
+  detail::check_scalar<Scalar>();
+  static_assert(detail::is_neighbor_source<Source>::value,
+                "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
+  const Index n = static_cast<Index>(points.cols());
+  SURFGRASP_ASSERT(normals.cols() == n && curvature.size() == n &&
+                   static_cast<Index>(status.size()) == n);
+  BatchResult res;
+  detail::NeighborCursor<Source> cursor(source);
+  if (!cursor.valid_for(n)) {
+    res.status = Status::invalid_argument;
+    return res;
+  }
+  for (Index i = 0; i < n; ++i) {
+    const Vector3<Scalar> p = points.col(i);
+    Vector3<Scalar> nrm;
+    Scalar c;
+    const PointStatus st = is_finite_point(p)
+                               ? normal_at(points, cursor.get(i, p), p, params, nrm, c)
+                               : normal_at(points, Span<const Neighbor<Scalar>>(), p, params, nrm, c);
+    status[static_cast<std::size_t>(i)] = st;
+    normals.col(i) = nrm;
+    curvature(i) = c;
+    res.valid += st == PointStatus::ok ? 1 : 0;
+  }
+  return res;
+}
+
+template <class Scalar, class Source>
+Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& source,
+                                 const NormalParams<Scalar>& params) {
+  Normals<Scalar> out;
+  const Index n = static_cast<Index>(points.cols());
+  out.normals.setConstant(3, n, constants::nan<Scalar>);
+  out.curvature.setConstant(n, constants::nan<Scalar>);
+  out.status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
+  const BatchResult r = estimate_normals(points, source, params, make_mutable_point_span(out.normals),
+                                         Eigen::Ref<VectorX<Scalar>>(out.curvature),
+                                         Span<PointStatus>(out.status));
+  out.valid = r.valid;
+  out.result = r.status;
+  return out;
+}
+
+}  // namespace surfgrasp

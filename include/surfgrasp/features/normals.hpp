@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// Surface normals by principal component analysis of each point's neighbourhood.
+///
+/// For the neighbours p_j of a point (the point itself included, as PCL does), the normal is
+/// the eigenvector of the smallest eigenvalue of the covariance
+/// C = 1/N sum (p_j - c)(p_j - c)^T, c = 1/N sum p_j, and the "curvature" (surface variation,
+/// Pauly et al. 2002) is lambda_0 / (lambda_0 + lambda_1 + lambda_2). The normal is flipped so
+/// that (viewpoint - p) . n >= 0. This is PCL 1.13's NormalEstimation; unlike PCL the
+/// covariance is accumulated in double in two passes centred on the mean, so float clouds far
+/// from the origin keep their accuracy.
+
+#include "surfgrasp/core/assert.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/point_span.hpp"
+
+namespace surfgrasp {
+
+/// Parameters of estimate_normals().
+template <class Scalar>
+struct NormalParams {
+  Vector3<Scalar> viewpoint = Vector3<Scalar>::Zero();  ///< normals face this point (m)
+};
+
+/// Normals and curvature of a cloud (the allocating form's result).
+template <class Scalar>
+struct Normals {
+  Matrix3X<Scalar> normals;            ///< unit normal per point, NaN where undefined
+  VectorX<Scalar> curvature;           ///< surface variation in [0, 1/3], NaN where undefined
+  std::vector<PointStatus> status;     ///< why a value is NaN
+  Index valid = 0;                     ///< number of points with status ok
+  Status result = Status::ok;          ///< call-level status (mismatched neighbour source)
+};
+
+/// Minimum neighbourhood size (query included) for a normal.
+inline constexpr Index kMinNormalNeighbors = 3;
+
+/// PCA normal and curvature of one neighbourhood.
+/// @param points the cloud the neighbour indices refer to
+/// @param nbrs the neighbourhood (should include the point itself)
+/// @param at the point whose normal this is (used for the viewpoint flip)
+/// @param[out] normal unit normal, or NaN
+/// @param[out] curvature surface variation, or NaN
+/// @return PointStatus::ok, too_few_neighbors (< 3 finite neighbours) or degenerate (all
+/// neighbours coincident or collinear: no unique plane)
+template <class Scalar>
+PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
+                      const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+                      Vector3<Scalar>& normal, Scalar& curvature);
+
+/// Normals of every point of `points`. The neighbour source is a Neighborhoods (list i belongs
+/// to point i; from KdTree::knn_all / radius_all over the same points), or a KnnSearch /
+/// RadiusSearch over a tree built on the same points, which searches point by point and holds
+/// one list at a time.
+/// @param[out] normals 3xN, caller-owned
+/// @param[out] curvature N, caller-owned
+/// @param[out] status N, caller-owned
+/// @return the number of points with a defined normal; Status::invalid_argument (nothing
+/// written) when the source does not belong to these points.
+/// @note Non-finite points get PointStatus::invalid_point; fewer than 3 neighbours give
+/// too_few_neighbors; coincident or collinear neighbourhoods give degenerate. All three are NaN
+/// in `normals` and `curvature`. With a Neighborhoods source it allocates nothing; a search
+/// source allocates its one list per call.
+template <class Scalar, class Source>
+BatchResult estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
+                             const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
+                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status);
+
+/// Allocating form of estimate_normals().
+template <class Scalar, class Source>
+Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
+                                 const NormalParams<Scalar>& params = {});
+
+}  // namespace surfgrasp
+
+#include "surfgrasp/features/impl/normals_impl.hpp"

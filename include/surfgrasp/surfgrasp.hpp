@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// Umbrella header: every core module of surfgrasp.
+
+#include "surfgrasp/version.hpp"
+
+#include "surfgrasp/core/assert.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbors.hpp"
+#include "surfgrasp/core/point_span.hpp"
+#include "surfgrasp/core/types.hpp"
+
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
+#include "surfgrasp/features/rsd.hpp"
+
+#include "surfgrasp/segment/euclidean_clusters.hpp"
+
+#include "surfgrasp/sim/kinect.hpp"
+#include "surfgrasp/sim/random.hpp"
+#include "surfgrasp/sim/shapes.hpp"
+
+#include "surfgrasp/io/cloud.hpp"
+#include "surfgrasp/io/pcd.hpp"
+#include "surfgrasp/io/ply.hpp"

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+# Installs the Debian 12 packages surfgrasp builds and tests with (idempotent; needs root or sudo).
+# SURFGRASP_WITH_PCL=0 skips libpcl-dev (the optional PCL parity tests and bench/vs_pcl).
+set -euo pipefail
+packages=(build-essential cmake ninja-build pkg-config python3
+          libeigen3-dev libnanoflann-dev liblzf-dev
+          catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev
+          clang-14 libclang-rt-14-dev)
+if [ "${SURFGRASP_WITH_PCL:-1}" != 0 ]; then packages+=(libpcl-dev); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+sudo_cmd=()
+if [ "$(id -u)" != 0 ]; then sudo_cmd=(sudo); fi
+echo "install-deps: installing ${missing[*]}"
+"${sudo_cmd[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+# README's second command (and what .ci/run runs): install the packages, then
+#   1. release build + the whole suite (with the PCL parity tests when PCL is installed),
+#   2. an install to a temporary prefix and the consumer project of tests/install_consumer,
+#   3. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#   4. a short libFuzzer run of each parser.
+# SURFGRASP_QUICK=1 stops after step 1.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+jobs=2
+pcl=OFF
+if [ -f /usr/lib/x86_64-linux-gnu/cmake/pcl/PCLConfig.cmake ] || [ -d /usr/lib/cmake/pcl ] || \
+   ls /usr/lib/*/cmake/pcl/PCLConfig.cmake >/dev/null 2>&1; then pcl=ON; fi
+
+step() { printf '\n== %s ==\n' "$*"; }
+
+step "release build (PCL parity: $pcl)"
+cmake --preset release -DSURFGRASP_TEST_WITH_PCL=$pcl -DSURFGRASP_BENCH_WITH_PCL=$pcl >/dev/null
+cmake --build --preset release -j $jobs
+step "release tests"
+ctest --preset release -j $jobs
+[ "${SURFGRASP_QUICK:-0}" = 1 ] && exit 0
+
+step "install + consumer project"
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+cmake --install build/release --prefix "$prefix" >/dev/null
+cmake -S tests/install_consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build build/consumer -j $jobs
+build/consumer/consumer
+
+step "sanitizer build (ASan + UBSan)"
+cmake --preset sanitize >/dev/null
+cmake --build --preset sanitize -j $jobs
+step "sanitizer tests"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --preset sanitize -j $jobs
+
+step "fuzz the parsers (short run)"
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j $jobs
+for f in pcd ply; do
+  corpus=$(mktemp -d)
+  cp tests/fuzz/corpus/$f/* "$corpus"/
+  build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-60}" \
+    -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 2>&1 | tail -n 3
+  rm -rf "$corpus"
+done
+step "all passed"

@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_executable(surfgrasp_cli main.cpp commands.cpp demo_scene.cpp)
+set_target_properties(surfgrasp_cli PROPERTIES OUTPUT_NAME surfgrasp)
+target_link_libraries(surfgrasp_cli PRIVATE surfgrasp::surfgrasp CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_options(surfgrasp_cli PRIVATE -Wall -Wextra)

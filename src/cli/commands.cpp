@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "commands.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
+#include "surfgrasp/features/rsd.hpp"
+#include "surfgrasp/segment/euclidean_clusters.hpp"
+
+namespace surfgrasp::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+io::Cloud load(const std::string& path) {
+  io::Cloud c;
+  if (const io::IoResult r = io::read_cloud(path, c); !r) throw CommandError{r.message};
+  if (!c.has_xyz()) throw CommandError{path + ": the cloud has no x, y, z fields"};
+  return c;
+}
+
+Vector3<float> parse_xyz(const std::string& s, const char* what) {
+  std::istringstream in(s);
+  float v[3];
+  char c1 = 0, c2 = 0;
+  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2]) || c1 != ',' || c2 != ',' || !in.eof() ||
+      !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+    throw CommandError{std::string(what) + ": expected x,y,z, got '" + s + "'"};
+  return Vector3<float>(v[0], v[1], v[2]);
+}
+
+template <class Vec>
+double median_of(const Vec& v) {
+  std::vector<double> x;
+  x.reserve(static_cast<std::size_t>(v.size()));
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::isfinite(v(i))) x.push_back(v(i));
+  if (x.empty()) return std::nan("");
+  const auto mid = x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2);
+  std::nth_element(x.begin(), mid, x.end());
+  return *mid;
+}
+
+template <class Vec>
+double mean_of(const Vec& v) {
+  double s = 0;
+  std::size_t n = 0;
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (std::isfinite(v(i))) {
+      s += v(i);
+      ++n;
+    }
+  return n ? s / static_cast<double>(n) : std::nan("");
+}
+
+// JSON has no NaN: undefined figures are null.
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+void check(Status s, const std::string& what) {
+  if (s != Status::ok) throw CommandError{what + ": " + to_string(s)};
+}
+
+void write_csv(const std::string& path, PointSpan<float> pts, const Normals<float>& n,
+               const Rsd<float>& r, const PrincipalCurvatures<float>& pc) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw CommandError{path + ": cannot open for writing"};
+  std::fputs("x,y,z,nx,ny,nz,curvature,r_min,r_max,pc1,pc2\n", f);
+  for (Index i = 0; i < pts.cols(); ++i) {
+    const float v[11] = {pts(0, i), pts(1, i), pts(2, i), n.normals(0, i), n.normals(1, i),
+                         n.normals(2, i), n.curvature(i), r.r_min(i), r.r_max(i), pc.pc1(i),
+                         pc.pc2(i)};
+    for (int j = 0; j < 11; ++j) {
+      if (std::isnan(v[j])) std::fputs("nan", f);
+      else std::fprintf(f, "%.9g", static_cast<double>(v[j]));
+      std::fputc(j == 10 ? '\n' : ',', f);
+    }
+  }
+  if (std::fclose(f) != 0) throw CommandError{path + ": write failed"};
+}
+
+}  // namespace
+
+int run_features(const FeaturesOptions& o) {
+  const io::Cloud cloud = o.cloud.empty() ? demo_cloud() : load(o.cloud);
+  const Matrix3Xf pts = cloud.xyz<float>();
+  const PointSpan<float> span = make_point_span(pts);
+  const Vector3<float> vp = parse_xyz(o.viewpoint, "--viewpoint");
+  nlohmann::json timing;
+
+  auto t0 = Clock::now();
+  KdTree<float> tree;
+  const Status built = tree.build(span);
+  if (built == Status::empty_input)
+    throw CommandError{(o.cloud.empty() ? std::string("demo") : o.cloud) + ": no finite points"};
+  check(built, "kd-tree");
+  timing["search_build"] = ms_since(t0);
+
+  // Every stage searches point by point (one neighbour list in memory at a time), so a whole
+  // 640x480 frame with 2 cm balls needs no gigabyte of stored lists.
+  t0 = Clock::now();
+  NormalParams<float> np;
+  np.viewpoint = vp;
+  const Normals<float> normals =
+      o.radius ? estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(*o.radius), o.max_neighbors}, np)
+               : estimate_normals(span, KnnSearch<float>{tree, o.k.value_or(30)}, np);
+  check(normals.result, "normals");
+  timing["normals"] = ms_since(t0);
+  const PointSpan<float> nspan = make_point_span(normals.normals);
+
+  t0 = Clock::now();
+  RsdParams<float> rp;
+  rp.method = o.rsd_method == "pcl" ? RsdMethod::pcl : RsdMethod::exact;
+  rp.radius = static_cast<float>(o.rsd_radius);
+  rp.plane_radius = static_cast<float>(o.plane_radius);
+  rp.subdivisions = o.rsd_subdivisions;
+  const Rsd<float> rsd =
+      estimate_rsd(span, nspan, RadiusSearch<float>{tree, rp.radius, o.max_neighbors}, rp);
+  check(rsd.result, "RSD");
+  timing["rsd"] = ms_since(t0);
+
+  t0 = Clock::now();
+  const PrincipalCurvatures<float> pc =
+      o.pc_k ? estimate_principal_curvatures(span, nspan, KnnSearch<float>{tree, *o.pc_k})
+             : estimate_principal_curvatures(
+                   span, nspan,
+                   RadiusSearch<float>{tree, static_cast<float>(o.pc_radius.value_or(0.02)), o.max_neighbors});
+  check(pc.result, "principal curvatures");
+  timing["pc"] = ms_since(t0);
+
+  if (!o.out.empty()) write_csv(o.out, span, normals, rsd, pc);
+
+  nlohmann::json j;
+  j["cloud"] = o.cloud.empty() ? nlohmann::json("demo:simulated-kinect") : nlohmann::json(o.cloud);
+  j["points"] = pts.cols();
+  j["finite_points"] = tree.size();
+  j["normals"] = normals.valid;
+  j["rsd"] = {{"method", o.rsd_method},
+              {"valid", rsd.valid},
+              {"r_min_median", number_or_null(median_of(rsd.r_min))},
+              {"r_max_median", number_or_null(median_of(rsd.r_max))}};
+  j["pc"] = {{"valid", pc.valid},
+             {"pc1_mean", number_or_null(mean_of(pc.pc1))},
+             {"pc2_mean", number_or_null(mean_of(pc.pc2))}};
+  j["timing_ms"] = timing;
+  j["threads"] = 1;
+  std::cout << j.dump() << '\n';
+  return 0;
+}
+
+int run_clusters(const ClustersOptions& o) {
+  const io::Cloud cloud = load(o.cloud);
+  const Matrix3Xf pts = cloud.xyz<float>();
+  const PointSpan<float> span = make_point_span(pts);
+  KdTree<float> tree;
+  const Status built = tree.build(span);
+  if (built == Status::empty_input) throw CommandError{o.cloud + ": no finite points"};
+  check(built, "kd-tree");
+  ClusterParams<float> p;
+  p.tolerance = static_cast<float>(o.tolerance);
+  p.min_size = o.min_size;
+  p.max_size = o.max_size;
+  if (p.max_size < p.min_size) throw CommandError{"--max-size is smaller than --min-size"};
+  const Clusters cl = euclidean_clusters(span, tree, p);
+  check(cl.status, "clusters");
+  nlohmann::json arr = nlohmann::json::array();
+  for (const Cluster& c : cl.clusters) arr.push_back({{"size", c.indices.size()}, {"indices", c.indices}});
+  std::cout << nlohmann::json{{"clusters", arr}}.dump() << '\n';
+  return 0;
+}
+
+}  // namespace surfgrasp::cli

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// Explicit float and double instantiations of every public template: a template that does not
+// compile for one scalar fails the library build, not a user's.
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
+#include "surfgrasp/features/rsd.hpp"
+#include "surfgrasp/segment/euclidean_clusters.hpp"
+
+namespace surfgrasp {
+
+#define SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Src)                                                 \
+  template Normals<S> estimate_normals<S, Src>(PointSpan<S>, const Src&, const NormalParams<S>&); \
+  template Rsd<S> estimate_rsd<S, Src>(PointSpan<S>, PointSpan<S>, const Src&, const RsdParams<S>&); \
+  template PrincipalCurvatures<S> estimate_principal_curvatures<S, Src>(PointSpan<S>, PointSpan<S>, \
+                                                                        const Src&);
+
+#define SURFGRASP_INSTANTIATE(S)                                                                 \
+  template class KdTree<S>;                                                                      \
+  SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Neighborhoods<S>)                                          \
+  SURFGRASP_INSTANTIATE_FOR_SOURCE(S, RadiusSearch<S>)                                           \
+  SURFGRASP_INSTANTIATE_FOR_SOURCE(S, KnnSearch<S>)                                              \
+  template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&);
+
+SURFGRASP_INSTANTIATE(float)
+SURFGRASP_INSTANTIATE(double)
+
+#undef SURFGRASP_INSTANTIATE
+#undef SURFGRASP_INSTANTIATE_FOR_SOURCE
+
+}  // namespace surfgrasp

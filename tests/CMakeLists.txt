@@ -1,0 +1,48 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+find_package(Catch2 3 QUIET)
+if(NOT Catch2_FOUND)
+  find_package(Catch2 2 REQUIRED)
+endif()
+include(Catch)
+
+# The shared Catch2 main, compiled once.
+add_library(surfgrasp_test_main OBJECT support/catch_main.cpp)
+target_link_libraries(surfgrasp_test_main PUBLIC Catch2::Catch2)
+
+set(SURFGRASP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the real test clouds (tests that need them skip when it is absent)")
+
+# surfgrasp_add_test(NAME source...): one test executable per module.
+function(surfgrasp_add_test name)
+  add_executable(${name} ${ARGN} $<TARGET_OBJECTS:surfgrasp_test_main>)
+  target_link_libraries(${name} PRIVATE surfgrasp::surfgrasp Catch2::Catch2)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE SURFGRASP_ENABLE_ASSERTS
+    SURFGRASP_SHARED_DATA_DIR="${SURFGRASP_SHARED_DATA_DIR}")
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:")
+endfunction()
+
+surfgrasp_add_test(test_kdtree core/test_kdtree.cpp)
+surfgrasp_add_test(test_normals features/test_normals.cpp)
+surfgrasp_add_test(test_rsd features/test_rsd.cpp)
+surfgrasp_add_test(test_principal_curvature features/test_principal_curvature.cpp)
+surfgrasp_add_test(test_clusters segment/test_euclidean_clusters.cpp)
+surfgrasp_add_test(test_sim sim/test_sim.cpp)
+surfgrasp_add_test(test_io io/test_pcd.cpp io/test_ply.cpp)
+target_link_libraries(test_io PRIVATE liblzf::liblzf)  # the tests craft compressed blocks
+
+if(SURFGRASP_BUILD_CLI)
+  # The command-line contract, end to end (JSON keys, CSV rows, exit codes).
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_FOUND)
+    add_test(NAME cli:contract
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
+                     $<TARGET_FILE:surfgrasp_cli> ${SURFGRASP_SHARED_DATA_DIR})
+  endif()
+endif()
+
+if(SURFGRASP_TEST_WITH_PCL)
+  add_subdirectory(pcl)
+endif()

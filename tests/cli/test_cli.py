@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+"""The command-line contract of DESIGN.md, end to end: JSON keys, CSV rows, exit codes."""
+import csv
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+TOOL = sys.argv[1]
+DATA = sys.argv[2] if len(sys.argv) > 2 else ""
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAILED:", what)
+
+
+def run(*args):
+    p = subprocess.run([TOOL, *args], capture_output=True, text=True, timeout=600)
+    return p.returncode, p.stdout, p.stderr
+
+
+def write_pcd(path, pts):
+    with open(path, "w") as f:
+        f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
+        f.write(f"WIDTH {len(pts)}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {len(pts)}\nDATA ascii\n")
+        for p in pts:
+            f.write(" ".join("nan" if math.isnan(v) else repr(v) for v in p) + "\n")
+
+
+def sphere(c, r, n, rng):
+    out = []
+    for _ in range(n):
+        z = rng.uniform(-1, 1)
+        phi = rng.uniform(0, 2 * math.pi)
+        s = math.sqrt(1 - z * z)
+        out.append((c[0] + r * s * math.cos(phi), c[1] + r * s * math.sin(phi), c[2] + r * z))
+    return out
+
+
+rng = random.Random(5)
+with tempfile.TemporaryDirectory() as tmp:
+    cloud = os.path.join(tmp, "two_spheres.pcd")
+    pts = sphere((0, 0, 1), 0.05, 3000, rng) + sphere((0.2, 0, 1), 0.03, 1200, rng)
+    pts.append((float("nan"),) * 3)
+    write_pcd(cloud, pts)
+
+    # features: keys, counts, CSV rows in input order with the NaN row kept.
+    out_csv = os.path.join(tmp, "f.csv")
+    rc, out, err = run("features", cloud, "--radius", "0.012", "--out", out_csv)
+    check(rc == 0, f"features exits 0 (stderr: {err})")
+    j = json.loads(out)
+    for key in ("points", "normals", "rsd", "pc", "timing_ms"):
+        check(key in j, f"features prints {key}")
+    check(j["points"] == len(pts), "features counts every input point")
+    check(set(j["rsd"]) >= {"r_min_median", "r_max_median"}, "rsd medians")
+    check(set(j["pc"]) >= {"pc1_mean", "pc2_mean"}, "pc means")
+    check(set(j["timing_ms"]) >= {"search_build", "normals", "rsd", "pc"}, "timing keys")
+    # The big sphere dominates: exact RSD medians near 5 cm.
+    check(abs(j["rsd"]["r_min_median"] - 0.05) < 0.01, f"r_min median {j['rsd']['r_min_median']}")
+    with open(out_csv) as f:
+        rows = list(csv.reader(f))
+    check(rows[0] == "x,y,z,nx,ny,nz,curvature,r_min,r_max,pc1,pc2".split(","), "CSV header")
+    check(len(rows) == len(pts) + 1, "one CSV row per input point")
+    check(all(v == "nan" for v in rows[-1]), "the NaN point is a NaN row")
+    check(abs(float(rows[1][0]) - pts[0][0]) < 1e-6, "rows in input order")
+
+    rc, out, err = run("features", cloud, "--rsd-method", "pcl", "--k", "20", "--pc-k", "15")
+    check(rc == 0 and json.loads(out)["rsd"]["method"] == "pcl", "features --rsd-method pcl")
+
+    # clusters: two spheres 12 cm apart at a 1 cm tolerance, largest first.
+    rc, out, err = run("clusters", cloud, "--tolerance", "0.01")
+    check(rc == 0, f"clusters exits 0 ({err})")
+    cl = json.loads(out)["clusters"]
+    check([c["size"] for c in cl] == [3000, 1200], f"cluster sizes {[c['size'] for c in cl]}")
+    check(cl[1]["indices"][0] == 3000 and cl[1]["indices"] == sorted(cl[1]["indices"]), "indices")
+    rc, out, err = run("clusters", cloud, "--tolerance", "0.01", "--min-size", "2000")
+    check(rc == 0 and len(json.loads(out)["clusters"]) == 1, "clusters --min-size")
+
+    # Errors: non-zero exit, a message naming the file and the reason, nothing on stdout.
+    missing = os.path.join(tmp, "missing.pcd")
+    rc, out, err = run("features", missing)
+    check(rc != 0 and "missing.pcd" in err and out == "", f"missing file: {err!r}")
+    bad = os.path.join(tmp, "bad.pcd")
+    with open(bad, "w") as f:
+        f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n")
+    rc, out, err = run("clusters", bad, "--tolerance", "0.1")
+    check(rc != 0 and "bad.pcd" in err and out == "", f"truncated file: {err!r}")
+    rc, out, err = run("features", cloud, "--viewpoint", "1,2")
+    check(rc != 0 and "viewpoint" in err, "bad --viewpoint")
+    rc, out, err = run("clusters", cloud)
+    check(rc != 0, "clusters without --tolerance")
+
+    # Real data, when present: milk.pcd is one cluster at 1 cm.
+    milk = os.path.join(DATA, "milk.pcd")
+    if DATA and os.path.exists(milk):
+        rc, out, err = run("clusters", milk, "--tolerance", "0.01", "--min-size", "100")
+        check(rc == 0 and json.loads(out)["clusters"][0]["size"] > 12000, "milk.pcd clusters")
+
+passed = 0 if failures else 1
+print(f"{passed} passed, {1 - passed} failed")
+sys.exit(1 if failures else 0)

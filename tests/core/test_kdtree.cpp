@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "support/catch.hpp"
+
+#include "support/surfaces.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+template <class Scalar>
+Matrix3X<Scalar> random_cloud(Index n, std::uint64_t seed, double offset = 0.0) {
+  sim::Rng rng(seed);
+  Matrix3X<Scalar> m(3, n);
+  for (Index i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) m(k, i) = static_cast<Scalar>(offset + rng.uniform(-1.0, 1.0));
+  return m;
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE("kd-tree radius search equals brute force", "[kdtree]", float, double) {
+  using S = TestType;
+  const Matrix3X<S> pts = random_cloud<S>(3000, 7);
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  REQUIRE(tree.size() == 3000);
+  std::vector<Neighbor<S>> buf(4000);
+  sim::Rng rng(11);
+  for (int q = 0; q < 200; ++q) {
+    const Vector3<S> query(S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)));
+    const S r = S(0.25);
+    const auto truth = test::brute_radius<S>(make_point_span(pts), query, r);
+    const Index n = tree.radius(query, r, 4000, buf.data());
+    REQUIRE(n == static_cast<Index>(truth.size()));
+    for (Index i = 0; i < n; ++i) {
+      CHECK(buf[i].index == truth[i].index);
+      CHECK(buf[i].sq_dist == truth[i].sq_dist);
+    }
+    // A cap keeps exactly the nearest `cap` of them.
+    const Index cap = 5;
+    const Index m = tree.radius(query, r, cap, buf.data());
+    REQUIRE(m == std::min<Index>(cap, static_cast<Index>(truth.size())));
+    for (Index i = 0; i < m; ++i) CHECK(buf[i].index == truth[i].index);
+  }
+}
+
+TEMPLATE_TEST_CASE("kd-tree knn equals brute force, far from the origin too", "[kdtree]", float,
+                   double) {
+  using S = TestType;
+  for (double offset : {0.0, 1000.0}) {
+    const Matrix3X<S> pts = random_cloud<S>(2000, 3, offset);
+    KdTree<S> tree;
+    REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+    std::vector<Neighbor<S>> buf(16);
+    for (Index q = 0; q < 100; ++q) {
+      const Vector3<S> query = pts.col(q * 7);
+      const auto all = test::brute_radius<S>(make_point_span(pts), query,
+                                             std::numeric_limits<S>::infinity());
+      const Index n = tree.knn(query, 16, buf.data());
+      REQUIRE(n == 16);
+      CHECK(buf[0].index == q * 7);  // the query itself, at distance 0
+      for (Index i = 0; i < n; ++i) CHECK(buf[i].sq_dist == all[static_cast<std::size_t>(i)].sq_dist);
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("kd-tree skips NaN points and NaN queries", "[kdtree]", float, double) {
+  using S = TestType;
+  Matrix3X<S> pts = random_cloud<S>(500, 5);
+  for (Index i = 0; i < 500; i += 3) pts(i % 3, i) = std::numeric_limits<S>::quiet_NaN();
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  CHECK(tree.size() == 500 - 167);
+  CHECK(tree.source_size() == 500);
+  std::vector<Neighbor<S>> buf(600);
+  const Index n = tree.radius(Vector3<S>::Zero(), S(10), 600, buf.data());
+  CHECK(n == tree.size());
+  for (Index i = 0; i < n; ++i) CHECK(buf[i].index % 3 != 0);
+  const Vector3<S> bad(std::numeric_limits<S>::quiet_NaN(), 0, 0);
+  CHECK(tree.knn(bad, 3, buf.data()) == 0);
+  CHECK(tree.radius(bad, S(1), 10, buf.data()) == 0);
+}
+
+TEMPLATE_TEST_CASE("kd-tree edge cases", "[kdtree]", float, double) {
+  using S = TestType;
+  KdTree<S> tree;
+  Matrix3X<S> none(3, 0);
+  CHECK(tree.build(make_point_span(none)) == Status::empty_input);
+  std::vector<Neighbor<S>> buf(8);
+  CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
+  Matrix3X<S> all_nan = Matrix3X<S>::Constant(3, 4, std::numeric_limits<S>::quiet_NaN());
+  CHECK(tree.build(make_point_span(all_nan)) == Status::empty_input);
+
+  Matrix3X<S> one(3, 1);
+  one << 1, 2, 3;
+  REQUIRE(tree.build(make_point_span(one)) == Status::ok);
+  CHECK(tree.knn(Vector3<S>::Zero(), 5, buf.data()) == 1);  // k > size: everything
+  CHECK(tree.build(make_point_span(one), KdTreeParams{0}) == Status::invalid_argument);
+
+  // Duplicates: all found, ties broken by index.
+  Matrix3X<S> dup = Matrix3X<S>::Zero(3, 6);
+  REQUIRE(tree.build(make_point_span(dup)) == Status::ok);
+  const Index n = tree.knn(Vector3<S>::Zero(), 4, buf.data());
+  REQUIRE(n == 4);
+  for (Index i = 0; i < n; ++i) CHECK(buf[i].index == i);
+
+  // A neighbour exactly at the radius is outside (strict, as FLANN).
+  Matrix3X<S> two(3, 2);
+  two << 0, S(0.5), 0, 0, 0, 0;
+  REQUIRE(tree.build(make_point_span(two)) == Status::ok);
+  CHECK(tree.radius(Vector3<S>::Zero(), S(0.5), 8, buf.data()) == 1);
+}
+
+TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", float, double) {
+  using S = TestType;
+  const Matrix3X<S> pts = random_cloud<S>(1000, 9);
+  // The same points in a padded xyzw buffer.
+  std::vector<S> padded(4 * 1000);
+  for (Index i = 0; i < 1000; ++i)
+    for (int k = 0; k < 4; ++k) padded[4 * i + k] = k < 3 ? pts(k, i) : S(1);
+  const PointSpan<S> span4 = make_point_span(padded.data(), 1000, 4);
+  KdTree<S> tree;
+  REQUIRE(tree.build(span4) == Status::ok);
+  Neighborhoods<S> nb;
+  REQUIRE(tree.radius_all(span4, S(0.2), 32, nb) == Status::ok);
+  REQUIRE(nb.size() == 1000);
+  std::vector<Neighbor<S>> buf(32);
+  for (Index q = 0; q < 1000; q += 13) {
+    const Index n = tree.radius(Vector3<S>(pts.col(q)), S(0.2), 32, buf.data());
+    REQUIRE(nb.count(q) == n);
+    CHECK(nb.saturated(q) == (n == 32));
+    for (Index i = 0; i < n; ++i) CHECK(nb[q][i].index == buf[i].index);
+  }
+  REQUIRE(tree.knn_all(span4, 8, nb) == Status::ok);
+  for (Index q = 0; q < 1000; ++q) CHECK(nb.count(q) == 8);
+  CHECK(tree.knn_all(span4, 0, nb) == Status::invalid_argument);
+  CHECK(tree.radius_all(span4, S(-1), 8, nb) == Status::invalid_argument);
+
+  // A fixed-capacity Neighborhoods refuses to grow.
+  Neighborhoods<S> fixed;
+  fixed.reserve(1000, 100);
+  fixed.growable = false;
+  CHECK(tree.knn_all(span4, 8, fixed) == Status::capacity_exceeded);
+  fixed.reserve(1000, 8000);
+  CHECK(tree.knn_all(span4, 8, fixed) == Status::ok);
+}
