@@ -9,6 +9,7 @@ include(CMakePackageConfigHelpers)
 
 option(SURFGRASP_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
 option(SURFGRASP_BUILD_BENCH "Build the Google Benchmark benches" ${PROJECT_IS_TOP_LEVEL})
+option(SURFGRASP_BUILD_EXAMPLES "Build the examples" ${PROJECT_IS_TOP_LEVEL})
 option(SURFGRASP_BUILD_CLI "Build the surfgrasp command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(SURFGRASP_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 option(SURFGRASP_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
@@ -19,6 +20,12 @@ option(SURFGRASP_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
 if(SURFGRASP_SANITIZE)
   # Applied to every target of this project (not exported): the sanitizer preset.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(SURFGRASP_BUILD_FUZZERS)
+  # Coverage instrumentation and sanitizers for the library code the fuzzers drive.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -69,6 +76,10 @@ endif()
 
 if(SURFGRASP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(SURFGRASP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 # --- install + export ---------------------------------------------------------------------------

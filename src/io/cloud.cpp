@@ -358,7 +358,9 @@ Cloud make_cloud(PointSpan<Scalar> points, std::uint32_t width, std::uint32_t he
 template <class T>
 Status add_field(Cloud& cloud, const std::string& name, Span<const T> values, int count) {
   static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>, "numeric field types only");
-  if (!detail::valid_field_name(name) || count < 1) return Status::invalid_argument;
+  if (!detail::valid_field_name(name) || count < 1 || count > max_field_count) {
+    return Status::invalid_argument;
+  }
   if (name != "_" && cloud.field_index(name) >= 0) return Status::invalid_argument;
   const std::size_t n = cloud.size();
   const std::size_t old_stride = cloud.point_size();

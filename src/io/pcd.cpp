@@ -27,10 +27,6 @@ namespace {
 // that claims more is lying, and is rejected before the output buffer is allocated.
 constexpr std::uint64_t lzf_max_expansion = 88;
 
-// A field's COUNT above this is rejected: it keeps size * count * fields far from overflow and
-// is far above any real descriptor (FPFH has 33, VFH 308, SHOT 352).
-constexpr std::uint64_t max_field_count = std::uint64_t{1} << 24;
-
 using detail::LineReader;
 using detail::quoted;
 using detail::split;
@@ -262,7 +258,8 @@ class PcdReader {
       }
       if (h.count_line != 0) {
         std::uint64_t count = 0;
-        if (!parse_unsigned(h.counts[i], count) || count == 0 || count > max_field_count) {
+        if (!parse_unsigned(h.counts[i], count) || count == 0 ||
+            count > static_cast<std::uint64_t>(max_field_count)) {
           return fail_bool("invalid COUNT " + quoted(h.counts[i]) + " for " + field + " " +
                            line_ref(h.count_line) + " (expected 1 to " +
                            std::to_string(max_field_count) + ")");
@@ -460,7 +457,7 @@ std::string check_writable(const Cloud& c) {
     if (!valid_field_type(f.type, f.size)) {
       return field + " has invalid type " + detail::type_name(f.type, f.size);
     }
-    if (f.count < 1 || static_cast<std::uint64_t>(f.count) > max_field_count) {
+    if (f.count < 1 || f.count > max_field_count) {
       return field + " has invalid count " + std::to_string(f.count);
     }
   }

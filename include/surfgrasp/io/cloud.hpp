@@ -33,6 +33,11 @@ struct Field {
   }
 };
 
+/// Largest `Field::count` the readers, the writer and add_field accept (2^24): far above any
+/// real descriptor (FPFH 33, VFH 308, SHOT 352), and small enough that record sizes cannot
+/// overflow.
+inline constexpr int max_field_count = 1 << 24;
+
 /// Fields are equal when name, type, size and count are.
 bool operator==(const Field& a, const Field& b) noexcept;
 /// Negation of `operator==`.
@@ -114,7 +119,7 @@ Cloud make_cloud(PointSpan<Scalar> points, std::uint32_t width = 0, std::uint32_
 /// @param cloud   a valid cloud (see Cloud's invariant)
 /// @param name    new field name: non-empty, no white space, not already present (except `_`)
 /// @param values  `cloud.size() * count` values, point-major (point 0's components first)
-/// @param count   components per point, >= 1
+/// @param count   components per point, 1 to max_field_count
 /// @return Status::ok, or Status::invalid_argument (and `cloud` unchanged) when a
 ///         precondition fails.
 /// @note Allocates a new record buffer.

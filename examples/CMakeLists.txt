@@ -1,0 +1,4 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: 2026 surfgrasp contributors
+add_executable(rsd_accuracy rsd_accuracy.cpp)
+target_link_libraries(rsd_accuracy PRIVATE surfgrasp::surfgrasp)
