@@ -25,7 +25,7 @@ struct Fixture {
   explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
     (void)tree.build(make_point_span(pts));
     (void)tree.knn_all(make_point_span(pts), kNormalK, knn);
-    (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball);
+    (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball, false);
     normals = estimate_normals(make_point_span(pts), knn);
   }
 };
@@ -58,7 +58,7 @@ void BM_radius_all(benchmark::State& st) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Neighborhoods<float> nb;
   for (auto _ : st)
-    benchmark::DoNotOptimize(f.tree.radius_all(make_point_span(f.pts), kRadius, 4096, nb));
+    benchmark::DoNotOptimize(f.tree.radius_all(make_point_span(f.pts), kRadius, 4096, nb, false));
   st.counters["neighbours/pt"] = static_cast<double>(nb.total()) / static_cast<double>(st.range(0));
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }

@@ -25,13 +25,13 @@ function(surfgrasp_add_test name)
 endfunction()
 
 surfgrasp_add_test(test_kdtree core/test_kdtree.cpp)
+surfgrasp_add_test(test_allocations core/test_allocations.cpp)
 surfgrasp_add_test(test_normals features/test_normals.cpp)
 surfgrasp_add_test(test_rsd features/test_rsd.cpp)
 surfgrasp_add_test(test_principal_curvature features/test_principal_curvature.cpp)
 surfgrasp_add_test(test_clusters segment/test_euclidean_clusters.cpp)
 surfgrasp_add_test(test_sim sim/test_sim.cpp)
 surfgrasp_add_test(test_io io/test_pcd.cpp io/test_ply.cpp)
-target_link_libraries(test_io PRIVATE liblzf::liblzf)  # the tests craft compressed blocks
 
 if(SURFGRASP_BUILD_CLI)
   # The command-line contract, end to end (JSON keys, CSV rows, exit codes).

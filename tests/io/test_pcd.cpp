@@ -5,9 +5,8 @@
 // test per rejection path (the message must name the file and the reason, and the output cloud
 // must stay untouched).
 
-#include <lzf.h>
-
-#include <catch2/catch.hpp>
+#include "support/catch.hpp"
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -104,6 +103,17 @@ void append_le(std::string& s, T v) {
   unsigned char b[sizeof(T)];
   std::memcpy(b, &v, sizeof(T));
   s.append(reinterpret_cast<const char*>(b), sizeof(T));  // test host is little-endian
+}
+
+// The simplest valid LZF block: literal runs only (a control byte L - 1, then L <= 32 bytes).
+std::string lzf_literals(const std::string& raw) {
+  std::string out;
+  for (std::size_t i = 0; i < raw.size(); i += 32) {
+    const std::size_t len = std::min<std::size_t>(32, raw.size() - i);
+    out += static_cast<char>(len - 1);
+    out.append(raw, i, len);
+  }
+  return out;
 }
 
 template <class Scalar>
@@ -374,20 +384,17 @@ TEST_CASE("pcd: PCL-style padding fields in a binary file", "[io][pcd]") {
 }
 
 TEST_CASE("pcd: binary_compressed stores each field's values in turn", "[io][pcd]") {
-  // Built by hand (not by our writer): x values, then rgba values, compressed with liblzf.
+  // Built by hand (not by our writer): x values, then rgba values, as an LZF block.
   const std::vector<float> xs = {1.5f, -2.0f, 3.25f};
   const std::vector<std::uint32_t> rgba = {0x11223344u, 0x55667788u, 0x99aabbccu};
   std::string soa;
   for (float x : xs) append_le(soa, x);
   for (std::uint32_t v : rgba) append_le(soa, v);
-  std::vector<char> packed(soa.size() * 2 + 16);
-  const unsigned comp = lzf_compress(soa.data(), static_cast<unsigned>(soa.size()), packed.data(),
-                                     static_cast<unsigned>(packed.size()));
-  REQUIRE(comp > 0);
+  const std::string packed = lzf_literals(soa);
   std::string text = header("x rgba", "4 4", "F U", "1 1", 3, "binary_compressed");
-  append_le(text, static_cast<std::uint32_t>(comp));
+  append_le(text, static_cast<std::uint32_t>(packed.size()));
   append_le(text, static_cast<std::uint32_t>(soa.size()));
-  text.append(packed.data(), comp);
+  text += packed;
   text.append(100, '\0');  // PCL pads its files with zeros; ignored
   Cloud c;
   const IoResult r = read_text(text, c, "soa.pcd");

@@ -5,7 +5,7 @@
 // (generated here) read back equal; other elements are skipped wherever they are; one test per
 // rejection path.
 
-#include <catch2/catch.hpp>
+#include "support/catch.hpp"
 #include <cmath>
 #include <cstdint>
 #include <cstring>
