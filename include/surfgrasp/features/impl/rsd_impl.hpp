@@ -143,28 +143,45 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> n
   if (!is_finite_point(n0)) return PointStatus::invalid_point;
   const Index nsub = params.subdivisions;
   const double max_dist = static_cast<double>(params.radius);
-  double min_angle[detail::kMaxRsdSubdivisions];
-  double max_angle[detail::kMaxRsdSubdivisions];
-  // Bin 0 starts at angle 0 (PCL); the others start empty.
-  min_angle[0] = max_angle[0] = 0.0;
-  for (Index b = 1; b < nsub; ++b) {
-    min_angle[b] = std::numeric_limits<double>::max();
-    max_angle[b] = std::numeric_limits<double>::lowest();
-  }
-  const double half_pi = constants::pi<double> / 2.0;
+  // PCL takes acos of every neighbour's cosine; the folded angle acos(|c|) is monotonic in |c|,
+  // so it is enough to keep, per bin, the cosines of the smallest and largest |c| and to turn
+  // only those into angles, with PCL's own formula (clamp, acos, fold), at the end: the same
+  // numbers for ~10 acos per point instead of one per neighbour.
+  double lo_cos[detail::kMaxRsdSubdivisions];  // cosine whose folded angle is the bin's minimum
+  double hi_cos[detail::kMaxRsdSubdivisions];  // ... maximum
+  bool filled[detail::kMaxRsdSubdivisions];
+  for (Index b = 0; b < nsub; ++b) filled[b] = false;
   for (std::size_t i = 1; i < nbrs.size(); ++i) {
     const auto nj = normals.col(nbrs[i].index);
     // PCL forms the dot product in the normals' type (float) and only then widens it.
     double cosine = static_cast<double>(nj(0) * n0(0) + nj(1) * n0(1) + nj(2) * n0(2));
     if (!std::isfinite(cosine)) continue;  // PCL's NaN angle updates nothing either
     cosine = std::clamp(cosine, -1.0, 1.0);
-    double angle = std::acos(cosine);
-    if (angle > half_pi) angle = constants::pi<double> - angle;
     const double dist = std::sqrt(static_cast<double>(nbrs[i].sq_dist));
     if (dist > max_dist) continue;
     const Index bin = std::min<Index>(nsub - 1, static_cast<Index>(std::floor(nsub * dist / max_dist)));
-    if (min_angle[bin] > angle) min_angle[bin] = angle;
-    if (max_angle[bin] < angle) max_angle[bin] = angle;
+    if (!filled[bin]) {
+      filled[bin] = true;
+      lo_cos[bin] = hi_cos[bin] = cosine;
+      continue;
+    }
+    // Larger |c| = smaller folded angle.
+    if (std::abs(cosine) > std::abs(lo_cos[bin])) lo_cos[bin] = cosine;
+    if (std::abs(cosine) < std::abs(hi_cos[bin])) hi_cos[bin] = cosine;
+  }
+  const double half_pi = constants::pi<double> / 2.0;
+  const auto folded = [half_pi](double c) {
+    const double angle = std::acos(c);
+    return angle > half_pi ? constants::pi<double> - angle : angle;
+  };
+  double min_angle[detail::kMaxRsdSubdivisions];
+  double max_angle[detail::kMaxRsdSubdivisions];
+  // Bin 0 starts at angle 0 (PCL), so its minimum stays 0; the other bins start empty.
+  min_angle[0] = 0.0;
+  max_angle[0] = filled[0] ? std::max(0.0, folded(hi_cos[0])) : 0.0;
+  for (Index b = 1; b < nsub; ++b) {
+    min_angle[b] = filled[b] ? folded(lo_cos[b]) : std::numeric_limits<double>::max();
+    max_angle[b] = filled[b] ? folded(hi_cos[b]) : std::numeric_limits<double>::lowest();
   }
   double amin_amin = 0.0, amin_d = 0.0, amax_amax = 0.0, amax_d = 0.0;
   for (Index b = 0; b < nsub; ++b) {
