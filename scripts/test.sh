@@ -46,7 +46,8 @@ for f in pcd ply; do
   corpus=$(mktemp -d)
   cp tests/fuzz/corpus/$f/* "$corpus"/
   build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-60}" \
-    -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 2>&1 | tail -n 3
+    -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 2>&1 |
+    grep -E "^Done|number_of_executed_units|peak_rss_mb"
   rm -rf "$corpus"
 done
 step "all passed"

@@ -18,10 +18,7 @@ namespace surfgrasp {
 [[noreturn]] void assert_failed(const char* expr, const char* file, int line);
 #else
 namespace detail {
-#if defined(__GNUC__)
-__attribute__((cold, noinline))
-#endif
-[[noreturn]] inline void assert_failed(const char* expr, const char* file, int line) {
+[[noreturn, gnu::cold, gnu::noinline]] inline void assert_failed(const char* expr, const char* file, int line) {
   char line_buf[16];
   std::snprintf(line_buf, sizeof line_buf, "%d", line);
   std::fputs("surfgrasp: assertion failed: ", stderr);
