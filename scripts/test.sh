@@ -44,10 +44,15 @@ cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j $jobs
 for f in pcd ply; do
   corpus=$(mktemp -d)
+  log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/
-  build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-60}" \
-    -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 2>&1 |
-    grep -E "^Done|number_of_executed_units|peak_rss_mb"
-  rm -rf "$corpus"
+  if ! build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-60}" \
+      -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 >"$log" 2>&1; then
+    tail -n 60 "$log"
+    echo "fuzz_$f failed"
+    exit 1
+  fi
+  echo "fuzz_$f: $(grep -E '^Done' "$log")"
+  rm -rf "$corpus" "$log"
 done
 step "all passed"
