@@ -144,3 +144,27 @@ TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", float
   fixed.reserve(1000, 8000);
   CHECK(tree.knn_all(span4, 8, fixed) == Status::ok);
 }
+
+TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]", float, double) {
+  using S = TestType;
+  const Matrix3X<S> pts = random_cloud<S>(2000, 21);
+  KdTree<S> ordered, plain;
+  REQUIRE(ordered.build(make_point_span(pts)) == Status::ok);
+  KdTreeParams p;
+  p.spatial_order = false;
+  REQUIRE(plain.build(make_point_span(pts), p) == Status::ok);
+  // The storage order is a permutation of the finite points.
+  std::vector<Index> order(ordered.storage_order().begin(), ordered.storage_order().end());
+  std::sort(order.begin(), order.end());
+  for (Index i = 0; i < 2000; ++i) REQUIRE(order[i] == i);
+  std::vector<Neighbor<S>> a(64), b(64);
+  for (Index q = 0; q < 2000; q += 7) {
+    const Index na = ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data());
+    const Index nb = plain.radius(Vector3<S>(pts.col(q)), S(0.2), 64, b.data());
+    REQUIRE(na == nb);
+    for (Index i = 0; i < na; ++i) CHECK(a[i].index == b[i].index);
+    // Unsorted lists start with the nearest point: the query itself.
+    CHECK(ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data(), false) == na);
+    CHECK(a[0].index == q);
+  }
+}

@@ -139,3 +139,29 @@ TEMPLATE_TEST_CASE("normals face the viewpoint", "[normals]", float, double) {
   test::compute_normals<S>(plane.points, S(0.01), Vector3<S>(0, 0, 1), f);
   for (Index i = 0; i < 2000; ++i) CHECK(f.normals.normals(2, i) > S(0.999));
 }
+
+TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]", float, double) {
+  using S = TestType;
+  const auto s = test::sample<S>(sim::Shape::sphere(0.05), 3000, 0.0002, 9);
+  Matrix3X<S> pts = s.points;
+  pts(0, 17) = std::numeric_limits<S>::quiet_NaN();
+  const PointSpan<S> span = make_point_span(pts);
+  KdTree<S> tree;
+  REQUIRE(tree.build(span) == Status::ok);
+  Neighborhoods<S> lists;
+  REQUIRE(tree.radius_all(span, S(0.01), 512, lists, true) == Status::ok);
+  const Normals<S> a = estimate_normals(span, lists);
+  // Sorted on-demand search: the same lists, visited in the tree's order: bit for bit.
+  const Normals<S> b = estimate_normals(span, RadiusSearch<S>{tree, S(0.01), 512, true});
+  REQUIRE(a.valid == b.valid);
+  CHECK(a.valid == 2999);
+  CHECK(b.status[17] == PointStatus::invalid_point);
+  for (Index i = 0; i < pts.cols(); ++i) {
+    REQUIRE(a.status[i] == b.status[i]);
+    if (a.status[i] == PointStatus::ok) CHECK(a.normals.col(i) == b.normals.col(i));
+  }
+  // A source over another cloud is refused.
+  Matrix3X<S> other = pts.leftCols(100);
+  CHECK(estimate_normals(make_point_span(other), RadiusSearch<S>{tree, S(0.01)}).result ==
+        Status::invalid_argument);
+}

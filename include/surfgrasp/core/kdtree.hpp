@@ -18,6 +18,9 @@ struct KdTreeParams {
   /// Maximum points per leaf (nanoflann's leaf_max_size), >= 1. 24 was the fastest of
   /// {8, 12, 24, 48} for 2 cm radius and k = 30 searches on 100k Kinect-density points.
   Index leaf_size = 24;
+  /// Store the points in Morton (Z-curve) order and visit them in that order in the per-point
+  /// drivers: cache-friendly for clouds in any input order (O(N) radix sort at build).
+  bool spatial_order = true;
 };
 
 namespace detail {
@@ -59,6 +62,11 @@ class KdTree {
   Index size() const { return static_cast<Index>(original_.size()); }
   /// Number of points of the span the tree was built from (finite or not).
   Index source_size() const { return source_size_; }
+  /// Source indices of the finite points in the tree's storage order (spatially coherent when
+  /// built with spatial_order): the order in which the per-point drivers visit them.
+  Span<const Index> storage_order() const {
+    return Span<const Index>(original_.data(), original_.size());
+  }
 
   /// The `k` nearest points to `query`, nearest first (ties by index), into `out[0..k)`.
   /// @return the number found: min(k, size()), or 0 for a non-finite query.
@@ -131,6 +139,9 @@ class NeighborCursor<Neighborhoods<Scalar>> {
  public:
   explicit NeighborCursor(const Neighborhoods<Scalar>& nb) : nb_(nb) {}
   bool valid_for(Index n) const { return nb_.size() == n; }
+  // Visiting order: every point, in index order.
+  Index order_size(Index n) const { return n; }
+  Index order_at(Index k) const { return k; }
   Span<const Neighbor<Scalar>> get(Index i, const Vector3<Scalar>&) { return nb_[i]; }
   Index max_count() const {
     Index m = 0;
@@ -148,6 +159,10 @@ class NeighborCursor<RadiusSearch<Scalar>> {
   explicit NeighborCursor(const RadiusSearch<Scalar>& s)
       : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.cap, 0))) {}
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
+  // Visiting order: the finite points in the tree's storage order (the others are left to the
+  // caller's initial "invalid" fill).
+  Index order_size(Index) const { return s_.tree.size(); }
+  Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
     const Index n = s_.tree.radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
     return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
@@ -165,6 +180,8 @@ class NeighborCursor<KnnSearch<Scalar>> {
   explicit NeighborCursor(const KnnSearch<Scalar>& s)
       : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.k, 0))) {}
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
+  Index order_size(Index) const { return s_.tree.size(); }
+  Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
     const Index n = s_.tree.knn(q, s_.k, buf_.data());
     return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));

@@ -129,6 +129,69 @@ struct NanoflannIndex {
   }
 };
 
+// Spreads the low 10 bits of v so that two zero bits separate each (for a 30-bit Morton code).
+inline std::uint32_t spread_bits_10(std::uint32_t v) {
+  v &= 0x3FFu;
+  v = (v | (v << 16)) & 0x030000FFu;
+  v = (v | (v << 8)) & 0x0300F00Fu;
+  v = (v | (v << 4)) & 0x030C30C3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+// Reorders the compact copy along a Morton (Z-order) curve over its bounding box, 1024 cells per
+// axis: points close in space become close in memory, so the leaf scans and the per-point
+// drivers (which visit points in this order) stay in cache. Two 16-bit LSD radix passes: O(N).
+template <class Scalar>
+void morton_reorder(std::vector<Scalar>& xyz, std::vector<Index>& original) {
+  const std::size_t n = original.size();
+  if (n < 2) return;
+  Scalar lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = xyz[static_cast<std::size_t>(k)];
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Scalar v = xyz[3 * i + static_cast<std::size_t>(k)];
+      lo[k] = std::min(lo[k], v);
+      hi[k] = std::max(hi[k], v);
+    }
+  double scale[3];
+  for (int k = 0; k < 3; ++k) {
+    const double ext = static_cast<double>(hi[k]) - static_cast<double>(lo[k]);
+    scale[k] = ext > 0.0 ? 1023.0 / ext : 0.0;
+  }
+  std::vector<std::uint32_t> key(n), key_tmp(n);
+  std::vector<std::uint32_t> idx(n), idx_tmp(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t c[3];
+    for (int k = 0; k < 3; ++k)
+      c[k] = static_cast<std::uint32_t>(
+          (static_cast<double>(xyz[3 * i + static_cast<std::size_t>(k)]) - static_cast<double>(lo[k])) * scale[k]);
+    key[i] = spread_bits_10(c[0]) | (spread_bits_10(c[1]) << 1) | (spread_bits_10(c[2]) << 2);
+    idx[i] = static_cast<std::uint32_t>(i);
+  }
+  for (int shift : {0, 16}) {  // stable counting sort on each 16-bit digit
+    std::vector<std::uint32_t> count(65537, 0);
+    for (std::size_t i = 0; i < n; ++i) ++count[((key[i] >> shift) & 0xFFFFu) + 1];
+    for (std::size_t d = 1; d < count.size(); ++d) count[d] += count[d - 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t pos = count[(key[i] >> shift) & 0xFFFFu]++;
+      key_tmp[pos] = key[i];
+      idx_tmp[pos] = idx[i];
+    }
+    key.swap(key_tmp);
+    idx.swap(idx_tmp);
+  }
+  std::vector<Scalar> xyz_sorted(xyz.size());
+  std::vector<Index> original_sorted(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t i = idx[j];
+    for (int k = 0; k < 3; ++k) xyz_sorted[3 * j + static_cast<std::size_t>(k)] = xyz[3 * i + static_cast<std::size_t>(k)];
+    original_sorted[j] = original[i];
+  }
+  xyz.swap(xyz_sorted);
+  original.swap(original_sorted);
+}
+
 template <class Scalar>
 inline void map_to_source(Neighbor<Scalar>* out, Index n, const std::vector<Index>& original) {
   for (Index i = 0; i < n; ++i) out[i].index = original[static_cast<std::size_t>(out[i].index)];
@@ -167,6 +230,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
       original_.push_back(i);
     }
     if (original_.empty()) return Status::empty_input;
+    if (params.spatial_order) detail::morton_reorder(points_, original_);
     index_ = std::make_unique<detail::NanoflannIndex<Scalar>>(
         &points_, static_cast<std::size_t>(params.leaf_size));
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)

@@ -85,7 +85,14 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
     res.status = Status::invalid_argument;
     return res;
   }
-  for (Index i = 0; i < n; ++i) {
+  const Index visits = cursor.order_size(n);
+  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+    normals.setConstant(constants::nan<Scalar>);
+    curvature.setConstant(constants::nan<Scalar>);
+    for (auto& st : status) st = PointStatus::invalid_point;
+  }
+  for (Index k = 0; k < visits; ++k) {
+    const Index i = cursor.order_at(k);
     const Vector3<Scalar> p = points.col(i);
     Vector3<Scalar> nrm;
     Scalar c;

@@ -77,7 +77,18 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
     return res;
   }
   PrincipalCurvature<Scalar> pc;
-  for (Index i = 0; i < n; ++i) {
+  const Index visits = cursor.order_size(n);
+  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+    const Scalar nan = constants::nan<Scalar>;
+    out.pc1.setConstant(nan);
+    out.pc2.setConstant(nan);
+    out.direction.setConstant(nan);
+    out.k1.setConstant(nan);
+    out.k2.setConstant(nan);
+    for (auto& st : out.status) st = PointStatus::invalid_point;
+  }
+  for (Index k = 0; k < visits; ++k) {
+    const Index i = cursor.order_at(k);
     const Vector3<Scalar> p = points.col(i);
     const Span<const Neighbor<Scalar>> nbrs =
         is_finite_point(p) ? cursor.get(i, p) : Span<const Neighbor<Scalar>>();

@@ -220,7 +220,14 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
   }
   RsdWorkspace ws;
   if (params.method == RsdMethod::exact) ws.reserve(cursor.max_count());
-  for (Index i = 0; i < n; ++i) {
+  const Index visits = cursor.order_size(n);
+  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+    r_min.setConstant(constants::nan<Scalar>);
+    r_max.setConstant(constants::nan<Scalar>);
+    for (auto& st : status) st = PointStatus::invalid_point;
+  }
+  for (Index k = 0; k < visits; ++k) {
+    const Index i = cursor.order_at(k);
     Scalar lo = constants::nan<Scalar>, hi = constants::nan<Scalar>;
     PointStatus st = PointStatus::invalid_point;
     const Vector3<Scalar> p = points.col(i);
