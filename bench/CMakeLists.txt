@@ -1,5 +1,10 @@
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
+# The PCL peer times with its own clock and needs no Google Benchmark.
+if(SURFGRASP_BENCH_WITH_PCL)
+  add_subdirectory(peers)
+endif()
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "surfgrasp: Google Benchmark not found, benches skipped")
@@ -8,7 +13,3 @@ endif()
 
 add_executable(bench_features bench_features.cpp)
 target_link_libraries(bench_features PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
-
-if(SURFGRASP_BENCH_WITH_PCL)
-  add_subdirectory(peers)
-endif()

@@ -89,8 +89,9 @@ PointStatus rsd_exact_at(const Vector3<Scalar>& q, const Vector3<Scalar>& nq,
 /// The `pcl` estimator on a sorted neighbour list, exactly as PCL's computeRSD: the first entry
 /// is the reference (its normal is the reference normal, and it is not binned); distances are
 /// the square roots of the lists' squared distances.
-/// @return ok; invalid_point when the reference normal is not finite; too_few_neighbors for a
-/// list of fewer than 2 entries (PCL writes 0 and 0 there; surfgrasp writes NaN).
+/// @return ok; invalid_point when the reference normal is not finite (PCL writes 0.9 and 1.1
+/// times plane_radius there); too_few_neighbors for a list of fewer than 2 entries (PCL writes 0
+/// and 0 there). Both give NaN radii. Neighbours with a NaN normal are skipped, as in PCL.
 /// @note A neighbour at exactly `radius` falls into the last bin (PCL indexes one past the end).
 template <class Scalar>
 PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> sorted_nbrs,
