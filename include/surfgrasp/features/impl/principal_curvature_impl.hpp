@@ -23,28 +23,46 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
   // One pass in double. The projected normals p_j = n_j - (n_q . n_j) n_q have norm <= 1 and the
   // tangent offsets t_j are relative to the query (|t_j| <= the search radius), so the sums of
   // squares lose at most ~1e-16 absolute: no need for a second, centred pass.
-  Eigen::Vector3d p_sum = Eigen::Vector3d::Zero(), t_sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d pp = Eigen::Matrix3d::Zero();
-  double tt = 0.0;
+  double ps0 = 0, ps1 = 0, ps2 = 0;                            // sum of p
+  double p00 = 0, p01 = 0, p02 = 0, p11 = 0, p12 = 0, p22 = 0;  // sum of p p^T (upper)
+  double ts0 = 0, ts1 = 0, ts2 = 0, tt = 0;                    // sum of t, sum of |t|^2
+  const double n0 = nq(0), n1 = nq(1), n2 = nq(2);
   Index n = 0;
   for (const auto& nb : nbrs) {
-    const auto nj_s = normals.col(nb.index);
-    const auto pj_s = points.col(nb.index);
-    if (!is_finite_point(nj_s) || !is_finite_point(pj_s)) continue;
-    const Eigen::Vector3d nj = nj_s.template cast<double>();
-    const Eigen::Vector3d p = nj - nq.dot(nj) * nq;
-    const Eigen::Vector3d d = pj_s.template cast<double>() - q;
-    const Eigen::Vector3d t = d - nq.dot(d) * nq;
-    p_sum += p;
-    pp.template selfadjointView<Eigen::Lower>().rankUpdate(p);
-    t_sum += t;
-    tt += t.squaredNorm();
+    const auto nj = normals.col(nb.index);
+    const auto pj = points.col(nb.index);
+    if (!is_finite_point(nj) || !is_finite_point(pj)) continue;
+    const double a0 = nj(0), a1 = nj(1), a2 = nj(2);
+    const double an = a0 * n0 + a1 * n1 + a2 * n2;
+    const double x = a0 - an * n0, y = a1 - an * n1, z = a2 - an * n2;
+    ps0 += x;
+    ps1 += y;
+    ps2 += z;
+    p00 += x * x;
+    p01 += x * y;
+    p02 += x * z;
+    p11 += y * y;
+    p12 += y * z;
+    p22 += z * z;
+    const double d0 = double(pj(0)) - q(0), d1 = double(pj(1)) - q(1), d2 = double(pj(2)) - q(2);
+    const double dn = d0 * n0 + d1 * n1 + d2 * n2;
+    const double u = d0 - dn * n0, v = d1 - dn * n1, w = d2 - dn * n2;
+    ts0 += u;
+    ts1 += v;
+    ts2 += w;
+    tt += u * u + v * v + w * w;
     ++n;
   }
   if (n < kMinCurvatureNeighbors) return PointStatus::too_few_neighbors;
   const double inv_n = 1.0 / static_cast<double>(n);
-  Eigen::Matrix3d cov = pp.template selfadjointView<Eigen::Lower>();
-  cov.noalias() -= (p_sum * inv_n) * p_sum.transpose();
+  Eigen::Matrix3d cov;
+  cov << p00 - ps0 * ps0 * inv_n, p01 - ps0 * ps1 * inv_n, p02 - ps0 * ps2 * inv_n,  //
+      0.0, p11 - ps1 * ps1 * inv_n, p12 - ps1 * ps2 * inv_n,                          //
+      0.0, 0.0, p22 - ps2 * ps2 * inv_n;
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  const Eigen::Vector3d t_sum(ts0, ts1, ts2);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   const double pc1 = std::max(0.0, es.eigenvalues()(2)) * inv_n;
