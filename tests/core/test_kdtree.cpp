@@ -168,3 +168,20 @@ TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]"
     CHECK(a[0].index == q);
   }
 }
+
+TEMPLATE_TEST_CASE("a moved kd-tree keeps answering", "[kdtree]", float, double) {
+  using S = TestType;
+  const Matrix3X<S> pts = random_cloud<S>(500, 33);
+  std::vector<Neighbor<S>> a(8), b(8);
+  KdTree<S> first;
+  REQUIRE(first.build(make_point_span(pts)) == Status::ok);
+  const Index na = first.knn(Vector3<S>(pts.col(10)), 8, a.data());
+  KdTree<S> moved(std::move(first));
+  KdTree<S> assigned;
+  assigned = std::move(moved);
+  std::vector<KdTree<S>> many;
+  many.push_back(std::move(assigned));
+  many.emplace_back();  // may reallocate: the first tree moves again
+  REQUIRE(many[0].knn(Vector3<S>(pts.col(10)), 8, b.data()) == na);
+  for (Index i = 0; i < na; ++i) CHECK(a[i].index == b[i].index);
+}

@@ -15,11 +15,14 @@
 namespace surfgrasp {
 namespace detail {
 
+// Points to the compact copy's heap buffer (not to the vector object), so that moving a KdTree,
+// which moves the vector and keeps its buffer, leaves the index valid.
 template <class Scalar>
 struct CompactCloudAdaptor {
-  const std::vector<Scalar>* xyz;
-  std::size_t kdtree_get_point_count() const { return xyz->size() / 3; }
-  Scalar kdtree_get_pt(std::uint32_t i, std::size_t dim) const { return (*xyz)[3 * i + dim]; }
+  const Scalar* xyz;
+  std::size_t count;
+  std::size_t kdtree_get_point_count() const { return count; }
+  Scalar kdtree_get_pt(std::uint32_t i, std::size_t dim) const { return xyz[3 * i + dim]; }
   template <class BBox>
   bool kdtree_get_bbox(BBox&) const { return false; }
 };
@@ -120,8 +123,9 @@ struct NanoflannIndex {
 
   Adaptor adaptor;
   Tree tree;
-  NanoflannIndex(const std::vector<Scalar>* xyz, std::size_t leaf)
-      : adaptor{xyz}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(leaf)) {}
+  NanoflannIndex(const std::vector<Scalar>& xyz, std::size_t leaf)
+      : adaptor{xyz.data(), xyz.size() / 3},
+        tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(leaf)) {}
 
   template <class ResultSet>
   void search(ResultSet& rs, const Scalar* q) const {
@@ -232,7 +236,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
     if (original_.empty()) return Status::empty_input;
     if (params.spatial_order) detail::morton_reorder(points_, original_);
     index_ = std::make_unique<detail::NanoflannIndex<Scalar>>(
-        &points_, static_cast<std::size_t>(params.leaf_size));
+        points_, static_cast<std::size_t>(params.leaf_size));
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   } catch (const std::bad_alloc&) {
     index_.reset();
