@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "bench_common.hpp"
+#include "peers/pcl_bridge.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
@@ -51,6 +52,7 @@
 #include "surfgrasp/version.hpp"
 
 using namespace surfgrasp;
+using peer::to_pcl;
 
 namespace {
 
@@ -98,21 +100,6 @@ double best_ms(int reps, F&& f) {
   return best;
 }
 
-PclCloud::Ptr to_pcl(const Matrix3Xf& pts) {
-  PclCloud::Ptr c(new PclCloud);
-  c->resize(static_cast<std::size_t>(pts.cols()));
-  for (Index i = 0; i < pts.cols(); ++i) {
-    auto& p = (*c)[static_cast<std::size_t>(i)];
-    p.x = pts(0, i);
-    p.y = pts(1, i);
-    p.z = pts(2, i);
-  }
-  c->width = static_cast<std::uint32_t>(pts.cols());
-  c->height = 1;
-  c->is_dense = true;
-  return c;
-}
-
 bool load_real(const std::string& dir,
                const std::string& file,
                float max_z,
@@ -123,15 +110,9 @@ bool load_real(const std::string& dir,
     std::fprintf(stderr, "vs_pcl: skipping %s (%s)\n", file.c_str(), r.message.c_str());
     return false;
   }
-  const Matrix3Xf all = cloud.xyz<float>();
-  std::vector<Index> keep;
-  for (Index i = 0; i < all.cols(); ++i)
-    if (is_finite_point(all.col(i)) && all(2, i) < max_z) keep.push_back(i);
   Input in;
   in.name = file;
-  in.pts.resize(3, static_cast<Index>(keep.size()));
-  for (std::size_t j = 0; j < keep.size(); ++j)
-    in.pts.col(static_cast<Index>(j)) = all.col(keep[j]);
+  in.pts = peer::finite_subset(cloud.xyz<float>(), max_z);
   out.push_back(std::move(in));
   return true;
 }

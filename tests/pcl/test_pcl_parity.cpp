@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "bench_common.hpp"
+#include "peers/pcl_bridge.hpp"
 #include "support/catch.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/features/normals.hpp"
@@ -39,6 +40,8 @@
 #include "surfgrasp/segment/euclidean_clusters.hpp"
 
 using namespace surfgrasp;
+using peer::finite_subset;
+using peer::to_pcl;
 
 namespace {
 
@@ -87,21 +90,6 @@ struct TestCloud {
   PclTree::Ptr tree;  // PCL's sorted kd-tree over them (its default search::KdTree)
 };
 
-PclCloud::Ptr to_pcl(const Matrix3Xf& pts) {
-  PclCloud::Ptr c(new PclCloud);
-  c->resize(static_cast<std::size_t>(pts.cols()));
-  for (Index i = 0; i < pts.cols(); ++i) {
-    auto& p = (*c)[static_cast<std::size_t>(i)];
-    p.x = pts(0, i);
-    p.y = pts(1, i);
-    p.z = pts(2, i);
-  }
-  c->width = static_cast<std::uint32_t>(pts.cols());
-  c->height = 1;
-  c->is_dense = true;
-  return c;
-}
-
 TestCloud make_test_cloud(std::string name, Matrix3Xf pts) {
   TestCloud c;
   c.name = std::move(name);
@@ -110,17 +98,6 @@ TestCloud make_test_cloud(std::string name, Matrix3Xf pts) {
   c.tree.reset(new PclTree(true));
   c.tree->setInputCloud(c.pcl);
   return c;
-}
-
-// The finite points with z < max_z, then every stride-th of them.
-Matrix3Xf finite_subset(const Matrix3Xf& in, float max_z, Index stride) {
-  std::vector<Index> keep;
-  for (Index i = 0; i < in.cols(); ++i)
-    if (is_finite_point(in.col(i)) && in(2, i) < max_z) keep.push_back(i);
-  Matrix3Xf out(3, (static_cast<Index>(keep.size()) + stride - 1) / stride);
-  for (Index j = 0; j < out.cols(); ++j)
-    out.col(j) = in.col(keep[static_cast<std::size_t>(j * stride)]);
-  return out;
 }
 
 bool load_real(const std::string& file, float max_z, Index stride, std::vector<TestCloud>& out) {
