@@ -160,6 +160,15 @@ TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]",
     REQUIRE(a.status[i] == b.status[i]);
     if (a.status[i] == PointStatus::ok) CHECK(a.normals.col(i) == b.normals.col(i));
   }
+  // k nearest: the on-demand search bounds each query by the previous one's k-th distance
+  // (triangle inequality) and must still give exactly knn_all's lists.
+  Neighborhoods<S> knn_lists;
+  REQUIRE(tree.knn_all(span, 24, knn_lists) == Status::ok);
+  const Normals<S> c = estimate_normals(span, knn_lists);
+  const Normals<S> d = estimate_normals(span, KnnSearch<S>{tree, 24});
+  REQUIRE(c.valid == d.valid);
+  for (Index i = 0; i < pts.cols(); ++i)
+    if (c.status[i] == PointStatus::ok) CHECK(c.normals.col(i) == d.normals.col(i));
   // A source over another cloud is refused.
   Matrix3X<S> other = pts.leftCols(100);
   CHECK(estimate_normals(make_point_span(other), RadiusSearch<S>{tree, S(0.01)}).result ==

@@ -5,6 +5,9 @@
 /// @file
 /// KdTree: exact k-nearest and radius neighbour search over a PointSpan (nanoflann inside).
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -69,8 +72,11 @@ class KdTree {
   }
 
   /// The `k` nearest points to `query`, nearest first (ties by index), into `out[0..k)`.
-  /// @return the number found: min(k, size()), or 0 for a non-finite query.
-  Index knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out) const;
+  /// Only points with d^2 < `bound_sq` are considered (default: all); a bound that is too
+  /// small shows as a count below min(k, size()).
+  /// @return the number found: min(k, size()) without a bound, or 0 for a non-finite query.
+  Index knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
+            Scalar bound_sq = std::numeric_limits<Scalar>::infinity()) const;
 
   /// Points strictly within `radius` of `query`: at most `cap` of them, the nearest ones, into
   /// `out[0..cap)`: sorted by distance (ties by index) when `sorted`, else in tree order with the
@@ -182,8 +188,23 @@ class NeighborCursor<KnnSearch<Scalar>> {
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
   Index order_size(Index) const { return s_.tree.size(); }
   Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
+  // Consecutive queries in storage order are close: by the triangle inequality the k nearest of
+  // this query lie within (previous k-th distance + step) of it, which bounds the search from
+  // the start. If the bound admits fewer than k points (it cannot, but for rounding), search
+  // again unbounded: the result is always the exact k nearest.
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
-    const Index n = s_.tree.knn(q, s_.k, buf_.data());
+    const Index want = std::min(s_.k, s_.tree.size());
+    Index n = 0;
+    if (have_prev_) {
+      const Scalar reach = std::sqrt(prev_kth_sq_) + (q - prev_q_).norm();
+      n = s_.tree.knn(q, s_.k, buf_.data(), reach * reach * Scalar(1.0001));
+    }
+    if (n < want) n = s_.tree.knn(q, s_.k, buf_.data());
+    have_prev_ = n == s_.k && std::isfinite(buf_[static_cast<std::size_t>(n - 1)].sq_dist);
+    if (have_prev_) {
+      prev_kth_sq_ = buf_[static_cast<std::size_t>(n - 1)].sq_dist;
+      prev_q_ = q;
+    }
     return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
   }
   Index max_count() const { return s_.k; }
@@ -191,6 +212,9 @@ class NeighborCursor<KnnSearch<Scalar>> {
  private:
   KnnSearch<Scalar> s_;
   std::vector<Neighbor<Scalar>> buf_;
+  bool have_prev_ = false;
+  Scalar prev_kth_sq_ = 0;
+  Vector3<Scalar> prev_q_ = Vector3<Scalar>::Zero();
 };
 
 template <class T>

@@ -249,10 +249,10 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
 }
 
 template <class Scalar>
-Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out) const {
+Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
+                          Scalar bound_sq) const {
   if (!index_ || k <= 0 || !is_finite_point(query)) return 0;
-  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k),
-                                     std::numeric_limits<Scalar>::infinity());
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k), bound_sq);
   index_->search(rs, query.data());
   const Index n = static_cast<Index>(rs.size());
   std::sort(out, out + n, detail::NeighborLess{});
