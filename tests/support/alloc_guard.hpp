@@ -37,18 +37,55 @@ class AllocGuard {
 }  // namespace surfgrasp::test
 
 #if defined(SURFGRASP_ALLOC_GUARD_DEFINE)
+// Every replaceable form, so that no allocation reaches another allocator's delete (AddressSanitizer
+// checks that new and delete pair up).
+namespace surfgrasp::test::detail {
+inline void* counted_alloc(std::size_t n, std::size_t align) noexcept {
+  if (allocation_counting()) ++allocation_counter();
+  if (n == 0) n = 1;
+  if (align <= alignof(std::max_align_t)) return std::malloc(n);
+  return std::aligned_alloc(align, (n + align - 1) / align * align);
+}
+}  // namespace surfgrasp::test::detail
+
 void* operator new(std::size_t n) {
-  if (surfgrasp::test::allocation_counting()) ++surfgrasp::test::allocation_counter();
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) {
-  if (surfgrasp::test::allocation_counting()) ++surfgrasp::test::allocation_counter();
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0)) return p;
   throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a))) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a))) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return surfgrasp::test::detail::counted_alloc(n, 0);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return surfgrasp::test::detail::counted_alloc(n, 0);
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a));
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 #endif
