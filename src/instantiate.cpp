@@ -6,6 +6,8 @@
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
+#include "surfgrasp/descriptors/descriptor.hpp"
+#include "surfgrasp/labels/surface_labels.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
 
 namespace surfgrasp {
@@ -21,7 +23,11 @@ namespace surfgrasp {
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Neighborhoods<S>)                                          \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, RadiusSearch<S>)                                           \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, KnnSearch<S>)                                              \
-  template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&);
+  template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&); \
+  template class VoxelGrid<S>;                                                                   \
+  template class VoxelLabeler<S>;                                                                \
+  template Status describe<S>(VoxelLabeler<S>&, PointSpan<S>, PointSpan<S>, DescriptorKind,      \
+                              VoxelLabelParams<S>, Descriptor&);
 
 SURFGRASP_INSTANTIATE(float)
 SURFGRASP_INSTANTIATE(double)

@@ -16,6 +16,11 @@
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
+#include "surfgrasp/labels/voxel_grid.hpp"
+#include "surfgrasp/labels/surface_labels.hpp"
+#include "surfgrasp/descriptors/grsd.hpp"
+#include "surfgrasp/descriptors/gpcsd.hpp"
+#include "surfgrasp/descriptors/descriptor.hpp"
 
 #include "surfgrasp/segment/euclidean_clusters.hpp"
 

@@ -14,3 +14,7 @@ target_include_directories(test_pcl_parity PRIVATE ${PROJECT_SOURCE_DIR}/tests
 # PCL's targets are imported, so their headers are system headers (no -Wall noise). Never
 # -march here: Debian's PCL is built for generic x86-64 and Eigen's alignment must match.
 target_link_libraries(test_pcl_parity PRIVATE ${PCL_LIBRARIES})
+
+surfgrasp_add_test(test_pcl_grsd test_pcl_grsd.cpp)
+target_include_directories(test_pcl_grsd PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/bench)
+target_link_libraries(test_pcl_grsd PRIVATE ${PCL_LIBRARIES})

@@ -1,0 +1,277 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// Voxel grid, voxel labels and the global descriptors on analytic surfaces.
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "support/catch.hpp"
+#include "support/features.hpp"
+#include "surfgrasp/descriptors/descriptor.hpp"
+#include "surfgrasp/sim/shapes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+template <class Scalar>
+Matrix3X<Scalar> sample(const sim::Shape& s, Index n, double noise, std::uint64_t seed) {
+  sim::Rng rng(seed);
+  return sim::sample_surface(s, n, noise, rng).points.cast<Scalar>();
+}
+
+// Normals from 1.5 cm balls (orientation does not matter to the labels).
+template <class Scalar>
+Matrix3X<Scalar> normals_of(const Matrix3X<Scalar>& pts, Scalar radius = Scalar(0.015)) {
+  test::Features<Scalar> f;
+  const Vector3<Scalar> viewpoint = Vector3<Scalar>::Zero();
+  test::compute_normals(pts, radius, viewpoint, f);
+  return f.normals.normals;
+}
+
+template <class Scalar>
+std::map<SurfaceLabel, double> label_fractions(const std::vector<SurfaceLabel>& labels) {
+  std::map<SurfaceLabel, double> f;
+  for (const auto l : labels) f[l] += 1.0 / static_cast<double>(labels.size());
+  return f;
+}
+
+double bin_sum(const TransitionBins& b) {
+  double s = 0;
+  for (const float x : b) s += x;
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("VoxelGrid: cells, centroids and the grid radius search", "[labels][grid]") {
+  const Matrix3Xd pts = sample<double>(sim::Shape::box(0.3, 0.2, 0.1), 5000, 0.0, 7);
+  for (const bool sparse : {false, true}) {
+    Matrix3Xd p = pts;
+    if (sparse) p.col(0) << 500.0, 500.0, 500.0;  // a far point: the bounding box is too big to index densely
+    VoxelGrid<double> grid;
+    REQUIRE(grid.build(make_point_span(p), 0.025) == Status::ok);
+    Index total = 0;
+    for (Index v = 0; v < grid.size(); ++v) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (const Index i : grid.points_of(v)) {
+        CHECK(grid.cell_of(p.col(i)) == grid.cell(v));
+        sum += p.col(i);
+      }
+      total += static_cast<Index>(grid.points_of(v).size());
+      CHECK((grid.centroid(v) - sum / double(grid.points_of(v).size())).norm() < 1e-12);
+      CHECK(grid.find(grid.cell(v)) == v);
+      if (v > 0) {  // increasing linear order: z, then y, then x
+        const Cell& a = grid.cell(v - 1);
+        const Cell& b = grid.cell(v);
+        CHECK(std::make_tuple(a.z(), a.y(), a.x()) < std::make_tuple(b.z(), b.y(), b.x()));
+      }
+    }
+    CHECK(total == p.cols());
+    CHECK(grid.find(Cell(100000, 0, 0)) == -1);
+    // Radius search: the same set as brute force.
+    std::vector<Neighbor<double>> out;
+    for (const Index q : {3, 999, 4000}) {
+      grid.radius(make_point_span(p), p.col(q), 0.03, out);
+      std::vector<Index> got, want;
+      for (const auto& nb : out) got.push_back(nb.index);
+      for (Index i = 0; i < p.cols(); ++i)
+        if ((p.col(i) - p.col(q)).squaredNorm() < 0.03 * 0.03) want.push_back(i);
+      std::sort(got.begin(), got.end());
+      CHECK(got == want);
+    }
+  }
+}
+
+TEST_CASE("VoxelGrid: bad input", "[labels][grid]") {
+  Matrix3Xf p = Matrix3Xf::Constant(3, 4, std::numeric_limits<float>::quiet_NaN());
+  VoxelGrid<float> grid;
+  CHECK(grid.build(make_point_span(p), 0.025f) == Status::empty_input);
+  CHECK(grid.size() == 0);
+  p.col(0) << 0, 0, 0;
+  CHECK(grid.build(make_point_span(p), 0.0f) == Status::invalid_argument);
+  CHECK(grid.build(make_point_span(p), -1.0f) == Status::invalid_argument);
+  CHECK(grid.build(make_point_span(p), std::numeric_limits<float>::quiet_NaN()) == Status::invalid_argument);
+  p.col(1) << 1e9f, 0, 0;  // 4e10 cells along x
+  CHECK(grid.build(make_point_span(p), 0.025f) == Status::invalid_argument);
+  p.col(1) << 0.01f, 0, 0;
+  REQUIRE(grid.build(make_point_span(p), 0.025f) == Status::ok);
+  CHECK(grid.size() == 1);
+  CHECK(grid.points_of(0).size() == 2);
+}
+
+TEST_CASE("label rules: thresholds in order, NaN is corner/noise", "[labels]") {
+  CHECK(label_from_rsd(0.15, 0.2) == SurfaceLabel::planar);
+  CHECK(label_from_rsd(0.03, 0.19) == SurfaceLabel::cylindrical);
+  CHECK(label_from_rsd(0.01, 0.05) == SurfaceLabel::corner_noise);
+  CHECK(label_from_rsd(0.04, 0.06) == SurfaceLabel::spherical);
+  CHECK(label_from_rsd(0.03, 0.12) == SurfaceLabel::edge);
+  CHECK(label_from_rsd(std::nan(""), 0.1) == SurfaceLabel::corner_noise);
+  CHECK(label_from_curvature(2.0, 1.0) == SurfaceLabel::planar);
+  CHECK(label_from_curvature(25.0, 1.0) == SurfaceLabel::cylindrical);
+  CHECK(label_from_curvature(1.0, 25.0) == SurfaceLabel::cylindrical);  // any order
+  CHECK(label_from_curvature(20.0, 18.0) == SurfaceLabel::spherical);
+  CHECK(label_from_curvature(20.0, 10.0) == SurfaceLabel::edge);
+  CHECK(label_from_curvature(90.0, 80.0) == SurfaceLabel::corner_noise);
+  CHECK(label_from_curvature(80.0, 5.0) == SurfaceLabel::edge);
+  CHECK(label_from_curvature(std::nan(""), 1.0) == SurfaceLabel::corner_noise);
+  for (int a = 0; a <= 5; ++a)
+    for (int b = 0; b <= 5; ++b) {
+      CHECK(transition_bin(a, b) == transition_bin(b, a));
+      CHECK(transition_bin(a, b) >= 0);
+      CHECK(transition_bin(a, b) < kGrsdBins);
+    }
+  CHECK(transition_bin(0, 0) == 0);
+  CHECK(transition_bin(0, 5) == 5);
+  CHECK(transition_bin(1, 1) == 6);
+  CHECK(transition_bin(5, 5) == 20);
+}
+
+TEST_CASE("voxel labels on analytic surfaces", "[labels]") {
+  struct Case {
+    const char* name;
+    sim::Shape shape;
+    Index n;
+    SurfaceLabel expect;
+    double min_fraction_rsd;
+    double min_fraction_pc;
+  };
+  const Case cases[] = {
+      {"sphere r=5cm", sim::Shape::sphere(0.05), 8000, SurfaceLabel::spherical, 0.9, 0.9},
+      {"cylinder r=4cm uncapped", sim::Shape::cylinder(0.04, 0.2, false), 10000, SurfaceLabel::cylindrical, 0.9, 0.9},
+      {"plane 30x30cm", sim::Shape::plane(0.3, 0.3), 10000, SurfaceLabel::planar, 0.95, 0.95},
+  };
+  for (const auto& c : cases) {
+    for (const RsdMethod m : {RsdMethod::exact, RsdMethod::pcl}) {
+      INFO(c.name << ", rsd " << (m == RsdMethod::exact ? "exact" : "pcl"));
+      const Matrix3Xd pts = sample<double>(c.shape, c.n, 0.0003, 11);
+      const Matrix3Xd nrm = normals_of(pts);
+      VoxelLabeler<double> labeler;
+      VoxelLabelParams<double> p;
+      p.rsd_method = m;
+      REQUIRE(labeler.label(make_point_span(pts), make_point_span(nrm), p) == Status::ok);
+      const auto fr = label_fractions<double>(labeler.labels().rsd_label);
+      const auto fp = label_fractions<double>(labeler.labels().pc_label);
+      // PCL's biased estimator spreads a sphere's radii (38 / 65 mm at R = 2 cm): its sphere
+      // voxels are partly "edge" by PCL's own thresholds; the exact estimator is not.
+      const double want_rsd = (m == RsdMethod::pcl && c.expect == SurfaceLabel::spherical) ? 0.5 : c.min_fraction_rsd;
+      CHECK(fr.count(c.expect) == 1);
+      CHECK(fr.at(c.expect) >= want_rsd);
+      CHECK(fp.count(c.expect) == 1);
+      CHECK(fp.at(c.expect) >= c.min_fraction_pc);
+    }
+  }
+}
+
+TEST_CASE("descriptors: bin sums, invariance, float vs double", "[labels][descriptor]") {
+  const Eigen::Isometry3d pose = Eigen::Translation3d(0.0, 0.0, 1.0) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY());
+  const Matrix3Xd pts = sample<double>(sim::Shape::cylinder(0.035, 0.12, true, pose), 8000, 0.0005, 5);
+  const Matrix3Xd nrm = normals_of(pts);
+  VoxelLabeler<double> labeler;
+  Descriptor g, pc;
+  REQUIRE(describe(labeler, make_point_span(pts), make_point_span(nrm), DescriptorKind::grsd, {}, g) == Status::ok);
+  REQUIRE(describe(labeler, make_point_span(pts), make_point_span(nrm), DescriptorKind::gpcsd, {}, pc) == Status::ok);
+  const Index V = g.voxels;
+  REQUIRE(V > 10);
+  CHECK(pc.voxels == V);
+
+  SECTION("bin sums: 26 V + the diagonal; the (empty, empty) bin is 0; GPCSD counts sum to <= V") {
+    for (const Descriptor* d : {&g, &pc}) {
+      TransitionBins t{};
+      std::copy_n(d->bins.begin(), kGrsdBins, t.begin());
+      double diag = 0;
+      for (int i = 0; i < 5; ++i) diag += t[static_cast<std::size_t>(transition_bin(i, i))] / 2.0;
+      CHECK(bin_sum(t) == Approx(26.0 * V + diag));
+      CHECK(t[20] == 0.0f);
+    }
+    CHECK(pc.bins[21] + pc.bins[22] + pc.bins[23] <= float(V));
+    CHECK(pc.bins[22] > pc.bins[23]);  // a cylinder: more cylindrical than spherical voxels
+    std::array<float, kMaxDescriptorBins> x{};
+    network_input(pc, x.data());
+    double s = 0;
+    for (int b = 0; b < kGrsdBins; ++b) s += x[static_cast<std::size_t>(b)];
+    CHECK(s == Approx(1.0));
+  }
+
+  SECTION("point order does not matter") {
+    std::vector<Index> perm(static_cast<std::size_t>(pts.cols()));
+    std::iota(perm.begin(), perm.end(), 0);
+    std::mt19937 gen(3);
+    std::shuffle(perm.begin(), perm.end(), gen);
+    Matrix3Xd pp(3, pts.cols()), nn(3, pts.cols());
+    for (Index i = 0; i < pts.cols(); ++i) {
+      pp.col(i) = pts.col(perm[static_cast<std::size_t>(i)]);
+      nn.col(i) = nrm.col(perm[static_cast<std::size_t>(i)]);
+    }
+    Descriptor g2;
+    REQUIRE(describe(labeler, make_point_span(pp), make_point_span(nn), DescriptorKind::grsd, {}, g2) == Status::ok);
+    CHECK(g2.bins == g.bins);
+  }
+
+  SECTION("a translation by whole voxels gives the same descriptor") {
+    Matrix3Xd moved = pts;
+    moved.row(0).array() += 0.025 * 8;
+    moved.row(2).array() -= 0.025 * 4;
+    Descriptor g2;
+    REQUIRE(describe(labeler, make_point_span(moved), make_point_span(nrm), DescriptorKind::grsd, {}, g2) == Status::ok);
+    for (int b = 0; b < kGrsdBins; ++b) CHECK(g2.bins[static_cast<std::size_t>(b)] == Approx(g.bins[static_cast<std::size_t>(b)]).margin(2));
+  }
+
+  SECTION("rotation: the label mix is stable (the grid is axis-aligned, so bins move a little)") {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(1.1, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    const Matrix3Xd rp = R * pts;
+    const Matrix3Xd rn = R * nrm;
+    REQUIRE(labeler.label(make_point_span(pts), make_point_span(nrm), {}) == Status::ok);
+    const auto a = label_fractions<double>(labeler.labels().rsd_label);
+    REQUIRE(labeler.label(make_point_span(rp), make_point_span(rn), {}) == Status::ok);
+    const auto b = label_fractions<double>(labeler.labels().rsd_label);
+    for (const auto& [label, frac] : a) {
+      const double other = b.count(label) ? b.at(label) : 0.0;
+      CHECK(std::abs(other - frac) < 0.15);
+    }
+  }
+
+  SECTION("float and double agree") {
+    const Matrix3Xf pf = pts.cast<float>();
+    const Matrix3Xf nf = nrm.cast<float>();
+    VoxelLabeler<float> lf;
+    Descriptor gf;
+    REQUIRE(describe(lf, make_point_span(pf), make_point_span(nf), DescriptorKind::grsd, {}, gf) == Status::ok);
+    CHECK(gf.voxels == V);
+    double l1 = 0, total = 0;
+    for (int b = 0; b < kGrsdBins; ++b) {
+      l1 += std::abs(gf.bins[static_cast<std::size_t>(b)] - g.bins[static_cast<std::size_t>(b)]);
+      total += g.bins[static_cast<std::size_t>(b)];
+    }
+    CHECK(l1 <= 0.02 * total);
+  }
+}
+
+TEST_CASE("voxel labels: bad input", "[labels]") {
+  VoxelLabeler<float> labeler;
+  Matrix3Xf pts = Matrix3Xf::Random(3, 100) * 0.05f;
+  Matrix3Xf nrm = Matrix3Xf::Constant(3, 100, std::numeric_limits<float>::quiet_NaN());
+  Descriptor d;
+  SECTION("NaN normals: every voxel corner/noise, NaN estimates") {
+    REQUIRE(labeler.label(make_point_span(pts), make_point_span(nrm), {}) == Status::ok);
+    for (std::size_t v = 0; v < labeler.labels().rsd_label.size(); ++v) {
+      CHECK(labeler.labels().rsd_label[v] == SurfaceLabel::corner_noise);
+      CHECK(std::isnan(labeler.labels().r_min[v]));
+      CHECK(std::isnan(labeler.labels().k1[v]));
+    }
+  }
+  SECTION("mismatched normals, bad parameters, empty cloud") {
+    Matrix3Xf fewer = nrm.leftCols(50);
+    CHECK(labeler.label(make_point_span(pts), make_point_span(fewer), {}) == Status::invalid_argument);
+    VoxelLabelParams<float> p;
+    p.radius = 0;
+    CHECK(labeler.label(make_point_span(pts), make_point_span(nrm), p) == Status::invalid_argument);
+    p = {};
+    p.voxel = -1;
+    CHECK(describe(labeler, make_point_span(pts), make_point_span(nrm), DescriptorKind::grsd, p, d) == Status::invalid_argument);
+    CHECK(d.voxels == 0);
+    Matrix3Xf none(3, 0);
+    CHECK(describe(labeler, make_point_span(none), make_point_span(none), DescriptorKind::gpcsd, {}, d) == Status::empty_input);
+  }
+}
