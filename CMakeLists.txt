@@ -55,6 +55,8 @@ add_library(surfgrasp STATIC
   src/instantiate.cpp
   src/sim/kinect.cpp
   src/sim/shapes.cpp
+  src/sim/implicit.cpp
+  src/sim/objects.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
 set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)

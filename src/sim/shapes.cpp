@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "implicit.hpp"
+
 namespace surfgrasp::sim {
 namespace {
 
@@ -13,6 +15,10 @@ constexpr double kPi = 3.141592653589793238462643383279502884;
 
 // A uniform point and its normal on the shape, in the shape's frame.
 void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d& n) {
+  if (s.implicit()) {
+    detail::implicit_sample(s, rng, p, n);
+    return;
+  }
   switch (s.type) {
     case ShapeType::plane:
       p = Eigen::Vector3d(rng.uniform(-0.5, 0.5) * s.size.x(), rng.uniform(-0.5, 0.5) * s.size.y(), 0.0);
@@ -63,6 +69,7 @@ void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d&
       }
       return;
     }
+    default: return;  // implicit shapes: handled above
   }
 }
 
@@ -80,6 +87,7 @@ bool smallest_root(double a, double b, double c, double t_min, double& t) {
 bool intersect_local(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                      double t_min, double& t, Eigen::Vector3d& n) {
   constexpr double inf = std::numeric_limits<double>::infinity();
+  if (s.implicit()) return detail::implicit_intersect(s, o, d, t_min, t, n);
   switch (s.type) {
     case ShapeType::plane: {
       if (d.z() == 0.0) return false;
@@ -155,6 +163,7 @@ bool intersect_local(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vect
       n(axis) = p(axis) > 0.0 ? 1.0 : -1.0;
       return true;
     }
+    default: return false;  // implicit shapes: handled above
   }
   return false;
 }
@@ -174,7 +183,97 @@ Shape Shape::box(double sx, double sy, double sz, const Eigen::Isometry3d& pose)
   return Shape{ShapeType::box, Eigen::Vector3d(sx, sy, sz), pose, false};
 }
 
+Shape Shape::rounded_box(double sx, double sy, double sz, double rounding, const Eigen::Isometry3d& pose) {
+  Shape s{ShapeType::rounded_box, Eigen::Vector3d(sx, sy, sz), pose, false};
+  s.rounding = rounding;
+  return s;
+}
+Shape Shape::ellipsoid(double a, double b, double c, const Eigen::Isometry3d& pose) {
+  return Shape{ShapeType::ellipsoid, Eigen::Vector3d(a, b, c), pose, false};
+}
+Shape Shape::revolved(std::vector<Eigen::Vector2d> profile, const Eigen::Isometry3d& pose) {
+  Shape s{ShapeType::revolved, Eigen::Vector3d::Zero(), pose, false};
+  s.profile = std::move(profile);
+  return s;
+}
+
+double Shape::bounding_radius() const {
+  switch (type) {
+    case ShapeType::plane: return 0.5 * std::hypot(size.x(), size.y());
+    case ShapeType::sphere: return size.x();
+    case ShapeType::cylinder: return std::hypot(size.x(), size.y() / 2);
+    case ShapeType::box: return (size / 2).norm();
+    default: return detail::implicit_bounding_radius(*this);
+  }
+}
+
+double signed_distance(const Shape& shape, const Eigen::Vector3d& p_world) {
+  const Eigen::Vector3d p = shape.T_world_shape.inverse() * p_world;
+  switch (shape.type) {
+    case ShapeType::plane: {
+      const Eigen::Vector2d q(std::max(std::abs(p.x()) - shape.size.x() / 2, 0.0),
+                              std::max(std::abs(p.y()) - shape.size.y() / 2, 0.0));
+      return std::hypot(q.norm(), p.z());
+    }
+    case ShapeType::sphere: return p.norm() - shape.size.x();
+    case ShapeType::cylinder: {
+      const double dr = std::hypot(p.x(), p.y()) - shape.size.x();
+      const double dz = std::abs(p.z()) - shape.size.y() / 2;
+      if (!shape.capped) return dz <= 0.0 ? std::abs(dr) : std::hypot(dr, dz);
+      return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0)) + std::min(std::max(dr, dz), 0.0);
+    }
+    case ShapeType::box: {
+      const Eigen::Vector3d q = p.cwiseAbs() - shape.size / 2;
+      return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+    }
+    default: return detail::implicit_distance(shape, p);
+  }
+}
+
+std::vector<Eigen::Vector2d> round_profile(const std::vector<Eigen::Vector2d>& poly, double radius, int segments) {
+  std::vector<Eigen::Vector2d> out;
+  const std::size_t n = poly.size();
+  if (n < 3 || !(radius > 0.0) || segments < 1) return poly;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& prev = poly[(i + n - 1) % n];
+    const Eigen::Vector2d& cur = poly[i];
+    const Eigen::Vector2d& next = poly[(i + 1) % n];
+    if (cur.x() <= 0.0) {  // on the axis: keep sharp
+      out.push_back(cur);
+      continue;
+    }
+    const Eigen::Vector2d a = (prev - cur).normalized();
+    const Eigen::Vector2d b = (next - cur).normalized();
+    const double cos_t = std::clamp(a.dot(b), -1.0, 1.0);
+    const double theta = std::acos(cos_t);  // interior angle at the corner
+    if (theta > kPi - 1e-6) {
+      out.push_back(cur);
+      continue;
+    }
+    // Tangent length for a fillet of `radius`, clipped to half the shorter edge.
+    double tl = radius / std::tan(theta / 2);
+    const double lim = 0.5 * std::min((prev - cur).norm(), (next - cur).norm());
+    const double r = tl > lim ? radius * lim / tl : radius;
+    tl = std::min(tl, lim);
+    const Eigen::Vector2d p0 = cur + tl * a;
+    const Eigen::Vector2d p1 = cur + tl * b;
+    const Eigen::Vector2d bis = (a + b).normalized();
+    const Eigen::Vector2d centre = cur + bis * (r / std::sin(theta / 2));
+    const double a0 = std::atan2(p0.y() - centre.y(), p0.x() - centre.x());
+    double a1 = std::atan2(p1.y() - centre.y(), p1.x() - centre.x());
+    double sweep = a1 - a0;
+    while (sweep > kPi) sweep -= 2 * kPi;
+    while (sweep < -kPi) sweep += 2 * kPi;
+    for (int k = 0; k <= segments; ++k) {
+      const double ang = a0 + sweep * k / segments;
+      out.emplace_back(centre.x() + r * std::cos(ang), centre.y() + r * std::sin(ang));
+    }
+  }
+  return out;
+}
+
 double Shape::area() const {
+  if (implicit()) return std::numeric_limits<double>::quiet_NaN();
   switch (type) {
     case ShapeType::plane: return size.x() * size.y();
     case ShapeType::sphere: return 4.0 * kPi * size.x() * size.x();
@@ -182,6 +281,7 @@ double Shape::area() const {
       return 2.0 * kPi * size.x() * size.y() + (capped ? 2.0 * kPi * size.x() * size.x() : 0.0);
     case ShapeType::box:
       return 2.0 * (size.x() * size.y() + size.x() * size.z() + size.y() * size.z());
+    default: break;
   }
   return 0.0;
 }
