@@ -57,6 +57,9 @@ add_library(surfgrasp STATIC
   src/sim/shapes.cpp
   src/sim/implicit.cpp
   src/sim/objects.cpp
+  src/sim/dataset.cpp
+  src/classify/model_io.cpp
+  src/classify/train.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
 set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)

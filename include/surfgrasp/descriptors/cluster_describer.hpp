@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// From the raw points of one object cluster to its GRSD and GPCSD: normals (radius
+/// neighbourhoods over a kd-tree, facing the sensor), voxel labels, transition histograms. One
+/// ClusterDescriber keeps the tree, the normals and the labeler between clusters.
+
+#include "surfgrasp/descriptors/descriptor.hpp"
+#include "surfgrasp/features/normals.hpp"
+
+namespace surfgrasp {
+
+/// Everything that fixes a descriptor: a model is trained with one set and must be fed the same.
+struct DescriptorSettings {
+  double voxel = 0.025;           ///< voxel edge (m), the paper's 2.5 cm
+  double radius = 0.025;          ///< per-voxel RSD / curvature neighbourhood (m)
+  double normals_radius = 0.02;   ///< normal estimation neighbourhood (m)
+  RsdMethod rsd_method = RsdMethod::exact;
+
+  template <class Scalar>
+  VoxelLabelParams<Scalar> label_params() const {
+    VoxelLabelParams<Scalar> p;
+    p.voxel = static_cast<Scalar>(voxel);
+    p.radius = static_cast<Scalar>(radius);
+    p.rsd_method = rsd_method;
+    return p;
+  }
+};
+
+template <class Scalar>
+class ClusterDescriber {
+ public:
+  /// Compute the normals of `points` (facing `viewpoint`, the sensor) and both descriptors.
+  /// @return ok, or why not: empty_input (no finite point), invalid_argument (bad settings).
+  [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings,
+                                Descriptor& grsd_out, Descriptor& gpcsd_out,
+                                const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+    grsd_out = Descriptor{};
+    gpcsd_out = Descriptor{};
+    gpcsd_out.kind = DescriptorKind::gpcsd;
+    if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
+    const Status s = normals(points, settings, viewpoint);
+    if (s != Status::ok) return s;
+    VoxelLabelParams<Scalar> p = settings.template label_params<Scalar>();
+    p.compute = LabelSet::both;
+    const Status l = labeler_.label(points, make_point_span(normals_), p);
+    if (l != Status::ok) return l;
+    grsd_out.voxels = gpcsd_out.voxels = labeler_.size();
+    const TransitionBins g = grsd(labeler_);
+    const GpcsdBins c = gpcsd(labeler_);
+    std::copy(g.begin(), g.end(), grsd_out.bins.begin());
+    std::copy(c.begin(), c.end(), gpcsd_out.bins.begin());
+    return Status::ok;
+  }
+
+  /// One descriptor only (computes only the estimates it needs).
+  [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
+                                Descriptor& out, const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+    out = Descriptor{};
+    out.kind = kind;
+    if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
+    const Status s = normals(points, settings, viewpoint);
+    if (s != Status::ok) return s;
+    return surfgrasp::describe(labeler_, points, make_point_span(normals_), kind,
+                               settings.template label_params<Scalar>(), out);
+  }
+
+  const VoxelLabeler<Scalar>& labeler() const { return labeler_; }
+  const Matrix3X<Scalar>& last_normals() const { return normals_; }
+
+ private:
+  Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint) {
+    const Status b = tree_.build(points);
+    if (b != Status::ok) return b;
+    const Index n = static_cast<Index>(points.cols());
+    normals_.resize(3, n);
+    curvature_.resize(n);
+    status_.resize(static_cast<std::size_t>(n));
+    NormalParams<Scalar> np;
+    np.viewpoint = viewpoint;
+    RadiusSearch<Scalar> src{tree_, static_cast<Scalar>(settings.normals_radius)};
+    const BatchResult r = estimate_normals(points, src, np, make_mutable_point_span(normals_),
+                                           curvature_, Span<PointStatus>(status_));
+    return r.status;
+  }
+
+  KdTree<Scalar> tree_;
+  Matrix3X<Scalar> normals_;
+  VectorX<Scalar> curvature_;
+  std::vector<PointStatus> status_;
+  VoxelLabeler<Scalar> labeler_;
+};
+
+}  // namespace surfgrasp
