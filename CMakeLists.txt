@@ -47,6 +47,13 @@ target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanof
 
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp @ONLY)
 
+# The shipped MLP weights, compiled in (an embedded user needs no file system).
+file(READ ${PROJECT_SOURCE_DIR}/models/grsd.txt SURFGRASP_MODEL_GRSD)
+file(READ ${PROJECT_SOURCE_DIR}/models/gpcsd.txt SURFGRASP_MODEL_GPCSD)
+configure_file(cmake/builtin_models.cpp.in ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/models/grsd.txt ${PROJECT_SOURCE_DIR}/models/gpcsd.txt)
+
 # --- surfgrasp::surfgrasp: headers + the compiled parts ----------------------------------------
 add_library(surfgrasp STATIC
   src/io/cloud.cpp
@@ -60,6 +67,7 @@ add_library(surfgrasp STATIC
   src/sim/dataset.cpp
   src/classify/model_io.cpp
   src/classify/train.cpp
+  ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
 set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)
@@ -91,6 +99,7 @@ endif()
 if(SURFGRASP_INSTALL)
   set(SURFGRASP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/surfgrasp)
   install(DIRECTORY include/surfgrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/surfgrasp/models)
   install(FILES ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfgrasp)
   install(TARGETS surfgrasp_headers surfgrasp EXPORT surfgraspTargets

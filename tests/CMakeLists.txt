@@ -31,9 +31,10 @@ surfgrasp_add_test(test_rsd features/test_rsd.cpp)
 surfgrasp_add_test(test_principal_curvature features/test_principal_curvature.cpp)
 surfgrasp_add_test(test_features_real_data features/test_real_data.cpp)
 surfgrasp_add_test(test_clusters segment/test_euclidean_clusters.cpp)
-surfgrasp_add_test(test_sim sim/test_sim.cpp)
+surfgrasp_add_test(test_sim sim/test_sim.cpp sim/test_objects.cpp)
 surfgrasp_add_test(test_io io/test_pcd.cpp io/test_ply.cpp)
 surfgrasp_add_test(test_labels labels/test_labels.cpp)
+surfgrasp_add_test(test_mlp classify/test_mlp.cpp)
 
 if(SURFGRASP_BUILD_CLI)
   # The command-line contract, end to end (JSON keys, CSV rows, exit codes).

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -158,6 +159,15 @@ ModelResult parse_model(std::string_view text, std::string_view name, MlpModel& 
   if (w == "exact") m.settings.rsd_method = RsdMethod::exact;
   else if (w == "pcl") m.settings.rsd_method = RsdMethod::pcl;
   else return p.fail("unknown rsd_method '" + std::string(w) + "' (exact or pcl)"), p.err;
+  RsdLabelRules& rr = m.settings.rsd_rules;
+  PcLabelRules& pr = m.settings.pc_rules;
+  if (!p.key("rsd_rules") || !p.number(rr.plane_min_radius, "rsd_rules") || !p.number(rr.cylinder_min_radius, "rsd_rules") ||
+      !p.number(rr.noise_max_radius, "rsd_rules") || !p.number(rr.sphere_max_spread, "rsd_rules"))
+    return p.err;
+  if (!p.key("pc_rules") || !p.number(pr.plane_max_k1, "pc_rules") || !p.number(pr.noise_min_k2, "pc_rules") ||
+      !p.number(pr.edge_min_k1, "pc_rules") || !p.number(pr.cylinder_max_ratio, "pc_rules") ||
+      !p.number(pr.sphere_min_ratio, "pc_rules"))
+    return p.err;
   auto mean = m.mean.head(m.inputs);
   auto inv_std = m.inv_std.head(m.inputs);
   if (!p.floats("mean", mean, m.inputs, 1) || !p.floats("inv_std", inv_std, m.inputs, 1)) return p.err;
@@ -194,6 +204,13 @@ std::string format_model(const MlpModel& m) {
   s += "voxel"; num(m.settings.voxel); s += "\nradius"; num(m.settings.radius);
   s += "\nnormals_radius"; num(m.settings.normals_radius);
   s += std::string("\nrsd_method ") + (m.settings.rsd_method == RsdMethod::pcl ? "pcl" : "exact") + "\n";
+  const RsdLabelRules& rr = m.settings.rsd_rules;
+  const PcLabelRules& pr = m.settings.pc_rules;
+  s += "# plane_min_radius cylinder_min_radius noise_max_radius sphere_max_spread (m)\nrsd_rules";
+  for (const double v : {rr.plane_min_radius, rr.cylinder_min_radius, rr.noise_max_radius, rr.sphere_max_spread}) num(v);
+  s += "\n# plane_max_k1 noise_min_k2 edge_min_k1 (1/m) cylinder_max_ratio sphere_min_ratio\npc_rules";
+  for (const double v : {pr.plane_max_k1, pr.noise_min_k2, pr.edge_min_k1, pr.cylinder_max_ratio, pr.sphere_min_ratio}) num(v);
+  s += "\n";
   s += "mean";
   for (int i = 0; i < m.inputs; ++i) num(m.mean(i));
   s += "\ninv_std";
@@ -223,6 +240,34 @@ ModelResult save_model(const std::string& path, const MlpModel& m) {
   out.close();
   if (!out) return ModelResult{false, path + ": write error"};
   return ModelResult{};
+}
+
+}  // namespace surfgrasp
+
+namespace surfgrasp {
+namespace detail {
+extern const std::string_view kBuiltinGrsdModel;
+extern const std::string_view kBuiltinGpcsdModel;
+}  // namespace detail
+
+std::string_view builtin_model_text(DescriptorKind kind) {
+  return kind == DescriptorKind::grsd ? detail::kBuiltinGrsdModel : detail::kBuiltinGpcsdModel;
+}
+
+const MlpModel& builtin_model(DescriptorKind kind) {
+  // Parsed once; the texts are tested (tests/classify), so a failure is a broken build.
+  static const auto parse = [](DescriptorKind k, const char* name) {
+    MlpModel m;
+    const ModelResult r = parse_model(builtin_model_text(k), name, m);
+    if (!r) {
+      std::fprintf(stderr, "surfgrasp: built-in model: %s\n", r.message.c_str());
+      std::abort();
+    }
+    return m;
+  };
+  static const MlpModel grsd = parse(DescriptorKind::grsd, "<built-in grsd model>");
+  static const MlpModel gpcsd = parse(DescriptorKind::gpcsd, "<built-in gpcsd model>");
+  return kind == DescriptorKind::grsd ? grsd : gpcsd;
 }
 
 }  // namespace surfgrasp

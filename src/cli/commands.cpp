@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "commands.hpp"
+#include "util.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,18 +20,6 @@
 
 namespace surfgrasp::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-io::Cloud load(const std::string& path) {
-  io::Cloud c;
-  if (const io::IoResult r = io::read_cloud(path, c); !r) throw CommandError{r.message};
-  if (!c.has_xyz()) throw CommandError{path + ": the cloud has no x, y, z fields"};
-  return c;
-}
 
 Vector3<float> parse_xyz(const std::string& s, const char* what) {
   std::istringstream in(s);
@@ -66,15 +55,6 @@ double mean_of(const Vec& v) {
   return n ? s / static_cast<double>(n) : std::nan("");
 }
 
-// JSON has no NaN: undefined figures are null.
-nlohmann::json number_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
-void check(Status s, const std::string& what) {
-  if (s != Status::ok) throw CommandError{what + ": " + to_string(s)};
-}
-
 void write_csv(const std::string& path, PointSpan<float> pts, const Normals<float>& n,
                const Rsd<float>& r, const PrincipalCurvatures<float>& pc) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
@@ -96,7 +76,7 @@ void write_csv(const std::string& path, PointSpan<float> pts, const Normals<floa
 }  // namespace
 
 int run_features(const FeaturesOptions& o) {
-  const io::Cloud cloud = o.cloud.empty() ? demo_cloud() : load(o.cloud);
+  const io::Cloud cloud = o.cloud.empty() ? demo_cloud() : load_cloud(o.cloud);
   const Matrix3Xf pts = cloud.xyz<float>();
   const PointSpan<float> span = make_point_span(pts);
   const Vector3<float> vp = parse_xyz(o.viewpoint, "--viewpoint");
@@ -163,7 +143,7 @@ int run_features(const FeaturesOptions& o) {
 }
 
 int run_clusters(const ClustersOptions& o) {
-  const io::Cloud cloud = load(o.cloud);
+  const io::Cloud cloud = load_cloud(o.cloud);
   const Matrix3Xf pts = cloud.xyz<float>();
   const PointSpan<float> span = make_point_span(pts);
   KdTree<float> tree;

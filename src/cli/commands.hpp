@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -36,6 +37,47 @@ struct ClustersOptions {
   int max_size = 2147483647;
 };
 
+/// Descriptor options shared by `describe`, `classify` and `train`.
+struct DescriptorOptions {
+  std::optional<double> voxel, radius, normals_radius;
+  std::optional<std::string> rsd_method;
+};
+
+/// Options of `surfgrasp describe`.
+struct DescribeOptions {
+  std::string cluster;
+  std::string descriptor = "grsd";
+  DescriptorOptions d;
+};
+
+/// Options of `surfgrasp classify`.
+struct ClassifyOptions {
+  std::vector<std::string> clusters;
+  std::optional<std::string> descriptor;
+  std::string model;  ///< empty: the built-in model
+};
+
+/// Options of `surfgrasp train`.
+struct TrainOptions {
+  std::string descriptor = "both";  ///< grsd | gpcsd | both
+  int views = 60;                   ///< captures per family and distance
+  std::uint64_t seed = 1;
+  std::string out_dir = "models";
+  std::string report;               ///< markdown report path (empty: none)
+  std::string png_dir;              ///< confusion-matrix PNGs (default: beside the report)
+  DescriptorOptions d;
+};
+
+/// Options of `surfgrasp render`.
+struct RenderOptions {
+  std::vector<std::string> families;  ///< empty: every family
+  int count = 1;                      ///< captures per family
+  double distance = 1.25;
+  std::optional<double> elevation, azimuth;  ///< default: random per capture
+  std::uint64_t seed = 1;
+  std::string out_dir;
+};
+
 /// Thrown by commands for a user-facing error (bad file, bad option); main prints it.
 struct CommandError {
   std::string message;
@@ -43,6 +85,10 @@ struct CommandError {
 
 int run_features(const FeaturesOptions& o);
 int run_clusters(const ClustersOptions& o);
+int run_describe(const DescribeOptions& o);
+int run_classify(const ClassifyOptions& o);
+int run_train(const TrainOptions& o);
+int run_render(const RenderOptions& o);
 
 /// The built-in simulated table-top frame (organized 640x480, camera frame) used when no cloud
 /// is given.

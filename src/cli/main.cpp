@@ -7,6 +7,19 @@
 #include "commands.hpp"
 #include "surfgrasp/version.hpp"
 
+namespace {
+
+void add_descriptor_options(CLI::App* cmd, surfgrasp::cli::DescriptorOptions& d) {
+  cmd->add_option("--voxel", d.voxel, "voxel edge (m, default 0.025)")->check(CLI::PositiveNumber);
+  cmd->add_option("--radius", d.radius, "per-voxel RSD / curvature radius (m, default 0.025)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--normals-radius", d.normals_radius, "normals neighbourhood radius (m, default 0.02)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--rsd-method", d.rsd_method, "exact (default) or pcl")->check(CLI::IsMember({"exact", "pcl"}));
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace surfgrasp::cli;
   CLI::App app{"surfgrasp: surface geometry of point clouds for grasping"};
@@ -52,6 +65,42 @@ int main(int argc, char** argv) {
   clusters->add_option("--max-size", co.max_size, "largest cluster kept (default unlimited)")
       ->check(CLI::NonNegativeNumber);
 
+  DescribeOptions dso;
+  auto* describe = app.add_subcommand("describe", "the global descriptor (GRSD or GPCSD) of one object cluster");
+  describe->add_option("CLUSTER", dso.cluster, "PCD or PLY file of one object")->required();
+  describe->add_option("--descriptor", dso.descriptor, "grsd (default) or gpcsd")
+      ->check(CLI::IsMember({"grsd", "gpcsd"}));
+  add_descriptor_options(describe, dso.d);
+
+  ClassifyOptions clo;
+  auto* classify = app.add_subcommand("classify", "box / cylinder / sphere of each cluster file (one JSON line each)");
+  classify->add_option("CLUSTER", clo.clusters, "PCD or PLY files, one object each")->required();
+  classify->add_option("--descriptor", clo.descriptor, "grsd (default) or gpcsd")
+      ->check(CLI::IsMember({"grsd", "gpcsd"}));
+  classify->add_option("--model", clo.model, "model file (default: the built-in model of the descriptor)");
+
+  TrainOptions to;
+  auto* train = app.add_subcommand("train", "train the MLP on simulated objects; reproduces models/*.txt");
+  train->add_option("--descriptor", to.descriptor, "grsd, gpcsd or both (default)")
+      ->check(CLI::IsMember({"grsd", "gpcsd", "both"}));
+  train->add_option("--views", to.views, "captures per family and distance (default 60)")->check(CLI::Range(1, 100000));
+  train->add_option("--seed", to.seed, "seed of the data and the training (default 1)");
+  train->add_option("--out-dir", to.out_dir, "where the models go (default models)");
+  train->add_option("--report", to.report, "write the classification report (markdown) here");
+  train->add_option("--png-dir", to.png_dir, "confusion-matrix PNGs (default: the report's folder)");
+  add_descriptor_options(train, to.d);
+
+  RenderOptions ro;
+  auto* render = app.add_subcommand("render", "simulated Kinect captures of household objects on a table, to PCD");
+  render->add_option("--family", ro.families, "object families (default: all)");
+  render->add_option("--count", ro.count, "captures per family (default 1)")->check(CLI::Range(1, 1000000));
+  render->add_option("--distance", ro.distance, "camera to object (m, default 1.25)")->check(CLI::Range(0.6, 3.5));
+  render->add_option("--elevation", ro.elevation, "camera elevation (rad, default random in [0.35, 1.05])")
+      ->check(CLI::Range(0.0, 1.57));
+  render->add_option("--azimuth", ro.azimuth, "camera azimuth (rad, default random)");
+  render->add_option("--seed", ro.seed, "seed (default 1)");
+  render->add_option("--out-dir", ro.out_dir, "output folder (PCD per capture + truth.json)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,6 +109,10 @@ int main(int argc, char** argv) {
   try {
     if (features->parsed()) return run_features(fo);
     if (clusters->parsed()) return run_clusters(co);
+    if (describe->parsed()) return run_describe(dso);
+    if (classify->parsed()) return run_classify(clo);
+    if (train->parsed()) return run_train(to);
+    if (render->parsed()) return run_render(ro);
   } catch (const CommandError& e) {
     std::fprintf(stderr, "surfgrasp: %s\n", e.message.c_str());
     return 1;

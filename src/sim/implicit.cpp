@@ -106,10 +106,20 @@ bool implicit_intersect(const Shape& s, const Eigen::Vector3d& o, const Eigen::V
   constexpr double kHit = 1e-6;
   constexpr int kMaxSteps = 400;
   for (int step = 0; step < kMaxSteps && t <= t_end; ++step) {
-    const Eigen::Vector3d p = o + t * d;
-    const double f = implicit_distance(s, p);
+    const double f = implicit_distance(s, o + t * d);
     if (f < kHit) {
       if (f < -kHit) return false;  // the ray starts inside the solid: no visible surface
+      // Sphere tracing stops within kHit of the surface, which at grazing incidence is up to
+      // kHit / cos(incidence) along the ray: polish the root with Newton steps on f(t).
+      for (int it = 0; it < 4; ++it) {
+        const double h = 1e-7;
+        const double fd = (implicit_distance(s, o + (t + h) * d) - implicit_distance(s, o + (t - h) * d)) / (2 * h);
+        const double ft = implicit_distance(s, o + t * d);
+        if (!(fd < -1e-3) || std::abs(ft) < 1e-12) break;
+        const double step = std::clamp(-ft / fd, -1e-3, 1e-3);
+        t += step;
+      }
+      const Eigen::Vector3d p = o + t * d;
       t_out = t / dn;
       n = implicit_normal(s, p);
       if (n.dot(d) > 0.0 && s.type == ShapeType::revolved) n = -n;

@@ -18,6 +18,8 @@ struct DescriptorSettings {
   double radius = 0.025;          ///< per-voxel RSD / curvature neighbourhood (m)
   double normals_radius = 0.02;   ///< normal estimation neighbourhood (m)
   RsdMethod rsd_method = RsdMethod::exact;
+  RsdLabelRules rsd_rules{};      ///< GRSD's voxel labels
+  PcLabelRules pc_rules{};        ///< GPCSD's voxel labels
 
   template <class Scalar>
   VoxelLabelParams<Scalar> label_params() const {
@@ -25,6 +27,8 @@ struct DescriptorSettings {
     p.voxel = static_cast<Scalar>(voxel);
     p.radius = static_cast<Scalar>(radius);
     p.rsd_method = rsd_method;
+    p.rsd_rules = rsd_rules;
+    p.pc_rules = pc_rules;
     return p;
   }
 };
