@@ -2,3 +2,5 @@
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 add_executable(rsd_accuracy rsd_accuracy.cpp)
 target_link_libraries(rsd_accuracy PRIVATE surfgrasp::surfgrasp)
+add_executable(pc_thresholds pc_thresholds.cpp)
+target_link_libraries(pc_thresholds PRIVATE surfgrasp::surfgrasp)

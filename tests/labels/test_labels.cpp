@@ -112,7 +112,8 @@ TEST_CASE("label rules: thresholds in order, NaN is corner/noise", "[labels]") {
   CHECK(label_from_curvature(25.0, 1.0) == SurfaceLabel::cylindrical);
   CHECK(label_from_curvature(1.0, 25.0) == SurfaceLabel::cylindrical);  // any order
   CHECK(label_from_curvature(20.0, 18.0) == SurfaceLabel::spherical);
-  CHECK(label_from_curvature(20.0, 10.0) == SurfaceLabel::edge);
+  CHECK(label_from_curvature(20.0, 9.0) == SurfaceLabel::edge);
+  CHECK(label_from_curvature(20.0, 10.0) == SurfaceLabel::edge);  // ratio 0.5 is not above 0.5
   CHECK(label_from_curvature(90.0, 80.0) == SurfaceLabel::corner_noise);
   CHECK(label_from_curvature(80.0, 5.0) == SurfaceLabel::edge);
   CHECK(label_from_curvature(std::nan(""), 1.0) == SurfaceLabel::corner_noise);

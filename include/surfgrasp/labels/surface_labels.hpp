@@ -71,13 +71,15 @@ constexpr SurfaceLabel label_from_rsd(double r_min, double r_max, const RsdLabel
   return SurfaceLabel::edge;
 }
 
-/// Principal-curvature thresholds on kappa_1 >= kappa_2 (1/m), tested in this order.
+/// Principal-curvature thresholds on kappa_1 >= kappa_2 (1/m), tested in this order. The
+/// defaults sit between the quantiles of the curvatures measured on simulated Kinect views of
+/// planes, cylinders, spheres and box edges (examples/pc_thresholds, docs/labels.md).
 struct PcLabelRules {
-  double plane_max_k1 = 6.0;         ///< kappa_1 below this (radius of curvature > 17 cm): planar
-  double noise_min_k2 = 60.0;        ///< else kappa_2 above this: corner/noise
-  double edge_min_k1 = 45.0;         ///< else kappa_1 above this: edge (a crease, not a surface)
+  double plane_max_k1 = 8.0;         ///< kappa_1 below this (radius of curvature > 12.5 cm): planar
+  double noise_min_k2 = 50.0;        ///< else kappa_2 above this: corner/noise
+  double edge_min_k1 = 35.0;         ///< else kappa_1 above this: edge (a crease, not a surface)
   double cylinder_max_ratio = 0.35;  ///< else kappa_2 / kappa_1 below this: cylindrical
-  double sphere_min_ratio = 0.60;    ///< else kappa_2 / kappa_1 above this: spherical; else edge
+  double sphere_min_ratio = 0.50;    ///< else kappa_2 / kappa_1 above this: spherical; else edge
 };
 
 /// Label from principal curvatures (1/m, any order); NaN gives corner_noise.
