@@ -13,3 +13,6 @@ endif()
 
 add_executable(bench_features bench_features.cpp)
 target_link_libraries(bench_features PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+
+add_executable(bench_classify bench_classify.cpp)
+target_link_libraries(bench_classify PRIVATE surfgrasp::surfgrasp benchmark::benchmark)

@@ -3,6 +3,12 @@
 #pragma once
 // Benchmark inputs shared by the benches and the PCL peer: the same seeded clouds.
 
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <memory>
+#include <vector>
+
 #include "surfgrasp/sim/kinect.hpp"
 
 namespace surfgrasp::bench {
@@ -31,6 +37,28 @@ inline Matrix3Xf bench_cloud(Index n, std::uint64_t seed = 1) {
     done += count;
   }
   return out;
+}
+
+/// One fixture per cloud size, built on first use and kept for the process (Fixture(n) builds it).
+template <class Fixture>
+Fixture& cached_fixture(Index n) {
+  static std::vector<std::unique_ptr<Fixture>> cache;
+  for (auto& f : cache)
+    if (f->pts.cols() == n) return *f;
+  cache.push_back(std::make_unique<Fixture>(n));
+  return *cache.back();
+}
+
+/// Best (smallest) wall-clock time of `reps` runs of f, in ms (the peer benches' clock).
+template <class F>
+double best_ms(int reps, F&& f) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
 }
 
 }  // namespace surfgrasp::bench

@@ -30,13 +30,7 @@ struct Fixture {
   }
 };
 
-Fixture& fixture(Index n) {
-  static std::vector<std::unique_ptr<Fixture>> cache;
-  for (auto& f : cache)
-    if (f->pts.cols() == n) return *f;
-  cache.push_back(std::make_unique<Fixture>(n));
-  return *cache.back();
-}
+Fixture& fixture(Index n) { return bench::cached_fixture<Fixture>(n); }
 
 void BM_kdtree_build(benchmark::State& st) {
   auto& f = fixture(static_cast<Index>(st.range(0)));

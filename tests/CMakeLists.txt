@@ -43,6 +43,13 @@ if(SURFGRASP_BUILD_CLI)
     add_test(NAME cli:contract
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py
                      $<TARGET_FILE:surfgrasp_cli> ${SURFGRASP_SHARED_DATA_DIR})
+    # The shipped weights come from `surfgrasp train` (~2 min): checked in the release build only.
+    if(NOT SURFGRASP_SANITIZE)
+      add_test(NAME models:reproduce
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_models.py
+                       $<TARGET_FILE:surfgrasp_cli> ${PROJECT_SOURCE_DIR}/models)
+      set_tests_properties(models:reproduce PROPERTIES TIMEOUT 1800)
+    endif()
   endif()
 endif()
 

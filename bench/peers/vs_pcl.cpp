@@ -52,6 +52,7 @@
 #include "surfgrasp/version.hpp"
 
 using namespace surfgrasp;
+using bench::best_ms;
 using peer::to_pcl;
 
 namespace {
@@ -86,19 +87,6 @@ struct Row {
 volatile double g_sink = 0.0;
 
 using Clock = std::chrono::steady_clock;
-
-// Best (smallest) wall-clock time of `reps` runs of f, in ms.
-template <class F>
-double best_ms(int reps, F&& f) {
-  double best = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = Clock::now();
-    f();
-    const auto t1 = Clock::now();
-    best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  return best;
-}
 
 bool load_real(const std::string& dir,
                const std::string& file,

@@ -104,6 +104,67 @@ with tempfile.TemporaryDirectory() as tmp:
         rc, out, err = run("clusters", milk, "--tolerance", "0.01", "--min-size", "100")
         check(rc == 0 and json.loads(out)["clusters"][0]["size"] > 12000, "milk.pcd clusters")
 
+    # render: one capture per named family, PCD files and truth.json.
+    rdir = os.path.join(tmp, "render")
+    rc, out, err = run("render", "--family", "carton", "--family", "ball", "--family", "can", "--count", "2",
+                       "--seed", "3", "--out-dir", rdir)
+    check(rc == 0 and json.loads(out)["captures"] == 6, f"render exits 0 with 6 captures ({err})")
+    truth = json.load(open(os.path.join(rdir, "truth.json")))
+    check(len(truth) == 6 and all(t["status"] == "ok" and os.path.exists(t["file"]) for t in truth), "render truth")
+    check({t["class"] for t in truth} == {"box", "sphere", "cylinder"}, "render classes")
+    rc, out, err = run("render", "--family", "teapot", "--out-dir", rdir)
+    check(rc != 0 and "teapot" in err and "carton" in err, "render: unknown family names the choices")
+
+    # describe: keys and bin counts, raw counts summing to 26 V + the diagonal.
+    for desc, nbins in (("grsd", 21), ("gpcsd", 24)):
+        rc, out, err = run("describe", truth[0]["file"], "--descriptor", desc)
+        check(rc == 0, f"describe {desc} exits 0 ({err})")
+        j = json.loads(out)
+        check(j["descriptor"] == desc and len(j["bins"]) == nbins, f"describe {desc}: keys and size")
+        diag = sum(j["bins"][b] / 2 for b in (0, 6, 11, 15, 18))
+        check(abs(sum(j["bins"][:21]) - (26 * j["voxels"] + diag)) < 1e-3, f"describe {desc}: bin sum")
+    rc, out, err = run("describe", truth[0]["file"], "--voxel", "0.03", "--radius", "0.03", "--rsd-method", "pcl")
+    check(rc == 0 and json.loads(out)["settings"]["rsd_method"] == "pcl", "describe with PCL's settings")
+    rc, out, err = run("describe", os.path.join(tmp, "missing.pcd"))
+    check(rc != 0 and "missing.pcd" in err and out == "", "describe: missing file")
+
+    # classify: one JSON line per file, in order; a bad file is reported and the rest still run.
+    files = [t["file"] for t in truth]
+    rc, out, err = run("classify", *files)
+    lines = [json.loads(l) for l in out.splitlines()]
+    check(rc == 0 and [l["file"] for l in lines] == files, f"classify: one line per file ({err})")
+    check(all(set(l) >= {"file", "class", "scores"} for l in lines), "classify keys")
+    check(all(abs(sum(l["scores"].values()) - 1) < 1e-5 for l in lines), "classify: scores sum to 1")
+    right = sum(l["class"] == t["class"] for l, t in zip(lines, truth))
+    check(right >= 5, f"classify: {right}/6 simulated captures right")
+    rc, out, err = run("classify", "--descriptor", "gpcsd", files[0], os.path.join(tmp, "missing.pcd"), files[1])
+    check(rc != 0 and len(out.splitlines()) == 2 and "missing.pcd" in err, "classify: bad file among good ones")
+
+    # train: a small run writes both models and is deterministic; classify takes the file.
+    mdir = os.path.join(tmp, "models")
+    rc, out, err = run("train", "--views", "2", "--out-dir", mdir, "--report", os.path.join(tmp, "rep", "report.md"))
+    j = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and set(j) >= {"grsd", "gpcsd", "samples"}, f"train exits 0 ({err})")
+    check(err == "", "train is quiet when stderr is not a terminal")
+    first = open(os.path.join(mdir, "grsd.txt")).read()
+    check(os.path.exists(os.path.join(tmp, "rep", "confusion_gpcsd.png")), "train writes the confusion PNGs")
+    rc, out, err = run("train", "--views", "2", "--descriptor", "grsd", "--out-dir", mdir)
+    check(rc == 0 and open(os.path.join(mdir, "grsd.txt")).read() == first, "train is deterministic")
+    rc, out, err = run("classify", "--model", os.path.join(mdir, "gpcsd.txt"), files[0])
+    check(rc == 0 and json.loads(out)["descriptor"] == "gpcsd", "classify --model")
+    rc, out, err = run("classify", "--model", os.path.join(mdir, "gpcsd.txt"), "--descriptor", "grsd", files[0])
+    check(rc != 0 and "gpcsd.txt" in err, "classify: model and --descriptor disagree")
+    bad_model = os.path.join(tmp, "bad_model.txt")
+    open(bad_model, "w").write(first.replace("inputs 21", "inputs 20"))
+    rc, out, err = run("classify", "--model", bad_model, files[0])
+    check(rc != 0 and "bad_model.txt" in err and "inputs 20" in err, f"classify: malformed model ({err!r})")
+
+    if DATA and os.path.exists(milk):
+        rc, out, err = run("classify", milk, "--descriptor", "grsd")
+        check(rc == 0 and json.loads(out)["class"] == "box", "milk.pcd is a box (GRSD)")
+        rc, out, err = run("classify", milk, "--descriptor", "gpcsd")
+        check(rc == 0 and json.loads(out)["class"] == "box", "milk.pcd is a box (GPCSD)")
+
 passed = 0 if failures else 1
 print(f"{passed} passed, {1 - passed} failed")
 sys.exit(1 if failures else 0)
