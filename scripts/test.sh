@@ -39,10 +39,10 @@ step "sanitizer tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset sanitize -j $jobs
 
-step "fuzz the parsers (short run)"
+step "fuzz the parsers: PCD, PLY, model files (short run)"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j $jobs
-for f in pcd ply; do
+for f in pcd ply model; do
   corpus=$(mktemp -d)
   log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/

@@ -97,7 +97,9 @@ struct Parser {
       for (int c = 0; c < cols; ++c) {
         double v;
         if (!number(v, k)) return false;
-        m(r, c) = static_cast<float>(v);
+        const auto f = static_cast<float>(v);
+        if (!std::isfinite(f)) return fail("value out of float range in " + std::string(k));
+        m(r, c) = f;
       }
     return true;
   }

@@ -139,6 +139,7 @@ TEST_CASE("model file: malformed or mismatched models are rejected with file, li
       {replace("\nb1", "\nb1 nan"), "non-finite value in b1"},
       {replace("\nb1", "\nb1 1e999"), "is not a number"},
       {replace("\nb1 ", "\nb1 x"), "is not a number"},
+      {replace("\nb1 ", "\nb1 1e39 "), "value out of float range in b1"},
       {good.substr(0, good.size() / 2), ""},
       {good + "extra\n", "unexpected 'extra'"},
   };

@@ -4,7 +4,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SURFGRASP_BUILD_FUZZERS needs clang (use the fuzz preset)")
 endif()
-foreach(format pcd ply)
+foreach(format pcd ply model)
   add_executable(fuzz_${format} fuzz_${format}.cpp)
   target_link_libraries(fuzz_${format} PRIVATE surfgrasp::surfgrasp)
   target_compile_options(fuzz_${format} PRIVATE -fsanitize=fuzzer,address,undefined)

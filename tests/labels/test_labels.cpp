@@ -81,6 +81,11 @@ TEST_CASE("VoxelGrid: cells, centroids and the grid radius search", "[labels][gr
       std::sort(got.begin(), got.end());
       CHECK(got == want);
     }
+    // A radius far larger than the grid costs the grid, not (2R / leaf)^3 cells; far queries find nothing.
+    grid.radius(make_point_span(p), p.col(5), 1e6, out);
+    CHECK(static_cast<Index>(out.size()) == p.cols());
+    grid.radius(make_point_span(p), Eigen::Vector3d(1e30, 0, 0), 0.03, out);
+    CHECK(out.empty());
   }
 }
 

@@ -202,20 +202,40 @@ void VoxelGrid<Scalar>::radius(PointSpan<Scalar> points, const Vector3<Scalar>& 
                                std::vector<Neighbor<Scalar>>& out) const {
   out.clear();
   if (cells_.empty() || !is_finite_point(q) || !(radius > Scalar(0))) return;
-  const auto m = static_cast<std::int32_t>(std::ceil(static_cast<double>(radius) / static_cast<double>(leaf_)));
-  const Cell c = cell_of(q);
+  // Cells within ceil(R / leaf) of the query's cell, clipped to the grid (a huge radius costs
+  // at most the whole grid).
+  const double reach = std::min(std::ceil(static_cast<double>(radius) / static_cast<double>(leaf_)), double(1 << 21));
+  const auto m = static_cast<std::int64_t>(reach);
+  Cell lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    const double qd = std::clamp(std::floor(static_cast<double>(q(a)) * static_cast<double>(inv_leaf_)), -1e15, 1e15);
+    const auto qc = static_cast<std::int64_t>(qd);
+    lo(a) = static_cast<std::int32_t>(std::max<std::int64_t>(qc - m, lo_(a)));
+    hi(a) = static_cast<std::int32_t>(std::min<std::int64_t>(qc + m, std::int64_t(lo_(a)) + dims_(a) - 1));
+    if (lo(a) > hi(a)) return;  // the ball misses the grid
+  }
   const Scalar r2 = radius * radius;
-  Cell d;
-  for (d.z() = -m; d.z() <= m; ++d.z())
-    for (d.y() = -m; d.y() <= m; ++d.y())
-      for (d.x() = -m; d.x() <= m; ++d.x()) {
-        const Index v = find(c + d);
-        if (v < 0) continue;
-        for (const Index i : points_of(v)) {
-          const Scalar dx = points(0, i) - q.x(), dy = points(1, i) - q.y(), dz = points(2, i) - q.z();
-          const Scalar s = dx * dx + dy * dy + dz * dz;
-          if (s < r2) out.push_back(Neighbor<Scalar>{i, s});
-        }
+  const auto scan = [&](Index v) {
+    for (const Index i : points_of(v)) {
+      const Scalar dx = points(0, i) - q.x(), dy = points(1, i) - q.y(), dz = points(2, i) - q.z();
+      const Scalar s = dx * dx + dy * dy + dz * dz;
+      if (s < r2) out.push_back(Neighbor<Scalar>{i, s});
+    }
+  };
+  const double box_cells = double(hi.x() - lo.x() + 1) * double(hi.y() - lo.y() + 1) * double(hi.z() - lo.z() + 1);
+  if (box_cells > double(size())) {  // fewer voxels than cells in the box: test the voxels
+    for (Index v = 0; v < size(); ++v) {
+      const Cell& c = cells_[static_cast<std::size_t>(v)];
+      if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all()) scan(v);
+    }
+    return;
+  }
+  Cell cc;
+  for (cc.z() = lo.z(); cc.z() <= hi.z(); ++cc.z())
+    for (cc.y() = lo.y(); cc.y() <= hi.y(); ++cc.y())
+      for (cc.x() = lo.x(); cc.x() <= hi.x(); ++cc.x()) {
+        const Index v = find(cc);
+        if (v >= 0) scan(v);
       }
 }
 
