@@ -67,6 +67,7 @@ add_library(surfgrasp STATIC
   src/sim/dataset.cpp
   src/classify/model_io.cpp
   src/classify/train.cpp
+  src/fit/primitives.cpp
   ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)

@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// Primitive fitting (Jain & Argall, Sec. V): RANSAC with MSAC scoring over minimal samples,
+/// then Levenberg-Marquardt refinement on geometric distances over the inliers, for planes,
+/// spheres and cylinders. Every fit returns its parameters, inliers, RMS residual and the
+/// covariance of its minimal parameters, or a status saying why there is none.
+///
+/// - plane: 3 points, refined by least squares (PCA of the inliers: the exact geometric optimum);
+///   covariance of (tilt about e1, tilt about e2, offset along n) at the inlier centroid.
+/// - sphere: 4 points (the circumsphere), LM on r_i = |p_i - c| - r; covariance of (cx, cy, cz, r).
+/// - cylinder: 2 points with normals (axis = n1 x n2, centre where the normal lines meet), LM on
+///   r_i = dist(p_i, axis) - r with the axis kept unit and the radius inside its limits (so never
+///   negative); covariance of (shift along e1, shift along e2, tilt about e1, tilt about e2, r),
+///   e1, e2 a basis orthogonal to the axis.
+///
+/// Residuals are distances, not squared distances, so the fits have no bias towards small
+/// radii. Radius limits are enforced inside the refinement too (PCL's refinement ignores them).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "surfgrasp/core/point_span.hpp"
+
+namespace surfgrasp {
+
+/// RANSAC settings shared by every model.
+struct RansacParams {
+  double threshold = 0.01;        ///< inlier distance (m)
+  double confidence = 0.99;       ///< stop once a better model is this unlikely (MSAC early stop)
+  int max_iterations = 2000;      ///< hard cap on hypotheses
+  int min_iterations = 50;        ///< drawn even when the early stop says fewer suffice
+  std::uint64_t seed = 1;         ///< every random choice comes from it
+  int refine_rounds = 3;          ///< refine, re-select inliers, refine again ...
+};
+
+/// n . p + d = 0 with |n| = 1.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+};
+
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+/// An infinite cylinder: the axis through `point` along unit `axis`; `center` and `height` are
+/// the middle and the length of the inliers' extent along the axis (the longest run of inliers
+/// without a gap, so that stray inliers far along the infinite surface do not stretch it).
+struct Cylinder {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double radius = 0.0;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double height = 0.0;
+};
+
+/// Parameters of a radius-bounded model (m); the refinement keeps the radius inside.
+struct RadiusLimits {
+  double min = 1e-4;
+  double max = 1e3;
+};
+
+template <class Model, int Dof>
+struct FitResult {
+  Status status = Status::ok;  ///< ok; too_few_points; degenerate (no valid sample found); invalid_argument
+  Model model{};
+  std::vector<Index> inliers;  ///< indices into the input span
+  double rms = 0.0;            ///< RMS geometric residual of the inliers (m)
+  int iterations = 0;          ///< RANSAC hypotheses drawn
+  Eigen::Matrix<double, Dof, Dof> covariance = Eigen::Matrix<double, Dof, Dof>::Zero();
+};
+
+using PlaneFit = FitResult<Plane, 3>;
+using SphereFit = FitResult<Sphere, 4>;
+using CylinderFit = FitResult<Cylinder, 5>;
+
+template <class Scalar>
+PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params = {});
+
+template <class Scalar>
+SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params = {}, const RadiusLimits& limits = {});
+
+/// @param normals one unit normal per point (NaN allowed: such points are not sampled)
+/// @param max_normal_angle when > 0 (default 0.5 rad), an inlier's normal must also be within this angle (rad) of
+/// the radial direction: points of the caps or of other surfaces are left out
+template <class Scalar>
+CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params = {},
+                         const RadiusLimits& limits = {}, double max_normal_angle = 0.5);
+
+/// Residuals and their Jacobians (exposed for the tests' finite-difference checks).
+namespace fit_detail {
+/// |p - c| - r and d/d(cx, cy, cz, r).
+double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* jacobian);
+/// dist(p, axis) - r and d/d(u, v, alpha, beta, r) for the perturbation point + u e1 + v e2,
+/// axis + alpha e1 + beta e2 (to first order), radius + dr.
+double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                         const Eigen::Vector3d& p, double* jacobian);
+}  // namespace fit_detail
+
+}  // namespace surfgrasp

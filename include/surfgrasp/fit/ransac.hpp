@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// A generic RANSAC with MSAC scoring (Torr & Zisserman 2000): hypotheses from random minimal
+/// samples, each scored by sum_i min(r_i^2, t^2) over the candidates (inliers count by how well
+/// they fit, outliers by a constant), the best kept; the number of hypotheses adapts to the
+/// best inlier ratio w found so far, stopping once log(1 - confidence) / log(1 - w^s) have been
+/// drawn (s the sample size), or at max_iterations.
+///
+/// A model plug-in provides:
+///   using Model = ...;
+///   static constexpr int kSampleSize = s;
+///   bool hypothesis(const Index* sample, Model& out) const;  // false: degenerate sample
+///   double residual(const Model& m, Index i) const;          // geometric distance, >= 0
+/// and may reject a point outright by returning +inf.
+
+#include <cmath>
+#include <limits>
+
+#include "surfgrasp/fit/primitives.hpp"
+#include "surfgrasp/sim/random.hpp"
+
+namespace surfgrasp {
+
+struct MsacOutcome {
+  Status status = Status::ok;  ///< ok; too_few_points (fewer candidates than a sample); degenerate
+  int iterations = 0;          ///< hypotheses drawn (degenerate samples included)
+  Index inliers = 0;           ///< candidates within the threshold of the best model
+};
+
+template <class Plugin>
+MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const RansacParams& params,
+                 typename Plugin::Model& best) {
+  constexpr int s = Plugin::kSampleSize;
+  MsacOutcome out;
+  const auto n = static_cast<Index>(candidates.size());
+  if (n < s) {
+    out.status = Status::too_few_points;
+    return out;
+  }
+  const double t2 = params.threshold * params.threshold;
+  sim::Rng rng(params.seed);
+  double best_score = std::numeric_limits<double>::infinity();
+  double needed = params.max_iterations;
+  bool found = false;
+  Index sample[s];
+  typename Plugin::Model m;
+  while (out.iterations < params.max_iterations && (out.iterations < needed || out.iterations < params.min_iterations)) {
+    ++out.iterations;
+    for (int k = 0; k < s; ++k) {  // s distinct candidates
+      bool fresh;
+      do {
+        sample[k] = candidates[static_cast<std::size_t>(rng.next() % static_cast<std::uint64_t>(n))];
+        fresh = true;
+        for (int j = 0; j < k; ++j) fresh = fresh && sample[j] != sample[k];
+      } while (!fresh);
+    }
+    if (!plugin.hypothesis(sample, m)) continue;
+    double score = 0.0;
+    Index inl = 0;
+    for (const Index i : candidates) {
+      const double r = plugin.residual(m, i);
+      const double r2 = r * r;
+      if (r2 < t2) {
+        score += r2;
+        ++inl;
+      } else {
+        score += t2;
+      }
+      if (score >= best_score) break;  // cannot win any more
+    }
+    if (score >= best_score) continue;
+    best_score = score;
+    best = m;
+    found = true;
+    out.inliers = inl;
+    const double w = double(inl) / double(n);
+    const double p_fail = 1.0 - std::pow(w, s);
+    if (p_fail <= 0.0) {
+      needed = 0;
+    } else if (p_fail < 1.0) {
+      needed = std::log(1.0 - params.confidence) / std::log(p_fail);
+    }
+  }
+  if (!found) out.status = Status::degenerate;
+  return out;
+}
+
+}  // namespace surfgrasp

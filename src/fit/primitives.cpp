@@ -1,0 +1,426 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "surfgrasp/fit/primitives.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "surfgrasp/fit/ransac.hpp"
+
+namespace surfgrasp {
+namespace {
+
+template <class Scalar>
+std::vector<Index> finite_indices(PointSpan<Scalar> points, PointSpan<Scalar>* normals = nullptr) {
+  std::vector<Index> idx;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i)) && (!normals || is_finite_point(normals->col(i)))) idx.push_back(i);
+  return idx;
+}
+
+bool valid_params(const RansacParams& p) {
+  return p.threshold > 0.0 && std::isfinite(p.threshold) && p.confidence > 0.0 && p.confidence < 1.0 &&
+         p.max_iterations > 0 && p.min_iterations >= 0 && p.refine_rounds >= 0;
+}
+
+bool valid_limits(const RadiusLimits& l) { return l.min > 0.0 && l.max >= l.min && std::isfinite(l.max); }
+
+// --- plane -------------------------------------------------------------------------------------
+template <class Scalar>
+struct PlanePlugin {
+  using Model = Plane;
+  static constexpr int kSampleSize = 3;
+  PointSpan<Scalar> pts;
+  Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
+  bool hypothesis(const Index* s, Plane& m) const {
+    const Eigen::Vector3d a = at(s[0]), b = at(s[1]), c = at(s[2]);
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    // Collinear (or coincident) samples span no plane: |n| = |ab| |ac| sin(angle at a).
+    if (!(len > 0.0) || !(len * len > 1e-10 * (b - a).squaredNorm() * (c - a).squaredNorm())) return false;
+    m.normal = n / len;
+    m.d = -m.normal.dot(a);
+    return true;
+  }
+  double residual(const Plane& m, Index i) const { return std::abs(m.normal.dot(at(i)) + m.d); }
+};
+
+// Least-squares plane of a set (PCA in double, centred).
+template <class Scalar>
+bool refine_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
+                  Eigen::Matrix3d& basis) {
+  if (in.size() < 3) return false;
+  centroid.setZero();
+  for (const Index i : in) centroid += pts.col(i).template cast<double>();
+  centroid /= double(in.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const Index i : in) {
+    const Eigen::Vector3d q = pts.col(i).template cast<double>() - centroid;
+    C += q * q.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0.0)) return false;
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(m.normal) < 0.0) n = -n;  // keep the hypothesis' orientation
+  m.normal = n;
+  m.d = -n.dot(centroid);
+  basis = es.eigenvectors();
+  return true;
+}
+
+// --- sphere ------------------------------------------------------------------------------------
+template <class Scalar>
+struct SpherePlugin {
+  using Model = Sphere;
+  static constexpr int kSampleSize = 4;
+  PointSpan<Scalar> pts;
+  RadiusLimits limits;
+  Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
+  bool hypothesis(const Index* s, Sphere& m) const {
+    // |p_k - c|^2 = r^2 for the four points; subtracting the first gives A c = b.
+    const Eigen::Vector3d p0 = at(s[0]);
+    Eigen::Matrix3d A;
+    Eigen::Vector3d b;
+    for (int k = 1; k < 4; ++k) {
+      const Eigen::Vector3d pk = at(s[k]);
+      A.row(k - 1) = 2.0 * (pk - p0).transpose();
+      b(k - 1) = pk.squaredNorm() - p0.squaredNorm();
+    }
+    // Coplanar samples have no circumsphere: compare the volume with the edge lengths.
+    const double scale = std::max({A.row(0).norm(), A.row(1).norm(), A.row(2).norm()});
+    if (!(std::abs(A.determinant()) > 1e-9 * scale * scale * scale)) return false;
+    const Eigen::Vector3d c = A.partialPivLu().solve(b);
+    const double r = (p0 - c).norm();
+    if (!std::isfinite(r) || r < limits.min || r > limits.max) return false;
+    m.center = c;
+    m.radius = r;
+    return true;
+  }
+  double residual(const Sphere& m, Index i) const { return std::abs((at(i) - m.center).norm() - m.radius); }
+};
+
+// --- cylinder ----------------------------------------------------------------------------------
+template <class Scalar>
+struct CylinderPlugin {
+  using Model = Cylinder;
+  static constexpr int kSampleSize = 2;
+  PointSpan<Scalar> pts, nrm;
+  RadiusLimits limits;
+  double cos_max = -1.0;  // normal agreement (off when -1)
+  Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
+  Eigen::Vector3d normal(Index i) const { return nrm.col(i).template cast<double>(); }
+  bool hypothesis(const Index* s, Cylinder& m) const {
+    const Eigen::Vector3d p1 = at(s[0]), p2 = at(s[1]);
+    const Eigen::Vector3d n1 = normal(s[0]).normalized(), n2 = normal(s[1]).normalized();
+    Eigen::Vector3d d = n1.cross(n2);
+    const double sin_a = d.norm();
+    if (!(sin_a > 0.05)) return false;  // (anti)parallel normals: no axis direction
+    d /= sin_a;
+    // In the plane orthogonal to d, the normal lines p_k + t n_k meet on the axis.
+    const Eigen::Vector3d e1 = d.unitOrthogonal(), e2 = d.cross(e1);
+    const Eigen::Vector2d a1(p1.dot(e1), p1.dot(e2)), a2(p2.dot(e1), p2.dot(e2));
+    const Eigen::Vector2d u1(n1.dot(e1), n1.dot(e2)), u2(n2.dot(e1), n2.dot(e2));
+    Eigen::Matrix2d M;
+    M.col(0) = u1;
+    M.col(1) = -u2;
+    const double det = M.determinant();
+    if (!(std::abs(det) > 1e-6)) return false;
+    const Eigen::Vector2d t = M.inverse() * (a2 - a1);
+    const Eigen::Vector2d c2 = a1 + t(0) * u1;
+    const double r = 0.5 * ((a1 - c2).norm() + (a2 - c2).norm());
+    if (!std::isfinite(r) || r < limits.min || r > limits.max) return false;
+    m.point = c2(0) * e1 + c2(1) * e2 + p1.dot(d) * d;
+    m.axis = d;
+    m.radius = r;
+    return true;
+  }
+  double residual(const Cylinder& m, Index i) const {
+    const Eigen::Vector3d q = at(i) - m.point;
+    const Eigen::Vector3d w = q - q.dot(m.axis) * m.axis;
+    const double rho = w.norm();
+    if (cos_max > -1.0 && rho > 0.0) {
+      const double c = std::abs(normal(i).dot(w) / rho);
+      if (c < cos_max) return std::numeric_limits<double>::infinity();
+    }
+    return std::abs(rho - m.radius);
+  }
+};
+
+// --- Levenberg-Marquardt over a residual functor ----------------------------------------------
+// f(i, params, J) returns residual i and writes its Jacobian row; `apply` moves the model by a
+// step of the minimal parameters (and enforces constraints). Returns the final sum of squares.
+template <int N, class Model, class Residual, class Apply>
+double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
+                           Eigen::Matrix<double, N, N>& JtJ_out) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const auto evaluate = [&](const Model& mm, Mat& JtJ, Vec& Jtr) {
+    JtJ.setZero();
+    Jtr.setZero();
+    double ss = 0.0;
+    double J[N];
+    for (const Index i : in) {
+      const double r = f(mm, i, J);
+      const Eigen::Map<const Vec> j(J);
+      JtJ.noalias() += j * j.transpose();
+      Jtr.noalias() += j * r;
+      ss += r * r;
+    }
+    return ss;
+  };
+  Mat JtJ;
+  Vec Jtr;
+  double ss = evaluate(m, JtJ, Jtr);
+  double lambda = 1e-3;
+  for (int it = 0; it < 50; ++it) {
+    Mat A = JtJ;
+    A.diagonal() *= (1.0 + lambda);
+    A.diagonal().array() += 1e-12;
+    const Vec step = A.ldlt().solve(-Jtr);
+    if (!step.allFinite()) break;
+    Model trial = m;
+    apply(trial, step);
+    Mat JtJ2;
+    Vec Jtr2;
+    const double ss2 = evaluate(trial, JtJ2, Jtr2);
+    if (ss2 < ss) {
+      const bool converged = ss - ss2 < 1e-12 * (1.0 + ss) && step.norm() < 1e-10;
+      m = trial;
+      ss = ss2;
+      JtJ = JtJ2;
+      Jtr = Jtr2;
+      lambda = std::max(lambda * 0.3, 1e-9);
+      if (converged) break;
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e8) break;
+    }
+  }
+  JtJ_out = JtJ;
+  return ss;
+}
+
+template <int N>
+Eigen::Matrix<double, N, N> covariance_from(const Eigen::Matrix<double, N, N>& JtJ, double ss, std::size_t n) {
+  const double dof = double(n) > N ? double(n) - N : 1.0;
+  Eigen::Matrix<double, N, N> cov = JtJ.completeOrthogonalDecomposition().pseudoInverse();
+  return cov * (ss / dof);
+}
+
+template <class Plugin>
+void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std::vector<Index>& cand, double t,
+                    std::vector<Index>& out) {
+  out.clear();
+  for (const Index i : cand)
+    if (pl.residual(m, i) < t) out.push_back(i);
+}
+
+}  // namespace
+
+namespace fit_detail {
+
+double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) {
+  const Eigen::Vector3d q = p - s.center;
+  const double len = q.norm();
+  if (J) {
+    const Eigen::Vector3d u = len > 0.0 ? Eigen::Vector3d(q / len) : Eigen::Vector3d::Zero();
+    J[0] = -u.x();
+    J[1] = -u.y();
+    J[2] = -u.z();
+    J[3] = -1.0;
+  }
+  return len - s.radius;
+}
+
+double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                         const Eigen::Vector3d& p, double* J) {
+  const Eigen::Vector3d q = p - c.point;
+  const double qd = q.dot(c.axis);
+  const Eigen::Vector3d w = q - qd * c.axis;
+  const double rho = w.norm();
+  if (J) {
+    const Eigen::Vector3d u = rho > 0.0 ? Eigen::Vector3d(w / rho) : Eigen::Vector3d::Zero();
+    J[0] = -u.dot(e1);       // point + u e1
+    J[1] = -u.dot(e2);       // point + v e2
+    J[2] = -qd * u.dot(e1);  // axis + alpha e1: dw = -(q.e1) axis - (q.axis) e1
+    J[3] = -qd * u.dot(e2);
+    J[4] = -1.0;
+  }
+  return rho - c.radius;
+}
+
+}  // namespace fit_detail
+
+template <class Scalar>
+PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
+  PlaneFit out;
+  if (!valid_params(params)) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  const std::vector<Index> cand = finite_indices(points);
+  PlanePlugin<Scalar> pl{points};
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  out.iterations = o.iterations;
+  if (o.status != Status::ok) {
+    out.status = o.status;
+    return out;
+  }
+  Eigen::Vector3d centroid;
+  Eigen::Matrix3d basis;
+  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  for (int round = 0; round < params.refine_rounds; ++round) {
+    if (!refine_plane(points, out.inliers, out.model, centroid, basis)) break;
+    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  }
+  if (out.inliers.size() < 3 || !refine_plane(points, out.inliers, out.model, centroid, basis)) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  // Residual r_i = n . p_i + d; perturbing n by tilts a e1 + b e2 about the centroid and d by c:
+  // dr/da = (p_i - centroid) . e1, dr/db = (p_i - centroid) . e2, dr/dc = 1.
+  Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+  double ss = 0.0;
+  for (const Index i : out.inliers) {
+    const Eigen::Vector3d q = points.col(i).template cast<double>() - centroid;
+    const Eigen::Vector3d j(q.dot(basis.col(1)), q.dot(basis.col(2)), 1.0);
+    JtJ += j * j.transpose();
+    const double r = out.model.normal.dot(points.col(i).template cast<double>()) + out.model.d;
+    ss += r * r;
+  }
+  out.rms = std::sqrt(ss / double(out.inliers.size()));
+  out.covariance = covariance_from<3>(JtJ, ss, out.inliers.size());
+  return out;
+}
+
+template <class Scalar>
+SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const RadiusLimits& limits) {
+  SphereFit out;
+  if (!valid_params(params) || !valid_limits(limits)) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  const std::vector<Index> cand = finite_indices(points);
+  SpherePlugin<Scalar> pl{points, limits};
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  out.iterations = o.iterations;
+  if (o.status != Status::ok) {
+    out.status = o.status;
+    return out;
+  }
+  const auto f = [&points](const Sphere& s, Index i, double* J) {
+    return fit_detail::sphere_residual(s, points.col(i).template cast<double>(), J);
+  };
+  const auto apply = [&limits](Sphere& s, const Eigen::Matrix<double, 4, 1>& step) {
+    s.center += step.head<3>();
+    s.radius = std::clamp(s.radius + step(3), limits.min, limits.max);
+  };
+  Eigen::Matrix4d JtJ;
+  double ss = 0.0;
+  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  for (int round = 0; round <= params.refine_rounds; ++round) {
+    if (out.inliers.size() < 4) break;
+    ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
+    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  }
+  if (out.inliers.size() < 4) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
+  out.rms = std::sqrt(ss / double(out.inliers.size()));
+  out.covariance = covariance_from<4>(JtJ, ss, out.inliers.size());
+  return out;
+}
+
+template <class Scalar>
+CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                         const RadiusLimits& limits, double max_normal_angle) {
+  CylinderFit out;
+  if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
+      !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708)) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  const std::vector<Index> cand = finite_indices(points, &normals);
+  CylinderPlugin<Scalar> pl{points, normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0};
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  out.iterations = o.iterations;
+  if (o.status != Status::ok) {
+    out.status = o.status;
+    return out;
+  }
+  Eigen::Vector3d e1, e2;
+  const auto basis = [&e1, &e2](const Cylinder& c) {
+    e1 = c.axis.unitOrthogonal();
+    e2 = c.axis.cross(e1);
+  };
+  // The basis is fixed during one LM run (the step is a perturbation around the start).
+  const auto f = [&points, &e1, &e2](const Cylinder& c, Index i, double* J) {
+    return fit_detail::cylinder_residual(c, e1, e2, points.col(i).template cast<double>(), J);
+  };
+  const auto apply = [&e1, &e2, &limits](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
+    c.point += s(0) * e1 + s(1) * e2;
+    c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
+    c.radius = std::clamp(c.radius + s(4), limits.min, limits.max);
+  };
+  Eigen::Matrix<double, 5, 5> JtJ;
+  double ss = 0.0;
+  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  const auto lm = [&]() {
+    // A few restarts re-centre the basis on the current axis (the linearisation is local).
+    for (int k = 0; k < 3; ++k) {
+      basis(out.model);
+      ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ);
+    }
+  };
+  for (int round = 0; round <= params.refine_rounds; ++round) {
+    if (out.inliers.size() < 5) break;
+    lm();
+    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  }
+  if (out.inliers.size() < 5) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  lm();
+  // Report the middle and the length of the inliers' longest gap-free run along the axis (a
+  // gap: more than 2 cm, or 20 times the median spacing, without an inlier).
+  std::vector<double> along(out.inliers.size());
+  for (std::size_t k = 0; k < out.inliers.size(); ++k)
+    along[k] = (points.col(out.inliers[k]).template cast<double>() - out.model.point).dot(out.model.axis);
+  std::sort(along.begin(), along.end());
+  std::vector<double> gaps(along.size() - 1);
+  for (std::size_t k = 1; k < along.size(); ++k) gaps[k - 1] = along[k] - along[k - 1];
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  const double max_gap = std::max(0.02, 20.0 * gaps[gaps.size() / 2]);
+  std::size_t best_begin = 0, best_end = 0, begin = 0;
+  for (std::size_t k = 1; k <= along.size(); ++k) {
+    if (k == along.size() || along[k] - along[k - 1] > max_gap) {
+      if (k - begin > best_end - best_begin) {
+        best_begin = begin;
+        best_end = k;
+      }
+      begin = k;
+    }
+  }
+  const double lo = along[best_begin], hi = along[best_end - 1];
+  out.model.center = out.model.point + 0.5 * (lo + hi) * out.model.axis;
+  out.model.point = out.model.center;
+  out.model.height = hi - lo;
+  out.rms = std::sqrt(ss / double(out.inliers.size()));
+  out.covariance = covariance_from<5>(JtJ, ss, out.inliers.size());
+  return out;
+}
+
+#define SURFGRASP_INSTANTIATE_FIT(S)                                                                  \
+  template PlaneFit fit_plane<S>(PointSpan<S>, const RansacParams&);                                \
+  template SphereFit fit_sphere<S>(PointSpan<S>, const RansacParams&, const RadiusLimits&);         \
+  template CylinderFit fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double);
+SURFGRASP_INSTANTIATE_FIT(float)
+SURFGRASP_INSTANTIATE_FIT(double)
+#undef SURFGRASP_INSTANTIATE_FIT
+
+}  // namespace surfgrasp

@@ -1,0 +1,225 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// RANSAC + LM primitive fits: planted planes, spheres and cylinders recovered from noisy, partial,
+// outlier-ridden samples at random poses (float and double); Jacobians against finite
+// differences; radius limits; degenerate samples and bad input.
+
+#include <cmath>
+
+#include "support/catch.hpp"
+#include "surfgrasp/fit/primitives.hpp"
+#include "surfgrasp/sim/shapes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+Eigen::Isometry3d random_pose(sim::Rng& rng, double depth = 1.0) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+  return Eigen::Translation3d(rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), depth) *
+         Eigen::AngleAxisd(rng.uniform(0, 3.14), axis);
+}
+
+// Points of `shape` seen from the origin (normals facing it: a one-view partial surface), with
+// Gaussian noise and a fraction of uniform outliers in the shape's bounding box.
+struct Sample {
+  Eigen::Matrix3Xd pts, nrm;
+};
+Sample partial(const sim::Shape& shape, Index n, double noise, double outliers, sim::Rng& rng, bool cull = true) {
+  const auto s = sim::sample_surface(shape, 4 * n, noise, rng);
+  Sample out;
+  out.pts.resize(3, 0);
+  std::vector<Index> keep;
+  for (Index i = 0; i < s.points.cols() && static_cast<Index>(keep.size()) < n; ++i)
+    if (!cull || s.normals.col(i).dot(-s.points.col(i)) > 0.1) keep.push_back(i);
+  const auto n_out = static_cast<Index>(outliers * double(keep.size()) / (1.0 - outliers));
+  out.pts.resize(3, static_cast<Index>(keep.size()) + n_out);
+  out.nrm.resize(3, out.pts.cols());
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    out.pts.col(static_cast<Index>(k)) = s.points.col(keep[k]);
+    Eigen::Vector3d nn = s.normals.col(keep[k]) + 0.05 * Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian());
+    out.nrm.col(static_cast<Index>(k)) = nn.normalized();
+  }
+  const Eigen::Vector3d c = shape.T_world_shape.translation();
+  const double R = shape.bounding_radius();
+  for (Index k = static_cast<Index>(keep.size()); k < out.pts.cols(); ++k) {
+    out.pts.col(k) = c + R * Eigen::Vector3d(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5));
+    out.nrm.col(k) = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+  }
+  return out;
+}
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("fit_plane recovers planted planes", "[fit][plane]", float, double) {
+  sim::Rng rng(1);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Isometry3d pose = random_pose(rng);
+    const sim::Shape shape = sim::Shape::plane(0.4, 0.3, pose);
+    const Sample s = partial(shape, 3000, 0.002, 0.4, rng, false);  // a plane patch is seen from either side
+    const Matrix3X<TestType> pts = s.pts.cast<TestType>();
+    RansacParams p;
+    p.seed = 10 + trial;
+    const PlaneFit f = fit_plane(make_point_span(pts), p);
+    REQUIRE(f.status == Status::ok);
+    const Eigen::Vector3d n_true = pose.linear().col(2);
+    CHECK(angle_deg(f.model.normal, n_true) < 0.5);
+    CHECK(std::abs(f.model.normal.dot(pose.translation()) + f.model.d) < 0.001);
+    CHECK(f.rms < 0.003);
+    CHECK(f.rms > 0.001);  // the noise is 2 mm: a fit cannot beat it
+    CHECK(f.inliers.size() >= 0.9 * 0.6 * double(pts.cols()));
+    CHECK(f.covariance.diagonal().minCoeff() > 0.0);
+    CHECK(std::sqrt(f.covariance(2, 2)) < 1e-3);  // offset known to well under a millimetre
+  }
+}
+
+TEMPLATE_TEST_CASE("fit_sphere recovers planted spheres from one view", "[fit][sphere]", float, double) {
+  sim::Rng rng(2);
+  for (int trial = 0; trial < 10; ++trial) {
+    const double r = rng.uniform(0.03, 0.12);
+    const Eigen::Isometry3d pose = random_pose(rng);
+    const Sample s = partial(sim::Shape::sphere(r, pose), 2000, 0.001, 0.3, rng);
+    const Matrix3X<TestType> pts = s.pts.cast<TestType>();
+    RansacParams p;
+    p.threshold = 0.005;
+    p.seed = trial;
+    const SphereFit f = fit_sphere(make_point_span(pts), p);
+    REQUIRE(f.status == Status::ok);
+    CHECK((f.model.center - pose.translation()).norm() < 0.003);
+    CHECK(std::abs(f.model.radius - r) < 0.002);
+    CHECK(f.rms < 0.002);
+    CHECK(std::sqrt(f.covariance(3, 3)) < 0.002);
+  }
+}
+
+TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fit][cylinder]", float, double) {
+  sim::Rng rng(3);
+  for (int trial = 0; trial < 10; ++trial) {
+    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
+    const Eigen::Isometry3d pose = random_pose(rng);
+    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const Matrix3X<TestType> pts = s.pts.cast<TestType>();
+    const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
+    RansacParams p;
+    p.threshold = 0.005;
+    p.seed = trial;
+    const CylinderFit f = fit_cylinder(make_point_span(pts), make_point_span(nrm), p);
+    INFO("trial " << trial << " r " << r);
+    REQUIRE(f.status == Status::ok);
+    const Eigen::Vector3d axis = pose.linear().col(2);
+    CHECK(angle_deg(f.model.axis, axis) < 1.5);
+    const Eigen::Vector3d off = f.model.center - pose.translation();
+    CHECK((off - off.dot(axis) * axis).norm() < 0.003);  // centre on the true axis
+    CHECK(std::abs(f.model.radius - r) < 0.002);
+    CHECK(f.model.radius > 0.0);
+    CHECK(f.model.height > 0.6 * h);
+    CHECK(f.model.height < 1.25 * h);  // inliers of the infinite surface can extend it a little
+    CHECK(f.model.axis.norm() == Approx(1.0));
+  }
+}
+
+TEST_CASE("LM Jacobians agree with finite differences", "[fit]") {
+  sim::Rng rng(4);
+  for (int k = 0; k < 50; ++k) {
+    const Sphere s{Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.1, rng.uniform(0.02, 0.2)};
+    const Eigen::Vector3d p = s.center + Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.1;
+    double J[4];
+    fit_detail::sphere_residual(s, p, J);
+    const double h = 1e-7;
+    for (int a = 0; a < 4; ++a) {
+      Sphere sp = s, sm = s;
+      if (a < 3) {
+        sp.center(a) += h;
+        sm.center(a) -= h;
+      } else {
+        sp.radius += h;
+        sm.radius -= h;
+      }
+      const double fd = (fit_detail::sphere_residual(sp, p, nullptr) - fit_detail::sphere_residual(sm, p, nullptr)) / (2 * h);
+      CHECK(J[a] == Approx(fd).margin(1e-6));
+    }
+    Cylinder c;
+    c.point = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.1;
+    c.axis = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+    c.radius = rng.uniform(0.02, 0.1);
+    const Eigen::Vector3d e1 = c.axis.unitOrthogonal(), e2 = c.axis.cross(e1);
+    const Eigen::Vector3d q = c.point + Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.1;
+    double Jc[5];
+    fit_detail::cylinder_residual(c, e1, e2, q, Jc);
+    for (int a = 0; a < 5; ++a) {
+      Cylinder cp = c, cm = c;
+      const auto move = [&](Cylinder& x, double t) {
+        if (a == 0) x.point += t * e1;
+        if (a == 1) x.point += t * e2;
+        if (a == 2) x.axis = (x.axis + t * e1).normalized();
+        if (a == 3) x.axis = (x.axis + t * e2).normalized();
+        if (a == 4) x.radius += t;
+      };
+      move(cp, h);
+      move(cm, -h);
+      const double fd = (fit_detail::cylinder_residual(cp, e1, e2, q, nullptr) -
+                         fit_detail::cylinder_residual(cm, e1, e2, q, nullptr)) / (2 * h);
+      CHECK(Jc[a] == Approx(fd).margin(1e-6));
+    }
+  }
+}
+
+TEST_CASE("radius limits hold through the refinement", "[fit]") {
+  sim::Rng rng(5);
+  const Eigen::Isometry3d pose = random_pose(rng);
+  const Sample s = partial(sim::Shape::sphere(0.05, pose), 1500, 0.001, 0.0, rng);
+  RansacParams p;
+  p.threshold = 0.01;
+  const SphereFit in = fit_sphere(make_point_span(s.pts), p, RadiusLimits{0.04, 0.06});
+  REQUIRE(in.status == Status::ok);
+  CHECK(std::abs(in.model.radius - 0.05) < 0.002);
+  const SphereFit capped = fit_sphere(make_point_span(s.pts), p, RadiusLimits{0.01, 0.03});
+  if (capped.status == Status::ok) {
+    CHECK(capped.model.radius >= 0.01);
+    CHECK(capped.model.radius <= 0.03);
+  }
+  const Sample c = partial(sim::Shape::cylinder(0.04, 0.2, false, pose), 1500, 0.001, 0.0, rng);
+  const CylinderFit cc = fit_cylinder(make_point_span(c.pts), make_point_span(c.nrm), p, RadiusLimits{0.01, 0.02});
+  if (cc.status == Status::ok) {
+    CHECK(cc.model.radius >= 0.01);
+    CHECK(cc.model.radius <= 0.02);
+  }
+}
+
+TEST_CASE("degenerate samples and bad input", "[fit]") {
+  // Collinear points: no plane, no sphere, no cylinder.
+  Eigen::Matrix3Xd line(3, 50), nrm(3, 50);
+  for (Index i = 0; i < 50; ++i) {
+    line.col(i) = Eigen::Vector3d(0.01 * i, 0.0, 1.0);
+    nrm.col(i) = Eigen::Vector3d::UnitZ();
+  }
+  CHECK(fit_plane(make_point_span(line)).status == Status::degenerate);
+  CHECK(fit_sphere(make_point_span(line)).status == Status::degenerate);
+  // A plane's normals are all parallel: no cylinder axis.
+  sim::Rng rng(6);
+  const auto plane = sim::sample_surface(sim::Shape::plane(0.3, 0.3), 200, 0.0, rng);
+  CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(plane.normals)).status == Status::degenerate);
+  // Coplanar points have no circumsphere within the default limits... or any: degenerate.
+  CHECK(fit_sphere(make_point_span(plane.points)).status == Status::degenerate);
+
+  Eigen::Matrix3Xd two = line.leftCols(2);
+  CHECK(fit_plane(make_point_span(two)).status == Status::too_few_points);
+  Eigen::Matrix3Xd nan = Eigen::Matrix3Xd::Constant(3, 10, std::nan(""));
+  CHECK(fit_sphere(make_point_span(nan)).status == Status::too_few_points);
+  RansacParams bad;
+  bad.threshold = 0;
+  CHECK(fit_plane(make_point_span(plane.points), bad).status == Status::invalid_argument);
+  bad = {};
+  bad.confidence = 1.0;
+  CHECK(fit_sphere(make_point_span(plane.points), bad).status == Status::invalid_argument);
+  CHECK(fit_sphere(make_point_span(plane.points), {}, RadiusLimits{0.0, 1.0}).status == Status::invalid_argument);
+  CHECK(fit_sphere(make_point_span(plane.points), {}, RadiusLimits{0.2, 0.1}).status == Status::invalid_argument);
+  Eigen::Matrix3Xd fewer = plane.normals.leftCols(10);
+  CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(fewer)).status == Status::invalid_argument);
+  CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(plane.normals), {}, {}, 2.0).status ==
+        Status::invalid_argument);
+}
