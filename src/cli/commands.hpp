@@ -78,6 +78,16 @@ struct RenderOptions {
   std::string out_dir;
 };
 
+/// Options of `surfgrasp fit`.
+struct FitOptions {
+  std::string cluster;
+  std::string model;                         ///< plane | sphere | cylinder
+  std::optional<double> threshold;           ///< inlier distance (m; default 0.01 plane, 0.005 else)
+  std::optional<std::string> radius_limits;  ///< "a,b" (m)
+  std::uint64_t seed = 1;
+  double normals_radius = 0.02;              ///< cylinder: normals neighbourhood (m)
+};
+
 /// Thrown by commands for a user-facing error (bad file, bad option); main prints it.
 struct CommandError {
   std::string message;
@@ -89,6 +99,7 @@ int run_describe(const DescribeOptions& o);
 int run_classify(const ClassifyOptions& o);
 int run_train(const TrainOptions& o);
 int run_render(const RenderOptions& o);
+int run_fit(const FitOptions& o);
 
 /// The built-in simulated table-top frame (organized 640x480, camera frame) used when no cloud
 /// is given.

@@ -101,6 +101,19 @@ int main(int argc, char** argv) {
   render->add_option("--seed", ro.seed, "seed (default 1)");
   render->add_option("--out-dir", ro.out_dir, "output folder (PCD per capture + truth.json)")->required();
 
+  FitOptions fio;
+  auto* fit = app.add_subcommand("fit", "RANSAC + Levenberg-Marquardt fit of one primitive to a cluster");
+  fit->add_option("CLUSTER", fio.cluster, "PCD or PLY file")->required();
+  fit->add_option("--model", fio.model, "plane, sphere or cylinder")
+      ->required()
+      ->check(CLI::IsMember({"plane", "sphere", "cylinder"}));
+  fit->add_option("--threshold", fio.threshold, "inlier distance (m; default 0.01 plane, 0.005 sphere/cylinder)")
+      ->check(CLI::PositiveNumber);
+  fit->add_option("--radius-limits", fio.radius_limits, "a,b: radius bounds (m), kept in the refinement too");
+  fit->add_option("--seed", fio.seed, "RANSAC seed (default 1)");
+  fit->add_option("--normals-radius", fio.normals_radius, "cylinder: normals radius (m, default 0.02)")
+      ->check(CLI::PositiveNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -113,6 +126,7 @@ int main(int argc, char** argv) {
     if (classify->parsed()) return run_classify(clo);
     if (train->parsed()) return run_train(to);
     if (render->parsed()) return run_render(ro);
+    if (fit->parsed()) return run_fit(fio);
   } catch (const CommandError& e) {
     std::fprintf(stderr, "surfgrasp: %s\n", e.message.c_str());
     return 1;

@@ -159,6 +159,29 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, out, err = run("classify", "--model", bad_model, files[0])
     check(rc != 0 and "bad_model.txt" in err and "inputs 20" in err, f"classify: malformed model ({err!r})")
 
+    # fit: a sphere on the rendered ball, a cylinder on the rendered can, a plane; keys and bounds.
+    ball = next(t for t in truth if t["family"] == "ball")
+    rc, out, err = run("fit", ball["file"], "--model", "sphere", "--radius-limits", "0.02,0.2")
+    j = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and set(j) >= {"model", "coefficients", "center", "radius", "inliers", "rms"}, f"fit sphere ({err})")
+    if rc == 0:
+        d = math.dist(j["center"], ball["object_position"])
+        check(d < 0.01, f"fit sphere: centre {d * 1000:.1f} mm from the truth")
+        check(0.02 <= j["radius"] <= 0.2 and len(j["coefficients"]) == 4, "fit sphere: radius within limits")
+    can = next(t for t in truth if t["family"] == "can")
+    rc, out, err = run("fit", can["file"], "--model", "cylinder")
+    j = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and set(j) >= {"center", "axis", "radius", "height"} and len(j.get("coefficients", [])) == 7,
+          f"fit cylinder ({err})")
+    if rc == 0:
+        check(0.03 < j["radius"] < 0.045, f"fit cylinder: can radius {j['radius']}")
+    rc, out, err = run("fit", cloud, "--model", "plane", "--threshold", "0.002")
+    check(rc == 0 and len(json.loads(out)["coefficients"]) == 4, f"fit plane ({err})")
+    rc, out, err = run("fit", cloud, "--model", "cone")
+    check(rc != 0, "fit: unknown model")
+    rc, out, err = run("fit", cloud, "--model", "sphere", "--radius-limits", "0.2,0.1")
+    check(rc != 0 and "radius-limits" in err, "fit: bad radius limits")
+
     if DATA and os.path.exists(milk):
         rc, out, err = run("classify", milk, "--descriptor", "grsd")
         check(rc == 0 and json.loads(out)["class"] == "box", "milk.pcd is a box (GRSD)")

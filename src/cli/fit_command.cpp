@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// `surfgrasp fit`: RANSAC + refinement of one primitive on one cluster.
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/fit/primitives.hpp"
+#include "util.hpp"
+
+namespace surfgrasp::cli {
+namespace {
+
+RadiusLimits parse_limits(const std::string& s) {
+  std::istringstream in(s);
+  double a = 0, b = 0;
+  char comma = 0;
+  if (!(in >> a >> comma >> b) || comma != ',' || !in.eof() || !(a > 0.0) || !(b >= a))
+    throw CommandError{"--radius-limits: expected a,b with 0 < a <= b (m), got '" + s + "'"};
+  return RadiusLimits{a, b};
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+template <int N>
+nlohmann::json matrix(const Eigen::Matrix<double, N, N>& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < N; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < N; ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+template <class Fit>
+void common(nlohmann::json& j, const Fit& f, const char* what) {
+  if (f.status != Status::ok) throw CommandError{std::string(what) + ": no fit (" + to_string(f.status) + ")"};
+  j["inliers"] = f.inliers.size();
+  j["rms"] = f.rms;
+  j["iterations"] = f.iterations;
+}
+
+}  // namespace
+
+int run_fit(const FitOptions& o) {
+  const io::Cloud cloud = load_cloud(o.cluster);
+  const Matrix3Xf pts = cloud.xyz<float>();
+  const auto span = make_point_span(pts);
+  RansacParams rp;
+  rp.seed = o.seed;
+  rp.threshold = o.threshold.value_or(o.model == "plane" ? 0.01 : 0.005);
+  const RadiusLimits limits = o.radius_limits ? parse_limits(*o.radius_limits) : RadiusLimits{};
+  nlohmann::json j;
+  j["file"] = o.cluster;
+  j["model"] = o.model;
+  const auto t0 = Clock::now();
+  if (o.model == "plane") {
+    const PlaneFit f = fit_plane(span, rp);
+    common(j, f, o.cluster.c_str());
+    const auto& m = f.model;
+    j["coefficients"] = {m.normal.x(), m.normal.y(), m.normal.z(), m.d};
+    j["normal"] = vec(m.normal);
+    j["d"] = m.d;
+    j["covariance"] = {{"parameters", {"tilt_e1", "tilt_e2", "offset"}}, {"matrix", matrix<3>(f.covariance)}};
+  } else if (o.model == "sphere") {
+    const SphereFit f = fit_sphere(span, rp, limits);
+    common(j, f, o.cluster.c_str());
+    const auto& m = f.model;
+    j["coefficients"] = {m.center.x(), m.center.y(), m.center.z(), m.radius};
+    j["center"] = vec(m.center);
+    j["radius"] = m.radius;
+    j["covariance"] = {{"parameters", {"cx", "cy", "cz", "r"}}, {"matrix", matrix<4>(f.covariance)}};
+  } else {
+    // Normals from radius neighbourhoods (the cylinder's samples need them).
+    KdTree<float> tree;
+    check(tree.build(span), o.cluster + ": kd-tree");
+    const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
+    const CylinderFit f = fit_cylinder(span, make_point_span(n.normals), rp, limits);
+    common(j, f, o.cluster.c_str());
+    const auto& m = f.model;
+    j["coefficients"] = {m.point.x(), m.point.y(), m.point.z(), m.axis.x(), m.axis.y(), m.axis.z(), m.radius};
+    j["center"] = vec(m.center);
+    j["axis"] = vec(m.axis);
+    j["radius"] = m.radius;
+    j["height"] = m.height;
+    j["covariance"] = {{"parameters", {"shift_e1", "shift_e2", "tilt_e1", "tilt_e2", "r"}},
+                       {"matrix", matrix<5>(f.covariance)}};
+  }
+  j["timing_ms"] = ms_since(t0);
+  std::cout << j.dump() << "\n";
+  return 0;
+}
+
+}  // namespace surfgrasp::cli
