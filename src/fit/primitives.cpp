@@ -34,41 +34,9 @@ struct PlanePlugin {
   static constexpr int kSampleSize = 3;
   PointSpan<Scalar> pts;
   Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
-  bool hypothesis(const Index* s, Plane& m) const {
-    const Eigen::Vector3d a = at(s[0]), b = at(s[1]), c = at(s[2]);
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double len = n.norm();
-    // Collinear (or coincident) samples span no plane: |n| = |ab| |ac| sin(angle at a).
-    if (!(len > 0.0) || !(len * len > 1e-10 * (b - a).squaredNorm() * (c - a).squaredNorm())) return false;
-    m.normal = n / len;
-    m.d = -m.normal.dot(a);
-    return true;
-  }
+  bool hypothesis(const Index* s, Plane& m) const { return fit_detail::plane_through(at(s[0]), at(s[1]), at(s[2]), m); }
   double residual(const Plane& m, Index i) const { return std::abs(m.normal.dot(at(i)) + m.d); }
 };
-
-// Least-squares plane of a set (PCA in double, centred).
-template <class Scalar>
-bool refine_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
-                  Eigen::Matrix3d& basis) {
-  if (in.size() < 3) return false;
-  centroid.setZero();
-  for (const Index i : in) centroid += pts.col(i).template cast<double>();
-  centroid /= double(in.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const Index i : in) {
-    const Eigen::Vector3d q = pts.col(i).template cast<double>() - centroid;
-    C += q * q.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0.0)) return false;
-  Eigen::Vector3d n = es.eigenvectors().col(0);
-  if (n.dot(m.normal) < 0.0) n = -n;  // keep the hypothesis' orientation
-  m.normal = n;
-  m.d = -n.dot(centroid);
-  basis = es.eigenvectors();
-  return true;
-}
 
 // --- sphere ------------------------------------------------------------------------------------
 template <class Scalar>
@@ -221,6 +189,43 @@ void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std
 
 namespace fit_detail {
 
+bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& m) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double len = n.norm();
+  // Collinear (or coincident) samples span no plane: |n| = |ab| |ac| sin(angle at a).
+  if (!(len > 0.0) || !(len * len > 1e-10 * (b - a).squaredNorm() * (c - a).squaredNorm())) return false;
+  m.normal = n / len;
+  m.d = -m.normal.dot(a);
+  return true;
+}
+
+template <class Scalar>
+bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
+                  Eigen::Matrix3d& basis) {
+  if (in.size() < 3) return false;
+  centroid.setZero();
+  for (const Index i : in) centroid += pts.col(i).template cast<double>();
+  centroid /= double(in.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const Index i : in) {
+    const Eigen::Vector3d q = pts.col(i).template cast<double>() - centroid;
+    C += q * q.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0.0)) return false;
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(m.normal) < 0.0) n = -n;  // keep the hypothesis' orientation
+  m.normal = n;
+  m.d = -n.dot(centroid);
+  basis = es.eigenvectors();
+  return true;
+}
+
+template bool least_squares_plane<float>(PointSpan<float>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
+                                         Eigen::Matrix3d&);
+template bool least_squares_plane<double>(PointSpan<double>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
+                                          Eigen::Matrix3d&);
+
 double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) {
   const Eigen::Vector3d q = p - s.center;
   const double len = q.norm();
@@ -272,10 +277,10 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
   Eigen::Matrix3d basis;
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   for (int round = 0; round < params.refine_rounds; ++round) {
-    if (!refine_plane(points, out.inliers, out.model, centroid, basis)) break;
+    if (!fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) break;
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   }
-  if (out.inliers.size() < 3 || !refine_plane(points, out.inliers, out.model, centroid, basis)) {
+  if (out.inliers.size() < 3 || !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) {
     out.status = Status::degenerate;
     return out;
   }

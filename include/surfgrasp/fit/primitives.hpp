@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "surfgrasp/core/point_span.hpp"
 
@@ -92,8 +93,17 @@ template <class Scalar>
 CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params = {},
                          const RadiusLimits& limits = {}, double max_normal_angle = 0.5);
 
-/// Residuals and their Jacobians (exposed for the tests' finite-difference checks).
+/// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
+/// checks).
 namespace fit_detail {
+/// The plane through three points; false when they are (nearly) collinear.
+bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& out);
+/// The least-squares plane of points[indices] (PCA in double), keeping the side of `m.normal`;
+/// also its centroid and eigenvector basis (column 0 the normal). False for fewer than 3 points
+/// or a collinear set.
+template <class Scalar>
+bool least_squares_plane(PointSpan<Scalar> points, const std::vector<Index>& indices, Plane& m,
+                         Eigen::Vector3d& centroid, Eigen::Matrix3d& basis);
 /// |p - c| - r and d/d(cx, cy, cz, r).
 double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* jacobian);
 /// dist(p, axis) - r and d/d(u, v, alpha, beta, r) for the perturbation point + u e1 + v e2,

@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "surfgrasp/segment/support_plane.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
+
+#include "surfgrasp/fit/ransac.hpp"
+
+namespace surfgrasp {
+namespace {
+
+// Planes through three points whose normal is within the tilt limit of `up`.
+template <class Scalar>
+struct HorizontalPlane {
+  using Model = Plane;
+  static constexpr int kSampleSize = 3;
+  PointSpan<Scalar> pts;
+  Eigen::Vector3d up;
+  double cos_tilt;
+  bool hypothesis(const Index* s, Plane& m) const {
+    if (!fit_detail::plane_through(pts.col(s[0]).template cast<double>(), pts.col(s[1]).template cast<double>(),
+                                   pts.col(s[2]).template cast<double>(), m))
+      return false;
+    if (m.normal.dot(up) < 0.0) {
+      m.normal = -m.normal;
+      m.d = -m.d;
+    }
+    return m.normal.dot(up) >= cos_tilt;
+  }
+  double residual(const Plane& m, Index i) const {
+    return std::abs(m.normal.dot(pts.col(i).template cast<double>()) + m.d);
+  }
+};
+
+// Andrew's monotone chain: the convex hull of 2-D points, counter-clockwise.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
+  if (hull.size() < 3) return false;
+  for (std::size_t i = 0, j = hull.size() - 1; i < hull.size(); j = i++) {
+    const Eigen::Vector2d e = hull[i] - hull[j];
+    const Eigen::Vector2d w = q - hull[j];
+    if (e.x() * w.y() - e.y() * w.x() < 0.0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+template <class Scalar>
+SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p) {
+  SupportPlane out;
+  if (!(p.up.norm() > 0.0) || !(p.max_tilt >= 0.0 && p.max_tilt < 1.5708) || p.max_planes < 1 || p.min_inliers < 3 ||
+      !(p.min_height >= 0.0 && p.max_height > p.min_height) || p.ransac_subset < 3 || !(p.ransac.threshold > 0.0) ||
+      !(p.extent_cell > 0.0)) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  const Eigen::Vector3d up = p.up.normalized();
+  std::vector<Index> remaining;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i))) remaining.push_back(i);
+  if (static_cast<Index>(remaining.size()) < p.min_inliers) {
+    out.status = Status::too_few_points;
+    return out;
+  }
+  struct Found {
+    Plane plane;
+    std::vector<Index> inliers;
+    double rms;
+  };
+  std::vector<Found> found;
+  const HorizontalPlane<Scalar> plugin{points, up, std::cos(p.max_tilt)};
+  for (int k = 0; k < p.max_planes && static_cast<Index>(remaining.size()) >= p.min_inliers; ++k) {
+    // Hypotheses scored on an evenly strided subset; inliers and refinement on every point.
+    std::vector<Index> subset;
+    const std::size_t stride = std::max<std::size_t>(1, remaining.size() / static_cast<std::size_t>(p.ransac_subset));
+    for (std::size_t i = 0; i < remaining.size(); i += stride) subset.push_back(remaining[i]);
+    RansacParams rp = p.ransac;
+    rp.seed = p.ransac.seed + static_cast<std::uint64_t>(k);
+    Plane m;
+    if (msac(plugin, Span<const Index>(subset), rp, m).status != Status::ok) break;
+    Found f{m, {}, 0.0};
+    Eigen::Vector3d centroid;
+    Eigen::Matrix3d basis;
+    for (int round = 0; round <= rp.refine_rounds; ++round) {
+      f.inliers.clear();
+      for (const Index i : remaining)
+        if (plugin.residual(f.plane, i) < rp.threshold) f.inliers.push_back(i);
+      if (round == rp.refine_rounds || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
+    }
+    if (static_cast<Index>(f.inliers.size()) < p.min_inliers) break;
+    double ss = 0.0;
+    for (const Index i : f.inliers) ss += std::pow(plugin.residual(f.plane, i), 2);
+    f.rms = std::sqrt(ss / double(f.inliers.size()));
+    // Remove the plane's inliers and go on to the next plane.
+    std::vector<Index> rest;
+    std::set_difference(remaining.begin(), remaining.end(), f.inliers.begin(), f.inliers.end(), std::back_inserter(rest));
+    remaining.swap(rest);
+    if (f.plane.normal.dot(up) >= std::cos(p.max_tilt)) found.push_back(std::move(f));
+  }
+  out.planes_found = static_cast<int>(found.size());
+  if (found.empty()) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  std::size_t largest = 0;
+  for (std::size_t k = 1; k < found.size(); ++k)
+    if (found[k].inliers.size() > found[largest].inliers.size()) largest = k;
+  // The highest plane along `up` (n . p = -d) among the big enough ones.
+  std::size_t best = largest;
+  for (std::size_t k = 0; k < found.size(); ++k)
+    if (double(found[k].inliers.size()) >= p.min_relative_size * double(found[largest].inliers.size()) &&
+        -found[k].plane.d > -found[best].plane.d)
+      best = k;
+  out.plane = found[best].plane;
+  out.inliers = std::move(found[best].inliers);
+  out.rms = found[best].rms;
+
+  // The largest 8-connected patch of inlier cells in the plane is the support's extent.
+  const Eigen::Vector3d n = out.plane.normal;
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const auto cell_key = [&p](double u, double v) {
+    const auto cu = static_cast<std::int64_t>(std::floor(u / p.extent_cell));
+    const auto cv = static_cast<std::int64_t>(std::floor(v / p.extent_cell));
+    return (cu << 32) ^ (cv & 0xffffffffLL);
+  };
+  std::unordered_map<std::int64_t, std::int32_t> cells;  // cell -> component (-1: unvisited)
+  std::vector<std::int64_t> keys(out.inliers.size());
+  for (std::size_t k = 0; k < out.inliers.size(); ++k) {
+    const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
+    keys[k] = cell_key(q.dot(e1), q.dot(e2));
+    cells.emplace(keys[k], -1);
+  }
+  std::vector<std::int64_t> stack;
+  std::int32_t components = 0;
+  for (auto& [key, comp] : cells) {
+    if (comp >= 0) continue;
+    comp = components;
+    stack.assign(1, key);
+    while (!stack.empty()) {
+      const std::int64_t c = stack.back();
+      stack.pop_back();
+      const std::int64_t cu = c >> 32, cv = static_cast<std::int32_t>(c & 0xffffffffLL);
+      for (int du = -1; du <= 1; ++du)
+        for (int dv = -1; dv <= 1; ++dv) {
+          const std::int64_t nk = ((cu + du) << 32) ^ ((cv + dv) & 0xffffffffLL);
+          const auto it = cells.find(nk);
+          if (it != cells.end() && it->second < 0) {
+            it->second = components;
+            stack.push_back(nk);
+          }
+        }
+    }
+    ++components;
+  }
+  std::vector<Index> count(static_cast<std::size_t>(components), 0);
+  for (const std::int64_t k : keys) ++count[static_cast<std::size_t>(cells[k])];
+  const auto main_patch = static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
+  std::vector<Index> patch;
+  std::vector<Eigen::Vector2d> flat;
+  for (std::size_t k = 0; k < out.inliers.size(); ++k) {
+    if (cells[keys[k]] != main_patch) continue;
+    patch.push_back(out.inliers[k]);
+    const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
+    flat.emplace_back(q.dot(e1), q.dot(e2));
+  }
+  out.inliers.swap(patch);
+  const std::vector<Eigen::Vector2d> hull = convex_hull(std::move(flat));
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
+    if (!is_finite_point(points.col(i))) continue;
+    const Eigen::Vector3d q = points.col(i).template cast<double>();
+    const double h = n.dot(q) + out.plane.d;
+    if (h > p.min_height && h < p.max_height && inside_convex(hull, Eigen::Vector2d(q.dot(e1), q.dot(e2))))
+      out.above.push_back(i);
+  }
+  return out;
+}
+
+template SupportPlane find_support_plane<float>(PointSpan<float>, const SupportPlaneParams&);
+template SupportPlane find_support_plane<double>(PointSpan<double>, const SupportPlaneParams&);
+
+}  // namespace surfgrasp

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// The support plane: a simulated table above a larger floor and beside a wall, and PCL's mug scene.
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "support/catch.hpp"
+#include "surfgrasp/io/cloud.hpp"
+#include "surfgrasp/segment/support_plane.hpp"
+#include "surfgrasp/sim/kinect.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall", "[segment][plane]", float, double) {
+  using S = TestType;
+  const double table_h = 0.75;
+  std::vector<sim::Shape> shapes = {
+      sim::Shape::plane(6.0, 6.0),                                                                   // floor, z = 0
+      sim::Shape::box(1.2, 0.8, 0.04, Eigen::Isometry3d(Eigen::Translation3d(0, 0, table_h - 0.02))),  // table top
+      sim::Shape::plane(6.0, 3.0, Eigen::Translation3d(0, 1.6, 1.5) * Eigen::AngleAxisd(1.5708, Eigen::Vector3d::UnitX())),  // wall
+      sim::Shape::box(0.08, 0.08, 0.2, Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.05, table_h + 0.1))),
+      sim::Shape::sphere(0.05, Eigen::Isometry3d(Eigen::Translation3d(-0.2, -0.1, table_h + 0.05))),
+  };
+  const Eigen::Isometry3d T = sim::look_at(Eigen::Vector3d(0.0, -1.4, 1.6), Eigen::Vector3d(0.0, 0.1, table_h));
+  const sim::DepthFrame f = sim::render_depth(shapes, sim::PinholeCamera{}, T, sim::KinectNoise{}, 5);
+  const Matrix3X<S> pts = f.points.cast<S>();
+  SupportPlaneParams p;
+  p.up = T.linear().transpose() * Eigen::Vector3d::UnitZ() + Eigen::Vector3d(0.1, 0.05, 0.0);  // a rough hint
+  const SupportPlane sp = find_support_plane(make_point_span(pts), p);
+  REQUIRE(sp.status == Status::ok);
+  CHECK(sp.planes_found >= 2);  // floor and table at least
+  const Eigen::Vector3d up_true = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+  CHECK(angle_deg(sp.plane.normal, up_true) < 0.5);
+  CHECK(sp.plane.normal.dot(up_true) > 0.0);
+  // Height of the camera above the plane = distance from the origin = d.
+  CHECK(sp.plane.d == Approx(1.6 - table_h).margin(0.005));
+  CHECK(sp.rms < 0.005);
+  // The points above are the two objects' (and only theirs).
+  Index objects = 0, wrong = 0;
+  for (std::size_t i = 0; i < f.shape_id.size(); ++i) objects += f.shape_id[i] >= 3;
+  for (const Index i : sp.above) wrong += f.shape_id[static_cast<std::size_t>(i)] < 3;
+  CHECK(double(sp.above.size()) >= 0.9 * double(objects));
+  CHECK(wrong <= 0.01 * double(sp.above.size()) + 5);
+}
+
+TEST_CASE("support plane: PCL's mug scene, the table within 2 deg and 1 cm of the tutorial", "[segment][plane][data]") {
+  io::Cloud cloud;
+  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/table_scene_mug_stereo_textured.pcd";
+  if (!io::read_cloud(path, cloud)) {
+    WARN("skipping: " << path << " is absent");
+    return;
+  }
+  const Matrix3Xf pts = cloud.xyz<float>();  // no depth crop: the floor is in view
+  const SupportPlane sp = find_support_plane(make_point_span(pts));
+  REQUIRE(sp.status == Status::ok);
+  // PCL's tutorial figures (../shared/data/README.md), normal flipped towards the sensor's up.
+  const Eigen::Vector3d n_pcl(-0.0161854, 0.837724, 0.545855);
+  const double d_pcl = -0.528787;
+  CHECK(angle_deg(sp.plane.normal, n_pcl) < 2.0);
+  const double d_same_side = sp.plane.normal.dot(n_pcl) < 0 ? -sp.plane.d : sp.plane.d;
+  CHECK(std::abs(d_same_side - d_pcl) < 0.01);
+  CHECK(sp.inliers.size() > 80000);
+  CHECK(sp.above.size() > 5000);  // the mug
+  WARN("mug scene: normal " << sp.plane.normal.transpose() << " d " << sp.plane.d << ", " << sp.inliers.size()
+                            << " inliers, " << sp.above.size() << " points above, " << sp.planes_found << " horizontal planes");
+}
+
+TEST_CASE("support plane: milk_cartoon_all_small_clorox.pcd, objects standing on the table", "[segment][plane][data]") {
+  io::Cloud cloud;
+  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/milk_cartoon_all_small_clorox.pcd";
+  if (!io::read_cloud(path, cloud)) {
+    WARN("skipping: " << path << " is absent");
+    return;
+  }
+  const Matrix3Xf pts = cloud.xyz<float>();
+  const SupportPlane sp = find_support_plane(make_point_span(pts));
+  REQUIRE(sp.status == Status::ok);
+  CHECK(sp.rms < 0.005);
+  CHECK(sp.inliers.size() > 150000);
+  // The carton, the two bottles (~12k points each) and their caps stand on it.
+  CHECK(sp.above.size() > 35000);
+  for (const Index i : sp.above) {
+    const double h = sp.plane.normal.dot(pts.col(i).cast<double>()) + sp.plane.d;
+    REQUIRE(h > 0.01);
+    REQUIRE(h < 0.5);
+  }
+}
+
+TEST_CASE("support plane: bad input", "[segment][plane]") {
+  Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 100);
+  CHECK(find_support_plane(make_point_span(few)).status == Status::too_few_points);
+  // A wall facing the sensor only: no horizontal plane.
+  sim::Rng rng(1);
+  const auto wall = sim::sample_surface(sim::Shape::plane(2, 2, Eigen::Translation3d(0, 0, 2) * Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitX())), 5000, 0.001, rng);
+  CHECK(find_support_plane(make_point_span(wall.points)).status == Status::degenerate);
+  SupportPlaneParams p;
+  p.up = Eigen::Vector3d::Zero();
+  CHECK(find_support_plane(make_point_span(wall.points), p).status == Status::invalid_argument);
+  p = {};
+  p.max_height = 0.0;
+  CHECK(find_support_plane(make_point_span(wall.points), p).status == Status::invalid_argument);
+}
