@@ -145,31 +145,35 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   // The largest 8-connected patch of inlier cells in the plane is the support's extent.
   const Eigen::Vector3d n = out.plane.normal;
   const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const auto cell_key = [&p](double u, double v) {
-    const auto cu = static_cast<std::int64_t>(std::floor(u / p.extent_cell));
-    const auto cv = static_cast<std::int64_t>(std::floor(v / p.extent_cell));
-    return (cu << 32) ^ (cv & 0xffffffffLL);
+  // A cell (cu, cv) packs into one 64-bit key, unsigned so that negative coordinates are fine.
+  const auto pack = [](std::int32_t cu, std::int32_t cv) {
+    return (std::uint64_t(std::uint32_t(cu)) << 32) | std::uint64_t(std::uint32_t(cv));
   };
-  std::unordered_map<std::int64_t, std::int32_t> cells;  // cell -> component (-1: unvisited)
-  std::vector<std::int64_t> keys(out.inliers.size());
+  const auto cell_key = [&p, &pack](double u, double v) {
+    const auto cell = [&p](double x) { return static_cast<std::int32_t>(std::clamp(std::floor(x / p.extent_cell), -1e9, 1e9)); };
+    return pack(cell(u), cell(v));
+  };
+  std::unordered_map<std::uint64_t, std::int32_t> cells;  // cell -> component (-1: unvisited)
+  std::vector<std::uint64_t> keys(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
     keys[k] = cell_key(q.dot(e1), q.dot(e2));
     cells.emplace(keys[k], -1);
   }
-  std::vector<std::int64_t> stack;
+  std::vector<std::uint64_t> stack;
   std::int32_t components = 0;
   for (auto& [key, comp] : cells) {
     if (comp >= 0) continue;
     comp = components;
     stack.assign(1, key);
     while (!stack.empty()) {
-      const std::int64_t c = stack.back();
+      const std::uint64_t c = stack.back();
       stack.pop_back();
-      const std::int64_t cu = c >> 32, cv = static_cast<std::int32_t>(c & 0xffffffffLL);
+      const auto cu = static_cast<std::int32_t>(std::uint32_t(c >> 32));
+      const auto cv = static_cast<std::int32_t>(std::uint32_t(c & 0xffffffffULL));
       for (int du = -1; du <= 1; ++du)
         for (int dv = -1; dv <= 1; ++dv) {
-          const std::int64_t nk = ((cu + du) << 32) ^ ((cv + dv) & 0xffffffffLL);
+          const std::uint64_t nk = pack(cu + du, cv + dv);
           const auto it = cells.find(nk);
           if (it != cells.end() && it->second < 0) {
             it->second = components;
@@ -180,7 +184,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     ++components;
   }
   std::vector<Index> count(static_cast<std::size_t>(components), 0);
-  for (const std::int64_t k : keys) ++count[static_cast<std::size_t>(cells[k])];
+  for (const std::uint64_t k : keys) ++count[static_cast<std::size_t>(cells[k])];
   const auto main_patch = static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
   std::vector<Index> patch;
   std::vector<Eigen::Vector2d> flat;
