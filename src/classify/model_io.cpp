@@ -72,23 +72,27 @@ struct Parser {
     if (w != want) return fail("expected '" + std::string(want) + "', found '" + std::string(w) + "'");
     return true;
   }
-  bool number(double& v, std::string_view what) {
+  // One token as a T (from_chars: exact and locale-independent); `kind` names T in messages.
+  template <class T>
+  bool parse_token(T& v, std::string_view what, const char* kind) {
     std::string_view w;
     if (!word(w, what)) return false;
-    // from_chars for double is exact and locale-independent.
     const char* end = w.data() + w.size();
     const auto r = std::from_chars(w.data(), end, v);
-    if (r.ec != std::errc() || r.ptr != end) return fail("'" + std::string(w) + "' is not a number (" + std::string(what) + ")");
+    if (r.ec != std::errc() || r.ptr != end)
+      return fail("'" + std::string(w) + "' is not " + kind + " (" + std::string(what) + ")");
+    return true;
+  }
+  bool number(double& v, std::string_view what) {
+    if (!parse_token(v, what, "a number")) return false;
     if (!std::isfinite(v)) return fail("non-finite value in " + std::string(what));
     return true;
   }
-  bool integer(int& v, std::string_view what) {
-    std::string_view w;
-    if (!word(w, what)) return false;
-    const char* end = w.data() + w.size();
-    const auto r = std::from_chars(w.data(), end, v);
-    if (r.ec != std::errc() || r.ptr != end) return fail("'" + std::string(w) + "' is not an integer (" + std::string(what) + ")");
-    return true;
+  bool integer(int& v, std::string_view what) { return parse_token(v, what, "an integer"); }
+  /// Fail with `why` and hand back the error, for `return p.reject(...)`.
+  ModelResult reject(const std::string& why) {
+    fail(why);
+    return err;
   }
   template <class Mat>
   bool floats(std::string_view k, Mat& m, int rows, int cols) {
@@ -135,32 +139,32 @@ ModelResult parse_model(std::string_view text, std::string_view name, MlpModel& 
   int version = 0;
   if (!p.key(kMagic) || !p.integer(version, "format version")) return p.err;
   if (version != kFormatVersion)
-    return p.fail("format version " + std::to_string(version) + " is not supported (this library reads " +
-                  std::to_string(kFormatVersion) + ")"), p.err;
+    return p.reject("format version " + std::to_string(version) + " is not supported (this library reads " +
+                  std::to_string(kFormatVersion) + ")");
   if (!p.key("descriptor") || !p.word(w, "a descriptor name")) return p.err;
-  if (!parse_descriptor_kind(w, m.descriptor)) return p.fail("unknown descriptor '" + std::string(w) + "' (grsd or gpcsd)"), p.err;
+  if (!parse_descriptor_kind(w, m.descriptor)) return p.reject("unknown descriptor '" + std::string(w) + "' (grsd or gpcsd)");
   if (!p.key("inputs") || !p.integer(m.inputs, "inputs")) return p.err;
   if (m.inputs != descriptor_size(m.descriptor))
-    return p.fail("inputs " + std::to_string(m.inputs) + " does not match descriptor " + to_string(m.descriptor) + " (" +
-                  std::to_string(descriptor_size(m.descriptor)) + ")"), p.err;
+    return p.reject("inputs " + std::to_string(m.inputs) + " does not match descriptor " + to_string(m.descriptor) + " (" +
+                  std::to_string(descriptor_size(m.descriptor)) + ")");
   int hidden = 0;
   if (!p.key("hidden") || !p.integer(hidden, "hidden")) return p.err;
-  if (hidden != kMlpHidden) return p.fail("hidden " + std::to_string(hidden) + " is not supported (this library has " + std::to_string(kMlpHidden) + ")"), p.err;
+  if (hidden != kMlpHidden) return p.reject("hidden " + std::to_string(hidden) + " is not supported (this library has " + std::to_string(kMlpHidden) + ")");
   if (!p.key("classes")) return p.err;
   for (int c = 0; c < kPrimitiveClassCount; ++c) {
     if (!p.word(w, "a class name")) return p.err;
     if (w != to_string(static_cast<PrimitiveClass>(c)))
-      return p.fail("class " + std::to_string(c) + " must be '" + to_string(static_cast<PrimitiveClass>(c)) + "', found '" + std::string(w) + "'"), p.err;
+      return p.reject("class " + std::to_string(c) + " must be '" + to_string(static_cast<PrimitiveClass>(c)) + "', found '" + std::string(w) + "'");
   }
   if (!p.key("activation") || !p.word(w, "an activation")) return p.err;
-  if (w != "tanh") return p.fail("activation '" + std::string(w) + "' is not supported (tanh)"), p.err;
+  if (w != "tanh") return p.reject("activation '" + std::string(w) + "' is not supported (tanh)");
   if (!p.positive("voxel", m.settings.voxel) || !p.positive("radius", m.settings.radius) ||
       !p.positive("normals_radius", m.settings.normals_radius))
     return p.err;
   if (!p.key("rsd_method") || !p.word(w, "an RSD method")) return p.err;
   if (w == "exact") m.settings.rsd_method = RsdMethod::exact;
   else if (w == "pcl") m.settings.rsd_method = RsdMethod::pcl;
-  else return p.fail("unknown rsd_method '" + std::string(w) + "' (exact or pcl)"), p.err;
+  else return p.reject("unknown rsd_method '" + std::string(w) + "' (exact or pcl)");
   RsdLabelRules& rr = m.settings.rsd_rules;
   PcLabelRules& pr = m.settings.pc_rules;
   if (!p.key("rsd_rules") || !p.number(rr.plane_min_radius, "rsd_rules") || !p.number(rr.cylinder_min_radius, "rsd_rules") ||
@@ -179,7 +183,7 @@ ModelResult parse_model(std::string_view text, std::string_view name, MlpModel& 
     return p.err;
   if (!p.toks.at_end()) {
     p.toks.next(w);
-    return p.fail("unexpected '" + std::string(w) + "' after the last field"), p.err;
+    return p.reject("unexpected '" + std::string(w) + "' after the last field");
   }
   out = m;
   return p.err;
