@@ -8,9 +8,12 @@
 #include <Eigen/Dense>
 
 #include "surfgrasp/fit/ransac.hpp"
+#include "levenberg_marquardt.hpp"
 
 namespace surfgrasp {
 namespace {
+using fit_internal::covariance_from;
+using fit_internal::levenberg_marquardt;
 
 template <class Scalar>
 std::vector<Index> finite_indices(PointSpan<Scalar> points, PointSpan<Scalar>* normals = nullptr) {
@@ -115,67 +118,6 @@ struct CylinderPlugin {
     return std::abs(rho - m.radius);
   }
 };
-
-// --- Levenberg-Marquardt over a residual functor ----------------------------------------------
-// f(i, params, J) returns residual i and writes its Jacobian row; `apply` moves the model by a
-// step of the minimal parameters (and enforces constraints). Returns the final sum of squares.
-template <int N, class Model, class Residual, class Apply>
-double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
-                           Eigen::Matrix<double, N, N>& JtJ_out) {
-  using Mat = Eigen::Matrix<double, N, N>;
-  using Vec = Eigen::Matrix<double, N, 1>;
-  const auto evaluate = [&](const Model& mm, Mat& JtJ, Vec& Jtr) {
-    JtJ.setZero();
-    Jtr.setZero();
-    double ss = 0.0;
-    double J[N];
-    for (const Index i : in) {
-      const double r = f(mm, i, J);
-      const Eigen::Map<const Vec> j(J);
-      JtJ.noalias() += j * j.transpose();
-      Jtr.noalias() += j * r;
-      ss += r * r;
-    }
-    return ss;
-  };
-  Mat JtJ;
-  Vec Jtr;
-  double ss = evaluate(m, JtJ, Jtr);
-  double lambda = 1e-3;
-  for (int it = 0; it < 50; ++it) {
-    Mat A = JtJ;
-    A.diagonal() *= (1.0 + lambda);
-    A.diagonal().array() += 1e-12;
-    const Vec step = A.ldlt().solve(-Jtr);
-    if (!step.allFinite()) break;
-    Model trial = m;
-    apply(trial, step);
-    Mat JtJ2;
-    Vec Jtr2;
-    const double ss2 = evaluate(trial, JtJ2, Jtr2);
-    if (ss2 < ss) {
-      const bool converged = ss - ss2 < 1e-12 * (1.0 + ss) && step.norm() < 1e-10;
-      m = trial;
-      ss = ss2;
-      JtJ = JtJ2;
-      Jtr = Jtr2;
-      lambda = std::max(lambda * 0.3, 1e-9);
-      if (converged) break;
-    } else {
-      lambda *= 10.0;
-      if (lambda > 1e8) break;
-    }
-  }
-  JtJ_out = JtJ;
-  return ss;
-}
-
-template <int N>
-Eigen::Matrix<double, N, N> covariance_from(const Eigen::Matrix<double, N, N>& JtJ, double ss, std::size_t n) {
-  const double dof = double(n) > N ? double(n) - N : 1.0;
-  Eigen::Matrix<double, N, N> cov = JtJ.completeOrthogonalDecomposition().pseudoInverse();
-  return cov * (ss / dof);
-}
 
 template <class Plugin>
 void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std::vector<Index>& cand, double t,

@@ -1,0 +1,382 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "surfgrasp/fit/box.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "levenberg_marquardt.hpp"
+
+namespace surfgrasp {
+
+namespace fit_detail {
+
+double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
+  const double c = std::cos(p[0]), s = std::sin(p[0]);
+  const double x = u * c + v * s, y = -u * s + v * c;
+  const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
+  const int k = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
+  if (J) {
+    for (int j = 0; j < 6; ++j) J[j] = 0.0;
+    const std::array<double, 5> dyaw = {y, -y, -x, x, 0.0};
+    J[0] = dyaw[static_cast<std::size_t>(k)];
+    J[k + 1] = -1.0;
+  }
+  if (face) *face = k;
+  return r[static_cast<std::size_t>(k)];
+}
+
+}  // namespace fit_detail
+
+namespace {
+
+struct PlaneFrame {
+  Eigen::Vector3d n, e1, e2, origin;  // origin: on the plane
+};
+
+struct BoxParams {
+  Eigen::Matrix<double, 6, 1> p;  // yaw, s1, s2, s3, s4, h
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * double(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// Yaw of the minimum-area rectangle around 2D points (edges of their convex hull).
+double hull_yaw(std::vector<Eigen::Vector2d> q) {
+  std::sort(q.begin(), q.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * q.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], q[i]) <= 0) --k;
+    h[k++] = q[i];
+  }
+  for (std::size_t i = q.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], q[i - 1]) <= 0) --k;
+    h[k++] = q[i - 1];
+  }
+  h.resize(k > 1 ? k - 1 : k);
+  double best_area = std::numeric_limits<double>::infinity(), best_yaw = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d d = h[(i + 1) % h.size()] - h[i];
+    if (d.norm() < 1e-12) continue;
+    const double yaw = std::atan2(d.y(), d.x());
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto& pt : h) {
+      const double x = pt.x() * c + pt.y() * s, y = -pt.x() * s + pt.y() * c;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    const double area = (x1 - x0) * (y1 - y0);
+    if (area < best_area) {
+      best_area = area;
+      best_yaw = yaw;
+    }
+  }
+  return best_yaw;
+}
+
+// Marks the points whose cell of a `cell`-sized grid holds at least a quarter as many points as a
+// typical occupied cell of the surface (the 75th percentile of the counts), and at least 2.
+std::vector<std::uint8_t> dense_points(const std::vector<double>& X, const std::vector<double>& Y,
+                                       const std::vector<double>& Z, double cell) {
+  const std::size_t m = X.size();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(m);
+  const auto q = [cell](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) + (1 << 20)) & 0x1FFFFFu; };
+  for (std::size_t k = 0; k < m; ++k)
+    keys[k] = {(q(X[k]) << 42) | (q(Y[k]) << 21) | q(Z[k]), static_cast<std::uint32_t>(k)};
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> count_of(m, 0);
+  std::vector<std::uint32_t> counts;
+  for (std::size_t a = 0; a < m;) {
+    std::size_t e = a;
+    while (e < m && keys[e].first == keys[a].first) ++e;
+    for (std::size_t k = a; k < e; ++k) count_of[keys[k].second] = static_cast<std::uint32_t>(e - a);
+    counts.push_back(static_cast<std::uint32_t>(e - a));
+    a = e;
+  }
+  std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(3 * counts.size() / 4), counts.end());
+  const std::uint32_t need = std::max<std::uint32_t>(2, counts[3 * counts.size() / 4] / 4);
+  std::vector<std::uint8_t> dense(m);
+  for (std::size_t k = 0; k < m; ++k) dense[k] = count_of[k] >= need;
+  return dense;
+}
+
+template <class Scalar>
+BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support,
+                    const BoxFitParams& prm) {
+  BoxFit out;
+  const bool have_normals = normals.cols() > 0;
+  if (!(prm.threshold > 0.0) || !(prm.trim >= 0.0 && prm.trim < 0.5) || prm.min_face_points < 1 ||
+      prm.refine_rounds < 0 || !(prm.side_normal_max > 0.0 && prm.side_normal_max <= 1.0) ||
+      (have_normals && normals.cols() != points.cols()) || !support.normal.allFinite() ||
+      !std::isfinite(support.d) || std::abs(support.normal.norm() - 1.0) > 1e-6) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  std::vector<Index> idx;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i))) idx.push_back(i);
+  if (idx.size() < 10) {
+    out.status = Status::too_few_points;
+    return out;
+  }
+  PlaneFrame f;
+  f.n = support.normal;
+  f.e1 = f.n.unitOrthogonal();
+  f.e2 = f.n.cross(f.e1);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Index i : idx) centroid += points.col(i).template cast<double>();
+  centroid /= double(idx.size());
+  f.origin = centroid - (f.n.dot(centroid) + support.d) * f.n;
+
+  const std::size_t m = idx.size();
+  std::vector<double> U(m), V(m), Z(m);
+  std::vector<std::uint8_t> side(m, 1);
+  std::vector<double> NU(m, 0.0), NV(m, 0.0);  // horizontal components of the normals
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector3d d = points.col(idx[k]).template cast<double>() - f.origin;
+    U[k] = d.dot(f.e1);
+    V[k] = d.dot(f.e2);
+    Z[k] = d.dot(f.n);
+  }
+  // 1. yaw
+  double yaw = 0.0;
+  bool yaw_found = false;
+  if (have_normals) {
+    double sc = 0.0, ss = 0.0, wsum = 0.0;
+    Index count = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const Eigen::Vector3d nn = normals.col(idx[k]).template cast<double>();
+      if (!nn.allFinite()) {
+        side[k] = 0;
+        continue;
+      }
+      side[k] = std::abs(nn.dot(f.n)) < prm.side_normal_max;
+      NU[k] = nn.dot(f.e1);
+      NV[k] = nn.dot(f.e2);
+      if (!side[k]) continue;
+      const double a = std::atan2(nn.dot(f.e2), nn.dot(f.e1));
+      const double w = 1.0 - nn.dot(f.n) * nn.dot(f.n);
+      sc += w * std::cos(4.0 * a);
+      ss += w * std::sin(4.0 * a);
+      wsum += w;
+      ++count;
+    }
+    // The side normals must agree on a yaw (modulo 90 deg): a resultant length of at least 0.3.
+    if (count >= prm.min_face_points && std::hypot(sc, ss) > 0.3 * wsum) {
+      yaw = 0.25 * std::atan2(ss, sc);
+      yaw_found = true;
+    }
+  }
+  // Stray points (flying pixels, leftovers of the segmentation) sit alone in their 1 cm cell;
+  // they would stretch the hull and the footprint of the faces the view does not show.
+  const std::vector<std::uint8_t> dense = dense_points(U, V, Z, 0.01);
+  if (!yaw_found) {
+    std::vector<Eigen::Vector2d> q;
+    for (std::size_t k = 0; k < m; ++k)
+      if (dense[k]) q.emplace_back(U[k], V[k]);
+    if (q.size() < 3) {
+      out.status = Status::too_few_points;
+      return out;
+    }
+    yaw = hull_yaw(std::move(q));
+  }
+  // 2. footprint and height, from the points in dense cells
+  BoxParams b;
+  {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    std::vector<double> X(m), Y(m);
+    for (std::size_t k = 0; k < m; ++k) {
+      X[k] = U[k] * c + V[k] * s;
+      Y[k] = -U[k] * s + V[k] * c;
+    }
+    std::vector<double> Xd, Yd, Zd;
+    for (std::size_t k = 0; k < m; ++k)
+      if (dense[k]) {
+        Xd.push_back(X[k]);
+        Yd.push_back(Y[k]);
+        Zd.push_back(Z[k]);
+      }
+    if (Xd.size() < 10) {
+      out.status = Status::too_few_points;
+      return out;
+    }
+    b.p << yaw, quantile(Xd, 1.0 - prm.trim), -quantile(Xd, prm.trim), quantile(Yd, 1.0 - prm.trim),
+        -quantile(Yd, prm.trim), quantile(Zd, 1.0 - prm.trim);
+  }
+  if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  const BoxParams footprint = b;
+
+  // 3. LM on the inliers; faces with too few points of their own are frozen.
+  std::array<bool, 5> frozen{};
+  std::vector<Index> inl;  // positions into idx
+  // A side face counts as seen when enough inliers lie on it (in dense cells, their normals, when
+  // given, agreeing with its outward normal within 45 deg): min_face_points and 15 % of the best
+  // seen side's, covering at least a quarter of its length and of the height. The strip of another
+  // face's points along a shared edge does not qualify; a face seen at a grazing angle keeps its
+  // footprint position, which the top face's edge gives as well.
+  const auto select = [&]() {
+    inl.clear();
+    std::array<std::vector<double>, 4> along, up;
+    Index top = 0;
+    const double c = std::cos(b.p(0)), s = std::sin(b.p(0));
+    const std::array<Eigen::Vector2d, 4> outward = {Eigen::Vector2d(c, s), Eigen::Vector2d(-c, -s),
+                                                    Eigen::Vector2d(-s, c), Eigen::Vector2d(s, -c)};
+    for (std::size_t k = 0; k < m; ++k) {
+      int face = 0;
+      const double r = fit_detail::box_residual(b.p.data(), U[k], V[k], Z[k], nullptr, &face);
+      if (std::abs(r) >= prm.threshold) continue;
+      inl.push_back(static_cast<Index>(k));
+      if (face == 4) {
+        ++top;
+        continue;
+      }
+      const auto j = static_cast<std::size_t>(face);
+      if (!dense[k]) continue;
+      if (have_normals && !(side[k] && Eigen::Vector2d(NU[k], NV[k]).dot(outward[j]) > 0.7071)) continue;
+      const double x = U[k] * c + V[k] * s, y = -U[k] * s + V[k] * c;
+      along[j].push_back(j < 2 ? y : x);
+      up[j].push_back(Z[k]);
+    }
+    const auto spread = [](std::vector<double>& v) { return quantile(v, 0.9) - quantile(v, 0.1); };
+    std::size_t most = 0;
+    for (const auto& a : along) most = std::max(most, a.size());
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double length = j < 2 ? b.p(3) + b.p(4) : b.p(1) + b.p(2);
+      frozen[j] = static_cast<Index>(along[j].size()) < prm.min_face_points || 20 * along[j].size() < 3 * most || spread(along[j]) < 0.25 * length ||
+                  spread(up[j]) < 0.25 * b.p(5);
+      if (frozen[j]) b.p(static_cast<Index>(j) + 1) = footprint.p(static_cast<Index>(j) + 1);
+    }
+    frozen[4] = top < prm.min_face_points;
+  };
+  const auto residual = [&](const BoxParams& bp, Index k, double* J) {
+    const auto kk = static_cast<std::size_t>(k);
+    int face = 0;
+    const double r = fit_detail::box_residual(bp.p.data(), U[kk], V[kk], Z[kk], J, &face);
+    for (int j = 0; j < 5; ++j)
+      if (frozen[static_cast<std::size_t>(j)]) J[j + 1] = 0.0;
+    if (frozen[static_cast<std::size_t>(face)]) J[0] = 0.0;
+    return r;
+  };
+  const auto apply = [](BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; };
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+  double ss = 0.0;
+  select();
+  for (int round = 0; round <= prm.refine_rounds; ++round) {
+    if (inl.size() < 6) break;
+    ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+    select();
+  }
+  if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0)) {
+    out.status = Status::degenerate;
+    return out;
+  }
+  ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+  Eigen::Matrix<double, 6, 6> cov = fit_internal::covariance_from<6>(JtJ, ss, inl.size());
+  std::uint8_t seen = 0;
+  for (int j = 0; j < 5; ++j) {
+    if (!frozen[static_cast<std::size_t>(j)]) {
+      seen = static_cast<std::uint8_t>(seen | (1u << j));
+      continue;
+    }
+    cov.row(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+    cov.col(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  if ((seen & 15u) == 0) {  // no side seen: the yaw is the footprint's too
+    cov.row(0).setConstant(std::numeric_limits<double>::quiet_NaN());
+    cov.col(0).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+
+  // The box in the cloud's frame, axis 0 the longer horizontal side.
+  const double c = std::cos(b.p(0)), s = std::sin(b.p(0));
+  Eigen::Vector3d ex = c * f.e1 + s * f.e2, ey = -s * f.e1 + c * f.e2;
+  const double lx = b.p(1) + b.p(2), ly = b.p(3) + b.p(4);
+  Box& box = out.model;
+  box.center = f.origin + 0.5 * (b.p(1) - b.p(2)) * ex + 0.5 * (b.p(3) - b.p(4)) * ey + 0.5 * b.p(5) * f.n;
+  std::array<int, 6> perm = {0, 1, 2, 3, 4, 5};
+  std::array<int, 5> face_perm = {0, 1, 2, 3, 4};
+  if (ly > lx) {  // new x = old y, new y = -old x
+    box.axes.col(0) = ey;
+    box.axes.col(1) = -ex;
+    box.extents = Eigen::Vector3d(ly, lx, b.p(5));
+    perm = {0, 3, 4, 2, 1, 5};
+    face_perm = {2, 3, 1, 0, 4};
+  } else {
+    box.axes.col(0) = ex;
+    box.axes.col(1) = ey;
+    box.extents = Eigen::Vector3d(lx, ly, b.p(5));
+  }
+  box.axes.col(2) = f.n;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) out.covariance(i, j) = cov(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < 5; ++j)
+    if (seen & (1u << face_perm[static_cast<std::size_t>(j)])) out.faces_seen = static_cast<std::uint8_t>(out.faces_seen | (1u << j));
+  out.inliers.reserve(inl.size());
+  for (const Index k : inl) out.inliers.push_back(idx[static_cast<std::size_t>(k)]);
+  out.rms = std::sqrt(ss / double(inl.size()));
+  out.iterations = 0;
+  return out;
+}
+
+}  // namespace
+
+template <class Scalar>
+BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& params) {
+  return fit_on_plane(points, normals, support, params);
+}
+
+template <class Scalar>
+BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& viewpoint,
+               const BoxFitParams& params, std::uint64_t seed) {
+  RansacParams rp;
+  rp.threshold = params.threshold;
+  rp.seed = seed;
+  const PlaneFit face = fit_plane(points, rp);
+  if (face.status != Status::ok) {
+    BoxFit out;
+    out.status = face.status;
+    return out;
+  }
+  Plane support = face.model;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Index count = 0;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i))) {
+      centroid += points.col(i).template cast<double>();
+      ++count;
+    }
+  centroid /= double(std::max<Index>(count, 1));
+  if (support.normal.dot(viewpoint - centroid) < 0.0) support.normal = -support.normal;
+  std::vector<double> h;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i))) h.push_back(support.normal.dot(points.col(i).template cast<double>()));
+  support.d = -quantile(std::move(h), params.trim);
+  return fit_on_plane(points, normals, support, params);
+}
+
+#define SURFGRASP_INSTANTIATE_BOX(S)                                                                    \
+  template BoxFit fit_box<S>(PointSpan<S>, PointSpan<S>, const Plane&, const BoxFitParams&);          \
+  template BoxFit fit_box<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const BoxFitParams&, \
+                             std::uint64_t);
+SURFGRASP_INSTANTIATE_BOX(float)
+SURFGRASP_INSTANTIATE_BOX(double)
+#undef SURFGRASP_INSTANTIATE_BOX
+
+}  // namespace surfgrasp

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// Oriented boxes on a support plane from one view: planted boxes at random yaws, sizes and
+// camera positions recovered (centre, extents, yaw, height) with noise and outliers; the LM
+// residual's Jacobian against finite differences; hidden faces reported as unseen; float and
+// double; bad input.
+
+#include <algorithm>
+#include <cmath>
+
+#include "support/catch.hpp"
+#include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/sim/shapes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+constexpr double kPi = 3.141592653589793;
+
+struct View {
+  Eigen::Matrix3Xd pts, nrm;
+};
+
+// The faces of `box` (world z up, standing on z = 0) that a camera at `eye` sees, in the camera's
+// frame `T_cam_world`, with noise along the normal and a fraction of outliers around the box.
+View see_box(const sim::Shape& box, const Eigen::Vector3d& eye, const Eigen::Isometry3d& T_cam_world, Index n,
+             double noise, double outliers, sim::Rng& rng) {
+  const auto s = sim::sample_surface(box, 6 * n, noise, rng);
+  std::vector<Index> keep;
+  for (Index i = 0; i < s.points.cols() && static_cast<Index>(keep.size()) < n; ++i) {
+    const Eigen::Vector3d p = s.points.col(i), nn = s.normals.col(i);
+    if (nn.z() < -0.5) continue;                        // the bottom is on the table
+    if (nn.dot((eye - p).normalized()) > 0.05) keep.push_back(i);  // a convex box hides nothing else
+  }
+  const auto n_out = static_cast<Index>(outliers * double(keep.size()));
+  View v;
+  v.pts.resize(3, static_cast<Index>(keep.size()) + n_out);
+  v.nrm.resize(3, v.pts.cols());
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    v.pts.col(static_cast<Index>(k)) = T_cam_world * Eigen::Vector3d(s.points.col(keep[k]));
+    Eigen::Vector3d nn = s.normals.col(keep[k]) + 0.03 * Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian());
+    v.nrm.col(static_cast<Index>(k)) = T_cam_world.linear() * nn.normalized();
+  }
+  const Eigen::Vector3d c = box.T_world_shape.translation();
+  for (Index k = static_cast<Index>(keep.size()); k < v.pts.cols(); ++k) {
+    const Eigen::Vector3d p = c + Eigen::Vector3d(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.0, 0.15));
+    v.pts.col(k) = T_cam_world * p;
+    v.nrm.col(k) = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+  }
+  return v;
+}
+
+Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();  // right
+  const Eigen::Vector3d y = z.cross(x);                                       // down
+  Eigen::Matrix3d R;
+  R << x, y, z;  // columns: camera axes in the world
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  T_world_cam.linear() = R;
+  T_world_cam.translation() = eye;
+  return T_world_cam.inverse();
+}
+
+// Yaw difference between two horizontal axes, modulo 180 deg (a box's axis has no sign).
+double yaw_error_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / kPi;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("fit_box recovers planted boxes from one view", "[fit][box]", float, double) {
+  sim::Rng rng(7);
+  for (int trial = 0; trial < 12; ++trial) {
+    const double sx = rng.uniform(0.06, 0.25), sy = rng.uniform(0.04, 0.12), sz = rng.uniform(0.05, 0.3);
+    const double yaw = rng.uniform(0.0, kPi);
+    const Eigen::Vector3d c(rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), 0.5 * sz);
+    Eigen::Isometry3d pose = Eigen::Translation3d(c) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+    const sim::Shape box = sim::Shape::box(sx, sy, sz, pose);
+    const double az = rng.uniform(0.0, 2 * kPi), el = rng.uniform(0.5, 0.9), dist = rng.uniform(0.8, 1.4);
+    const Eigen::Vector3d eye = dist * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    const Eigen::Isometry3d T_cam_world = camera_looking_at(eye, c);
+    const View v = see_box(box, eye, T_cam_world, 4000, 0.001, 0.05, rng);
+    const Matrix3X<TestType> pts = v.pts.cast<TestType>(), nrm = v.nrm.cast<TestType>();
+    Plane table;  // z = 0 in the camera's frame
+    table.normal = T_cam_world.linear() * Eigen::Vector3d::UnitZ();
+    table.d = -table.normal.dot(T_cam_world.translation());
+
+    for (const bool with_normals : {true, false}) {
+      CAPTURE(trial, with_normals, sx, sy, sz, yaw, az, el);
+      const Matrix3X<TestType> none(3, 0);
+      const BoxFit f = fit_box(make_point_span(pts), make_point_span(with_normals ? nrm : none), table);
+      REQUIRE(f.status == Status::ok);
+      const Eigen::Vector3d center_world = T_cam_world.inverse() * f.model.center;
+      CHECK((center_world - c).norm() < 0.005);
+      CHECK(std::abs(f.model.extents(0) - std::max(sx, sy)) < 0.006);
+      CHECK(std::abs(f.model.extents(1) - std::min(sx, sy)) < 0.006);
+      CHECK(std::abs(f.model.extents(2) - sz) < 0.003);
+      const Eigen::Vector3d long_axis_world = T_cam_world.linear().transpose() * f.model.axes.col(0);
+      const Eigen::Vector3d true_long = pose.linear().col(sx >= sy ? 0 : 1);
+      CHECK(yaw_error_deg(long_axis_world, true_long) < (std::abs(sx - sy) > 0.01 ? 1.5 : 45.0));
+      // Right-handed axes, axis 2 the table normal, extents ordered.
+      CHECK(std::abs(f.model.axes.determinant() - 1.0) < 1e-9);
+      CHECK((f.model.axes.col(2) - table.normal).norm() < 1e-9);
+      CHECK(f.model.extents(0) >= f.model.extents(1));
+      CHECK(f.rms < 0.002);
+      CHECK((f.faces_seen & box_face_top) != 0);
+      // A single view of a box shows at most two of its four sides: the far ones are unseen.
+      int sides = 0;
+      for (int b = 0; b < 4; ++b) sides += (f.faces_seen >> b) & 1;
+      CHECK(sides <= 2);
+      CHECK(sides >= 1);
+      for (int b = 0; b < 4; ++b) {
+        const bool seen = (f.faces_seen >> b) & 1;
+        CHECK(std::isnan(f.covariance(b + 1, b + 1)) == !seen);
+      }
+      CHECK(f.covariance(5, 5) > 0.0);
+      CHECK(std::sqrt(f.covariance(5, 5)) < 0.001);
+    }
+  }
+}
+
+TEST_CASE("fit_box without a support: the far side through the lowest point", "[fit][box]") {
+  sim::Rng rng(3);
+  const sim::Shape box = sim::Shape::box(0.2, 0.1, 0.15, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.075)));
+  const Eigen::Vector3d eye(0.3, -0.5, 0.9);
+  const Eigen::Isometry3d T = camera_looking_at(eye, Eigen::Vector3d(0, 0, 0.075));
+  const View v = see_box(box, eye, T, 4000, 0.0005, 0.0, rng);
+  const Eigen::Matrix3Xf pts = v.pts.cast<float>(), nrm = v.nrm.cast<float>();
+  const BoxFit f = fit_box(make_point_span(pts), make_point_span(nrm));
+  REQUIRE(f.status == Status::ok);
+  // The largest face seen (here the front, 20 x 15 cm) stands in for the table: axis 2 is its
+  // normal, and the box is found whole all the same.
+  CHECK((T.inverse() * f.model.center - Eigen::Vector3d(0, 0, 0.075)).norm() < 0.005);
+  Eigen::Vector3d e = f.model.extents;
+  std::sort(e.data(), e.data() + 3);
+  CHECK(std::abs(e(0) - 0.1) < 0.005);
+  CHECK(std::abs(e(1) - 0.15) < 0.005);
+  CHECK(std::abs(e(2) - 0.2) < 0.005);
+  CHECK(std::abs(f.model.axes.determinant() - 1.0) < 1e-9);
+}
+
+TEST_CASE("box residual Jacobian agrees with finite differences", "[fit][box]") {
+  sim::Rng rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    double p[6] = {rng.uniform(-3, 3), rng.uniform(0.02, 0.2), rng.uniform(0.02, 0.2), rng.uniform(0.02, 0.2),
+                   rng.uniform(0.02, 0.2), rng.uniform(0.02, 0.3)};
+    const double u = rng.uniform(-0.3, 0.3), v = rng.uniform(-0.3, 0.3), z = rng.uniform(0.0, 0.35);
+    double J[6];
+    int face = -1;
+    const double r = fit_detail::box_residual(p, u, v, z, J, &face);
+    REQUIRE(face >= 0);
+    REQUIRE(face <= 4);
+    for (int j = 0; j < 6; ++j) {
+      const double h = 1e-7;
+      double q[6];
+      std::copy(p, p + 6, q);
+      q[j] += h;
+      int face2 = -1;
+      const double r2 = fit_detail::box_residual(q, u, v, z, nullptr, &face2);
+      if (face2 != face) continue;  // across a face change the residual has a kink
+      CHECK(std::abs((r2 - r) / h - J[j]) < 1e-5);
+    }
+  }
+}
+
+TEST_CASE("fit_box rejects bad input with a status", "[fit][box]") {
+  Plane table;
+  Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 5);
+  const Eigen::Matrix3Xd none(3, 0);
+  CHECK(fit_box(make_point_span(few), make_point_span(none), table).status == Status::too_few_points);
+  Eigen::Matrix3Xd nan = Eigen::Matrix3Xd::Constant(3, 50, std::nan(""));
+  CHECK(fit_box(make_point_span(nan), make_point_span(none), table).status == Status::too_few_points);
+  Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 50);
+  const Eigen::Matrix3Xd wrong(3, 7);
+  CHECK(fit_box(make_point_span(pts), make_point_span(wrong), table).status == Status::invalid_argument);
+  Plane bad;
+  bad.normal = Eigen::Vector3d(0, 0, 2);
+  CHECK(fit_box(make_point_span(pts), make_point_span(none), bad).status == Status::invalid_argument);
+  BoxFitParams p;
+  p.threshold = -1;
+  CHECK(fit_box(make_point_span(pts), make_point_span(none), table, p).status == Status::invalid_argument);
+  // All points on one vertical line: no footprint.
+  Eigen::Matrix3Xd line(3, 50);
+  for (Index i = 0; i < 50; ++i) line.col(i) = Eigen::Vector3d(0.1, 0.2, 0.002 * double(i));
+  CHECK(fit_box(make_point_span(line), make_point_span(none), table).status == Status::degenerate);
+}
