@@ -2,10 +2,12 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "support/catch.hpp"
 
+#include <algorithm>
 #include <set>
 
 #include "support/surfaces.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
+#include "surfgrasp/sim/kinect.hpp"
 
 using namespace surfgrasp;
 using test::pose;
@@ -64,4 +66,59 @@ TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clust
   CHECK(empty.build(make_point_span(none)) == Status::empty_input);
   CHECK(euclidean_clusters(make_point_span(none), empty, ClusterParams<S>{}).status ==
         Status::empty_input);
+}
+
+TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[clusters][grid]", float, double) {
+  using S = TestType;
+  // Four objects on a table, 4-10 cm apart, seen by the simulated Kinect (640 x 480, holes and all).
+  const auto at = [](double x, double y, double z) { return Eigen::Isometry3d(Eigen::Translation3d(x, y, z)); };
+  const std::vector<sim::Shape> shapes = {
+      sim::Shape::box(1.2, 0.8, 0.04, at(0, 0, -0.02)),
+      sim::Shape::box(0.12, 0.07, 0.2, at(-0.18, 0.05, 0.1)),
+      sim::Shape::cylinder(0.035, 0.12, true, at(-0.03, 0.02, 0.06)),
+      sim::Shape::sphere(0.04, at(0.1, -0.05, 0.04)),
+      sim::Shape::cylinder(0.03, 0.2, true, at(0.1, 0.12, 0.1)),
+  };
+  const Eigen::Isometry3d T = sim::look_at(Eigen::Vector3d(0.0, -0.9, 0.75), Eigen::Vector3d(0, 0.03, 0.05));
+  const sim::DepthFrame f = sim::render_depth(shapes, sim::PinholeCamera{}, T, sim::KinectNoise{}, 3);
+  const Matrix3X<S> pts = f.points.cast<S>();
+  // The object points: those of shapes 1..4 (exactly what a support-plane stage should keep).
+  std::vector<Index> subset;
+  for (std::size_t i = 0; i < f.shape_id.size(); ++i)
+    if (f.shape_id[i] >= 1 && std::isfinite(pts(0, static_cast<Index>(i)))) subset.push_back(static_cast<Index>(i));
+  ClusterParams<S> p;
+  p.tolerance = S(0.02);
+  p.min_size = 100;
+  const Clusters grid = grid_clusters(make_point_span(pts), f.width, f.height, Span<const Index>(subset), p);
+  REQUIRE(grid.status == Status::ok);
+  Matrix3X<S> sub(3, static_cast<Index>(subset.size()));
+  for (std::size_t k = 0; k < subset.size(); ++k) sub.col(static_cast<Index>(k)) = pts.col(subset[k]);
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(sub)) == Status::ok);
+  const Clusters kd = euclidean_clusters(make_point_span(sub), tree, p);
+  REQUIRE(kd.clusters.size() == 4);
+  REQUIRE(grid.clusters.size() == kd.clusters.size());
+  for (std::size_t c = 0; c < kd.clusters.size(); ++c) {
+    std::vector<Index> mapped;
+    for (const Index k : kd.clusters[c].indices) mapped.push_back(subset[static_cast<std::size_t>(k)]);
+    std::sort(mapped.begin(), mapped.end());
+    CAPTURE(c, mapped.size(), grid.clusters[c].indices.size());
+    std::vector<Index> only;
+    std::set_symmetric_difference(mapped.begin(), mapped.end(), grid.clusters[c].indices.begin(),
+                                  grid.clusters[c].indices.end(), std::back_inserter(only));
+    // A stray pixel more than `window` pixels from its object but within the tolerance of it in
+    // space joins it in the kd-tree's clusters only (the documented difference): a handful at most.
+    CHECK(double(only.size()) <= 0.002 * double(mapped.size()));
+    // One object per cluster.
+    std::set<int> ids;
+    for (const Index i : grid.clusters[c].indices) ids.insert(f.shape_id[static_cast<std::size_t>(i)]);
+    CHECK(ids.size() == 1);
+  }
+  // Bad input.
+  CHECK(grid_clusters(make_point_span(pts), f.width + 1, f.height, Span<const Index>(subset), p).status ==
+        Status::invalid_argument);
+  CHECK(grid_clusters(make_point_span(pts), f.width, f.height, Span<const Index>(subset), p, 0).status ==
+        Status::invalid_argument);
+  Matrix3X<S> nan = Matrix3X<S>::Constant(3, 12, std::numeric_limits<S>::quiet_NaN());
+  CHECK(grid_clusters(make_point_span(nan), 4, 3, Span<const Index>(), p).status == Status::empty_input);
 }
