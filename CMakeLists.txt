@@ -65,6 +65,8 @@ add_library(surfgrasp STATIC
   src/sim/implicit.cpp
   src/sim/objects.cpp
   src/sim/dataset.cpp
+  src/sim/scenes.cpp
+  src/scene/table_top.cpp
   src/classify/model_io.cpp
   src/classify/train.cpp
   src/fit/primitives.cpp

@@ -23,6 +23,17 @@
 #include "surfgrasp/descriptors/descriptor.hpp"
 
 #include "surfgrasp/segment/euclidean_clusters.hpp"
+#include "surfgrasp/segment/support_plane.hpp"
+#include "surfgrasp/core/primitive.hpp"
+#include "surfgrasp/classify/mlp.hpp"
+#include "surfgrasp/classify/model_io.hpp"
+#include "surfgrasp/descriptors/cluster_describer.hpp"
+#include "surfgrasp/fit/ransac.hpp"
+#include "surfgrasp/fit/primitives.hpp"
+#include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/scene/table_top.hpp"
+#include "surfgrasp/sim/objects.hpp"
+#include "surfgrasp/sim/scenes.hpp"
 
 #include "surfgrasp/sim/kinect.hpp"
 #include "surfgrasp/sim/random.hpp"

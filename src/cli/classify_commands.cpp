@@ -62,15 +62,6 @@ Descriptor describe_file(const std::string& path, DescriptorKind kind, const Des
   return d;
 }
 
-void make_dir(const std::string& dir) {
-  if (dir.empty()) return;
-  if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) throw CommandError{dir + ": cannot create the folder"};
-}
-
-std::string join(const std::string& dir, const std::string& file) {
-  return dir.empty() ? file : dir + "/" + file;
-}
-
 std::string dirname_of(const std::string& path) {
   const auto slash = path.rfind('/');
   return slash == std::string::npos ? std::string() : path.substr(0, slash);

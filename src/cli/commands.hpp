@@ -76,12 +76,31 @@ struct RenderOptions {
   std::optional<double> elevation, azimuth;  ///< default: random per capture
   std::uint64_t seed = 1;
   std::string out_dir;
+  bool scene = false;                  ///< table-top scenes instead of single objects
+  std::optional<std::string> objects;  ///< scenes: "a,b" objects per scene
+};
+
+/// Options of `surfgrasp scene`.
+struct SceneOptions {
+  std::string scene;
+  std::string arm = "jaco2";
+  std::optional<std::string> camera_pose;  ///< x,y,z,qw,qx,qy,qz of the sensor in the arm's base frame
+  std::optional<std::string> up;           ///< rough up direction in the cloud's frame
+  std::string descriptor = "grsd";
+  bool descriptor_given = false;
+  std::string model;
+  std::uint64_t seed = 1;
+  std::string png;
+  double tolerance = 0.02;           ///< cluster tolerance (m)
+  std::string clusters = "grid";     ///< grid | kdtree (organized clouds; unorganized ones use the kd-tree)
+  int grid_window = 2;
 };
 
 /// Options of `surfgrasp fit`.
 struct FitOptions {
   std::string cluster;
-  std::string model;                         ///< plane | sphere | cylinder
+  std::string model;                         ///< plane | sphere | cylinder | box
+  std::optional<std::string> plane;          ///< box: the support "a,b,c,d" (default: from the cluster)
   std::optional<double> threshold;           ///< inlier distance (m; default 0.01 plane, 0.005 else)
   std::optional<std::string> radius_limits;  ///< "a,b" (m)
   std::uint64_t seed = 1;
@@ -100,6 +119,8 @@ int run_classify(const ClassifyOptions& o);
 int run_train(const TrainOptions& o);
 int run_render(const RenderOptions& o);
 int run_fit(const FitOptions& o);
+int run_scene(const SceneOptions& o);
+int run_render_scenes(const RenderOptions& o);
 
 /// The built-in simulated table-top frame (organized 640x480, camera frame) used when no cloud
 /// is given.

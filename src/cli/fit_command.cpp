@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/fit/primitives.hpp"
 #include "util.hpp"
 
@@ -51,7 +52,7 @@ int run_fit(const FitOptions& o) {
   const auto span = make_point_span(pts);
   RansacParams rp;
   rp.seed = o.seed;
-  rp.threshold = o.threshold.value_or(o.model == "plane" ? 0.01 : 0.005);
+  rp.threshold = o.threshold.value_or(o.model == "plane" || o.model == "box" ? 0.01 : 0.005);
   const RadiusLimits limits = o.radius_limits ? parse_limits(*o.radius_limits) : RadiusLimits{};
   nlohmann::json j;
   j["file"] = o.cluster;
@@ -73,6 +74,48 @@ int run_fit(const FitOptions& o) {
     j["center"] = vec(m.center);
     j["radius"] = m.radius;
     j["covariance"] = {{"parameters", {"cx", "cy", "cz", "r"}}, {"matrix", matrix<4>(f.covariance)}};
+  } else if (o.model == "box") {
+    KdTree<float> tree;
+    check(tree.build(span), o.cluster + ": kd-tree");
+    const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
+    BoxFitParams bp;
+    bp.threshold = rp.threshold;
+    BoxFit f;
+    if (o.plane) {
+      std::istringstream in(*o.plane);
+      double v[4];
+      char c1 = 0, c2 = 0, c3 = 0;
+      if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || !in.eof())
+        throw CommandError{"--plane: expected a,b,c,d, got '" + *o.plane + "'"};
+      Plane support;
+      support.normal = Eigen::Vector3d(v[0], v[1], v[2]);
+      const double len = support.normal.norm();
+      if (!(len > 0.0) || !std::isfinite(v[3])) throw CommandError{"--plane: the normal a,b,c must be non-zero"};
+      support.normal /= len;
+      support.d = v[3] / len;
+      f = fit_box(span, make_point_span(n.normals), support, bp);
+    } else {
+      f = fit_box(span, make_point_span(n.normals), Eigen::Vector3d::Zero(), bp, o.seed);
+    }
+    common(j, f, o.cluster.c_str());
+    const auto& m = f.model;
+    j["center"] = vec(m.center);
+    j["axes"] = {vec(m.axes.col(0)), vec(m.axes.col(1)), vec(m.axes.col(2))};
+    j["extents"] = vec(m.extents);
+    const Eigen::Quaterniond q(m.axes);
+    j["orientation"] = {q.w(), q.x(), q.y(), q.z()};
+    const char* faces[] = {"+x", "-x", "+y", "-y", "top"};
+    nlohmann::json seen = nlohmann::json::array();
+    for (int b = 0; b < 5; ++b)
+      if (f.faces_seen & (1u << b)) seen.push_back(faces[b]);
+    j["faces_seen"] = seen;
+    nlohmann::json cov = nlohmann::json::array();
+    for (int r = 0; r < 6; ++r) {
+      nlohmann::json row = nlohmann::json::array();
+      for (int c = 0; c < 6; ++c) row.push_back(number_or_null(f.covariance(r, c)));
+      cov.push_back(row);
+    }
+    j["covariance"] = {{"parameters", {"yaw", "face_+x", "face_-x", "face_+y", "face_-y", "height"}}, {"matrix", cov}};
   } else {
     // Normals from radius neighbourhoods (the cylinder's samples need them).
     KdTree<float> tree;

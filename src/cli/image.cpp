@@ -3,6 +3,7 @@
 #include "image.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <stb_easy_font.h>
 #include <stb_image_write.h>
@@ -32,6 +33,20 @@ void Image::fill_rect(int x0, int y0, int x1, int y1, Rgb c) {
   y1 = std::min(y1, h_);
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) set(x, y, c);
+}
+
+void Image::line(double x0, double y0, double x1, double y1, Rgb c, int thickness) {
+  if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return;
+  const double len = std::max(std::abs(x1 - x0), std::abs(y1 - y0));
+  if (len > 4.0 * (w_ + h_)) return;  // a projection blew up: nothing sensible to draw
+  const int steps = std::max(1, static_cast<int>(std::ceil(len)));
+  const int lo = -(thickness - 1) / 2, hi = thickness / 2;
+  for (int k = 0; k <= steps; ++k) {
+    const double t = double(k) / steps;
+    const int x = static_cast<int>(std::lround(x0 + t * (x1 - x0))), y = static_cast<int>(std::lround(y0 + t * (y1 - y0)));
+    for (int dy = lo; dy <= hi; ++dy)
+      for (int dx = lo; dx <= hi; ++dx) set(x + dx, y + dy, c);
+  }
 }
 
 void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {

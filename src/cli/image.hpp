@@ -21,6 +21,8 @@ class Image {
   int height() const { return h_; }
   void set(int x, int y, Rgb c);
   void fill_rect(int x0, int y0, int x1, int y1, Rgb c);  ///< [x0, x1) x [y0, y1), clipped
+  /// A straight line from (x0, y0) to (x1, y1), `thickness` pixels wide, clipped.
+  void line(double x0, double y0, double x1, double y1, Rgb c, int thickness = 1);
   /// Text with its top-left corner at (x, y), `scale` pixels per font unit.
   void text(int x, int y, const std::string& s, Rgb c, int scale = 2);
   /// Width in pixels of `s` at `scale`.

@@ -100,13 +100,33 @@ int main(int argc, char** argv) {
   render->add_option("--azimuth", ro.azimuth, "camera azimuth (rad, default random)");
   render->add_option("--seed", ro.seed, "seed (default 1)");
   render->add_option("--out-dir", ro.out_dir, "output folder (PCD per capture + truth.json)")->required();
+  render->add_flag("--scene", ro.scene, "table-top scenes of 3-6 objects (organized 640x480 frames) instead of single objects");
+  render->add_option("--objects", ro.objects, "scenes: a,b objects per scene (default 3,6)");
+
+  SceneOptions so;
+  auto* scene = app.add_subcommand("scene", "a table-top frame: support plane, objects, classes, primitives, poses");
+  scene->add_option("SCENE", so.scene, "PCD or PLY file (a sensor frame)")->required();
+  scene->add_option("--arm", so.arm, "jaco2 (default) or ur5")->check(CLI::IsMember({"jaco2", "ur5"}));
+  scene->add_option("--camera-pose", so.camera_pose, "x,y,z,qw,qx,qy,qz: the sensor in the arm's base frame");
+  scene->add_option("--up", so.up, "x,y,z: rough up in the cloud's frame (default: a sensor pitched 35 deg down)");
+  auto* sd = scene->add_option("--descriptor", so.descriptor, "grsd (default) or gpcsd")
+                 ->check(CLI::IsMember({"grsd", "gpcsd"}));
+  scene->add_option("--model", so.model, "model file (default: the built-in model of the descriptor)");
+  scene->add_option("--seed", so.seed, "RANSAC seed (default 1)");
+  scene->add_option("--png", so.png, "write a picture of the scene seen from the sensor");
+  scene->add_option("--tolerance", so.tolerance, "largest gap inside an object (m, default 0.02)")->check(CLI::PositiveNumber);
+  scene->add_option("--clusters", so.clusters, "organized clouds: grid (default) or kdtree neighbours")
+      ->check(CLI::IsMember({"grid", "kdtree"}));
+  scene->add_option("--grid-window", so.grid_window, "grid clusters: neighbours up to this many pixels away (default 2)")
+      ->check(CLI::Range(1, 32));
 
   FitOptions fio;
   auto* fit = app.add_subcommand("fit", "RANSAC + Levenberg-Marquardt fit of one primitive to a cluster");
   fit->add_option("CLUSTER", fio.cluster, "PCD or PLY file")->required();
-  fit->add_option("--model", fio.model, "plane, sphere or cylinder")
+  fit->add_option("--model", fio.model, "plane, sphere, cylinder or box")
       ->required()
-      ->check(CLI::IsMember({"plane", "sphere", "cylinder"}));
+      ->check(CLI::IsMember({"plane", "sphere", "cylinder", "box"}));
+  fit->add_option("--plane", fio.plane, "box: a,b,c,d of the support (n.p + d = 0, n up; default: from the cluster)");
   fit->add_option("--threshold", fio.threshold, "inlier distance (m; default 0.01 plane, 0.005 sphere/cylinder)")
       ->check(CLI::PositiveNumber);
   fit->add_option("--radius-limits", fio.radius_limits, "a,b: radius bounds (m), kept in the refinement too");
@@ -125,7 +145,11 @@ int main(int argc, char** argv) {
     if (describe->parsed()) return run_describe(dso);
     if (classify->parsed()) return run_classify(clo);
     if (train->parsed()) return run_train(to);
-    if (render->parsed()) return run_render(ro);
+    if (render->parsed()) return ro.scene ? run_render_scenes(ro) : run_render(ro);
+    if (scene->parsed()) {
+      so.descriptor_given = sd->count() > 0;
+      return run_scene(so);
+    }
     if (fit->parsed()) return run_fit(fio);
   } catch (const CommandError& e) {
     std::fprintf(stderr, "surfgrasp: %s\n", e.message.c_str());

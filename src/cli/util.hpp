@@ -3,7 +3,10 @@
 #pragma once
 // Helpers shared by the subcommands.
 
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <chrono>
 #include <cmath>
@@ -27,6 +30,16 @@ inline io::Cloud load_cloud(const std::string& path) {
   if (const io::IoResult r = io::read_cloud(path, c); !r) throw CommandError{r.message};
   if (!c.has_xyz()) throw CommandError{path + ": the cloud has no x, y, z fields"};
   return c;
+}
+
+/// Create `dir` (one level) unless it exists.
+inline void make_dir(const std::string& dir) {
+  if (dir.empty()) return;
+  if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) throw CommandError{dir + ": cannot create the folder"};
+}
+
+inline std::string join(const std::string& dir, const std::string& file) {
+  return dir.empty() ? file : dir + "/" + file;
 }
 
 /// JSON has no NaN: undefined figures are null.

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// A table-top frame to a list of objects (Jain & Argall, Sec. V, front half; docs/scene.md):
+///
+///   support plane -> the points standing on it -> Euclidean clusters (the image grid on organized
+///   frames, the kd-tree otherwise) -> per cluster: normals, GRSD or GPCSD, MLP class -> the
+///   class's primitive fitted (sphere, cylinder, box on the support) -> the object's pose.
+///
+/// The class picks the model, as in the paper. The fit vetoes the class when it fails, when it
+/// explains less than `veto_min_inlier_fraction` of the cluster, or when the pose it gives cannot
+/// rest on the table (a cylinder tilted between `upright_max_angle` from standing and as far from
+/// lying); the model with the most inliers among the other two is then taken instead, and the
+/// object says so (`veto`).
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "surfgrasp/classify/mlp.hpp"
+#include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/segment/support_plane.hpp"
+
+namespace surfgrasp {
+
+struct SceneParams {
+  SupportPlaneParams support{};
+  double cluster_tolerance = 0.02;  ///< objects at least this far apart are separate (m); the paper assumes 3 cm
+  Index min_cluster = 150;          ///< smaller clusters are noise, not objects (points)
+  Index max_cluster = 200000;
+  bool use_grid = true;             ///< cluster organized frames over the image grid
+  int grid_window = 2;              ///< pixels (see grid_clusters)
+  DescriptorKind descriptor = DescriptorKind::grsd;
+  const MlpModel* model = nullptr;  ///< nullptr: the built-in model of `descriptor`
+  double fit_threshold = 0.006;     ///< inlier distance of the primitive fits (m)
+  RadiusLimits radius_limits{0.01, 0.3};
+  double veto_min_inlier_fraction = 0.5;
+  double upright_max_angle = 0.2;   ///< rad: a cylinder this close to the plane normal stands; this close to the plane, lies
+  std::uint64_t seed = 1;           ///< RANSAC seeds derive from it
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor, for the normals
+};
+
+/// Where an object is: its frame (axes: the primitive's, see SceneObject) and its size.
+struct ObjectPose {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  ///< object frame in the cloud's frame
+  Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();             ///< full sizes along the frame's axes (m)
+};
+
+/// Why the fit overruled the classifier.
+enum class Veto : std::uint8_t {
+  none = 0,
+  fit_failed,       ///< the class's model could not be fitted
+  few_inliers,      ///< it explained too little of the cluster
+  implausible_pose, ///< a cylinder neither standing nor lying
+};
+
+constexpr const char* to_string(Veto v) noexcept {
+  switch (v) {
+    case Veto::none: return "none";
+    case Veto::fit_failed: return "fit_failed";
+    case Veto::few_inliers: return "few_inliers";
+    case Veto::implausible_pose: return "implausible_pose";
+  }
+  return "unknown";
+}
+
+struct SceneObject {
+  Index id = 0;
+  std::vector<Index> indices;  ///< into the input cloud, ascending
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Classification classification{};           ///< the MLP's verdict
+  PrimitiveClass cls = PrimitiveClass::box;  ///< the class the primitive was fitted for
+  Veto veto = Veto::none;                    ///< not none: cls is the best other fit's, not the MLP's
+  Status fit_status = Status::ok;
+  Sphere sphere{};      ///< when cls == sphere
+  Cylinder cylinder{};  ///< when cls == cylinder; axis pointing up (away from the table) when upright
+  Box box{};            ///< when cls == box
+  Index inliers = 0;    ///< of the fit
+  double rms = 0.0;     ///< of the fit (m)
+  /// sphere: axes of the support's frame, dimensions 2r; cylinder: z = axis, x horizontal,
+  /// dimensions (2r, 2r, height); box: its axes and extents.
+  ObjectPose pose{};
+};
+
+/// Wall time of each stage (ms).
+struct SceneTiming {
+  double support_plane = 0.0;
+  double clusters = 0.0;
+  double features = 0.0;  ///< normals, voxel labels and descriptors of every cluster
+  double classify = 0.0;
+  double fit = 0.0;
+  double total = 0.0;
+};
+
+struct SceneResult {
+  Status status = Status::ok;  ///< the support plane's status when there is none; ok otherwise (objects may be empty)
+  SupportPlane support{};
+  std::vector<SceneObject> objects;  ///< largest cluster first
+  SceneTiming timing{};
+};
+
+/// Analyse one table-top frame. `width` x `height` is the image grid of an organized frame (both 0,
+/// or a product other than points.cols(), for an unorganized one).
+template <class Scalar>
+SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& params = {});
+
+}  // namespace surfgrasp

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// Simulated table-top scenes (docs/sim.md): a table on four legs over a floor, 3-6 household
+/// objects on it (the families of sim/objects.hpp) at least `min_gap` apart, seen by the simulated
+/// Kinect v1 from a person's or a robot's height at the table's edge. Each scene comes with its
+/// ground truth: every object's family, class, primitive parameters and pose, in the world frame
+/// and the camera's.
+
+#include <vector>
+
+#include "surfgrasp/sim/objects.hpp"
+
+namespace surfgrasp::sim {
+
+struct TableSceneParams {
+  int min_objects = 3;
+  int max_objects = 6;
+  /// Families to draw from (names of object_families()); empty: every family that is not held out.
+  std::vector<std::string> families{};
+  double min_gap = 0.04;          ///< between the objects' footprints (m); the paper assumes 3 cm
+  double table_height = 0.75;     ///< of the top above the floor (m)
+  double min_distance = 0.9;      ///< camera to the middle of the table's object area (m)
+  double max_distance = 1.3;
+  double min_elevation = 0.55;    ///< camera elevation above the table plane seen from that middle (rad)
+  double max_elevation = 0.9;
+  PinholeCamera camera{};
+  KinectNoise noise{};
+};
+
+/// The ground truth of one object. "Primitive" means the shape a fit should find: a rounded box's
+/// box, a solid of revolution's body cylinder (the widest radius of its profile, its full height),
+/// an ellipsoid's sphere of the mean radius.
+struct ObjectTruth {
+  Index family = -1;
+  PrimitiveClass cls = PrimitiveClass::box;
+  Index shape = -1;                                  ///< index into TableScene::shapes
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< world frame (m)
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  ///< columns; a cylinder's axis is column 2
+  Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();  ///< full sizes along the axes (m)
+  double radius = 0.0;                               ///< spheres and cylinders (m)
+  Index visible_points = 0;                          ///< pixels of the frame that see it
+};
+
+struct TableScene {
+  std::vector<Shape> shapes;          ///< table top, legs, floor, then the objects
+  std::vector<ObjectTruth> objects;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  DepthFrame frame;                   ///< organized, camera frame
+};
+
+/// Draw and render one scene; `seed` fixes everything.
+/// @return ok; invalid_argument for bad parameters or an unknown family name; degenerate when the
+/// objects could not be placed apart (too many, too big)
+Status make_table_scene(std::uint64_t seed, const TableSceneParams& params, TableScene& out);
+
+/// The ground truth's primitive of one object shape (see ObjectTruth), world frame.
+ObjectTruth primitive_truth(const Shape& shape);
+
+}  // namespace surfgrasp::sim

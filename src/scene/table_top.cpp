@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "surfgrasp/scene/table_top.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "surfgrasp/classify/model_io.hpp"
+#include "surfgrasp/descriptors/cluster_describer.hpp"
+#include "surfgrasp/segment/euclidean_clusters.hpp"
+
+namespace surfgrasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Eigen::Quaterniond frame_quaternion(const Eigen::Vector3d& x, const Eigen::Vector3d& y, const Eigen::Vector3d& z) {
+  Eigen::Matrix3d R;
+  R << x, y, z;
+  return Eigen::Quaterniond(R).normalized();
+}
+
+// One fitted model of a cluster, whatever its class.
+struct Candidate {
+  PrimitiveClass cls = PrimitiveClass::box;
+  Status status = Status::degenerate;
+  bool plausible = true;
+  Sphere sphere{};
+  Cylinder cylinder{};
+  Box box{};
+  Index inliers = 0;
+  double rms = 0.0;
+};
+
+template <class Scalar>
+Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const SupportPlane& sp,
+                    const SceneParams& prm, std::uint64_t seed) {
+  Candidate c;
+  c.cls = cls;
+  RansacParams rp;
+  rp.threshold = prm.fit_threshold;
+  rp.seed = seed;
+  switch (cls) {
+    case PrimitiveClass::sphere: {
+      const SphereFit f = fit_sphere(pts, rp, prm.radius_limits);
+      c.status = f.status;
+      c.sphere = f.model;
+      c.inliers = static_cast<Index>(f.inliers.size());
+      c.rms = f.rms;
+      break;
+    }
+    case PrimitiveClass::cylinder: {
+      const CylinderFit f = fit_cylinder(pts, normals, rp, prm.radius_limits);
+      c.status = f.status;
+      c.cylinder = f.model;
+      c.inliers = static_cast<Index>(f.inliers.size());
+      c.rms = f.rms;
+      if (f.status != Status::ok) break;
+      Cylinder& cy = c.cylinder;
+      const Eigen::Vector3d& n = sp.plane.normal;
+      if (cy.axis.dot(n) < 0.0) cy.axis = -cy.axis;
+      // Standing on the table: the bottom is the plane (the lowest centimetre is cut by the
+      // segmentation, and the foot is often hidden); the top is the highest inlier.
+      const double tilt = std::acos(std::min(1.0, cy.axis.dot(n)));
+      c.plausible = tilt < prm.upright_max_angle || tilt > 0.5 * 3.141592653589793 - prm.upright_max_angle;
+      if (tilt < prm.upright_max_angle) {
+        const double t = -(n.dot(cy.point) + sp.plane.d) / n.dot(cy.axis);
+        const Eigen::Vector3d foot = cy.point + t * cy.axis;
+        double top = 0.0;
+        for (const Index i : f.inliers) top = std::max(top, (pts.col(i).template cast<double>() - foot).dot(cy.axis));
+        cy.height = top;
+        cy.center = foot + 0.5 * top * cy.axis;
+        cy.point = cy.center;
+      }
+      break;
+    }
+    case PrimitiveClass::box: {
+      BoxFitParams bp;
+      bp.threshold = prm.fit_threshold;
+      const BoxFit f = fit_box(pts, normals, sp.plane, bp);
+      c.status = f.status;
+      c.box = f.model;
+      c.inliers = static_cast<Index>(f.inliers.size());
+      c.rms = f.rms;
+      break;
+    }
+  }
+  return c;
+}
+
+void set_pose(SceneObject& o, const SupportPlane& sp, const Eigen::Vector3d& viewpoint) {
+  const Eigen::Vector3d& n = sp.plane.normal;
+  switch (o.cls) {
+    case PrimitiveClass::sphere: {
+      const Eigen::Vector3d x = n.unitOrthogonal();
+      o.pose.center = o.sphere.center;
+      o.pose.orientation = frame_quaternion(x, n.cross(x), n);
+      o.pose.dimensions = Eigen::Vector3d::Constant(2.0 * o.sphere.radius);
+      break;
+    }
+    case PrimitiveClass::cylinder: {
+      const Eigen::Vector3d& z = o.cylinder.axis;
+      Eigen::Vector3d away = o.cylinder.center - viewpoint;
+      away -= away.dot(z) * z;
+      const Eigen::Vector3d x = away.norm() > 1e-9 ? Eigen::Vector3d(away.normalized()) : Eigen::Vector3d(z.unitOrthogonal());
+      o.pose.center = o.cylinder.center;
+      o.pose.orientation = frame_quaternion(x, z.cross(x), z);
+      o.pose.dimensions = Eigen::Vector3d(2.0 * o.cylinder.radius, 2.0 * o.cylinder.radius, o.cylinder.height);
+      break;
+    }
+    case PrimitiveClass::box:
+      o.pose.center = o.box.center;
+      o.pose.orientation = frame_quaternion(o.box.axes.col(0), o.box.axes.col(1), o.box.axes.col(2));
+      o.pose.dimensions = o.box.extents;
+      break;
+  }
+}
+
+}  // namespace
+
+template <class Scalar>
+SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm) {
+  const auto t_start = Clock::now();
+  SceneResult out;
+  if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
+      !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
+      !prm.viewpoint.allFinite()) {
+    out.status = Status::invalid_argument;
+    return out;
+  }
+  const MlpModel& model = prm.model ? *prm.model : builtin_model(prm.descriptor);
+
+  auto t0 = Clock::now();
+  out.support = find_support_plane(points, prm.support);
+  out.timing.support_plane = ms_since(t0);
+  if (out.support.status != Status::ok) {
+    out.status = out.support.status;
+    out.timing.total = ms_since(t_start);
+    return out;
+  }
+
+  t0 = Clock::now();
+  ClusterParams<Scalar> cp;
+  cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
+  cp.min_size = prm.min_cluster;
+  cp.max_size = prm.max_cluster;
+  Clusters clusters;
+  const bool organized = width > 0 && height > 1 && width * height == static_cast<Index>(points.cols());
+  if (out.support.above.empty()) {
+    clusters.status = Status::empty_input;
+  } else if (organized && prm.use_grid) {
+    clusters = grid_clusters(points, width, height, Span<const Index>(out.support.above), cp, prm.grid_window);
+  } else {
+    Matrix3X<Scalar> sub(3, static_cast<Index>(out.support.above.size()));
+    for (std::size_t k = 0; k < out.support.above.size(); ++k)
+      sub.col(static_cast<Index>(k)) = points.col(out.support.above[k]);
+    KdTree<Scalar> tree;
+    if (tree.build(make_point_span(sub)) == Status::ok) {
+      clusters = euclidean_clusters(make_point_span(sub), tree, cp);
+      for (auto& c : clusters.clusters)
+        for (Index& i : c.indices) i = out.support.above[static_cast<std::size_t>(i)];
+    }
+  }
+  out.timing.clusters = ms_since(t0);
+
+  ClusterDescriber<Scalar> describer;
+  Matrix3X<Scalar> local;
+  const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
+  for (std::size_t ci = 0; ci < clusters.clusters.size(); ++ci) {
+    SceneObject o;
+    o.id = static_cast<Index>(ci);
+    o.indices = std::move(clusters.clusters[ci].indices);
+    local.resize(3, static_cast<Index>(o.indices.size()));
+    for (std::size_t k = 0; k < o.indices.size(); ++k) local.col(static_cast<Index>(k)) = points.col(o.indices[k]);
+    o.centroid = local.template cast<double>().rowwise().mean();
+
+    t0 = Clock::now();
+    Descriptor d;
+    const Status ds = describer.describe(make_point_span(local), model.settings, model.descriptor, d, viewpoint);
+    out.timing.features += ms_since(t0);
+    t0 = Clock::now();
+    if (ds == Status::ok) {
+      o.classification = classify(model, d);
+    } else {
+      o.classification.status = ds;
+    }
+    out.timing.classify += ms_since(t0);
+    if (o.classification.status != Status::ok) {
+      o.fit_status = o.classification.status;
+      out.objects.push_back(std::move(o));
+      continue;
+    }
+
+    t0 = Clock::now();
+    const PointSpan<Scalar> pts = make_point_span(local);
+    const PointSpan<Scalar> nrm = make_point_span(describer.last_normals());
+    const std::uint64_t seed = prm.seed + 7919u * static_cast<std::uint64_t>(ci);
+    const double count = double(o.indices.size());
+    Candidate best = fit_class(o.classification.cls, pts, nrm, out.support, prm, seed);
+    const Veto veto = best.status != Status::ok                                          ? Veto::fit_failed
+                      : double(best.inliers) < prm.veto_min_inlier_fraction * count ? Veto::few_inliers
+                      : !best.plausible                                                  ? Veto::implausible_pose
+                                                                                         : Veto::none;
+    if (veto != Veto::none) {
+      const Status first = best.status;
+      Candidate alt_best;
+      bool any = false;
+      for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
+        if (c == o.classification.cls) continue;
+        const Candidate alt = fit_class(c, pts, nrm, out.support, prm, seed);
+        if (alt.status == Status::ok && alt.plausible && (!any || alt.inliers > alt_best.inliers)) {
+          alt_best = alt;
+          any = true;
+        }
+      }
+      if (any && (veto != Veto::few_inliers || alt_best.inliers > best.inliers)) {
+        best = alt_best;
+        o.veto = veto;
+      } else if (best.status != Status::ok) {
+        best.status = first;
+      }
+    }
+    out.timing.fit += ms_since(t0);
+    o.cls = best.cls;
+    o.fit_status = best.status;
+    o.sphere = best.sphere;
+    o.cylinder = best.cylinder;
+    o.box = best.box;
+    o.inliers = best.inliers;
+    o.rms = best.rms;
+    if (o.fit_status == Status::ok) set_pose(o, out.support, prm.viewpoint);
+    out.objects.push_back(std::move(o));
+  }
+  out.timing.total = ms_since(t_start);
+  return out;
+}
+
+template SceneResult analyze_table_top<float>(PointSpan<float>, Index, Index, const SceneParams&);
+template SceneResult analyze_table_top<double>(PointSpan<double>, Index, Index, const SceneParams&);
+
+}  // namespace surfgrasp

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "surfgrasp/sim/scenes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace surfgrasp::sim {
+namespace {
+
+// Centre and radius of the disc of the table that the shape covers (from points on its surface).
+void footprint(const Shape& s, std::uint64_t seed, Eigen::Vector2d& centre, double& radius) {
+  Rng rng(seed);
+  const SurfaceSample sample = sample_surface(s, 400, 0.0, rng);
+  const Eigen::Vector2d lo = sample.points.topRows<2>().rowwise().minCoeff();
+  const Eigen::Vector2d hi = sample.points.topRows<2>().rowwise().maxCoeff();
+  centre = 0.5 * (lo + hi);
+  radius = 0.0;
+  for (Index i = 0; i < sample.points.cols(); ++i)
+    radius = std::max(radius, (sample.points.col(i).head<2>() - centre).norm());
+}
+
+}  // namespace
+
+ObjectTruth primitive_truth(const Shape& s) {
+  ObjectTruth t;
+  const Eigen::Isometry3d& T = s.T_world_shape;
+  t.center = T.translation();
+  t.axes = T.linear();
+  switch (s.type) {
+    case ShapeType::sphere:
+      t.cls = PrimitiveClass::sphere;
+      t.radius = s.size.x();
+      t.dimensions = Eigen::Vector3d::Constant(2.0 * t.radius);
+      break;
+    case ShapeType::ellipsoid:
+      t.cls = PrimitiveClass::sphere;
+      t.radius = s.size.mean();
+      t.dimensions = 2.0 * s.size;
+      break;
+    case ShapeType::cylinder:
+      t.cls = PrimitiveClass::cylinder;
+      t.radius = s.size.x();
+      t.dimensions = Eigen::Vector3d(2.0 * t.radius, 2.0 * t.radius, s.size.y());
+      break;
+    case ShapeType::revolved: {
+      t.cls = PrimitiveClass::cylinder;
+      double rho = 0.0, z0 = 1e300, z1 = -1e300;
+      for (const auto& v : s.profile) {
+        rho = std::max(rho, v.x());
+        z0 = std::min(z0, v.y());
+        z1 = std::max(z1, v.y());
+      }
+      t.radius = rho;
+      t.center = T * Eigen::Vector3d(0.0, 0.0, 0.5 * (z0 + z1));
+      t.dimensions = Eigen::Vector3d(2.0 * rho, 2.0 * rho, z1 - z0);
+      break;
+    }
+    case ShapeType::box:
+    case ShapeType::rounded_box:
+    case ShapeType::plane:
+      t.cls = PrimitiveClass::box;
+      t.dimensions = s.size;
+      break;
+  }
+  return t;
+}
+
+Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {
+  out = TableScene{};
+  if (p.min_objects < 1 || p.max_objects < p.min_objects || !(p.min_gap >= 0.0) || !(p.table_height > 0.1) ||
+      !(p.min_distance > 0.3) || p.max_distance < p.min_distance || !(p.min_elevation > 0.0) ||
+      p.max_elevation < p.min_elevation || !(p.max_elevation < 1.5708))
+    return Status::invalid_argument;
+  std::vector<Index> families;
+  if (p.families.empty()) {
+    const auto all = object_families();
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (!all[i].held_out) families.push_back(static_cast<Index>(i));
+  } else {
+    for (const auto& name : p.families) {
+      const Index f = find_object_family(name);
+      if (f < 0) return Status::invalid_argument;
+      families.push_back(f);
+    }
+  }
+  Rng rng(seed);
+  // World: z up, the table top at z = 0, the floor at -table_height.
+  const double H = p.table_height, top_x = 1.2, top_y = 0.8, thick = 0.04;
+  out.shapes.push_back(Shape::box(top_x, top_y, thick, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -thick / 2))));
+  const double leg = H - thick;
+  for (const double sx : {-1.0, 1.0})
+    for (const double sy : {-1.0, 1.0})
+      out.shapes.push_back(Shape::box(0.05, 0.05, leg, Eigen::Isometry3d(Eigen::Translation3d(
+                                                          sx * (top_x / 2 - 0.06), sy * (top_y / 2 - 0.06), -thick - leg / 2))));
+  out.shapes.push_back(Shape::plane(6.0, 6.0, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -H))));
+  const std::size_t first_object = out.shapes.size();
+
+  // Objects on the area x in [-0.36, 0.36], y in [-0.22, 0.22], footprints min_gap apart.
+  const int count = p.min_objects + static_cast<int>(rng.next() % static_cast<std::uint64_t>(p.max_objects - p.min_objects + 1));
+  std::vector<Eigen::Vector3d> placed;  // x, y, radius
+  int attempts = 0;
+  while (static_cast<int>(placed.size()) < count) {
+    if (++attempts > 400) return Status::degenerate;
+    const Index family = families[static_cast<std::size_t>(rng.next() % families.size())];
+    Shape s;
+    if (!make_object(family, rng, s)) return Status::invalid_argument;
+    Eigen::Vector2d c;
+    double r = 0.0;
+    footprint(s, rng.next(), c, r);
+    const double half_x = 0.36 - r, half_y = 0.22 - r;
+    if (half_x <= 0.0 || half_y <= 0.0) continue;
+    const Eigen::Vector2d at(rng.uniform(-half_x, half_x), rng.uniform(-half_y, half_y));
+    bool apart = true;
+    for (const auto& q : placed) apart = apart && (at - q.head<2>()).norm() >= r + q.z() + p.min_gap;
+    if (!apart) continue;
+    s.T_world_shape.pretranslate(Eigen::Vector3d(at.x() - c.x(), at.y() - c.y(), 0.0));
+    placed.emplace_back(at.x(), at.y(), r);
+    ObjectTruth t = primitive_truth(s);
+    t.family = family;
+    t.cls = object_families()[static_cast<std::size_t>(family)].cls;
+    t.shape = static_cast<Index>(out.shapes.size());
+    out.shapes.push_back(std::move(s));
+    out.objects.push_back(t);
+  }
+
+  // The camera at the table's near edge (world -y), looking at the middle of the object area.
+  const double dist = rng.uniform(p.min_distance, p.max_distance);
+  const double el = rng.uniform(p.min_elevation, p.max_elevation);
+  const double az = rng.uniform(-0.5, 0.5);
+  const Eigen::Vector3d target(0.0, 0.0, 0.05);
+  const Eigen::Vector3d dir(std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az), std::sin(el));
+  out.T_world_camera = look_at(target + dist * dir, target);
+  out.frame = render_depth(out.shapes, p.camera, out.T_world_camera, p.noise, rng.next());
+  for (const Index id : out.frame.shape_id)
+    if (id >= static_cast<Index>(first_object))
+      ++out.objects[static_cast<std::size_t>(id) - first_object].visible_points;
+  return Status::ok;
+}
+
+}  // namespace surfgrasp::sim
