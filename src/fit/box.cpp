@@ -47,6 +47,22 @@ double quantile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// The extreme of sorted values that has `support` more values within `gap` of it: the edge of
+// the surface points along an axis, past which only stray points lie.
+double dense_extreme(const std::vector<double>& v, bool upper, std::size_t support, double gap) {
+  const std::size_t n = v.size();
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  if (n <= support) return upper ? v.back() : v.front();
+  if (upper) {
+    for (std::size_t i = n - 1; i >= support; --i)
+      if (v[i] - v[i - support] < gap) return v[i];
+    return v[n / 2];
+  }
+  for (std::size_t i = 0; i + support < n; ++i)
+    if (v[i + support] - v[i] < gap) return v[i];
+  return v[n / 2];
+}
+
 // Yaw of the minimum-area rectangle around 2D points (edges of their convex hull).
 double hull_yaw(std::vector<Eigen::Vector2d> q) {
   std::sort(q.begin(), q.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -120,7 +136,7 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
                     const BoxFitParams& prm) {
   BoxFit out;
   const bool have_normals = normals.cols() > 0;
-  if (!(prm.threshold > 0.0) || !(prm.trim >= 0.0 && prm.trim < 0.5) || prm.min_face_points < 1 ||
+  if (!(prm.threshold > 0.0) || !(prm.trim >= 0.0 && prm.trim < 0.5) || !(prm.edge_gap > 0.0) || prm.edge_support < 1 || prm.min_face_points < 1 ||
       prm.refine_rounds < 0 || !(prm.side_normal_max > 0.0 && prm.side_normal_max <= 1.0) ||
       (have_normals && normals.cols() != points.cols()) || !support.normal.allFinite() ||
       !std::isfinite(support.d) || std::abs(support.normal.norm() - 1.0) > 1e-6) {
@@ -215,8 +231,19 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
       out.status = Status::too_few_points;
       return out;
     }
-    b.p << yaw, quantile(Xd, 1.0 - prm.trim), -quantile(Xd, prm.trim), quantile(Yd, 1.0 - prm.trim),
-        -quantile(Yd, prm.trim), quantile(Zd, 1.0 - prm.trim);
+    const auto edge = [&prm](std::vector<double>& v, bool upper) {
+      return dense_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap);
+    };
+    // An extreme is the inner one of two robust ones: the last value with edge_support more
+    // within edge_gap of it (stray points are sparse), and the trim quantile (the sensor's mixed
+    // pixels along a silhouette are a dense sheet, but few).
+    const auto extreme = [&](std::vector<double>& v, bool upper) {
+      std::sort(v.begin(), v.end());
+      const double e = edge(v, upper);
+      const double q = quantile(v, upper ? 1.0 - prm.trim : prm.trim);
+      return upper ? std::min(e, q) : std::max(e, q);
+    };
+    b.p << yaw, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
   }
   if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) {
     out.status = Status::degenerate;
@@ -367,7 +394,8 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen:
   std::vector<double> h;
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i))) h.push_back(support.normal.dot(points.col(i).template cast<double>()));
-  support.d = -quantile(std::move(h), params.trim);
+  std::sort(h.begin(), h.end());
+  support.d = -dense_extreme(h, false, static_cast<std::size_t>(params.edge_support), params.edge_gap);
   return fit_on_plane(points, normals, support, params);
 }
 

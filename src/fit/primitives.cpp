@@ -80,15 +80,29 @@ struct CylinderPlugin {
   PointSpan<Scalar> pts, nrm;
   RadiusLimits limits;
   double cos_max = -1.0;  // normal agreement (off when -1)
+  const Eigen::Vector3d* fixed_axis = nullptr;  // the axis is given (a standing cylinder)
   Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
   Eigen::Vector3d normal(Index i) const { return nrm.col(i).template cast<double>(); }
   bool hypothesis(const Index* s, Cylinder& m) const {
     const Eigen::Vector3d p1 = at(s[0]), p2 = at(s[1]);
-    const Eigen::Vector3d n1 = normal(s[0]).normalized(), n2 = normal(s[1]).normalized();
-    Eigen::Vector3d d = n1.cross(n2);
-    const double sin_a = d.norm();
-    if (!(sin_a > 0.05)) return false;  // (anti)parallel normals: no axis direction
-    d /= sin_a;
+    Eigen::Vector3d n1 = normal(s[0]).normalized(), n2 = normal(s[1]).normalized();
+    Eigen::Vector3d d;
+    if (fixed_axis) {
+      // The normals' parts orthogonal to the axis must be radial; nearly axial normals (a cap)
+      // say nothing about the centre.
+      d = *fixed_axis;
+      n1 -= n1.dot(d) * d;
+      n2 -= n2.dot(d) * d;
+      if (!(n1.norm() > 0.3 && n2.norm() > 0.3)) return false;
+      n1.normalize();
+      n2.normalize();
+      if (!(n1.cross(n2).norm() > 0.05)) return false;
+    } else {
+      d = n1.cross(n2);
+      const double sin_a = d.norm();
+      if (!(sin_a > 0.05)) return false;  // (anti)parallel normals: no axis direction
+      d /= sin_a;
+    }
     // In the plane orthogonal to d, the normal lines p_k + t n_k meet on the axis.
     const Eigen::Vector3d e1 = d.unitOrthogonal(), e2 = d.cross(e1);
     const Eigen::Vector2d a1(p1.dot(e1), p1.dot(e2)), a2(p2.dot(e1), p2.dot(e2));
@@ -282,17 +296,20 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   return out;
 }
 
+namespace {
 template <class Scalar>
-CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
-                         const RadiusLimits& limits, double max_normal_angle) {
+CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                              const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis) {
   CylinderFit out;
   if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
-      !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708)) {
+      !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708) ||
+      (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6))) {
     out.status = Status::invalid_argument;
     return out;
   }
   const std::vector<Index> cand = finite_indices(points, &normals);
-  CylinderPlugin<Scalar> pl{points, normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0};
+  CylinderPlugin<Scalar> pl{points, normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
+                            fixed_axis};
   const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {
@@ -305,8 +322,10 @@ CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
     e2 = c.axis.cross(e1);
   };
   // The basis is fixed during one LM run (the step is a perturbation around the start).
-  const auto f = [&points, &e1, &e2](const Cylinder& c, Index i, double* J) {
-    return fit_detail::cylinder_residual(c, e1, e2, points.col(i).template cast<double>(), J);
+  const auto f = [&points, &e1, &e2, fixed_axis](const Cylinder& c, Index i, double* J) {
+    const double r = fit_detail::cylinder_residual(c, e1, e2, points.col(i).template cast<double>(), J);
+    if (fixed_axis) J[2] = J[3] = 0.0;  // no tilt: the step leaves the axis alone
+    return r;
   };
   const auto apply = [&e1, &e2, &limits](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
     c.point += s(0) * e1 + s(1) * e2;
@@ -361,11 +380,26 @@ CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
   out.covariance = covariance_from<5>(JtJ, ss, out.inliers.size());
   return out;
 }
+}  // namespace
+
+template <class Scalar>
+CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                         const RadiusLimits& limits, double max_normal_angle) {
+  return fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr);
+}
+
+template <class Scalar>
+CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                                   const RansacParams& params, const RadiusLimits& limits, double max_normal_angle) {
+  return fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis);
+}
 
 #define SURFGRASP_INSTANTIATE_FIT(S)                                                                  \
   template PlaneFit fit_plane<S>(PointSpan<S>, const RansacParams&);                                \
   template SphereFit fit_sphere<S>(PointSpan<S>, const RansacParams&, const RadiusLimits&);         \
-  template CylinderFit fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double);
+  template CylinderFit fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double); \
+  template CylinderFit fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&,              \
+                                                 const RansacParams&, const RadiusLimits&, double);
 SURFGRASP_INSTANTIATE_FIT(float)
 SURFGRASP_INSTANTIATE_FIT(double)
 #undef SURFGRASP_INSTANTIATE_FIT

@@ -54,28 +54,61 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       break;
     }
     case PrimitiveClass::cylinder: {
-      const CylinderFit f = fit_cylinder(pts, normals, rp, prm.radius_limits);
+      const Eigen::Vector3d& n = sp.plane.normal;
+      CylinderFit f = fit_cylinder(pts, normals, rp, prm.radius_limits);
+      double tilt = 0.0;
+      if (f.status == Status::ok) {
+        if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
+        tilt = std::acos(std::min(1.0, f.model.axis.dot(n)));
+        // Standing, or lying with its axis one radius above the table (within 1 cm + 20 %).
+        const bool lying = tilt > 0.5 * 3.141592653589793 - prm.upright_max_angle;
+        c.plausible = tilt < prm.upright_max_angle ||
+                      (lying && std::abs(n.dot(f.model.center) + sp.plane.d - f.model.radius) <
+                                    0.01 + 0.2 * f.model.radius);
+      }
+      if (f.status != Status::ok || !c.plausible) {
+        // A free fit that cannot rest on the table (a tapered cup's side looks like a tilted
+        // cylinder's): fit a standing one, its axis the table's normal.
+        const CylinderFit standing = fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits);
+        if (standing.status == Status::ok) {
+          f = standing;
+          tilt = 0.0;
+          c.plausible = true;
+        }
+      }
       c.status = f.status;
       c.cylinder = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
       c.rms = f.rms;
       if (f.status != Status::ok) break;
       Cylinder& cy = c.cylinder;
-      const Eigen::Vector3d& n = sp.plane.normal;
-      if (cy.axis.dot(n) < 0.0) cy.axis = -cy.axis;
-      // Standing on the table: the bottom is the plane (the lowest centimetre is cut by the
-      // segmentation, and the foot is often hidden); the top is the highest inlier.
-      const double tilt = std::acos(std::min(1.0, cy.axis.dot(n)));
-      c.plausible = tilt < prm.upright_max_angle || tilt > 0.5 * 3.141592653589793 - prm.upright_max_angle;
       if (tilt < prm.upright_max_angle) {
+        // Standing on the table: the bottom is the plane (the lowest centimetre is cut by the
+        // segmentation, and the foot is often hidden); the top is the object's top (a bottle's
+        // neck included: the gripper has to clear it), robust to a few stray points.
         const double t = -(n.dot(cy.point) + sp.plane.d) / n.dot(cy.axis);
         const Eigen::Vector3d foot = cy.point + t * cy.axis;
-        double top = 0.0;
-        for (const Index i : f.inliers) top = std::max(top, (pts.col(i).template cast<double>() - foot).dot(cy.axis));
-        cy.height = top;
-        cy.center = foot + 0.5 * top * cy.axis;
+        std::vector<double> h;
+        h.reserve(static_cast<std::size_t>(pts.cols()));
+        for (Index i = 0; i < pts.cols(); ++i)
+          if (is_finite_point(pts.col(i))) h.push_back((pts.col(i).template cast<double>() - foot).dot(cy.axis));
+        const auto k = static_cast<std::size_t>(0.998 * double(h.size() - 1));
+        std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(k), h.end());
+        cy.height = std::max(h[k], 1e-3);
+        cy.center = foot + 0.5 * cy.height * cy.axis;
         cy.point = cy.center;
       }
+      // The whole primitive's inliers: the side's and those of the end discs.
+      const double half = 0.5 * cy.height;
+      Index caps = 0;
+      for (Index i = 0; i < pts.cols(); ++i) {
+        if (!is_finite_point(pts.col(i))) continue;
+        const Eigen::Vector3d d = pts.col(i).template cast<double>() - cy.center;
+        const double h = d.dot(cy.axis);
+        const double rho = (d - h * cy.axis).norm();
+        if (rho < cy.radius - prm.fit_threshold && std::abs(std::abs(h) - half) < prm.fit_threshold) ++caps;
+      }
+      c.inliers += caps;
       break;
     }
     case PrimitiveClass::box: {

@@ -44,6 +44,7 @@ ObjectTruth primitive_truth(const Shape& s) {
       t.dimensions = Eigen::Vector3d(2.0 * t.radius, 2.0 * t.radius, s.size.y());
       break;
     case ShapeType::revolved: {
+      // The bounding cylinder: the widest radius of the profile, over its whole height.
       t.cls = PrimitiveClass::cylinder;
       double rho = 0.0, z0 = 1e300, z1 = -1e300;
       for (const auto& v : s.profile) {

@@ -182,6 +182,54 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, out, err = run("fit", cloud, "--model", "sphere", "--radius-limits", "0.2,0.1")
     check(rc != 0 and "radius-limits" in err, "fit: bad radius limits")
 
+    # fit --model box: the milk carton (no support given: its largest face stands in).
+    if DATA and os.path.exists(milk):
+        rc, out, err = run("fit", milk, "--model", "box")
+        j = json.loads(out) if rc == 0 else {}
+        check(rc == 0 and set(j) >= {"center", "axes", "extents", "orientation", "faces_seen", "inliers", "rms"},
+              f"fit box ({err})")
+        if rc == 0:
+            e = sorted(j["extents"])
+            check(0.07 < e[0] < 0.12 and 0.07 < e[1] < 0.12 and 0.2 < e[2] < 0.28, f"fit box: carton sides {e}")
+    rc, out, err = run("fit", cloud, "--model", "box", "--plane", "0,0,1")
+    check(rc != 0 and "--plane" in err, "fit box: a malformed --plane")
+
+    # render --scene and scene: simulated table tops with truth; every object found, classes right.
+    sdir = os.path.join(tmp, "scenes")
+    rc, out, err = run("render", "--scene", "--count", "2", "--seed", "3", "--out-dir", sdir)
+    check(rc == 0 and json.loads(out)["scenes"] == 2, f"render --scene ({err})")
+    struth = json.load(open(os.path.join(sdir, "truth.json"))) if rc == 0 else []
+    for t in struth:
+        check(set(t) >= {"file", "camera_in_world", "plane", "objects"}, "scene truth keys")
+        png = os.path.join(tmp, "scene.png")
+        rc, out, err = run("scene", t["file"], "--png", png)
+        j = json.loads(out) if rc == 0 else {}
+        check(rc == 0 and set(j) >= {"plane", "objects", "selected", "timing_ms"}, f"scene exits 0 ({err})")
+        if rc != 0:
+            continue
+        check(set(j["timing_ms"]) >= {"support_plane", "clusters", "features", "classify", "fit", "total"},
+              "scene timing keys")
+        check(os.path.getsize(png) > 1000, "scene --png writes a picture")
+        n = j["plane"]["coefficients"]
+        check(sum(a * b for a, b in zip(n[:3], t["plane"][:3])) > 0.999 and abs(n[3] - t["plane"][3]) < 0.005,
+              "scene: the table plane")
+        seen = [o for o in t["objects"] if o["visible_points"] >= 1000]
+        for o in seen:
+            near = [ob for ob in j["objects"] if ob["primitive"] and math.dist(ob["pose"]["position"], o["center"]) < 0.01]
+            check(len(near) == 1, f"scene: the {o['family']} found once")
+            if len(near) == 1:
+                ob = near[0]
+                check(ob["class"] == o["class"], f"scene: the {o['family']} is a {o['class']}, not {ob['class']}")
+                check(set(ob) >= {"id", "points", "centroid", "class", "scores", "primitive", "pose", "grasps"},
+                      "scene object keys")
+                keys = {"sphere": {"center", "radius"}, "cylinder": {"center", "axis", "radius", "height"},
+                        "box": {"center", "axes", "extents"}}[ob["class"]]
+                check(set(ob["primitive"]) >= keys | {"type"}, f"scene: {ob['class']} primitive keys")
+    rc, out, err = run("scene", os.path.join(tmp, "missing.pcd"))
+    check(rc != 0 and "missing.pcd" in err and out == "", "scene: missing file")
+    rc, out, err = run("render", "--scene", "--family", "teapot", "--out-dir", sdir)
+    check(rc != 0 and "teapot" in err, "render --scene: unknown family")
+
     if DATA and os.path.exists(milk):
         rc, out, err = run("classify", milk, "--descriptor", "grsd")
         check(rc == 0 and json.loads(out)["class"] == "box", "milk.pcd is a box (GRSD)")

@@ -94,8 +94,11 @@ TEMPLATE_TEST_CASE("fit_box recovers planted boxes from one view", "[fit][box]",
       REQUIRE(f.status == Status::ok);
       const Eigen::Vector3d center_world = T_cam_world.inverse() * f.model.center;
       CHECK((center_world - c).norm() < 0.005);
-      CHECK(std::abs(f.model.extents(0) - std::max(sx, sy)) < 0.006);
-      CHECK(std::abs(f.model.extents(1) - std::min(sx, sy)) < 0.006);
+      // Without normals the yaw comes from the hull and stray points near the unseen sides weigh
+      // more: 1 cm there, 6 mm with normals.
+      const double side_tol = with_normals ? 0.006 : 0.01;
+      CHECK(std::abs(f.model.extents(0) - std::max(sx, sy)) < side_tol);
+      CHECK(std::abs(f.model.extents(1) - std::min(sx, sy)) < side_tol);
       CHECK(std::abs(f.model.extents(2) - sz) < 0.003);
       const Eigen::Vector3d long_axis_world = T_cam_world.linear().transpose() * f.model.axes.col(0);
       const Eigen::Vector3d true_long = pose.linear().col(sx >= sy ? 0 : 1);

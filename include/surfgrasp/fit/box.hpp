@@ -11,8 +11,11 @@
 /// 1. yaw: from the side-face normals (their horizontal directions, angle taken modulo 90 deg, a
 ///    circular mean of 4 * angle); without normals, the minimum-area rectangle of the points'
 ///    projected convex hull;
-/// 2. footprint: the trimmed extremes of the projected points along the two yawed axes (the top
-///    face, when seen, reaches every edge; the side faces lie on them); height: the trimmed top;
+/// 2. footprint: the extremes of the projected points along the two yawed axes (the top face,
+///    when seen, reaches every edge; the side faces lie on them), and the height: the top. Stray
+///    points are left out three times: only points in well-filled 1 cm cells count, an extreme
+///    must have `edge_support` more points within `edge_gap` of it, and `trim` of the points
+///    beyond it;
 /// 3. Levenberg-Marquardt on the distance of each inlier to the nearest of the five faces that are
 ///    not on the table, r = max(x - s1, -s2 - x, y - s3, -s4 - y, z - h), over
 ///    (yaw, s1, s2, s3, s4, h). A side face seen by fewer than `min_face_points` points (the far
@@ -37,7 +40,9 @@ struct Box {
 
 struct BoxFitParams {
   double threshold = 0.01;          ///< inlier distance to the box's surface (m)
-  double trim = 0.01;               ///< fraction left out at each end for the initial footprint and height
+  double edge_gap = 0.002;          ///< footprint and height: an extreme needs edge_support points within this (m)
+  int edge_support = 4;
+  double trim = 0.0015;             ///< ... and at least this fraction of the points beyond it
   double side_normal_max = 0.5;     ///< a point whose |normal . up| is below this is on a side face
   Index min_face_points = 30;       ///< a side face with fewer inliers (on it) keeps its footprint position
   int refine_rounds = 3;            ///< LM, re-select inliers, LM again ...
@@ -69,7 +74,7 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane&
                const BoxFitParams& params = {});
 
 /// Fit a box without a known support: the support is taken parallel to the cluster's largest face
-/// (a RANSAC plane, normal turned towards `viewpoint`) through the cluster's far side (its trimmed
+/// (a RANSAC plane, normal turned towards `viewpoint`) through the cluster's far side (its
 /// lowest point along that normal). Right for a box seen from the side of one of its faces.
 template <class Scalar>
 BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals,

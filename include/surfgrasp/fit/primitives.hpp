@@ -93,6 +93,14 @@ template <class Scalar>
 CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params = {},
                          const RadiusLimits& limits = {}, double max_normal_angle = 0.5);
 
+/// A cylinder whose axis direction is known (unit `axis`: a standing object's is the support's
+/// normal): the same sampling and refinement with the tilt held, so only the axis position and the
+/// radius are fitted. The covariance's tilt rows and columns are 0 (fixed, not measured).
+template <class Scalar>
+CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                                   const RansacParams& params = {}, const RadiusLimits& limits = {},
+                                   double max_normal_angle = 0.5);
+
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).
 namespace fit_detail {

@@ -12,7 +12,8 @@
 /// The class picks the model, as in the paper. The fit vetoes the class when it fails, when it
 /// explains less than `veto_min_inlier_fraction` of the cluster, or when the pose it gives cannot
 /// rest on the table (a cylinder tilted between `upright_max_angle` from standing and as far from
-/// lying); the model with the most inliers among the other two is then taken instead, and the
+/// lying, or lying with its axis not one radius above the table, and no cylinder standing on the
+/// table fits either); the model with the most inliers among the other two is then taken instead, and the
 /// object says so (`veto`).
 
 #include <vector>
@@ -76,9 +77,10 @@ struct SceneObject {
   Veto veto = Veto::none;                    ///< not none: cls is the best other fit's, not the MLP's
   Status fit_status = Status::ok;
   Sphere sphere{};      ///< when cls == sphere
-  Cylinder cylinder{};  ///< when cls == cylinder; axis pointing up (away from the table) when upright
+  Cylinder cylinder{};  ///< when cls == cylinder; axis pointing away from the table; a standing one spans
+                        ///< from the table to the object's top
   Box box{};            ///< when cls == box
-  Index inliers = 0;    ///< of the fit
+  Index inliers = 0;    ///< points on the primitive's surface (a cylinder's: its side's and its end discs')
   double rms = 0.0;     ///< of the fit (m)
   /// sphere: axes of the support's frame, dimensions 2r; cylinder: z = axis, x horizontal,
   /// dimensions (2r, 2r, height); box: its axes and extents.

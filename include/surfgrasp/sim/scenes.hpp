@@ -31,7 +31,8 @@ struct TableSceneParams {
 };
 
 /// The ground truth of one object. "Primitive" means the shape a fit should find: a rounded box's
-/// box, a solid of revolution's body cylinder (the widest radius of its profile, its full height),
+/// box, a solid of revolution's bounding cylinder (the widest radius of its profile, its whole
+/// height: a bottle's neck included),
 /// an ellipsoid's sphere of the mean radius.
 struct ObjectTruth {
   Index family = -1;
