@@ -13,6 +13,9 @@
 // - cylinder: SACSegmentationFromNormals (SACMODEL_CYLINDER, normal weight 0.1, 5 mm, radius up to
 //   10 cm, as PCL's tutorial) vs fit_cylinder on the mug cluster (the points standing on the
 //   support plane) and on a simulated can; both given the same normals (PCL's, 2 cm).
+// - clusters: EuclideanClusterExtraction (kd-tree built inside the timing, 2 cm, at least 150
+//   points) vs euclidean_clusters (kd-tree likewise) and grid_clusters (the organized frame's
+//   image grid, window 2) on the points our support search puts above the table of each frame.
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/features/normal_3d.h>
@@ -20,6 +23,8 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <cstdio>
@@ -31,6 +36,7 @@
 #include "peers/pcl_bridge.hpp"
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/io/cloud.hpp"
+#include "surfgrasp/segment/euclidean_clusters.hpp"
 #include "surfgrasp/segment/support_plane.hpp"
 #include "surfgrasp/sim/objects.hpp"
 
@@ -122,6 +128,49 @@ int main(int argc, char** argv) {
     rows.push_back({"support plane", fr.file, static_cast<long>(pts.cols()), pcl_ms, sp_ms, "(the plane fit above)",
                     fmt("%.0f inliers, d %.4f, %.0f points above", double(sp.inliers.size()), sp.plane.d,
                         double(sp.above.size()))});
+    // Clusters of the points standing on the table, found on the whole organized frame.
+    {
+      const Matrix3Xf full = cloud.xyz<float>();
+      const SupportPlane fsp = find_support_plane(make_point_span(full));
+      Matrix3Xf above(3, static_cast<Index>(fsp.above.size()));
+      for (std::size_t k = 0; k < fsp.above.size(); ++k) above.col(static_cast<Index>(k)) = full.col(fsp.above[k]);
+      const PclCloud::Ptr pa = peer::to_pcl(above);
+      std::vector<pcl::PointIndices> pcl_clusters;
+      const double pcl_cl = best_ms(reps, [&] {
+        pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+        tree->setInputCloud(pa);
+        pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+        ec.setClusterTolerance(0.02);
+        ec.setMinClusterSize(150);
+        ec.setMaxClusterSize(1000000);
+        ec.setSearchMethod(tree);
+        ec.setInputCloud(pa);
+        pcl_clusters.clear();
+        ec.extract(pcl_clusters);
+      });
+      ClusterParams<float> cp;
+      cp.tolerance = 0.02f;
+      cp.min_size = 150;
+      Clusters kd, grid;
+      const double kd_ms = best_ms(reps, [&] {
+        KdTree<float> tree;
+        (void)tree.build(make_point_span(above));
+        kd = euclidean_clusters(make_point_span(above), tree, cp);
+      });
+      const double grid_ms = best_ms(reps, [&] {
+        grid = grid_clusters(make_point_span(full), static_cast<Index>(cloud.width), static_cast<Index>(cloud.height),
+                             Span<const Index>(fsp.above), cp);
+      });
+      const auto sizes = [](std::size_t n, std::size_t largest) {
+        return fmt("%.0f clusters, largest %.0f", double(n), double(largest));
+      };
+      const std::string pcl_found = sizes(pcl_clusters.size(), pcl_clusters.empty() ? 0 : pcl_clusters[0].indices.size());
+      rows.push_back({"clusters (2 cm), kd-tree", fr.file, static_cast<long>(above.cols()), pcl_cl, kd_ms, pcl_found,
+                      sizes(kd.clusters.size(), kd.clusters.empty() ? 0 : kd.clusters[0].indices.size())});
+      rows.push_back({"clusters (2 cm), image grid", fr.file, static_cast<long>(above.cols()), pcl_cl, grid_ms,
+                      "(the kd-tree clusters above)",
+                      sizes(grid.clusters.size(), grid.clusters.empty() ? 0 : grid.clusters[0].indices.size())});
+    }
     if (std::string(fr.file).find("mug") != std::string::npos) {
       mug_cluster.resize(3, static_cast<Index>(sp.above.size()));
       for (std::size_t k = 0; k < sp.above.size(); ++k) mug_cluster.col(static_cast<Index>(k)) = pts.col(sp.above[k]);

@@ -43,14 +43,15 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     A.diagonal() *= (1.0 + lambda);
     A.diagonal().array() += 1e-12;
     const Vec step = A.ldlt().solve(-Jtr);
-    if (!step.allFinite()) break;
+    if (!step.allFinite() || step.norm() < 1e-9) break;  // nothing left to move (m, rad)
     Model trial = m;
     apply(trial, step);
     Mat JtJ2;
     Vec Jtr2;
     const double ss2 = evaluate(trial, JtJ2, Jtr2);
     if (ss2 < ss) {
-      const bool converged = ss - ss2 < 1e-12 * (1.0 + ss) && step.norm() < 1e-10;
+      // Converged: the cost no longer falls (relative 1e-10) or the step is below 1e-9 (m, rad).
+      const bool converged = ss - ss2 < 1e-10 * ss || step.norm() < 1e-9;
       m = trial;
       ss = ss2;
       JtJ = JtJ2;
@@ -58,6 +59,8 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
       lambda = std::max(lambda * 0.3, 1e-9);
       if (converged) break;
     } else {
+      // A step that changes the cost only at rounding level: at the minimum already.
+      if (ss2 - ss <= 1e-12 * ss) break;
       lambda *= 10.0;
       if (lambda > 1e8) break;
     }

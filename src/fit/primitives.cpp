@@ -25,7 +25,7 @@ std::vector<Index> finite_indices(PointSpan<Scalar> points, PointSpan<Scalar>* n
 
 bool valid_params(const RansacParams& p) {
   return p.threshold > 0.0 && std::isfinite(p.threshold) && p.confidence > 0.0 && p.confidence < 1.0 &&
-         p.max_iterations > 0 && p.min_iterations >= 0 && p.refine_rounds >= 0;
+         p.max_iterations > 0 && p.min_iterations >= 0 && p.refine_rounds >= 0 && p.score_subset >= 0;
 }
 
 bool valid_limits(const RadiusLimits& l) { return l.min > 0.0 && l.max >= l.min && std::isfinite(l.max); }
@@ -231,11 +231,23 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
   }
   Eigen::Vector3d centroid;
   Eigen::Matrix3d basis;
-  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  for (int round = 0; round < params.refine_rounds; ++round) {
-    if (!fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) break;
-    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  // The rounds on an evenly strided subset of score_subset points when there are more (a plane
+  // has 3 parameters: a few thousand points pin them), then one more on every point.
+  std::vector<Index> strided;
+  const std::vector<Index>* rounds_on = &cand;
+  if (params.score_subset > 0 && cand.size() > 2 * static_cast<std::size_t>(params.score_subset)) {
+    const double step = double(cand.size()) / double(params.score_subset);
+    for (Index k = 0; k < params.score_subset; ++k) strided.push_back(cand[static_cast<std::size_t>(double(k) * step)]);
+    rounds_on = &strided;
   }
+  select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
+  for (int round = 0; round < params.refine_rounds; ++round) {
+    const std::size_t before = out.inliers.size();
+    if (!fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) break;
+    select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
+    if (out.inliers.size() == before) break;  // settled
+  }
+  if (rounds_on != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   if (out.inliers.size() < 3 || !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) {
     out.status = Status::degenerate;
     return out;
@@ -283,8 +295,10 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 4) break;
+    const std::size_t before = out.inliers.size();
     ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+    if (out.inliers.size() == before) break;  // settled
   }
   if (out.inliers.size() < 4) {
     out.status = Status::degenerate;
@@ -344,8 +358,10 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   };
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
+    const std::size_t before = out.inliers.size();
     lm();
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+    if (out.inliers.size() == before) break;  // settled
   }
   if (out.inliers.size() < 5) {
     out.status = Status::degenerate;

@@ -103,16 +103,43 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     for (std::size_t i = 0; i < remaining.size(); i += stride) subset.push_back(remaining[i]);
     RansacParams rp = p.ransac;
     rp.seed = p.ransac.seed + static_cast<std::uint64_t>(k);
+    // Only a plane with min_relative_size of the largest horizontal one found so far can still
+    // matter: stop when too few points remain for one, and draw only the hypotheses that find one
+    // that big with the RANSAC confidence.
+    std::size_t biggest = 0;
+    for (const Found& g : found) biggest = std::max(biggest, g.inliers.size());
+    if (biggest > 0) {
+      const double need = p.min_relative_size * double(biggest);
+      if (double(remaining.size()) < need) break;
+      const double w = need / double(remaining.size());
+      const double p_miss = 1.0 - w * w * w;
+      if (p_miss > 0.0 && p_miss < 1.0)
+        rp.max_iterations = std::clamp(static_cast<int>(std::ceil(std::log(1.0 - rp.confidence) / std::log(p_miss))),
+                                       std::max(rp.min_iterations, 1), rp.max_iterations);
+    }
     Plane m;
     if (msac(plugin, Span<const Index>(subset), rp, m).status != Status::ok) break;
     Found f{m, {}, 0.0};
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
-    for (int round = 0; round <= rp.refine_rounds; ++round) {
+    // Least squares over a band truncated at the threshold is pulled towards the hypothesis that
+    // cut it: iterate until the inliers settle (at least refine_rounds, at most 4 times as many),
+    // on the subset; then once on every point.
+    const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
+    std::size_t before = 0;
+    for (int round = 0; round < max_rounds; ++round) {
+      f.inliers.clear();
+      for (const Index i : subset)
+        if (plugin.residual(f.plane, i) < rp.threshold) f.inliers.push_back(i);
+      const bool settled = round >= rp.refine_rounds && f.inliers.size() == before;
+      before = f.inliers.size();
+      if (settled || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
+    }
+    for (int pass = 0; pass < 2; ++pass) {
       f.inliers.clear();
       for (const Index i : remaining)
         if (plugin.residual(f.plane, i) < rp.threshold) f.inliers.push_back(i);
-      if (round == rp.refine_rounds || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
+      if (pass == 1 || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
     }
     if (static_cast<Index>(f.inliers.size()) < p.min_inliers) break;
     double ss = 0.0;
@@ -186,15 +213,31 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   std::vector<Index> count(static_cast<std::size_t>(components), 0);
   for (const std::uint64_t k : keys) ++count[static_cast<std::size_t>(cells[k])];
   const auto main_patch = static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
+  // The hull of the patch from the extreme points of each 1 mm row along e2 (within 1 mm of the
+  // hull of all its points, at a fraction of the cost).
   std::vector<Index> patch;
-  std::vector<Eigen::Vector2d> flat;
+  std::unordered_map<std::int64_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     if (cells[keys[k]] != main_patch) continue;
     patch.push_back(out.inliers[k]);
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
-    flat.emplace_back(q.dot(e1), q.dot(e2));
+    const Eigen::Vector2d f2(q.dot(e1), q.dot(e2));
+    const auto row = static_cast<std::int64_t>(std::floor(std::clamp(f2.y(), -1e6, 1e6) / 0.001));
+    const auto it = rows.find(row);
+    if (it == rows.end()) {
+      rows.emplace(row, std::make_pair(f2, f2));
+    } else {
+      if (f2.x() < it->second.first.x()) it->second.first = f2;
+      if (f2.x() > it->second.second.x()) it->second.second = f2;
+    }
   }
   out.inliers.swap(patch);
+  std::vector<Eigen::Vector2d> flat;
+  flat.reserve(2 * rows.size());
+  for (const auto& r : rows) {
+    flat.push_back(r.second.first);
+    flat.push_back(r.second.second);
+  }
   const std::vector<Eigen::Vector2d> hull = convex_hull(std::move(flat));
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;

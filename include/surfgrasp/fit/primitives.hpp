@@ -35,7 +35,8 @@ struct RansacParams {
   int max_iterations = 2000;      ///< hard cap on hypotheses
   int min_iterations = 50;        ///< drawn even when the early stop says fewer suffice
   std::uint64_t seed = 1;         ///< every random choice comes from it
-  int refine_rounds = 3;          ///< refine, re-select inliers, refine again ...
+  int refine_rounds = 3;          ///< refine, re-select inliers, refine again ... (stops early once the inliers settle)
+  Index score_subset = 4000;      ///< hypotheses are scored on at most this many points (0: all)
 };
 
 /// n . p + d = 0 with |n| = 1.

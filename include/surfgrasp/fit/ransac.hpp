@@ -15,9 +15,14 @@
 ///   bool hypothesis(const Index* sample, Model& out) const;  // false: degenerate sample
 ///   double residual(const Model& m, Index i) const;          // geometric distance, >= 0
 /// and may reject a point outright by returning +inf.
+///
+/// With more candidates than RansacParams::score_subset, hypotheses are drawn from and scored on an
+/// evenly strided subset of that size (MsacOutcome::inliers then counts the subset's); the caller
+/// selects and refines on all of them.
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/sim/random.hpp"
@@ -35,11 +40,21 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
                  typename Plugin::Model& best) {
   constexpr int s = Plugin::kSampleSize;
   MsacOutcome out;
-  const auto n = static_cast<Index>(candidates.size());
-  if (n < s) {
+  if (static_cast<Index>(candidates.size()) < s) {
     out.status = Status::too_few_points;
     return out;
   }
+  // Large inputs: samples drawn from, and hypotheses scored on, an evenly strided subset (the
+  // caller refines the winner on every candidate).
+  std::vector<Index> strided;
+  if (params.score_subset >= 4 * s && candidates.size() > static_cast<std::size_t>(params.score_subset)) {
+    const double step = double(candidates.size()) / double(params.score_subset);
+    strided.reserve(static_cast<std::size_t>(params.score_subset));
+    for (Index k = 0; k < params.score_subset; ++k)
+      strided.push_back(candidates[static_cast<std::size_t>(double(k) * step)]);
+    candidates = Span<const Index>(strided);
+  }
+  const auto n = static_cast<Index>(candidates.size());
   const double t2 = params.threshold * params.threshold;
   sim::Rng rng(params.seed);
   double best_score = std::numeric_limits<double>::infinity();
