@@ -4,6 +4,7 @@
 // and `surfgrasp render --scene` (simulated table-top frames with their ground truth).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -77,9 +78,12 @@ struct View {
   }
 };
 
-View frame_view(const Matrix3Xf& pts) {
+// Frames the points of `subset` (all points when it is empty).
+View frame_view(const Matrix3Xf& pts, const std::vector<Index>& subset) {
   std::vector<double> xs, ys;
-  for (Index i = 0; i < pts.cols(); ++i) {
+  const Index n = subset.empty() ? static_cast<Index>(pts.cols()) : static_cast<Index>(subset.size());
+  for (Index k = 0; k < n; ++k) {
+    const Index i = subset.empty() ? k : subset[static_cast<std::size_t>(k)];
     if (!is_finite_point(pts.col(i)) || !(pts(2, i) > 0.05f)) continue;
     xs.push_back(pts(0, i) / pts(2, i));
     ys.push_back(pts(1, i) / pts(2, i));
@@ -91,8 +95,8 @@ View frame_view(const Matrix3Xf& pts) {
     std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k), a.end());
     return a[k];
   };
-  const double x0 = q(xs, 0.005), x1 = q(xs, 0.995), y0 = q(ys, 0.005), y1 = q(ys, 0.995);
-  v.f = std::min(0.92 * v.w / std::max(x1 - x0, 1e-6), 0.92 * v.h / std::max(y1 - y0, 1e-6));
+  const double x0 = q(xs, 0.002), x1 = q(xs, 0.998), y0 = q(ys, 0.002), y1 = q(ys, 0.998);
+  v.f = std::min(0.94 * v.w / std::max(x1 - x0, 1e-6), 0.82 * v.h / std::max(y1 - y0, 1e-6));
   v.cx = 0.5 * v.w - v.f * 0.5 * (x0 + x1);
   v.cy = 0.5 * v.h - v.f * 0.5 * (y0 + y1);
   return v;
@@ -178,7 +182,10 @@ std::vector<Rgb> cloud_colours(const io::Cloud& cloud) {
 
 void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::vector<Rgb>& colours,
                      const SceneResult& r, const std::string& title) {
-  const View v = frame_view(pts);
+  // Frame the table and the objects (not the whole room).
+  std::vector<Index> framed = r.support.inliers;
+  for (const SceneObject& o : r.objects) framed.insert(framed.end(), o.indices.begin(), o.indices.end());
+  const View v = frame_view(pts, framed);
   Image img(v.w, v.h, Rgb{250, 250, 250});
   std::vector<float> depth(static_cast<std::size_t>(v.w * v.h), std::numeric_limits<float>::infinity());
   // 0 background, 1 table, 2 + object index
@@ -224,6 +231,7 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
       }
   }
   for (const SceneObject& o : r.objects) draw_primitive(img, v, o, darker(class_colour(o.cls, static_cast<int>(o.id))));
+  std::vector<std::array<int, 4>> placed;  // label boxes x0, y0, x1, y1
   for (const SceneObject& o : r.objects) {
     // The label goes just above the object's highest pixel, centred on its centroid.
     double u, w, top = std::numeric_limits<double>::infinity();
@@ -239,8 +247,20 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
       label << std::fixed << " " << o.classification.scores[static_cast<std::size_t>(o.classification.cls)];
     }
     if (o.veto != Veto::none) label << " (fit)";
+    if (!o.plausible) label << " ?";
     const int tw = Image::text_width(label.str(), 2);
-    const int x = static_cast<int>(u) - tw / 2, y = static_cast<int>(std::max(24.0, top - 20.0));
+    int x = static_cast<int>(u) - tw / 2, y = static_cast<int>(std::max(24.0, top - 20.0));
+    x = std::clamp(x, 2, std::max(2, v.w - tw - 2));
+    // Move up past the labels already placed that it would cover.
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const auto& b : placed)
+        if (x < b[2] && x + tw > b[0] && y < b[3] && y + 18 > b[1]) {
+          y = b[1] - 19;
+          moved = true;
+        }
+    }
+    placed.push_back({x - 2, y - 2, x + tw + 2, y + 16});
     img.fill_rect(x - 2, y - 2, x + tw + 2, y + 16, Rgb{255, 255, 255});
     img.text(x, y, label.str(), Rgb{20, 20, 20}, 2);
   }
@@ -313,6 +333,7 @@ int run_scene(const SceneOptions& o) {
       jo["scores"] = nullptr;
     }
     jo["veto"] = to_string(ob.veto);
+    jo["plausible"] = ob.plausible;
     jo["fit_status"] = to_string(ob.fit_status);
     if (ob.fit_status == Status::ok) {
       jo["primitive"] = primitive_json(ob);

@@ -36,10 +36,23 @@ struct Candidate {
   double rms = 0.0;
 };
 
+// The diagonal of the bounding box of the finite points.
+template <class Scalar>
+double extent_of(PointSpan<Scalar> pts) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (Index i = 0; i < pts.cols(); ++i) {
+    if (!is_finite_point(pts.col(i))) continue;
+    lo = lo.cwiseMin(pts.col(i).template cast<double>());
+    hi = hi.cwiseMax(pts.col(i).template cast<double>());
+  }
+  return (hi - lo).allFinite() ? (hi - lo).norm() : 0.0;
+}
+
 template <class Scalar>
 Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const SupportPlane& sp,
                     const SceneParams& prm, std::uint64_t seed) {
   Candidate c;
+  const double extent = extent_of(pts);
   c.cls = cls;
   RansacParams rp;
   rp.threshold = prm.fit_threshold;
@@ -51,6 +64,11 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       c.sphere = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
       c.rms = f.rms;
+      // A ball rests on the table: its centre one radius above it (within 1 cm + 20 %).
+      if (f.status == Status::ok)
+        c.plausible = std::abs(sp.plane.normal.dot(f.model.center) + sp.plane.d - f.model.radius) <
+                          0.01 + 0.2 * f.model.radius &&
+                      f.model.radius <= extent;
       break;
     }
     case PrimitiveClass::cylinder: {
@@ -81,6 +99,7 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       c.inliers = static_cast<Index>(f.inliers.size());
       c.rms = f.rms;
       if (f.status != Status::ok) break;
+      c.plausible = c.plausible && f.model.radius <= extent;
       Cylinder& cy = c.cylinder;
       if (tilt < prm.upright_max_angle) {
         // Standing on the table: the bottom is the plane (the lowest centimetre is cut by the
@@ -245,7 +264,8 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
       for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
         if (c == o.classification.cls) continue;
         const Candidate alt = fit_class(c, pts, nrm, out.support, prm, seed);
-        if (alt.status == Status::ok && alt.plausible && (!any || alt.inliers > alt_best.inliers)) {
+        if (alt.status == Status::ok && alt.plausible && double(alt.inliers) >= prm.veto_min_inlier_fraction * count &&
+            (!any || alt.inliers > alt_best.inliers)) {
           alt_best = alt;
           any = true;
         }
@@ -260,6 +280,8 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
     out.timing.fit += ms_since(t0);
     o.cls = best.cls;
     o.fit_status = best.status;
+    o.plausible = best.status == Status::ok && best.plausible &&
+                  double(best.inliers) >= prm.veto_min_inlier_fraction * count;
     o.sphere = best.sphere;
     o.cylinder = best.cylinder;
     o.box = best.box;

@@ -10,11 +10,14 @@
 ///   class's primitive fitted (sphere, cylinder, box on the support) -> the object's pose.
 ///
 /// The class picks the model, as in the paper. The fit vetoes the class when it fails, when it
-/// explains less than `veto_min_inlier_fraction` of the cluster, or when the pose it gives cannot
-/// rest on the table (a cylinder tilted between `upright_max_angle` from standing and as far from
-/// lying, or lying with its axis not one radius above the table, and no cylinder standing on the
-/// table fits either); the model with the most inliers among the other two is then taken instead, and the
-/// object says so (`veto`).
+/// explains less than `veto_min_inlier_fraction` of the cluster, or when the object it describes
+/// could not be resting on the table as seen: a cylinder tilted between `upright_max_angle` from
+/// standing and as far from lying, or lying with its axis not one radius above the table (and no
+/// cylinder standing on the table fits either); a sphere whose centre is not one radius above the
+/// table; a sphere or cylinder whose radius exceeds the cluster's whole extent (a large curved
+/// surface seen through a small patch). The model with the most inliers among the other two is
+/// then taken instead, if it passes those checks itself, and the object says so (`veto`); when
+/// neither does, the class's own fit stays, marked `plausible = false`.
 
 #include <vector>
 
@@ -55,7 +58,7 @@ enum class Veto : std::uint8_t {
   none = 0,
   fit_failed,       ///< the class's model could not be fitted
   few_inliers,      ///< it explained too little of the cluster
-  implausible_pose, ///< a cylinder neither standing nor lying
+  implausible_pose, ///< a cylinder neither standing nor lying, a sphere not resting on the table
 };
 
 constexpr const char* to_string(Veto v) noexcept {
@@ -75,6 +78,7 @@ struct SceneObject {
   Classification classification{};           ///< the MLP's verdict
   PrimitiveClass cls = PrimitiveClass::box;  ///< the class the primitive was fitted for
   Veto veto = Veto::none;                    ///< not none: cls is the best other fit's, not the MLP's
+  bool plausible = true;                     ///< false: the fit fails the veto's checks and nothing better passed
   Status fit_status = Status::ok;
   Sphere sphere{};      ///< when cls == sphere
   Cylinder cylinder{};  ///< when cls == cylinder; axis pointing away from the table; a standing one spans
