@@ -67,6 +67,9 @@ add_library(surfgrasp STATIC
   src/sim/dataset.cpp
   src/sim/scenes.cpp
   src/scene/table_top.cpp
+  src/grasp/kinematics.cpp
+  src/grasp/candidates.cpp
+  src/grasp/ranking.cpp
   src/classify/model_io.cpp
   src/classify/train.cpp
   src/fit/primitives.cpp

@@ -32,6 +32,9 @@
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/scene/table_top.hpp"
+#include "surfgrasp/grasp/kinematics.hpp"
+#include "surfgrasp/grasp/candidates.hpp"
+#include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 

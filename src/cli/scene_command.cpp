@@ -8,11 +8,13 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "image.hpp"
 #include "surfgrasp/classify/model_io.hpp"
+#include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/sim/scenes.hpp"
@@ -180,8 +182,32 @@ std::vector<Rgb> cloud_colours(const io::Cloud& cloud) {
   return out;
 }
 
+void draw_grasp(Image& img, const View& v, const Grasp& g, bool selected) {
+  const Rgb arrow = selected ? Rgb{200, 0, 0} : Rgb{120, 60, 60};
+  const Rgb fingers = selected ? Rgb{0, 60, 220} : Rgb{70, 90, 150};
+  const int t = selected ? 3 : 2;
+  double u0, v0, u1, v1;
+  // The approach: from the pre-grasp to the grasp point, with a head.
+  if (v.project(g.pregrasp, u0, v0) && v.project(g.position, u1, v1)) {
+    img.line(u0, v0, u1, v1, arrow, t);
+    const Eigen::Vector3d back = g.position - 0.025 * g.approach;
+    for (const double s : {-1.0, 1.0}) {
+      double ua, va;
+      if (v.project(back + s * 0.012 * g.closing, ua, va)) img.line(ua, va, u1, v1, arrow, t);
+    }
+  }
+  // The closing: the two fingertips' positions, joined.
+  const Eigen::Vector3d a = g.position - 0.5 * g.width * g.closing, b = g.position + 0.5 * g.width * g.closing;
+  if (v.project(a, u0, v0) && v.project(b, u1, v1)) {
+    img.line(u0, v0, u1, v1, fingers, t);
+    img.fill_rect(static_cast<int>(u0) - 3, static_cast<int>(v0) - 3, static_cast<int>(u0) + 4, static_cast<int>(v0) + 4, fingers);
+    img.fill_rect(static_cast<int>(u1) - 3, static_cast<int>(v1) - 3, static_cast<int>(u1) + 4, static_cast<int>(v1) + 4, fingers);
+  }
+}
+
 void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::vector<Rgb>& colours,
-                     const SceneResult& r, const std::string& title) {
+                     const SceneResult& r, const std::vector<std::vector<RankedGrasp>>& grasps, int selected,
+                     const std::string& title) {
   // Frame the table and the objects (not the whole room).
   std::vector<Index> framed = r.support.inliers;
   for (const SceneObject& o : r.objects) framed.insert(framed.end(), o.indices.begin(), o.indices.end());
@@ -231,6 +257,10 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
       }
   }
   for (const SceneObject& o : r.objects) draw_primitive(img, v, o, darker(class_colour(o.cls, static_cast<int>(o.id))));
+  // Each object's best collision-free grasp; the selected one stronger.
+  for (std::size_t k = 0; k < grasps.size() && k < r.objects.size(); ++k)
+    if (!grasps[k].empty() && grasps[k][0].collision_free)
+      draw_grasp(img, v, grasps[k][0].grasp, static_cast<int>(k) == selected);
   std::vector<std::array<int, 4>> placed;  // label boxes x0, y0, x1, y1
   for (const SceneObject& o : r.objects) {
     // The label goes just above the object's highest pixel, centred on its centroid.
@@ -283,7 +313,18 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
 int run_scene(const SceneOptions& o) {
   const io::Cloud cloud = load_cloud(o.scene);
   const Matrix3Xf pts = cloud.xyz<float>();
-  if (o.camera_pose) parse_numbers(*o.camera_pose, 7, "--camera-pose");
+  SerialChain arm;
+  if (!arm_by_name(o.arm.c_str(), arm)) throw CommandError{"--arm: unknown arm '" + o.arm + "'"};
+  std::optional<Eigen::Isometry3d> camera_pose;
+  if (o.camera_pose) {
+    const std::vector<double> v = parse_numbers(*o.camera_pose, 7, "--camera-pose");
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (!(q.norm() > 1e-9)) throw CommandError{"--camera-pose: the quaternion qw,qx,qy,qz is zero"};
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    camera_pose = T;
+  }
   SceneParams prm;
   prm.descriptor = o.descriptor == "gpcsd" ? DescriptorKind::gpcsd : DescriptorKind::grsd;
   prm.seed = o.seed;
@@ -315,6 +356,37 @@ int run_scene(const SceneOptions& o) {
                 {"inliers", r.support.inliers.size()},
                 {"rms", r.support.rms},
                 {"above", r.support.above.size()}};
+  // Grasps: candidates per object, checked and ranked for the arm (docs/grasps.md).
+  const auto t_grasps = Clock::now();
+  Eigen::Vector3d middle = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  for (const SceneObject& ob : r.objects)
+    if (ob.plausible) {
+      middle += double(ob.indices.size()) * ob.centroid;
+      weight += double(ob.indices.size());
+    }
+  middle = weight > 0.0 ? Eigen::Vector3d(middle / weight) : Eigen::Vector3d::Constant(std::nan(""));
+  const Eigen::Isometry3d T_base_camera = camera_pose ? *camera_pose : default_camera_pose(r.support.plane, middle);
+  Matrix3Xf above(3, static_cast<Index>(r.support.above.size()));
+  for (std::size_t k = 0; k < r.support.above.size(); ++k) above.col(static_cast<Index>(k)) = pts.col(r.support.above[k]);
+  KdTree<float> tree;
+  if (above.cols() > 0) check(tree.build(make_point_span(above)), o.scene + ": kd-tree");
+  const GraspParams gp;
+  std::vector<std::vector<RankedGrasp>> ranked(r.objects.size());
+  int sel_object = -1, sel_grasp = -1;
+  double sel_kappa = -1.0;
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    std::vector<Grasp> cand;
+    grasp_candidates(r.objects[k], r.support.plane.normal, Eigen::Vector3d::Zero(), gp, cand);
+    ranked[k] = rank_grasps(cand, arm, T_base_camera, r.support.plane, make_point_span(above), tree, gp.gripper);
+    if (!ranked[k].empty() && ranked[k][0].collision_free && ranked[k][0].kappa > sel_kappa &&
+        r.objects[k].plausible) {
+      sel_kappa = ranked[k][0].kappa;
+      sel_object = static_cast<int>(k);
+      sel_grasp = 0;
+    }
+  }
+  const double grasps_ms = ms_since(t_grasps);
   nlohmann::json objects = nlohmann::json::array();
   for (const SceneObject& ob : r.objects) {
     nlohmann::json jo;
@@ -344,17 +416,40 @@ int run_scene(const SceneOptions& o) {
       jo["primitive"] = nullptr;
       jo["pose"] = nullptr;
     }
-    jo["grasps"] = nlohmann::json::array();  // the grasp stage is not built yet
+    nlohmann::json grasps = nlohmann::json::array();
+    for (const RankedGrasp& rg : ranked[static_cast<std::size_t>(&ob - r.objects.data())]) {
+      const Grasp& g = rg.grasp;
+      grasps.push_back({{"type", to_string(g.type)},
+                        {"position", vec(g.position)},
+                        {"orientation", quat(g.orientation)},
+                        {"approach", vec(g.approach)},
+                        {"closing", vec(g.closing)},
+                        {"width", g.width},
+                        {"pregrasp", vec(g.pregrasp)},
+                        {"kappa", rg.kappa},
+                        {"reachable", rg.reachable},
+                        {"collision_free", rg.collision_free},
+                        {"ik_solutions", rg.solutions},
+                        {"base_position", vec(rg.base_position)},
+                        {"base_orientation", quat(rg.base_orientation)}});
+    }
+    jo["grasps"] = grasps;
     objects.push_back(jo);
   }
   j["objects"] = objects;
-  j["selected"] = nullptr;
+  if (sel_object >= 0) j["selected"] = {{"object", r.objects[static_cast<std::size_t>(sel_object)].id}, {"grasp", sel_grasp}};
+  else j["selected"] = nullptr;
+  j["arm"] = arm.name;
+  const Eigen::Quaterniond qc(T_base_camera.linear());
+  j["camera_pose"] = {{"position", vec(T_base_camera.translation())}, {"orientation", quat(qc)},
+                      {"default", !camera_pose.has_value()}};
   j["timing_ms"] = {{"support_plane", r.timing.support_plane}, {"clusters", r.timing.clusters},
                     {"features", r.timing.features},           {"classify", r.timing.classify},
-                    {"fit", r.timing.fit},                     {"total", r.timing.total}};
+                    {"fit", r.timing.fit},                     {"grasps", grasps_ms},
+                    {"total", r.timing.total + grasps_ms}};
   if (!o.png.empty()) {
     const std::size_t slash = o.scene.find_last_of('/');
-    write_scene_png(o.png, pts, cloud_colours(cloud), r, slash == std::string::npos ? o.scene : o.scene.substr(slash + 1));
+    write_scene_png(o.png, pts, cloud_colours(cloud), r, ranked, sel_object, slash == std::string::npos ? o.scene : o.scene.substr(slash + 1));
     j["png"] = o.png;
   }
   std::cout << j.dump() << "\n";

@@ -225,6 +225,33 @@ with tempfile.TemporaryDirectory() as tmp:
                 keys = {"sphere": {"center", "radius"}, "cylinder": {"center", "axis", "radius", "height"},
                         "box": {"center", "axes", "extents"}}[ob["class"]]
                 check(set(ob["primitive"]) >= keys | {"type"}, f"scene: {ob['class']} primitive keys")
+                # An object wider than the gripper opens (15 cm, less 2 cm clearance) every way has none.
+                narrowest = min(o["dimensions"][:2]) if o["class"] == "box" else 2 * o.get("radius", 0)
+                if o["class"] != "cylinder" and narrowest + 0.02 > 0.15:
+                    continue
+                check(len(ob["grasps"]) > 0, f"scene: the {o['family']} has grasps")
+                for g in ob["grasps"]:
+                    check(set(g) >= {"type", "position", "orientation", "approach", "width", "kappa", "reachable",
+                                     "collision_free", "base_position", "base_orientation"}, "grasp keys")
+                    check(g["type"] in ("top", "side", "pinch") and len(g["orientation"]) == 4, "grasp type, quaternion")
+                    check(0.0 <= g["kappa"] <= 1.0, "grasp kappa in [0, 1]")
+                free = [g for g in ob["grasps"] if g["collision_free"]]
+                check(len(free) > 0 and ob["grasps"][0]["collision_free"], f"scene: the {o['family']} has a free grasp first")
+                ks = [g["kappa"] for g in free]
+                check(ks == sorted(ks, reverse=True), "grasps ranked best first")
+        check(j["selected"] is not None and set(j["selected"]) == {"object", "grasp"}, "scene: a grasp is selected")
+        if j["selected"]:
+            sel = next(ob for ob in j["objects"] if ob["id"] == j["selected"]["object"])
+            g = sel["grasps"][j["selected"]["grasp"]]
+            check(g["collision_free"] and g["reachable"], "scene: the selected grasp is reachable and free")
+        rc, out, err = run("scene", t["file"], "--arm", "ur5", "--camera-pose", "0,0,1,1,0,0,0")
+        check(rc == 0 and json.loads(out)["arm"] == "ur5" and not json.loads(out)["camera_pose"]["default"],
+              f"scene --arm ur5 --camera-pose ({err})")
+    if struth:
+        rc, out, err = run("scene", struth[0]["file"], "--camera-pose", "0,0,1,0,0,0,0")
+        check(rc != 0 and "--camera-pose" in err, "scene: a zero quaternion")
+        rc, out, err = run("scene", struth[0]["file"], "--camera-pose", "0,0,1")
+        check(rc != 0 and "--camera-pose" in err, "scene: a short camera pose")
     rc, out, err = run("scene", os.path.join(tmp, "missing.pcd"))
     check(rc != 0 and "missing.pcd" in err and out == "", "scene: missing file")
     rc, out, err = run("render", "--scene", "--family", "teapot", "--out-dir", sdir)
