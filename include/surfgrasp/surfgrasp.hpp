@@ -35,6 +35,7 @@
 #include "surfgrasp/grasp/kinematics.hpp"
 #include "surfgrasp/grasp/candidates.hpp"
 #include "surfgrasp/grasp/ranking.hpp"
+#include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 

@@ -107,6 +107,12 @@ struct FitOptions {
   double normals_radius = 0.02;              ///< cylinder: normals neighbourhood (m)
 };
 
+/// Options of `surfgrasp intent`.
+struct IntentOptions {
+  SceneOptions scene;
+  std::string trajectory;  ///< CSV t,x,y,z,qw,qx,qy,qz (cloud frame)
+};
+
 /// Thrown by commands for a user-facing error (bad file, bad option); main prints it.
 struct CommandError {
   std::string message;
@@ -121,6 +127,7 @@ int run_render(const RenderOptions& o);
 int run_fit(const FitOptions& o);
 int run_scene(const SceneOptions& o);
 int run_render_scenes(const RenderOptions& o);
+int run_intent(const IntentOptions& o);
 
 /// The built-in simulated table-top frame (organized 640x480, camera frame) used when no cloud
 /// is given.

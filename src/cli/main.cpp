@@ -120,6 +120,16 @@ int main(int argc, char** argv) {
   scene->add_option("--grid-window", so.grid_window, "grid clusters: neighbours up to this many pixels away (default 2)")
       ->check(CLI::Range(1, 32));
 
+  IntentOptions io_;
+  auto* intent = app.add_subcommand("intent", "shared control: which grasp the operator is heading for, per pose");
+  intent->add_option("SCENE", io_.scene.scene, "PCD or PLY file (a sensor frame)")->required();
+  intent->add_option("--trajectory", io_.trajectory, "CSV t,x,y,z,qw,qx,qy,qz of the end effector (cloud frame)")
+      ->required();
+  intent->add_option("--arm", io_.scene.arm, "jaco2 (default) or ur5")->check(CLI::IsMember({"jaco2", "ur5"}));
+  intent->add_option("--camera-pose", io_.scene.camera_pose, "x,y,z,qw,qx,qy,qz: the sensor in the arm's base frame");
+  intent->add_option("--up", io_.scene.up, "x,y,z: rough up in the cloud's frame");
+  intent->add_option("--seed", io_.scene.seed, "RANSAC seed (default 1)");
+
   FitOptions fio;
   auto* fit = app.add_subcommand("fit", "RANSAC + Levenberg-Marquardt fit of one primitive to a cluster");
   fit->add_option("CLUSTER", fio.cluster, "PCD or PLY file")->required();
@@ -146,6 +156,7 @@ int main(int argc, char** argv) {
     if (classify->parsed()) return run_classify(clo);
     if (train->parsed()) return run_train(to);
     if (render->parsed()) return ro.scene ? run_render_scenes(ro) : run_render(ro);
+    if (intent->parsed()) return run_intent(io_);
     if (scene->parsed()) {
       so.descriptor_given = sd->count() > 0;
       return run_scene(so);

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "image.hpp"
 #include "surfgrasp/classify/model_io.hpp"
+#include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/scene/table_top.hpp"
@@ -310,12 +311,28 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
 
 }  // namespace
 
-int run_scene(const SceneOptions& o) {
-  const io::Cloud cloud = load_cloud(o.scene);
-  const Matrix3Xf pts = cloud.xyz<float>();
+// The whole stage on one file: the scene, its grasps ranked for the arm, the selection.
+struct SceneRun {
+  io::Cloud cloud;
+  Matrix3Xf pts;
   SerialChain arm;
+  std::optional<Eigen::Isometry3d> camera_pose;  // given
+  Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
+  SceneResult r;
+  std::vector<std::vector<RankedGrasp>> ranked;
+  int sel_object = -1, sel_grasp = -1;
+  double grasps_ms = 0.0;
+};
+
+SceneRun compute_scene(const SceneOptions& o) {
+  SceneRun run;
+  run.cloud = load_cloud(o.scene);
+  const io::Cloud& cloud = run.cloud;
+  run.pts = cloud.xyz<float>();
+  const Matrix3Xf& pts = run.pts;
+  SerialChain& arm = run.arm;
+  std::optional<Eigen::Isometry3d>& camera_pose = run.camera_pose;
   if (!arm_by_name(o.arm.c_str(), arm)) throw CommandError{"--arm: unknown arm '" + o.arm + "'"};
-  std::optional<Eigen::Isometry3d> camera_pose;
   if (o.camera_pose) {
     const std::vector<double> v = parse_numbers(*o.camera_pose, 7, "--camera-pose");
     const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
@@ -345,17 +362,11 @@ int run_scene(const SceneOptions& o) {
     if (!(prm.support.up.norm() > 0.0)) throw CommandError{"--up: the zero vector has no direction"};
     prm.support.up.normalize();
   }
-  const SceneResult r = analyze_table_top(make_point_span(pts), static_cast<Index>(cloud.width),
+  run.r = analyze_table_top(make_point_span(pts), static_cast<Index>(cloud.width),
                                           static_cast<Index>(cloud.height), prm);
+  const SceneResult& r = run.r;
   if (r.status != Status::ok)
     throw CommandError{o.scene + ": no supporting plane found (" + std::string(to_string(r.status)) + ")"};
-  nlohmann::json j;
-  j["file"] = o.scene;
-  const Plane& pl = r.support.plane;
-  j["plane"] = {{"coefficients", {pl.normal.x(), pl.normal.y(), pl.normal.z(), pl.d}},
-                {"inliers", r.support.inliers.size()},
-                {"rms", r.support.rms},
-                {"above", r.support.above.size()}};
   // Grasps: candidates per object, checked and ranked for the arm (docs/grasps.md).
   const auto t_grasps = Clock::now();
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();
@@ -366,14 +377,17 @@ int run_scene(const SceneOptions& o) {
       weight += double(ob.indices.size());
     }
   middle = weight > 0.0 ? Eigen::Vector3d(middle / weight) : Eigen::Vector3d::Constant(std::nan(""));
-  const Eigen::Isometry3d T_base_camera = camera_pose ? *camera_pose : default_camera_pose(r.support.plane, middle);
+  run.T_base_camera = camera_pose ? *camera_pose : default_camera_pose(r.support.plane, middle);
+  const Eigen::Isometry3d& T_base_camera = run.T_base_camera;
   Matrix3Xf above(3, static_cast<Index>(r.support.above.size()));
   for (std::size_t k = 0; k < r.support.above.size(); ++k) above.col(static_cast<Index>(k)) = pts.col(r.support.above[k]);
   KdTree<float> tree;
   if (above.cols() > 0) check(tree.build(make_point_span(above)), o.scene + ": kd-tree");
   const GraspParams gp;
-  std::vector<std::vector<RankedGrasp>> ranked(r.objects.size());
-  int sel_object = -1, sel_grasp = -1;
+  std::vector<std::vector<RankedGrasp>>& ranked = run.ranked;
+  ranked.resize(r.objects.size());
+  int& sel_object = run.sel_object;
+  int& sel_grasp = run.sel_grasp;
   double sel_kappa = -1.0;
   for (std::size_t k = 0; k < r.objects.size(); ++k) {
     std::vector<Grasp> cand;
@@ -386,7 +400,28 @@ int run_scene(const SceneOptions& o) {
       sel_grasp = 0;
     }
   }
-  const double grasps_ms = ms_since(t_grasps);
+  run.grasps_ms = ms_since(t_grasps);
+  return run;
+}
+
+int run_scene(const SceneOptions& o) {
+  const SceneRun run = compute_scene(o);
+  const SceneResult& r = run.r;
+  const Matrix3Xf& pts = run.pts;
+  const io::Cloud& cloud = run.cloud;
+  const SerialChain& arm = run.arm;
+  const auto& camera_pose = run.camera_pose;
+  const Eigen::Isometry3d& T_base_camera = run.T_base_camera;
+  const auto& ranked = run.ranked;
+  const int sel_object = run.sel_object, sel_grasp = run.sel_grasp;
+  const double grasps_ms = run.grasps_ms;
+  nlohmann::json j;
+  j["file"] = o.scene;
+  const Plane& pl = r.support.plane;
+  j["plane"] = {{"coefficients", {pl.normal.x(), pl.normal.y(), pl.normal.z(), pl.d}},
+                {"inliers", r.support.inliers.size()},
+                {"rms", r.support.rms},
+                {"above", r.support.above.size()}};
   nlohmann::json objects = nlohmann::json::array();
   for (const SceneObject& ob : r.objects) {
     nlohmann::json jo;
@@ -453,6 +488,68 @@ int run_scene(const SceneOptions& o) {
     j["png"] = o.png;
   }
   std::cout << j.dump() << "\n";
+  return 0;
+}
+
+int run_intent(const IntentOptions& o) {
+  // The trajectory first: a malformed file is rejected whole before any work.
+  struct Row {
+    double t;
+    Eigen::Isometry3d pose;
+  };
+  std::vector<Row> rows;
+  {
+    std::ifstream in(o.trajectory);
+    if (!in) throw CommandError{o.trajectory + ": cannot open the trajectory"};
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty() || line[0] == '#') continue;
+      if (rows.empty() && (line[0] == 't' || line[0] == 'T')) continue;  // a header
+      const std::string where = o.trajectory + ":" + std::to_string(number);
+      std::vector<double> v;
+      try {
+        v = parse_numbers(line, 8, where);
+      } catch (const CommandError& e) {
+        throw CommandError{e.message + " (expected t,x,y,z,qw,qx,qy,qz)"};
+      }
+      const Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
+      if (!(q.norm() > 1e-9)) throw CommandError{where + ": the quaternion qw,qx,qy,qz is zero"};
+      if (!rows.empty() && !(v[0] >= rows.back().t)) throw CommandError{where + ": time goes backwards"};
+      Row r{v[0], Eigen::Isometry3d::Identity()};
+      r.pose.linear() = q.normalized().toRotationMatrix();
+      r.pose.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+      rows.push_back(r);
+    }
+    if (rows.empty()) throw CommandError{o.trajectory + ": no poses"};
+  }
+  const SceneRun run = compute_scene(o.scene);
+  // Every collision-free grasp of every plausible object is a goal.
+  std::vector<Eigen::Isometry3d> goals;
+  std::vector<std::pair<Index, int>> owner;  // (object id, grasp index in its ranked list)
+  for (std::size_t k = 0; k < run.ranked.size(); ++k) {
+    if (!run.r.objects[k].plausible) continue;
+    for (std::size_t g = 0; g < run.ranked[k].size(); ++g) {
+      if (!run.ranked[k][g].collision_free) continue;
+      goals.push_back(grasp_frame(run.ranked[k][g].grasp));
+      owner.emplace_back(run.r.objects[k].id, static_cast<int>(g));
+    }
+  }
+  if (goals.empty()) throw CommandError{o.scene.scene + ": no collision-free grasp to infer among"};
+  IntentFilter filter(goals);
+  for (const Row& row : rows) {
+    const IntentFilter::Estimate e = filter.update(row.pose);
+    nlohmann::json j;
+    j["t"] = row.t;
+    j["object"] = owner[static_cast<std::size_t>(e.goal)].first;
+    j["grasp"] = owner[static_cast<std::size_t>(e.goal)].second;
+    j["confidence"] = e.confidence;
+    j["nearest"] = {{"object", owner[static_cast<std::size_t>(e.nearest)].first},
+                    {"grasp", owner[static_cast<std::size_t>(e.nearest)].second}};
+    std::cout << j.dump() << "\n";
+  }
   return 0;
 }
 

@@ -252,6 +252,33 @@ with tempfile.TemporaryDirectory() as tmp:
         check(rc != 0 and "--camera-pose" in err, "scene: a zero quaternion")
         rc, out, err = run("scene", struth[0]["file"], "--camera-pose", "0,0,1")
         check(rc != 0 and "--camera-pose" in err, "scene: a short camera pose")
+    # intent: a trajectory that heads for the selected grasp ends on it, one line per row.
+    if struth:
+        rc, out, err = run("scene", struth[0]["file"])
+        j = json.loads(out) if rc == 0 else {}
+        if j.get("selected"):
+            sel = j["selected"]
+            g = next(o for o in j["objects"] if o["id"] == sel["object"])["grasps"][sel["grasp"]]
+            start = [g["position"][0] + 0.25, g["position"][1] - 0.3, g["position"][2] - 0.1]
+            traj = os.path.join(tmp, "traj.csv")
+            with open(traj, "w") as f:
+                f.write("t,x,y,z,qw,qx,qy,qz\n")
+                for k in range(41):
+                    t = k / 40
+                    p = [start[i] + t * (g["position"][i] - start[i]) for i in range(3)]
+                    f.write(",".join(str(v) for v in [t] + p + g["orientation"]) + "\n")
+            rc, out, err = run("intent", struth[0]["file"], "--trajectory", traj)
+            lines = [json.loads(l) for l in out.splitlines()] if rc == 0 else []
+            check(rc == 0 and len(lines) == 41, f"intent: one line per pose ({err})")
+            check(all(set(l) >= {"t", "object", "grasp", "confidence"} for l in lines), "intent keys")
+            if lines:
+                check(lines[-1]["object"] == sel["object"] and lines[-1]["grasp"] == sel["grasp"],
+                      "intent: the operator's goal is found")
+                check(lines[-1]["confidence"] > 0.5, f"intent: confident at the end ({lines[-1]['confidence']:.2f})")
+            bad = os.path.join(tmp, "bad_traj.csv")
+            open(bad, "w").write("t,x,y,z,qw,qx,qy,qz\n0,0,0,0.5,1,0,0,0\n0.1,0,0,0.5,1,0\n")
+            rc, out, err = run("intent", struth[0]["file"], "--trajectory", bad)
+            check(rc != 0 and "bad_traj.csv:3" in err and out == "", f"intent: a malformed row ({err.strip()})")
     rc, out, err = run("scene", os.path.join(tmp, "missing.pcd"))
     check(rc != 0 and "missing.pcd" in err and out == "", "scene: missing file")
     rc, out, err = run("render", "--scene", "--family", "teapot", "--out-dir", sdir)
