@@ -70,6 +70,7 @@ add_library(surfgrasp STATIC
   src/grasp/kinematics.cpp
   src/grasp/candidates.cpp
   src/grasp/ranking.cpp
+  src/grasp/planner.cpp
   src/grasp/intent.cpp
   src/classify/model_io.cpp
   src/classify/train.cpp

@@ -36,6 +36,7 @@
 #include "surfgrasp/grasp/candidates.hpp"
 #include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/grasp/intent.hpp"
+#include "surfgrasp/grasp/planner.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 

@@ -374,14 +374,7 @@ int run_render(const RenderOptions& o) {
       truth.push_back(t);
     }
   }
-  const std::string truth_path = join(o.out_dir, "truth.json");
-  std::ofstream out(truth_path, std::ios::trunc);
-  out << truth.dump(1) << "\n";
-  if (!out) throw CommandError{truth_path + ": cannot write"};
-  nlohmann::json j;
-  j["captures"] = truth.size();
-  j["truth"] = truth_path;
-  std::cout << j.dump() << "\n";
+  write_truth(o.out_dir, truth, "captures");
   return 0;
 }
 

@@ -23,7 +23,6 @@ RadiusLimits parse_limits(const std::string& s) {
   return RadiusLimits{a, b};
 }
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 template <int N>
 nlohmann::json matrix(const Eigen::Matrix<double, N, N>& m) {

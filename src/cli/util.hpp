@@ -11,8 +11,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -42,9 +47,42 @@ inline std::string join(const std::string& dir, const std::string& file) {
   return dir.empty() ? file : dir + "/" + file;
 }
 
+/// JSON arrays of a vector and of a quaternion (w, x, y, z).
+inline nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+inline nlohmann::json quat(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+
+/// `count` comma-separated finite numbers, or a CommandError naming the option `what`.
+inline std::vector<double> parse_numbers(const std::string& s, std::size_t count, const std::string& what) {
+  std::vector<double> v;
+  std::istringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x))
+      throw CommandError{what + ": '" + item + "' is not a number"};
+    v.push_back(x);
+  }
+  if (v.size() != count) throw CommandError{what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + s + "'"};
+  return v;
+}
+
 /// JSON has no NaN: undefined figures are null.
 inline nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+/// Write a render's ground truth to `dir`/truth.json and print the command's one-line summary
+/// {"<count_key>": n, "truth": path}.
+inline void write_truth(const std::string& dir, const nlohmann::json& truth, const char* count_key) {
+  const std::string path = join(dir, "truth.json");
+  std::ofstream out(path, std::ios::trunc);
+  out << truth.dump(1) << "\n";
+  if (!out) throw CommandError{path + ": cannot write"};
+  nlohmann::json j;
+  j[count_key] = truth.size();
+  j["truth"] = path;
+  std::cout << j.dump() << "\n";
 }
 
 inline void check(Status s, const std::string& what) {

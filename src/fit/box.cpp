@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../geometry/convex_hull.hpp"
 #include "levenberg_marquardt.hpp"
 
 namespace surfgrasp {
@@ -65,23 +66,7 @@ double dense_extreme(const std::vector<double>& v, bool upper, std::size_t suppo
 
 // Yaw of the minimum-area rectangle around 2D points (edges of their convex hull).
 double hull_yaw(std::vector<Eigen::Vector2d> q) {
-  std::sort(q.begin(), q.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * q.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], q[i]) <= 0) --k;
-    h[k++] = q[i];
-  }
-  for (std::size_t i = q.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], q[i - 1]) <= 0) --k;
-    h[k++] = q[i - 1];
-  }
-  h.resize(k > 1 ? k - 1 : k);
+  const std::vector<Eigen::Vector2d> h = geometry_internal::convex_hull(std::move(q));
   double best_area = std::numeric_limits<double>::infinity(), best_yaw = 0.0;
   for (std::size_t i = 0; i < h.size(); ++i) {
     const Eigen::Vector2d d = h[(i + 1) % h.size()] - h[i];

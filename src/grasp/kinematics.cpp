@@ -3,8 +3,10 @@
 #include "surfgrasp/grasp/kinematics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -45,6 +47,29 @@ double halton(int index, int base) {
     r += f * (i % base);
   }
   return r;
+}
+
+// The tool pose and the geometric Jacobian (rows: the tool point's velocity, then the angular
+// velocity, both in the base's parent frame) from one pass along the chain.
+Eigen::Isometry3d pose_and_jacobian(const SerialChain& chain, const JointVector& q, ArmJacobian& J) {
+  const int n = std::min<int>(chain.dof, static_cast<int>(q.size()));
+  J.resize(6, n);
+  std::array<Eigen::Vector3d, kMaxJoints> z, o;
+  Eigen::Isometry3d T = chain.base;
+  for (int i = 0; i < n; ++i) {
+    z[static_cast<std::size_t>(i)] = T.linear().col(2);  // joint i turns about the previous frame's z
+    o[static_cast<std::size_t>(i)] = T.translation();
+    T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i));
+  }
+  T = T * chain.tool;
+  const Eigen::Vector3d p = T.translation();
+  for (int i = 0; i < n; ++i) {
+    const double s = chain.joints[static_cast<std::size_t>(i)].sign;
+    const Eigen::Vector3d& zi = z[static_cast<std::size_t>(i)];
+    J.block<3, 1>(0, i) = s * zi.cross(p - o[static_cast<std::size_t>(i)]);
+    J.block<3, 1>(3, i) = s * zi;
+  }
+  return T;
 }
 
 }  // namespace
@@ -131,22 +156,8 @@ void link_points(const SerialChain& chain, const JointVector& q, Eigen::Vector3d
 }
 
 ArmJacobian geometric_jacobian(const SerialChain& chain, const JointVector& q) {
-  const int n = std::min<int>(chain.dof, static_cast<int>(q.size()));
-  ArmJacobian J(6, n);
-  std::array<Eigen::Vector3d, kMaxJoints> z, o;
-  Eigen::Isometry3d T = chain.base;
-  for (int i = 0; i < n; ++i) {
-    z[static_cast<std::size_t>(i)] = T.linear().col(2);  // joint i turns about the previous frame's z
-    o[static_cast<std::size_t>(i)] = T.translation();
-    T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i));
-  }
-  const Eigen::Vector3d p = (T * chain.tool).translation();
-  for (int i = 0; i < n; ++i) {
-    const double s = chain.joints[static_cast<std::size_t>(i)].sign;
-    const Eigen::Vector3d& zi = z[static_cast<std::size_t>(i)];
-    J.block<3, 1>(0, i) = s * zi.cross(p - o[static_cast<std::size_t>(i)]);
-    J.block<3, 1>(3, i) = s * zi;
-  }
+  ArmJacobian J;
+  pose_and_jacobian(chain, q, J);
   return J;
 }
 
@@ -169,7 +180,7 @@ IkResult inverse_kinematics(const SerialChain& chain, const Eigen::Isometry3d& t
                             const IkParams& prm) {
   IkResult out;
   if (!valid(chain) || seed.size() != chain.dof || !target.matrix().allFinite() || !seed.allFinite() ||
-      prm.max_iterations < 1 || !(prm.damping >= 0.0) || !(prm.max_step > 0.0)) {
+      prm.max_iterations < 1 || prm.stall_iterations < 1 || !(prm.damping >= 0.0) || !(prm.max_step > 0.0)) {
     out.status = Status::invalid_argument;
     return out;
   }
@@ -183,8 +194,13 @@ IkResult inverse_kinematics(const SerialChain& chain, const Eigen::Isometry3d& t
   };
   clamp_limits(q);
   const double l2 = prm.damping * prm.damping;
+  // A start that will not converge (pressed against a limit, circling a singularity) is given up
+  // when its error has not fallen by a tenth over `stall_iterations` iterations.
+  double best_error = std::numeric_limits<double>::infinity();
+  int best_at = 0;
+  ArmJacobian J;
   for (int it = 0; it < prm.max_iterations; ++it) {
-    const Eigen::Isometry3d T = forward_kinematics(chain, q);
+    const Eigen::Isometry3d T = pose_and_jacobian(chain, q, J);
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = target.translation() - T.translation();
     e.tail<3>() = rotation_error(T.linear(), target.linear());
@@ -196,7 +212,13 @@ IkResult inverse_kinematics(const SerialChain& chain, const Eigen::Isometry3d& t
       out.q = q;
       return out;
     }
-    const ArmJacobian J = geometric_jacobian(chain, q);
+    const double err = out.position_error / chain.reach + out.angle_error;
+    if (err < 0.9 * best_error) {
+      best_error = err;
+      best_at = it;
+    } else if (it - best_at >= prm.stall_iterations) {
+      break;
+    }
     Eigen::Matrix<double, 6, 6> A = J * J.transpose();
     A.diagonal().array() += l2;
     const Eigen::Matrix<double, 6, 1> y = A.ldlt().solve(e);
@@ -209,7 +231,7 @@ IkResult inverse_kinematics(const SerialChain& chain, const Eigen::Isometry3d& t
   }
   out.q = q;
   out.status = Status::not_converged;
-  out.iterations = prm.max_iterations;
+  ++out.iterations;
   return out;
 }
 

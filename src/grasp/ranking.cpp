@@ -60,29 +60,41 @@ Eigen::Isometry3d default_camera_pose(const Plane& table, const Eigen::Vector3d&
   return T_camera_base.inverse();
 }
 
+namespace {
+
+// gripper_free with the caller's buffer for the neighbours (rank_grasps reuses one).
 template <class Scalar>
-bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
-                  const Plane& table, const RankParams& prm) {
+bool gripper_free_with(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+                       const Plane& table, const RankParams& prm, std::vector<Neighbor<Scalar>>& near) {
   const Eigen::Isometry3d T = grasp_frame(g);
   const auto boxes = gripper_boxes(gripper, g.width);
-  double reach = 0.0;
-  for (const auto& b : boxes) {
-    reach = std::max(reach, b.center.norm() + b.half.norm());
+  for (const auto& b : boxes)
     for (int k = 0; k < 8; ++k) {
       const Eigen::Vector3d s((k & 1) ? 1.0 : -1.0, (k & 2) ? 1.0 : -1.0, (k & 4) ? 1.0 : -1.0);
       if (plane_height(table, T * (b.center + s.cwiseProduct(b.half))) < prm.table_margin) return false;
     }
-  }
   if (tree.size() == 0) return true;
-  std::vector<Neighbor<Scalar>> near;
-  tree.radius_unbounded(g.position.cast<Scalar>(), static_cast<Scalar>(reach + prm.point_margin), near);
+  // Each box on its own: the points within its circumscribed sphere (grown by the margin), then
+  // the exact test in the gripper's frame.
   const Eigen::Matrix3d Rt = T.linear().transpose();
-  for (const auto& nb : near) {
-    const Eigen::Vector3d q = Rt * (points.col(nb.index).template cast<double>() - T.translation());
-    for (const auto& b : boxes)
-      if (((q - b.center).cwiseAbs() - b.half).maxCoeff() < prm.point_margin) return false;
+  for (const auto& b : boxes) {
+    const Eigen::Vector3d half = b.half + Eigen::Vector3d::Constant(prm.point_margin);
+    tree.radius_unbounded((T * b.center).cast<Scalar>(), static_cast<Scalar>(half.norm()), near);
+    for (const auto& nb : near) {
+      const Eigen::Vector3d q = Rt * (points.col(nb.index).template cast<double>() - T.translation());
+      if (((q - b.center).cwiseAbs() - half).maxCoeff() < 0.0) return false;
+    }
   }
   return true;
+}
+
+}  // namespace
+
+template <class Scalar>
+bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+                  const Plane& table, const RankParams& prm) {
+  std::vector<Neighbor<Scalar>> near;
+  return gripper_free_with(g, gripper, points, tree, table, prm, near);
 }
 
 template <class Scalar>
@@ -104,6 +116,7 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
   for (int i = 0; i < arm.dof; ++i) reach += std::hypot(arm.joints[static_cast<std::size_t>(i)].a, arm.joints[static_cast<std::size_t>(i)].d);
   std::array<IkResult, 8> sols;
   std::array<Eigen::Vector3d, kMaxJoints + 2> links;
+  std::vector<Neighbor<Scalar>> near;  // the gripper test's neighbours, reused
   const int keep = std::clamp(prm.max_solutions, 1, 8);
   for (const Grasp& g : grasps) {
     RankedGrasp r;
@@ -111,10 +124,10 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
     const Eigen::Isometry3d target = T_base_camera * grasp_frame(g);
     r.base_position = target.translation();
     r.base_orientation = Eigen::Quaterniond(target.linear()).normalized();
-    r.gripper_free = gripper_free(g, gripper, points, tree, table, prm);
-    const int n = (target.translation() - arm.base.translation()).norm() <= reach
-                      ? inverse_kinematics_all(arm, target, prm.ik_seeds, sols.data(), keep, prm.ik)
-                      : 0;
+    r.gripper_free = gripper_free_with(g, gripper, points, tree, table, prm, near);
+    const bool try_ik = (r.gripper_free || prm.ik_when_gripper_collides) &&
+                        (target.translation() - arm.base.translation()).norm() <= reach;
+    const int n = try_ik ? inverse_kinematics_all(arm, target, prm.ik_seeds, sols.data(), keep, prm.ik) : 0;
     r.reachable = n > 0;
     double sum = 0.0, best = -1.0;
     for (int k = 0; k < n; ++k) {

@@ -36,23 +36,46 @@ struct Candidate {
   double rms = 0.0;
 };
 
-// The diagonal of the bounding box of the finite points.
+// What the fits are checked against: the cluster's size and how it stands on the support.
+struct ClusterShape {
+  double extent = 0.0;  ///< the diagonal of the bounding box of the finite points (m)
+  double lowest = 0.0;  ///< the height above the support of its lowest points (1 % quantile; m)
+};
+
 template <class Scalar>
-double extent_of(PointSpan<Scalar> pts) {
+ClusterShape shape_of(PointSpan<Scalar> pts, const Plane& support) {
+  ClusterShape c;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  std::vector<double> h;
+  h.reserve(static_cast<std::size_t>(pts.cols()));
   for (Index i = 0; i < pts.cols(); ++i) {
     if (!is_finite_point(pts.col(i))) continue;
-    lo = lo.cwiseMin(pts.col(i).template cast<double>());
-    hi = hi.cwiseMax(pts.col(i).template cast<double>());
+    const Eigen::Vector3d p = pts.col(i).template cast<double>();
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    h.push_back(support.normal.dot(p) + support.d);
   }
-  return (hi - lo).allFinite() ? (hi - lo).norm() : 0.0;
+  c.extent = (hi - lo).allFinite() ? (hi - lo).norm() : 0.0;
+  if (!h.empty()) {
+    const auto k = static_cast<std::size_t>(0.01 * double(h.size() - 1));
+    std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(k), h.end());
+    c.lowest = h[k];
+  }
+  return c;
+}
+
+// An object standing on the support shows points down to near it: a cluster whose lowest points
+// are more than half the primitive's height (and 3 cm) above the table is not resting there (a
+// streak of mixed pixels beside an object, an object seen only over another's top).
+bool rests_on_support(const ClusterShape& shape, double height) {
+  return !(shape.lowest > 0.03 && shape.lowest > 0.5 * height);
 }
 
 template <class Scalar>
-Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const SupportPlane& sp,
-                    const SceneParams& prm, std::uint64_t seed) {
+Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
+                    const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed) {
   Candidate c;
-  const double extent = extent_of(pts);
+  const double extent = shape.extent;
   c.cls = cls;
   RansacParams rp;
   rp.threshold = prm.fit_threshold;
@@ -116,6 +139,7 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
         cy.height = std::max(h[k], 1e-3);
         cy.center = foot + 0.5 * cy.height * cy.axis;
         cy.point = cy.center;
+        c.plausible = c.plausible && rests_on_support(shape, cy.height);
       }
       // The whole primitive's inliers: the side's and those of the end discs.
       const double half = 0.5 * cy.height;
@@ -138,6 +162,7 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       c.box = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
       c.rms = f.rms;
+      if (f.status == Status::ok) c.plausible = rests_on_support(shape, f.model.extents(2));
       break;
     }
   }
@@ -252,7 +277,8 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
     const PointSpan<Scalar> nrm = make_point_span(describer.last_normals());
     const std::uint64_t seed = prm.seed + 7919u * static_cast<std::uint64_t>(ci);
     const double count = double(o.indices.size());
-    Candidate best = fit_class(o.classification.cls, pts, nrm, out.support, prm, seed);
+    const ClusterShape shape = shape_of(pts, out.support.plane);
+    Candidate best = fit_class(o.classification.cls, pts, nrm, shape, out.support, prm, seed);
     const Veto veto = best.status != Status::ok                                          ? Veto::fit_failed
                       : double(best.inliers) < prm.veto_min_inlier_fraction * count ? Veto::few_inliers
                       : !best.plausible                                                  ? Veto::implausible_pose
@@ -263,7 +289,7 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
       bool any = false;
       for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
         if (c == o.classification.cls) continue;
-        const Candidate alt = fit_class(c, pts, nrm, out.support, prm, seed);
+        const Candidate alt = fit_class(c, pts, nrm, shape, out.support, prm, seed);
         if (alt.status == Status::ok && alt.plausible && double(alt.inliers) >= prm.veto_min_inlier_fraction * count &&
             (!any || alt.inliers > alt_best.inliers)) {
           alt_best = alt;

@@ -11,6 +11,8 @@
 
 #include "surfgrasp/fit/ransac.hpp"
 
+#include "../geometry/convex_hull.hpp"
+
 namespace surfgrasp {
 namespace {
 
@@ -36,29 +38,6 @@ struct HorizontalPlane {
     return std::abs(m.normal.dot(pts.col(i).template cast<double>()) + m.d);
   }
 };
-
-// Andrew's monotone chain: the convex hull of 2-D points, counter-clockwise.
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
   if (hull.size() < 3) return false;
@@ -238,7 +217,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     flat.push_back(r.second.first);
     flat.push_back(r.second.second);
   }
-  const std::vector<Eigen::Vector2d> hull = convex_hull(std::move(flat));
+  const std::vector<Eigen::Vector2d> hull = geometry_internal::convex_hull(std::move(flat));
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;
     const Eigen::Vector3d q = points.col(i).template cast<double>();

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "support/catch.hpp"
+#include "support/shared_data.hpp"
 #include "surfgrasp/classify/model_io.hpp"
 #include "surfgrasp/classify/train.hpp"
 #include "surfgrasp/io/cloud.hpp"
@@ -206,11 +207,7 @@ TEST_CASE("training: deterministic with a seed, learns a separable problem", "[c
 
 TEST_CASE("real data: milk.pcd (a milk carton) is a box", "[classify][data]") {
   io::Cloud cloud;
-  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/milk.pcd";
-  if (!io::read_cloud(path, cloud)) {
-    WARN("skipping: " << path << " is absent");
-    return;
-  }
+  if (!test::load_shared("milk.pcd", cloud)) return;
   const Matrix3Xf pts = cloud.xyz<float>();
   ClusterDescriber<float> describer;
   for (const DescriptorKind k : {DescriptorKind::grsd, DescriptorKind::gpcsd}) {

@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "support/shared_data.hpp"
 #include "support/surfaces.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
@@ -14,16 +15,6 @@
 using namespace surfgrasp;
 
 namespace {
-bool load(const std::string& name, io::Cloud& c) {
-  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/" + name;
-  if (!std::ifstream(path)) {
-    WARN("skipped: " << path << " is absent");
-    return false;
-  }
-  const io::IoResult r = io::read_cloud(path, c);
-  REQUIRE(r.ok);
-  return true;
-}
 
 template <class S>
 struct Run {
@@ -52,7 +43,7 @@ Run<S> run_features(const Matrix3X<S>& pts, S normal_radius) {
 TEMPLATE_TEST_CASE("features of milk.pcd (a Kinect carton)", "[real]", float, double) {
   using S = TestType;
   io::Cloud c;
-  if (!load("milk.pcd", c)) return;
+  if (!test::load_shared("milk.pcd", c)) return;
   const Matrix3X<S> pts = c.xyz<S>();
   REQUIRE(pts.cols() == 13704);
   const Run<S> r = run_features<S>(pts, S(0.015));
@@ -80,7 +71,7 @@ TEMPLATE_TEST_CASE("features of milk.pcd (a Kinect carton)", "[real]", float, do
 
 TEST_CASE("features of milk.pcd agree in float and double", "[real]") {
   io::Cloud c;
-  if (!load("milk.pcd", c)) return;
+  if (!test::load_shared("milk.pcd", c)) return;
   const Run<float> f = run_features<float>(c.xyz<float>(), 0.015f);
   const Run<double> d = run_features<double>(c.xyz<double>(), 0.015);
   // The same points (float values widened), so the lists are the same but for neighbours within
@@ -96,7 +87,7 @@ TEST_CASE("features of milk.pcd agree in float and double", "[real]") {
 
 TEST_CASE("sac_plane_test.pcd reads as mostly planar", "[real]") {
   io::Cloud c;
-  if (!load("sac_plane_test.pcd", c)) return;
+  if (!test::load_shared("sac_plane_test.pcd", c)) return;
   const Matrix3Xd pts = c.xyz<double>();
   REQUIRE(pts.cols() == 3283);
   const Run<double> r = run_features<double>(pts, 0.03);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "support/catch.hpp"
+#include "support/shared_data.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/sim/scenes.hpp"
@@ -36,8 +37,6 @@ sim::TableSceneParams regular_families() {
   p.families = {"carton", "cereal_box", "cube_box", "can", "bottle", "jar", "tube", "lying_can", "ball", "orange"};
   return p;
 }
-
-std::string shared(const char* name) { return std::string(SURFGRASP_SHARED_DATA_DIR) + "/" + name; }
 
 }  // namespace
 
@@ -123,11 +122,7 @@ TEST_CASE("the scene stage: float and double, organized and unorganized agree", 
 
 TEST_CASE("PCL's mug scene: a cylinder of radius about 4 cm standing on the table", "[scene][data]") {
   io::Cloud cloud;
-  const std::string path = shared("table_scene_mug_stereo_textured.pcd");
-  if (!io::read_cloud(path, cloud)) {
-    WARN("skipping: " << path << " is absent");
-    return;
-  }
+  if (!test::load_shared("table_scene_mug_stereo_textured.pcd", cloud)) return;
   const Eigen::Matrix3Xf pts = cloud.xyz<float>();
   const SceneResult r = analyze_table_top(make_point_span(pts), cloud.width, cloud.height);
   REQUIRE(r.status == Status::ok);
@@ -147,11 +142,7 @@ TEST_CASE("PCL's mug scene: a cylinder of radius about 4 cm standing on the tabl
 
 TEST_CASE("PCL's milk scene: the carton is a box, the bleach bottle a cylinder", "[scene][data]") {
   io::Cloud cloud;
-  const std::string path = shared("milk_cartoon_all_small_clorox.pcd");
-  if (!io::read_cloud(path, cloud)) {
-    WARN("skipping: " << path << " is absent");
-    return;
-  }
+  if (!test::load_shared("milk_cartoon_all_small_clorox.pcd", cloud)) return;
   const Eigen::Matrix3Xf pts = cloud.xyz<float>();
   const SceneResult r = analyze_table_top(make_point_span(pts), cloud.width, cloud.height);
   REQUIRE(r.status == Status::ok);

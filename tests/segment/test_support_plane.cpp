@@ -7,6 +7,7 @@
 #include <string>
 
 #include "support/catch.hpp"
+#include "support/shared_data.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/segment/support_plane.hpp"
 #include "surfgrasp/sim/kinect.hpp"
@@ -55,11 +56,7 @@ TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall",
 
 TEST_CASE("support plane: PCL's mug scene, the table within 2 deg and 1 cm of the tutorial", "[segment][plane][data]") {
   io::Cloud cloud;
-  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/table_scene_mug_stereo_textured.pcd";
-  if (!io::read_cloud(path, cloud)) {
-    WARN("skipping: " << path << " is absent");
-    return;
-  }
+  if (!test::load_shared("table_scene_mug_stereo_textured.pcd", cloud)) return;
   const Matrix3Xf pts = cloud.xyz<float>();  // no depth crop: the floor is in view
   const SupportPlane sp = find_support_plane(make_point_span(pts));
   REQUIRE(sp.status == Status::ok);
@@ -77,11 +74,7 @@ TEST_CASE("support plane: PCL's mug scene, the table within 2 deg and 1 cm of th
 
 TEST_CASE("support plane: milk_cartoon_all_small_clorox.pcd, objects standing on the table", "[segment][plane][data]") {
   io::Cloud cloud;
-  const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) + "/milk_cartoon_all_small_clorox.pcd";
-  if (!io::read_cloud(path, cloud)) {
-    WARN("skipping: " << path << " is absent");
-    return;
-  }
+  if (!test::load_shared("milk_cartoon_all_small_clorox.pcd", cloud)) return;
   const Matrix3Xf pts = cloud.xyz<float>();
   const SupportPlane sp = find_support_plane(make_point_span(pts));
   REQUIRE(sp.status == Status::ok);

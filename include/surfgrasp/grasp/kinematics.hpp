@@ -79,6 +79,9 @@ struct IkParams {
   double position_tolerance = 1e-4; ///< m
   double angle_tolerance = 1e-3;    ///< rad
   double max_step = 0.3;            ///< rad per iteration on any joint
+  /// Give a start up when its error (position / reach + angle) has not fallen by 10 % for this
+  /// many iterations: it is stuck at a limit or a singularity, another start will do better.
+  int stall_iterations = 20;
 };
 
 struct IkResult {

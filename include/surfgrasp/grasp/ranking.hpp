@@ -32,6 +32,9 @@ struct RankParams {
   double link_radius = 0.04; ///< the arm's links as capsules of this radius (m)
   double table_margin = 0.005;  ///< gripper and links this far above the table at least (m)
   double point_margin = 0.003;  ///< the gripper boxes grow by this for the point test (m)
+  /// IK also for grasps whose gripper collides (they are never collision-free; by default they
+  /// are not tried and report reachable = false).
+  bool ik_when_gripper_collides = false;
 };
 
 struct RankedGrasp {
@@ -39,7 +42,7 @@ struct RankedGrasp {
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  ///< the grasp point in the arm's base frame
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();
   bool gripper_free = false;     ///< no scene point in the gripper, above the table
-  bool reachable = false;        ///< some IK solution exists
+  bool reachable = false;        ///< some IK solution exists (tried for gripper-free grasps only, by default)
   bool collision_free = false;   ///< gripper_free and some solution keeps the links above the table
   int solutions = 0;             ///< collision-free IK solutions found
   double kappa = 0.0;            ///< mean over them; 0 when none

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// The grasp stage of a whole scene (Jain & Argall, Sec. V-B and V-C; docs/grasps.md): for every
+/// object of an analysed table top, its candidates (grasp_candidates), checked and ranked for the
+/// arm (rank_grasps), and the autonomous choice g* = the collision-free, reachable grasp of highest
+/// kappa over all plausible objects.
+///
+/// The points the gripper must avoid are the frame's points standing on the support plane
+/// (SupportPlane::above). The arm's base sees the sensor at `camera_pose` when it is given, else
+/// at the arm's default mounting (default_camera_pose: on the table, 0.5 m short of the objects).
+
+#include <optional>
+#include <vector>
+
+#include "surfgrasp/grasp/candidates.hpp"
+#include "surfgrasp/grasp/kinematics.hpp"
+#include "surfgrasp/grasp/ranking.hpp"
+#include "surfgrasp/scene/table_top.hpp"
+
+namespace surfgrasp {
+
+struct GraspPlanParams {
+  GraspParams candidates{};
+  RankParams rank{};
+  /// The sensor's pose in the arm's base frame (T_base_camera); empty: the default mounting.
+  std::optional<Eigen::Isometry3d> camera_pose{};
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor in the cloud's frame
+};
+
+struct GraspPlan {
+  Status status = Status::ok;  ///< the scene's status when it had no support plane
+  Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
+  /// Per SceneResult::objects entry: its grasps ranked best first (empty when its fit failed).
+  std::vector<std::vector<RankedGrasp>> ranked;
+  int selected_object = -1;  ///< index into SceneResult::objects; -1: no object can be grasped
+  int selected_grasp = -1;   ///< index into ranked[selected_object]
+  double ms = 0.0;           ///< wall time of the stage
+
+  /// The autonomous choice, or nullptr.
+  const RankedGrasp* selected() const {
+    return selected_object < 0 ? nullptr
+                               : &ranked[static_cast<std::size_t>(selected_object)][static_cast<std::size_t>(selected_grasp)];
+  }
+  /// Every collision-free grasp of every plausible object as a gripper frame (cloud frame): the
+  /// goals of shared control (IntentFilter). `owner` (optional) receives (object, grasp) per goal.
+  std::vector<Eigen::Isometry3d> goals(const SceneResult& scene, std::vector<std::pair<int, int>>* owner = nullptr) const;
+};
+
+/// Candidates, checks and ranking for every object of `scene`, analysed from `points` (the same
+/// frame analyze_table_top saw), for `arm` (tool transform ending at the flange).
+template <class Scalar>
+GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
+                      const GraspPlanParams& params = {});
+
+}  // namespace surfgrasp
