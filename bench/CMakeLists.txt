@@ -16,3 +16,7 @@ target_link_libraries(bench_features PRIVATE surfgrasp::surfgrasp benchmark::ben
 
 add_executable(bench_classify bench_classify.cpp)
 target_link_libraries(bench_classify PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+
+add_executable(bench_grasp bench_grasp.cpp)
+target_link_libraries(bench_grasp PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+target_compile_definitions(bench_grasp PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

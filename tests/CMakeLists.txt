@@ -39,6 +39,16 @@ surfgrasp_add_test(test_fit fit/test_primitives.cpp fit/test_box.cpp)
 surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 
+# Orocos KDL as a peer of the arm kinematics, where liborocos-kdl-dev is installed.
+find_package(orocos_kdl QUIET)
+if(orocos_kdl_FOUND)
+  surfgrasp_add_test(test_kdl_parity grasp/test_kdl_parity.cpp)
+  target_include_directories(test_kdl_parity SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(test_kdl_parity PRIVATE ${orocos_kdl_LIBRARIES})
+else()
+  message(STATUS "surfgrasp: Orocos KDL not found, the kinematics parity test is skipped")
+endif()
+
 if(SURFGRASP_BUILD_CLI)
   # The command-line contract, end to end (JSON keys, CSV rows, exit codes).
   find_package(Python3 COMPONENTS Interpreter)
