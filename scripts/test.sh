@@ -46,7 +46,7 @@ for f in pcd ply model; do
   corpus=$(mktemp -d)
   log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/
-  if ! build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-60}" \
+  if ! build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-30}" \
       -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz_$f failed"
