@@ -27,27 +27,56 @@ struct View {
   }
 };
 
-// Frames the points of `subset` (all points when it is empty).
-View frame_view(const Matrix3Xf& pts, const std::vector<Index>& subset) {
+// The normalised image bounds (x/z, y/z) of the points `idx` (all when empty) between the
+// quantiles q and 1 - q; false when fewer than 10 are in front of the camera.
+bool bounds(const Matrix3Xf& pts, const std::vector<Index>& idx, double q, Eigen::Array4d& out) {
   std::vector<double> xs, ys;
-  const Index n = subset.empty() ? static_cast<Index>(pts.cols()) : static_cast<Index>(subset.size());
+  const Index n = idx.empty() ? static_cast<Index>(pts.cols()) : static_cast<Index>(idx.size());
   for (Index k = 0; k < n; ++k) {
-    const Index i = subset.empty() ? k : subset[static_cast<std::size_t>(k)];
+    const Index i = idx.empty() ? k : idx[static_cast<std::size_t>(k)];
     if (!is_finite_point(pts.col(i)) || !(pts(2, i) > 0.05f)) continue;
     xs.push_back(pts(0, i) / pts(2, i));
     ys.push_back(pts(1, i) / pts(2, i));
   }
-  View v;
-  if (xs.size() < 10) return v;
-  const auto q = [](std::vector<double>& a, double t) {
+  if (xs.size() < 10) return false;
+  const auto at = [](std::vector<double>& a, double t) {
     const auto k = static_cast<std::size_t>(t * double(a.size() - 1));
     std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(k), a.end());
     return a[k];
   };
-  const double x0 = q(xs, 0.002), x1 = q(xs, 0.998), y0 = q(ys, 0.002), y1 = q(ys, 0.998);
-  v.f = std::min(0.94 * v.w / std::max(x1 - x0, 1e-6), 0.82 * v.h / std::max(y1 - y0, 1e-6));
-  v.cx = 0.5 * v.w - v.f * 0.5 * (x0 + x1);
-  v.cy = 0.5 * v.h - v.f * 0.5 * (y0 + y1);
+  out << at(xs, q), at(xs, 1.0 - q), at(ys, q), at(ys, 1.0 - q);
+  return true;
+}
+
+// Frames the objects (the plausible ones, else all) with room around them for the grasps'
+// arrows and some of the table, never wider than the table and the objects together; the table
+// alone when there are no objects; the whole cloud when there is neither.
+View frame_view(const Matrix3Xf& pts, const SceneResult& r) {
+  View v;
+  Eigen::Array4d all, b;
+  const bool have_table = bounds(pts, r.support.inliers, 0.002, all);
+  if (!have_table && !bounds(pts, {}, 0.002, all)) return v;
+  bool have_objects = false;
+  for (const bool plausible_only : {true, false}) {
+    for (const SceneObject& o : r.objects) {
+      Eigen::Array4d ob;
+      if ((plausible_only && !o.plausible) || !bounds(pts, o.indices, 0.01, ob)) continue;
+      b = have_objects ? Eigen::Array4d(std::min(b(0), ob(0)), std::max(b(1), ob(1)), std::min(b(2), ob(2)), std::max(b(3), ob(3))) : ob;
+      have_objects = true;
+    }
+    if (have_objects) break;
+  }
+  if (have_objects) {
+    const double mx = 0.35 * std::max(b(1) - b(0), 0.1), my = 0.35 * std::max(b(3) - b(2), 0.1);
+    const Eigen::Array4d grown(b(0) - mx, b(1) + mx, b(2) - my, b(3) + my);
+    const Eigen::Array4d outer(std::min(all(0), b(0)), std::max(all(1), b(1)), std::min(all(2), b(2)), std::max(all(3), b(3)));
+    b << std::max(grown(0), outer(0)), std::min(grown(1), outer(1)), std::max(grown(2), outer(2)), std::min(grown(3), outer(3));
+  } else {
+    b = all;
+  }
+  v.f = std::min(0.94 * v.w / std::max(b(1) - b(0), 1e-6), 0.82 * v.h / std::max(b(3) - b(2), 1e-6));
+  v.cx = 0.5 * v.w - v.f * 0.5 * (b(0) + b(1));
+  v.cy = 0.5 * v.h - v.f * 0.5 * (b(2) + b(3));
   return v;
 }
 
@@ -114,10 +143,12 @@ void draw_primitive(Image& img, const View& v, const SceneObject& o, Rgb c) {
   }
 }
 
-void draw_grasp(Image& img, const View& v, const Grasp& g, bool selected) {
-  const Rgb arrow = selected ? Rgb{200, 0, 0} : Rgb{120, 60, 60};
-  const Rgb fingers = selected ? Rgb{0, 60, 220} : Rgb{70, 90, 150};
-  const int t = selected ? 3 : 2;
+// level 0: another collision-free grasp (thin, faded); 1: an object's best; 2: the selected one.
+void draw_grasp(Image& img, const View& v, const Grasp& g, int level) {
+  const Rgb arrows[3] = {{215, 160, 160}, {150, 50, 50}, {210, 0, 0}};
+  const Rgb hands[3] = {{160, 175, 215}, {60, 80, 160}, {0, 60, 230}};
+  const Rgb arrow = arrows[level], fingers = hands[level];
+  const int t = level + 1;
   double u0, v0, u1, v1;
   // The approach: from the pre-grasp to the grasp point, with a head.
   if (v.project(g.pregrasp, u0, v0) && v.project(g.position, u1, v1)) {
@@ -132,8 +163,9 @@ void draw_grasp(Image& img, const View& v, const Grasp& g, bool selected) {
   const Eigen::Vector3d a = g.position - 0.5 * g.width * g.closing, b = g.position + 0.5 * g.width * g.closing;
   if (v.project(a, u0, v0) && v.project(b, u1, v1)) {
     img.line(u0, v0, u1, v1, fingers, t);
-    img.fill_rect(static_cast<int>(u0) - 3, static_cast<int>(v0) - 3, static_cast<int>(u0) + 4, static_cast<int>(v0) + 4, fingers);
-    img.fill_rect(static_cast<int>(u1) - 3, static_cast<int>(v1) - 3, static_cast<int>(u1) + 4, static_cast<int>(v1) + 4, fingers);
+    const int m = 1 + level;
+    img.fill_rect(static_cast<int>(u0) - m, static_cast<int>(v0) - m, static_cast<int>(u0) + m + 1, static_cast<int>(v0) + m + 1, fingers);
+    img.fill_rect(static_cast<int>(u1) - m, static_cast<int>(v1) - m, static_cast<int>(u1) + m + 1, static_cast<int>(v1) + m + 1, fingers);
   }
 }
 
@@ -142,10 +174,7 @@ void draw_grasp(Image& img, const View& v, const Grasp& g, bool selected) {
 void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::vector<Rgb>& colours,
                      const SceneResult& r, const std::vector<std::vector<RankedGrasp>>& grasps, int selected,
                      const std::string& title) {
-  // Frame the table and the objects (not the whole room).
-  std::vector<Index> framed = r.support.inliers;
-  for (const SceneObject& o : r.objects) framed.insert(framed.end(), o.indices.begin(), o.indices.end());
-  const View v = frame_view(pts, framed);
+  const View v = frame_view(pts, r);
   Image img(v.w, v.h, Rgb{250, 250, 250});
   std::vector<float> depth(static_cast<std::size_t>(v.w * v.h), std::numeric_limits<float>::infinity());
   // 0 background, 1 table, 2 + object index
@@ -194,10 +223,15 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
   // its points' colour and its label's '?', not a wireframe that may span the room).
   for (const SceneObject& o : r.objects)
     if (o.plausible) draw_primitive(img, v, o, darker(class_colour(o.cls, static_cast<int>(o.id))));
-  // Each plausible object's best collision-free grasp; the selected one stronger.
-  for (std::size_t k = 0; k < grasps.size() && k < r.objects.size(); ++k)
-    if (r.objects[k].plausible && !grasps[k].empty() && grasps[k][0].collision_free)
-      draw_grasp(img, v, grasps[k][0].grasp, static_cast<int>(k) == selected);
+  // The plausible objects' collision-free grasps (as the paper's Fig. 5): the others faded
+  // first, then each object's best, the selected one strongest.
+  for (int level = 0; level < 2; ++level)
+    for (std::size_t k = 0; k < grasps.size() && k < r.objects.size(); ++k) {
+      if (!r.objects[k].plausible) continue;
+      for (std::size_t g = level == 0 ? 1 : 0; g < (level == 0 ? grasps[k].size() : std::min<std::size_t>(1, grasps[k].size())); ++g)
+        if (grasps[k][g].collision_free)
+          draw_grasp(img, v, grasps[k][g].grasp, level == 0 ? 0 : (static_cast<int>(k) == selected ? 2 : 1));
+    }
   std::vector<std::array<int, 4>> placed;  // label boxes x0, y0, x1, y1
   for (const SceneObject& o : r.objects) {
     // The label goes just above the object's highest pixel, centred on its centroid.
@@ -218,15 +252,22 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
     const int tw = Image::text_width(label.str(), 2);
     int x = static_cast<int>(u) - tw / 2, y = static_cast<int>(std::max(24.0, top - 20.0));
     x = std::clamp(x, 2, std::max(2, v.w - tw - 2));
-    // Move up past the labels already placed that it would cover.
-    for (bool moved = true; moved;) {
-      moved = false;
-      for (const auto& b : placed)
-        if (x < b[2] && x + tw > b[0] && y < b[3] && y + 18 > b[1]) {
-          y = b[1] - 19;
-          moved = true;
-        }
+    // Move up past the labels already placed that it would cover; when that runs into the title,
+    // move down past them instead (and stop above the legend).
+    const int start = y;
+    for (const int dir : {-1, 1}) {
+      y = start;
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (const auto& b : placed)
+          if (x < b[2] && x + tw > b[0] && y < b[3] && y + 18 > b[1]) {
+            y = dir < 0 ? b[1] - 19 : b[3] + 3;
+            moved = true;
+          }
+      }
+      if (y >= 24) break;
     }
+    y = std::clamp(y, 24, v.h - 44);
     placed.push_back({x - 2, y - 2, x + tw + 2, y + 16});
     img.fill_rect(x - 2, y - 2, x + tw + 2, y + 16, Rgb{255, 255, 255});
     img.text(x, y, label.str(), Rgb{20, 20, 20}, 2);
@@ -236,6 +277,7 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
   const char* names[] = {"box", "cylinder", "sphere", "table"};
   const Rgb swatches[] = {class_colour(PrimitiveClass::box, 0), class_colour(PrimitiveClass::cylinder, 0),
                           class_colour(PrimitiveClass::sphere, 0), Rgb{150, 185, 230}};
+  img.fill_rect(0, v.h - 24, v.w, v.h, Rgb{255, 255, 255});
   int x = 6;
   for (int k = 0; k < 4; ++k) {
     img.fill_rect(x, v.h - 18, x + 12, v.h - 6, swatches[k]);

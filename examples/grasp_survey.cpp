@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// How often the grasp stage finds a grasp: over N simulated table tops (and the real frames of
+// ../shared/data given on the command line), for each arm at its default mounting, the objects
+// that have at least one collision-free reachable grasp, the candidates per object, how many are
+// collision-free, whether the selected grasp's IK solution really reaches it, and the stage's
+// time per scene. Prints Markdown rows (docs/grasps.md quotes them).
+//
+//   build/release/examples/grasp_survey [scenes (default 40)] [seed (default 1)] [cloud.pcd ...]
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <surfgrasp/grasp/planner.hpp>
+#include <surfgrasp/io/cloud.hpp>
+#include <surfgrasp/scene/table_top.hpp>
+#include <surfgrasp/sim/scenes.hpp>
+
+using namespace surfgrasp;
+
+namespace {
+
+struct Tally {
+  int scenes = 0, objects = 0, graspable = 0, selected = 0, selected_reaches = 0;
+  // Why an object has none: no candidate (wider than the gripper every way), every gripper
+  // collides, no gripper-free grasp is reachable, every reachable one puts a link on the table.
+  int no_candidate = 0, gripper_collides = 0, out_of_reach = 0, links_hit_table = 0;
+  long candidates = 0, free = 0;
+  std::vector<double> ms;
+};
+
+void add(Tally& t, const SceneResult& scene, const Eigen::Matrix3Xf& pts, const SerialChain& arm) {
+  const GraspPlan plan = plan_grasps(scene, make_point_span(pts), arm);
+  ++t.scenes;
+  t.ms.push_back(plan.ms);
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    if (!scene.objects[k].plausible) continue;
+    ++t.objects;
+    bool any = false, gripper_free = false, reachable = false;
+    for (const RankedGrasp& g : plan.ranked[k]) {
+      ++t.candidates;
+      t.free += g.collision_free;
+      any = any || (g.collision_free && g.reachable);
+      gripper_free = gripper_free || g.gripper_free;
+      reachable = reachable || (g.gripper_free && g.reachable);
+    }
+    t.graspable += any;
+    if (!any) {
+      if (plan.ranked[k].empty()) ++t.no_candidate;
+      else if (!gripper_free) ++t.gripper_collides;
+      else if (!reachable) ++t.out_of_reach;
+      else ++t.links_hit_table;
+    }
+  }
+  if (const RankedGrasp* g = plan.selected()) {
+    ++t.selected;
+    // The chosen joint angles put the gripper on the grasp (base frame), to IK's tolerance.
+    SerialChain with_gripper = arm;
+    with_gripper.tool = arm.tool * Eigen::Translation3d(0.0, 0.0, gripper_tool_length(GripperModel{}));
+    const Eigen::Isometry3d T = forward_kinematics(with_gripper, g->q);
+    t.selected_reaches += (T.translation() - g->base_position).norm() < 1e-3;
+  }
+}
+
+void print(const char* what, const char* arm, const Tally& t) {
+  std::vector<double> ms = t.ms;
+  std::sort(ms.begin(), ms.end());
+  const double med = ms.empty() ? 0.0 : ms[ms.size() / 2], mx = ms.empty() ? 0.0 : ms.back();
+  const int fit = t.objects - t.no_candidate;
+  std::printf("| %s | %s | %d | %d | %d (%.0f %%; %.0f %% of the %d that fit the gripper) | %d / %d / %d / %d | %.1f | %.1f | %d / %d | %.1f / %.1f |\n", what, arm,
+              t.scenes, t.objects, t.graspable, t.objects ? 100.0 * t.graspable / t.objects : 0.0,
+              fit ? 100.0 * t.graspable / fit : 0.0, fit, t.no_candidate,
+              t.gripper_collides, t.out_of_reach, t.links_hit_table, t.objects ? double(t.candidates) / t.objects : 0.0,
+              t.objects ? double(t.free) / t.objects : 0.0, t.selected_reaches, t.selected, med, mx);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int scenes = argc > 1 ? std::atoi(argv[1]) : 40;
+  const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
+  const SerialChain arms[2] = {jaco2_arm(), ur5_arm()};
+  Tally sim_t[2], real_t[2];
+  for (int s = 0; s < scenes; ++s) {
+    sim::TableScene scene;
+    if (sim::make_table_scene(seed + static_cast<std::uint64_t>(s), {}, scene) != Status::ok) continue;
+    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
+    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
+    if (r.status != Status::ok) continue;
+    for (int a = 0; a < 2; ++a) add(sim_t[a], r, pts, arms[a]);
+  }
+  for (int i = 3; i < argc; ++i) {
+    io::Cloud c;
+    if (const io::IoResult res = io::read_cloud(argv[i], c); !res) {
+      std::fprintf(stderr, "%s\n", res.message.c_str());
+      return 1;
+    }
+    const Eigen::Matrix3Xf pts = c.xyz<float>();
+    const SceneResult r = analyze_table_top(make_point_span(pts), c.width, c.height);
+    if (r.status != Status::ok) continue;
+    for (int a = 0; a < 2; ++a) add(real_t[a], r, pts, arms[a]);
+  }
+  std::printf("| frames | arm | scenes | objects | with a collision-free reachable grasp | without: no candidate / gripper "
+              "collides / out of reach / links on the table | candidates / object | collision-free / object | "
+              "selected that reach / selected | ms per scene (median / max) |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  for (int a = 0; a < 2; ++a) print("simulated", arms[a].name, sim_t[a]);
+  if (argc > 3)
+    for (int a = 0; a < 2; ++a) print("real (files given)", arms[a].name, real_t[a]);
+  return 0;
+}
