@@ -20,3 +20,7 @@ target_link_libraries(bench_classify PRIVATE surfgrasp::surfgrasp benchmark::ben
 add_executable(bench_grasp bench_grasp.cpp)
 target_link_libraries(bench_grasp PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
 target_compile_definitions(bench_grasp PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_fit bench_fit.cpp)
+target_link_libraries(bench_fit PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+target_compile_definitions(bench_fit PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -50,12 +50,19 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     Vec Jtr2;
     const double ss2 = evaluate(trial, JtJ2, Jtr2);
     if (ss2 < ss) {
-      // Converged: the cost no longer falls (relative 1e-10) or the step is below 1e-9 (m, rad).
-      const bool converged = ss - ss2 < 1e-10 * ss || step.norm() < 1e-9;
       m = trial;
-      ss = ss2;
       JtJ = JtJ2;
       Jtr = Jtr2;
+      // Converged when the cost fell by under 1e-8 of itself, or when the next Gauss-Newton step
+      // would lower it by less than that (its predicted decrease is -step.Jtr, no evaluation
+      // needed): what is left to move is then under 3 % of the parameters' standard errors for
+      // up to 1e5 points. Or when the step is below 1e-9 (m, rad).
+      Mat G = JtJ;
+      G.diagonal().array() += 1e-12;
+      const Vec next = G.ldlt().solve(-Jtr);
+      const bool converged = ss - ss2 < 1e-8 * ss || step.norm() < 1e-9 ||
+                             (next.allFinite() && -next.dot(Jtr) < 1e-8 * ss2);
+      ss = ss2;
       lambda = std::max(lambda * 0.3, 1e-9);
       if (converged) break;
     } else {

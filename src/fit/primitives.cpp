@@ -133,6 +133,33 @@ struct CylinderPlugin {
   }
 };
 
+// |p - c| - r and its derivatives (fit_detail::sphere_residual; inlined into the LM loop).
+inline double sphere_residual_inline(const Sphere& s, const Eigen::Vector3d& p, double* J) {
+  const Eigen::Vector3d q = p - s.center;
+  const double len = q.norm();
+  if (J) {
+    const double inv = len > 0.0 ? 1.0 / len : 0.0;
+    J[0] = -q.x() * inv;
+    J[1] = -q.y() * inv;
+    J[2] = -q.z() * inv;
+    J[3] = -1.0;
+  }
+  return len - s.radius;
+}
+
+// The refinement rounds fit on an evenly strided subset of at most this many inliers (a sphere
+// or a cylinder has 4-5 parameters: a thousand points pin them to well under the noise), and
+// the final fit runs on every inlier.
+constexpr std::size_t kRoundPoints = 1000;
+
+const std::vector<Index>& strided_subset(const std::vector<Index>& in, std::size_t max, std::vector<Index>& buf) {
+  if (in.size() <= max) return in;
+  buf.clear();
+  const double step = double(in.size()) / double(max);
+  for (std::size_t k = 0; k < max; ++k) buf.push_back(in[static_cast<std::size_t>(double(k) * step)]);
+  return buf;
+}
+
 template <class Plugin>
 void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std::vector<Index>& cand, double t,
                     std::vector<Index>& out) {
@@ -182,18 +209,36 @@ template bool least_squares_plane<float>(PointSpan<float>, const std::vector<Ind
 template bool least_squares_plane<double>(PointSpan<double>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
                                           Eigen::Matrix3d&);
 
-double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) {
-  const Eigen::Vector3d q = p - s.center;
-  const double len = q.norm();
-  if (J) {
-    const Eigen::Vector3d u = len > 0.0 ? Eigen::Vector3d(q / len) : Eigen::Vector3d::Zero();
-    J[0] = -u.x();
-    J[1] = -u.y();
-    J[2] = -u.z();
-    J[3] = -1.0;
+template <class Scalar>
+bool algebraic_sphere(PointSpan<Scalar> pts, const std::vector<Index>& in, Sphere& s) {
+  // |p|^2 = 2 c.p + k with k = r^2 - |c|^2: linear least squares in (c, k), the points centred
+  // on their mean first (conditioning far from the origin).
+  if (in.size() < 4) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Index i : in) mean += pts.col(i).template cast<double>();
+  mean /= double(in.size());
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d b = Eigen::Vector4d::Zero();
+  for (const Index i : in) {
+    const Eigen::Vector3d q = pts.col(i).template cast<double>() - mean;
+    const Eigen::Vector4d row(2.0 * q.x(), 2.0 * q.y(), 2.0 * q.z(), 1.0);
+    A.noalias() += row * row.transpose();
+    b.noalias() += row * q.squaredNorm();
   }
-  return len - s.radius;
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::Vector4d x = ldlt.solve(b);
+  const double r2 = x(3) + x.head<3>().squaredNorm();
+  if (!x.allFinite() || !(r2 > 0.0)) return false;
+  s.center = mean + x.head<3>();
+  s.radius = std::sqrt(r2);
+  return true;
 }
+
+template bool algebraic_sphere<float>(PointSpan<float>, const std::vector<Index>&, Sphere&);
+template bool algebraic_sphere<double>(PointSpan<double>, const std::vector<Index>&, Sphere&);
+
+double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) { return sphere_residual_inline(s, p, J); }
 
 double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                          const Eigen::Vector3d& p, double* J) {
@@ -284,7 +329,7 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
     return out;
   }
   const auto f = [&points](const Sphere& s, Index i, double* J) {
-    return fit_detail::sphere_residual(s, points.col(i).template cast<double>(), J);
+    return sphere_residual_inline(s, points.col(i).template cast<double>(), J);
   };
   const auto apply = [&limits](Sphere& s, const Eigen::Matrix<double, 4, 1>& step) {
     s.center += step.head<3>();
@@ -292,11 +337,20 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   };
   Eigen::Matrix4d JtJ;
   double ss = 0.0;
+  std::vector<Index> subset;
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  // The rounds refit algebraically on at most kRoundPoints of the inliers (one pass, no
+  // iterations; its slight bias on partial views only moves which points count as inliers); the
+  // final fit is geometric LM on every inlier.
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 4) break;
     const std::size_t before = out.inliers.size();
-    ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
+    Sphere algebraic = out.model;
+    if (!fit_detail::algebraic_sphere(points, strided_subset(out.inliers, kRoundPoints, subset), algebraic) ||
+        algebraic.radius < limits.min ||
+        algebraic.radius > limits.max)
+      break;
+    out.model = algebraic;
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
@@ -349,17 +403,18 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   Eigen::Matrix<double, 5, 5> JtJ;
   double ss = 0.0;
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  const auto lm = [&]() {
+  std::vector<Index> subset;
+  const auto lm = [&](const std::vector<Index>& on) {
     // A few restarts re-centre the basis on the current axis (the linearisation is local).
     for (int k = 0; k < 3; ++k) {
       basis(out.model);
-      ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ);
+      ss = levenberg_marquardt<5>(out.model, on, f, apply, JtJ);
     }
   };
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
     const std::size_t before = out.inliers.size();
-    lm();
+    lm(strided_subset(out.inliers, kRoundPoints, subset));
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
@@ -367,7 +422,7 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
     out.status = Status::degenerate;
     return out;
   }
-  lm();
+  lm(out.inliers);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier).
   std::vector<double> along(out.inliers.size());

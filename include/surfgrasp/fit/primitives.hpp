@@ -36,7 +36,7 @@ struct RansacParams {
   int min_iterations = 50;        ///< drawn even when the early stop says fewer suffice
   std::uint64_t seed = 1;         ///< every random choice comes from it
   int refine_rounds = 3;          ///< refine, re-select inliers, refine again ... (stops early once the inliers settle)
-  Index score_subset = 4000;      ///< hypotheses are scored on at most this many points (0: all)
+  Index score_subset = 1000;      ///< hypotheses are scored on at most this many points (0: all)
 };
 
 /// n . p + d = 0 with |n| = 1.
@@ -115,6 +115,10 @@ bool least_squares_plane(PointSpan<Scalar> points, const std::vector<Index>& ind
                          Eigen::Vector3d& centroid, Eigen::Matrix3d& basis);
 /// |p - c| - r and d/d(cx, cy, cz, r).
 double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* jacobian);
+/// The algebraic (Kasa) sphere of points[indices]: least squares of |p|^2 = 2 c.p + r^2 - |c|^2,
+/// one pass, centred on the mean; false for fewer than 4 points or a singular system.
+template <class Scalar>
+bool algebraic_sphere(PointSpan<Scalar> points, const std::vector<Index>& indices, Sphere& out);
 /// dist(p, axis) - r and d/d(u, v, alpha, beta, r) for the perturbation point + u e1 + v e2,
 /// axis + alpha e1 + beta e2 (to first order), radius + dr.
 double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
