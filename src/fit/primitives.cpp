@@ -184,30 +184,36 @@ bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
 
 template <class Scalar>
 bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
-                  Eigen::Matrix3d& basis) {
+                         Eigen::Matrix3d& basis, Eigen::Vector3d* sums) {
   if (in.size() < 3) return false;
-  centroid.setZero();
-  for (const Index i : in) centroid += pts.col(i).template cast<double>();
-  centroid /= double(in.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  // One pass: the sums and the outer products of the points relative to the first of them
+  // (a point of the cloud, so the differences are of the cloud's size: no cancellation).
+  const Eigen::Vector3d shift = pts.col(in.front()).template cast<double>();
+  Eigen::Vector3d S = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d SS = Eigen::Matrix3d::Zero();
   for (const Index i : in) {
-    const Eigen::Vector3d q = pts.col(i).template cast<double>() - centroid;
-    C += q * q.transpose();
+    const Eigen::Vector3d q = pts.col(i).template cast<double>() - shift;
+    S += q;
+    SS.noalias() += q * q.transpose();
   }
+  const double n = double(in.size());
+  centroid = shift + S / n;
+  const Eigen::Matrix3d C = SS - S * S.transpose() / n;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0.0)) return false;
-  Eigen::Vector3d n = es.eigenvectors().col(0);
-  if (n.dot(m.normal) < 0.0) n = -n;  // keep the hypothesis' orientation
-  m.normal = n;
-  m.d = -n.dot(centroid);
+  Eigen::Vector3d nrm = es.eigenvectors().col(0);
+  if (nrm.dot(m.normal) < 0.0) nrm = -nrm;  // keep the hypothesis' orientation
+  m.normal = nrm;
+  m.d = -nrm.dot(centroid);
   basis = es.eigenvectors();
+  if (sums) *sums = es.eigenvalues().cwiseMax(0.0);
   return true;
 }
 
 template bool least_squares_plane<float>(PointSpan<float>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
-                                         Eigen::Matrix3d&);
+                                         Eigen::Matrix3d&, Eigen::Vector3d*);
 template bool least_squares_plane<double>(PointSpan<double>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
-                                          Eigen::Matrix3d&);
+                                          Eigen::Matrix3d&, Eigen::Vector3d*);
 
 template <class Scalar>
 bool algebraic_sphere(PointSpan<Scalar> pts, const std::vector<Index>& in, Sphere& s) {
@@ -293,21 +299,21 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
     if (out.inliers.size() == before) break;  // settled
   }
   if (rounds_on != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  if (out.inliers.size() < 3 || !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) {
+  Eigen::Vector3d sums;
+  if (out.inliers.size() < 3 ||
+      !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis, &sums)) {
     out.status = Status::degenerate;
     return out;
   }
   // Residual r_i = n . p_i + d; perturbing n by tilts a e1 + b e2 about the centroid and d by c:
-  // dr/da = (p_i - centroid) . e1, dr/db = (p_i - centroid) . e2, dr/dc = 1.
+  // dr/da = (p_i - centroid) . e1, dr/db = (p_i - centroid) . e2, dr/dc = 1. In the eigenbasis
+  // of the scatter about the centroid, J^T J = diag(lambda_1, lambda_2, n) and the sum of
+  // squared residuals is lambda_0: no further pass over the points.
   Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
-  double ss = 0.0;
-  for (const Index i : out.inliers) {
-    const Eigen::Vector3d q = points.col(i).template cast<double>() - centroid;
-    const Eigen::Vector3d j(q.dot(basis.col(1)), q.dot(basis.col(2)), 1.0);
-    JtJ += j * j.transpose();
-    const double r = out.model.normal.dot(points.col(i).template cast<double>()) + out.model.d;
-    ss += r * r;
-  }
+  JtJ(0, 0) = sums(1);
+  JtJ(1, 1) = sums(2);
+  JtJ(2, 2) = double(out.inliers.size());
+  const double ss = sums(0);
   out.rms = std::sqrt(ss / double(out.inliers.size()));
   out.covariance = covariance_from<3>(JtJ, ss, out.inliers.size());
   return out;
@@ -337,23 +343,25 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   };
   Eigen::Matrix4d JtJ;
   double ss = 0.0;
+  // The rounds run on an evenly strided subset of at most kRoundPoints candidates and refit
+  // algebraically (one pass, no iterations; its slight bias on partial views only moves which
+  // points count as inliers); then the inliers among all candidates, and the geometric LM on
+  // every one of them.
   std::vector<Index> subset;
-  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  // The rounds refit algebraically on at most kRoundPoints of the inliers (one pass, no
-  // iterations; its slight bias on partial views only moves which points count as inliers); the
-  // final fit is geometric LM on every inlier.
+  const std::vector<Index>& round_cand = strided_subset(cand, kRoundPoints, subset);
+  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 4) break;
     const std::size_t before = out.inliers.size();
     Sphere algebraic = out.model;
-    if (!fit_detail::algebraic_sphere(points, strided_subset(out.inliers, kRoundPoints, subset), algebraic) ||
-        algebraic.radius < limits.min ||
+    if (!fit_detail::algebraic_sphere(points, out.inliers, algebraic) || algebraic.radius < limits.min ||
         algebraic.radius > limits.max)
       break;
     out.model = algebraic;
-    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
+  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   if (out.inliers.size() < 4) {
     out.status = Status::degenerate;
     return out;

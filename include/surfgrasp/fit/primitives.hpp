@@ -108,11 +108,12 @@ namespace fit_detail {
 /// The plane through three points; false when they are (nearly) collinear.
 bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& out);
 /// The least-squares plane of points[indices] (PCA in double), keeping the side of `m.normal`;
-/// also its centroid and eigenvector basis (column 0 the normal). False for fewer than 3 points
-/// or a collinear set.
+/// also its centroid and eigenvector basis (column 0 the normal) and, in `sums`, the sums of
+/// squared distances from the centroid along the basis (the scatter's eigenvalues, ascending).
+/// One pass over the points. False for fewer than 3 points or a collinear set.
 template <class Scalar>
 bool least_squares_plane(PointSpan<Scalar> points, const std::vector<Index>& indices, Plane& m,
-                         Eigen::Vector3d& centroid, Eigen::Matrix3d& basis);
+                         Eigen::Vector3d& centroid, Eigen::Matrix3d& basis, Eigen::Vector3d* sums = nullptr);
 /// |p - c| - r and d/d(cx, cy, cz, r).
 double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* jacobian);
 /// The algebraic (Kasa) sphere of points[indices]: least squares of |p|^2 = 2 c.p + r^2 - |c|^2,
