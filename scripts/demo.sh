@@ -2,11 +2,11 @@
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 # README's first command: install the packages, build the release preset, run the main job
-# (`surfgrasp features` on a simulated Kinect frame made in-process; `surfgrasp demo` once the
-# scene pipeline exists).
+# (`surfgrasp demo`: a simulated table top rendered in-process, the whole pipeline, a summary and
+# the picture surfgrasp_demo.png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SURFGRASP_WITH_PCL=0 scripts/install-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release
-exec build/release/src/cli/surfgrasp features "$@"
+exec build/release/src/cli/surfgrasp demo "$@"

@@ -113,6 +113,13 @@ struct IntentOptions {
   std::string trajectory;  ///< CSV t,x,y,z,qw,qx,qy,qz (cloud frame)
 };
 
+/// Options of `surfgrasp demo`.
+struct DemoOptions {
+  std::string arm = "jaco2";
+  std::uint64_t seed = 5;               ///< the built-in scene
+  std::string png = "surfgrasp_demo.png";  ///< empty: no picture
+};
+
 /// Thrown by commands for a user-facing error (bad file, bad option); main prints it.
 struct CommandError {
   std::string message;
@@ -128,6 +135,7 @@ int run_fit(const FitOptions& o);
 int run_scene(const SceneOptions& o);
 int run_render_scenes(const RenderOptions& o);
 int run_intent(const IntentOptions& o);
+int run_demo(const DemoOptions& o);
 
 /// The built-in simulated table-top frame (organized 640x480, camera frame) used when no cloud
 /// is given.

@@ -144,6 +144,12 @@ int main(int argc, char** argv) {
   fit->add_option("--normals-radius", fio.normals_radius, "cylinder: normals radius (m, default 0.02)")
       ->check(CLI::PositiveNumber);
 
+  DemoOptions dmo;
+  auto* demo = app.add_subcommand("demo", "the whole pipeline on a built-in simulated table top: a summary and a picture");
+  demo->add_option("--arm", dmo.arm, "jaco2 (default) or ur5")->check(CLI::IsMember({"jaco2", "ur5"}));
+  demo->add_option("--seed", dmo.seed, "which simulated table top (default 5)");
+  demo->add_option("--png", dmo.png, "the picture (default surfgrasp_demo.png; '' for none)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -162,6 +168,7 @@ int main(int argc, char** argv) {
       return run_scene(so);
     }
     if (fit->parsed()) return run_fit(fio);
+    if (demo->parsed()) return run_demo(dmo);
   } catch (const CommandError& e) {
     std::fprintf(stderr, "surfgrasp: %s\n", e.message.c_str());
     return 1;

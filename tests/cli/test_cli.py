@@ -284,6 +284,20 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, out, err = run("render", "--scene", "--family", "teapot", "--out-dir", sdir)
     check(rc != 0 and "teapot" in err, "render --scene: unknown family")
 
+    # demo: the built-in scene end to end; a summary naming every stage, the selection, a picture.
+    png = os.path.join(tmp, "demo.png")
+    rc, out, err = run("demo", "--png", png)
+    check(rc == 0, f"demo exits 0 ({err})")
+    for word in ("table:", "objects", "truth:", "grasps:", "selected for the jaco2", "support plane", "picture:"):
+        check(word in out, f"demo prints '{word}'")
+    check(out.count("centre off by") >= 3, "demo: its objects matched to the truth")
+    with open(png, "rb") as f:
+        check(f.read(8) == b"\x89PNG\r\n\x1a\n", "demo writes a PNG")
+    rc, out, err = run("demo", "--png", "", "--arm", "ur5", "--seed", "3")
+    check(rc == 0 and "selected for the ur5" in out and "picture:" not in out, f"demo --png '' --arm ur5 ({err})")
+    rc, out, err = run("demo", "--arm", "kuka")
+    check(rc != 0, "demo: unknown arm rejected")
+
     if DATA and os.path.exists(milk):
         rc, out, err = run("classify", milk, "--descriptor", "grsd")
         check(rc == 0 and json.loads(out)["class"] == "box", "milk.pcd is a box (GRSD)")
