@@ -125,6 +125,20 @@ if(SURFGRASP_INSTALL)
   install(FILES ${PROJECT_BINARY_DIR}/surfgraspConfig.cmake
                 ${PROJECT_BINARY_DIR}/surfgraspConfigVersion.cmake
           DESTINATION ${SURFGRASP_CMAKE_DIR})
+  # surfgrasp.pc beside the CMake package. A static library needs its private liblzf at the
+  # consumer's link: then it is a plain requirement.
+  set(SURFGRASP_PC_DIR ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+  file(RELATIVE_PATH SURFGRASP_PC_TO_PREFIX /prefix/${SURFGRASP_PC_DIR} /prefix)
+  string(REGEX REPLACE "/$" "" SURFGRASP_PC_TO_PREFIX "${SURFGRASP_PC_TO_PREFIX}")
+  if(BUILD_SHARED_LIBS)
+    set(SURFGRASP_PC_REQUIRES_LZF "")
+    set(SURFGRASP_PC_REQUIRES_PRIVATE "liblzf")
+  else()
+    set(SURFGRASP_PC_REQUIRES_LZF "liblzf")
+    set(SURFGRASP_PC_REQUIRES_PRIVATE "")
+  endif()
+  configure_file(cmake/surfgrasp.pc.in ${PROJECT_BINARY_DIR}/surfgrasp.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/surfgrasp.pc DESTINATION ${SURFGRASP_PC_DIR})
   if(SURFGRASP_BUILD_CLI)
     install(TARGETS surfgrasp_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

@@ -3,7 +3,8 @@
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 # README's second command (and what .ci/run runs): install the packages, then
 #   1. release build + the whole suite (with the PCL parity tests when PCL is installed),
-#   2. an install to a temporary prefix and the consumer project of tests/install_consumer,
+#   2. an install to a temporary prefix and the consumer project of tests/install_consumer, built
+#      with CMake's find_package and again with pkg-config's surfgrasp.pc,
 #   3. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #   4. a short libFuzzer run of each parser.
 # SURFGRASP_QUICK=1 stops after step 1.
@@ -31,6 +32,12 @@ cmake --install build/release --prefix "$prefix" >/dev/null
 cmake -S tests/install_consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build build/consumer -j $jobs
 build/consumer/consumer
+# The same program through the installed surfgrasp.pc, for build systems without CMake.
+pcdir=$(dirname "$(find "$prefix" -name surfgrasp.pc | head -n 1)")
+# shellcheck disable=SC2046
+c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp) \
+  -o build/consumer/consumer_pkgconfig
+build/consumer/consumer_pkgconfig
 
 step "sanitizer build (ASan + UBSan)"
 cmake --preset sanitize >/dev/null
