@@ -48,7 +48,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 step "fuzz the parsers: PCD, PLY, model files (short run)"
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j $jobs
+cmake --build --preset fuzz -j $jobs --target fuzzers
 for f in pcd ply model; do
   corpus=$(mktemp -d)
   log=$(mktemp)
