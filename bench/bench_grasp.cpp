@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // The grasp stage, single-threaded: candidates + gripper collision test + IK + kappa ranking for a
-// whole scene (plan_grasps) and per object, on simulated table tops (seeds 1-3, JACO2 and UR5)
+// whole scene (plan_grasps) and per object (BM_rank_object), on simulated table tops (seeds 1-3, JACO2 and UR5)
 // and on PCL's mug scene when ../shared/data is there; the pieces alone (IK of one pose, the
 // Jacobian's kappa); and one intent-filter update per end-effector pose over a scene's goals.
 // Targets (issue 5): a scene's grasps in < 10 ms, an intent update in < 50 us.
@@ -84,6 +84,40 @@ void plan(benchmark::State& st, const SerialChain& arm) {
 void BM_plan_grasps_jaco2(benchmark::State& st) { plan(st, jaco2_arm()); }
 void BM_plan_grasps_ur5(benchmark::State& st) { plan(st, ur5_arm()); }
 
+// One object's share: candidates, gripper tests, IK and ranking (the scene's tree and mounting
+// made once, outside the timing). Simulated scene 2, object st.range(0).
+void BM_rank_object_jaco2(benchmark::State& st) {
+  const Frame& f = frame(2);
+  const auto k = static_cast<std::size_t>(st.range(0));
+  if (!f.ok || k >= f.scene.objects.size()) {
+    st.SkipWithError("no such object");
+    return;
+  }
+  const SceneResult& sc = f.scene;
+  const SerialChain arm = jaco2_arm();
+  const GraspPlan whole = plan_grasps(sc, make_point_span(f.points), arm);  // for T_base_camera
+  Matrix3Xf above(3, static_cast<Index>(sc.support.above.size()));
+  for (std::size_t i = 0; i < sc.support.above.size(); ++i) above.col(static_cast<Index>(i)) = f.points.col(sc.support.above[i]);
+  KdTree<float> tree;
+  KdTreeParams tp;
+  tp.leaf_size = 64;
+  tp.spatial_order = false;
+  (void)tree.build(make_point_span(above), tp);
+  const GraspParams gp;
+  std::vector<Grasp> cand;
+  std::size_t n = 0;
+  for (auto _ : st) {
+    cand.clear();
+    grasp_candidates(sc.objects[k], sc.support.plane.normal, Eigen::Vector3d::Zero(), gp, cand);
+    const std::vector<RankedGrasp> r =
+        rank_grasps(cand, arm, whole.T_base_camera, sc.support.plane, make_point_span(above), tree, gp.gripper);
+    n = r.size();
+    benchmark::DoNotOptimize(r.data());
+  }
+  st.counters["candidates"] = static_cast<double>(n);
+  st.SetLabel(to_string(sc.objects[k].cls));
+}
+
 void BM_ik_jaco2(benchmark::State& st) {
   const SerialChain arm = jaco2_arm();
   JointVector q(arm.dof);
@@ -132,6 +166,7 @@ void BM_intent_update(benchmark::State& st) {
 
 BENCHMARK(BM_plan_grasps_jaco2)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_plan_grasps_ur5)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_rank_object_jaco2)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ik_jaco2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_kappa_jaco2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_intent_update)->Unit(benchmark::kMicrosecond);
