@@ -282,15 +282,13 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
   }
   Eigen::Vector3d centroid;
   Eigen::Matrix3d basis;
-  // The rounds on an evenly strided subset of score_subset points when there are more (a plane
-  // has 3 parameters: a few thousand points pin them), then one more on every point.
+  // The rounds on an evenly strided subset of score_subset points when there are more than twice
+  // as many (a plane has 3 parameters: a thousand points pin them), then one more on every point.
   std::vector<Index> strided;
-  const std::vector<Index>* rounds_on = &cand;
-  if (params.score_subset > 0 && cand.size() > 2 * static_cast<std::size_t>(params.score_subset)) {
-    const double step = double(cand.size()) / double(params.score_subset);
-    for (Index k = 0; k < params.score_subset; ++k) strided.push_back(cand[static_cast<std::size_t>(double(k) * step)]);
-    rounds_on = &strided;
-  }
+  const std::vector<Index>* rounds_on =
+      params.score_subset > 0 && cand.size() > 2 * static_cast<std::size_t>(params.score_subset)
+          ? &strided_subset(cand, static_cast<std::size_t>(params.score_subset), strided)
+          : &cand;
   select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
   for (int round = 0; round < params.refine_rounds; ++round) {
     const std::size_t before = out.inliers.size();
