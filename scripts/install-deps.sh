@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config python3
           libeigen3-dev libnanoflann-dev liblzf-dev
           catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev
-          clang-14 libclang-rt-14-dev liborocos-kdl-dev)
+          clang-14 libclang-rt-14-dev liborocos-kdl-dev libopenni2-dev)
 if [ "${SURFGRASP_WITH_PCL:-1}" != 0 ]; then packages+=(libpcl-dev); fi
 
 missing=()

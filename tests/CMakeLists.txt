@@ -40,6 +40,13 @@ surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 
+# The OpenNI2 adapter, end to end through OpenNI2 with a synthetic driver (where OpenNI2 is found).
+if(TARGET surfgrasp_openni2)
+  add_subdirectory(capture/openni2)
+else()
+  message(STATUS "surfgrasp: the OpenNI2 adapter tests are skipped (no surfgrasp::openni2)")
+endif()
+
 # Orocos KDL as a peer of the arm kinematics, where liborocos-kdl-dev is installed.
 find_package(orocos_kdl QUIET)
 if(orocos_kdl_FOUND)

@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "surfgrasp/capture/depth_image.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -69,32 +70,38 @@ Index register_depth_to_color(PointSpan<Scalar> points, const Eigen::Isometry3d&
       static_cast<Index>(zbuffer.size()) != c.width * c.height || !T.matrix().allFinite())
     return -1;
   for (float& z : zbuffer) z = std::numeric_limits<float>::infinity();
-  // Two passes: the nearest depth per colour pixel, then the points that are it.
-  const auto project = [&](Index i, Index& pixel, float& depth) {
-    if (!is_finite_point(points.col(i))) return false;
-    const Eigen::Vector3d q = T * points.col(i).template cast<double>();
-    if (!(q.z() > 0.0)) return false;
-    const double u = c.fx * q.x() / q.z() + c.cx, v = c.fy * q.y() / q.z() + c.cy;
-    const double ur = std::floor(u + 0.5), vr = std::floor(v + 0.5);
-    if (!(ur >= 0.0 && vr >= 0.0 && ur < double(c.width) && vr < double(c.height))) return false;
-    pixel = static_cast<Index>(ur) + static_cast<Index>(vr) * c.width;
-    depth = static_cast<float>(q.z());
-    return true;
+  const Eigen::Matrix3d R = T.linear();
+  const Eigen::Vector3d t = T.translation();
+  const double W = double(c.width), H = double(c.height);
+  const auto depth_in_color = [&](Index i) -> double {
+    const Eigen::Vector3d p = points.col(i).template cast<double>();
+    return R.row(2).dot(p) + t.z();
   };
+  // Pass 1: each point's colour pixel (kept in color_index) and the nearest depth per pixel.
   for (Index i = 0; i < n; ++i) {
-    Index p;
-    float z;
-    if (project(i, p, z) && z < zbuffer[static_cast<std::size_t>(p)]) zbuffer[static_cast<std::size_t>(p)] = z;
+    Index& pixel = color_index[static_cast<std::size_t>(i)];
+    pixel = -1;
+    if (!is_finite_point(points.col(i))) continue;
+    const Eigen::Vector3d q = R * points.col(i).template cast<double>() + t;
+    if (!(q.z() > 0.0)) continue;
+    const double iz = 1.0 / q.z();
+    const double u = c.fx * q.x() * iz + c.cx + 0.5, v = c.fy * q.y() * iz + c.cy + 0.5;  // + 0.5: round
+    if (!(u >= 0.0 && v >= 0.0 && u < W && v < H)) continue;
+    pixel = static_cast<Index>(u) + static_cast<Index>(v) * c.width;
+    float& zb = zbuffer[static_cast<std::size_t>(pixel)];
+    zb = std::min(zb, static_cast<float>(depth_in_color(i)));
   }
+  // Pass 2: a pixel goes to the first point at its nearest depth; the others are hidden.
   Index given = 0;
   for (Index i = 0; i < n; ++i) {
-    Index p;
-    float z;
-    Index& out = color_index[static_cast<std::size_t>(i)];
-    out = -1;
-    if (!project(i, p, z) || z > zbuffer[static_cast<std::size_t>(p)]) continue;
-    zbuffer[static_cast<std::size_t>(p)] = -1.0f;  // taken: a second point at the same depth does not share it
-    out = p;
+    Index& pixel = color_index[static_cast<std::size_t>(i)];
+    if (pixel < 0) continue;
+    float& zb = zbuffer[static_cast<std::size_t>(pixel)];
+    if (zb < 0.0f || static_cast<float>(depth_in_color(i)) > zb) {
+      pixel = -1;
+      continue;
+    }
+    zb = -1.0f;  // taken: a second point at the same depth does not share it
     ++given;
   }
   return given;

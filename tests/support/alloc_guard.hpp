@@ -3,35 +3,80 @@
 #pragma once
 // Counts heap allocations made through operator new while a guard is alive. Include in exactly
 // one translation unit of a test executable with SURFGRASP_ALLOC_GUARD_DEFINE defined: that TU
-// replaces the global operator new/delete. Not thread-safe by design: the tests that use it run
-// single-threaded.
+// replaces the global operator new/delete. Counts every thread's allocations (a capture test has
+// OpenNI's and its driver's threads running).
 
+#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
 
 namespace surfgrasp::test {
 
-inline std::size_t& allocation_counter() {
-  static std::size_t count = 0;
+inline std::atomic<std::size_t>& allocation_counter() {
+  static std::atomic<std::size_t> count{0};
   return count;
 }
-inline bool& allocation_counting() {
-  static bool on = false;
+inline std::atomic<bool>& allocation_counting() {
+  static std::atomic<bool> on{false};
   return on;
+}
+
+/// This thread's allocations, counted always.
+inline std::size_t& thread_allocation_counter() {
+  static thread_local std::size_t count = 0;
+  return count;
 }
 
 /// Counts allocations between construction and count().
 class AllocGuard {
  public:
-  AllocGuard() : start_(allocation_counter()) { allocation_counting() = true; }
+  AllocGuard() : start_(allocation_counter().load()) { allocation_counting() = true; }
   ~AllocGuard() { allocation_counting() = false; }
   AllocGuard(const AllocGuard&) = delete;
   AllocGuard& operator=(const AllocGuard&) = delete;
-  std::size_t count() const { return allocation_counter() - start_; }
+  std::size_t count() const { return allocation_counter().load() - start_; }
 
  private:
   std::size_t start_;
+};
+
+/// Counts the allocations the constructing thread makes between construction and count().
+class ThreadAllocGuard {
+ public:
+  ThreadAllocGuard() : start_(thread_allocation_counter()) {}
+  ThreadAllocGuard(const ThreadAllocGuard&) = delete;
+  ThreadAllocGuard& operator=(const ThreadAllocGuard&) = delete;
+  std::size_t count() const { return thread_allocation_counter() - start_; }
+
+ private:
+  std::size_t start_;
+};
+
+/// Records the code addresses that called operator new on the constructing thread while it is
+/// alive (the first 4096; recording allocates nothing), so that a test can tell whose they are.
+class AllocationCallers {
+ public:
+  static constexpr std::size_t kCapacity = 4096;
+  AllocationCallers() { current() = this; }
+  ~AllocationCallers() { current() = nullptr; }
+  AllocationCallers(const AllocationCallers&) = delete;
+  AllocationCallers& operator=(const AllocationCallers&) = delete;
+  static AllocationCallers*& current() {
+    static thread_local AllocationCallers* active = nullptr;
+    return active;
+  }
+  void record(void* caller) {
+    if (count_ < kCapacity) callers_[count_] = caller;
+    ++count_;
+  }
+  std::size_t count() const { return count_; }
+  std::size_t recorded() const { return count_ < kCapacity ? count_ : kCapacity; }
+  void* operator[](std::size_t i) const { return callers_[i]; }
+
+ private:
+  void* callers_[kCapacity] = {};
+  std::size_t count_ = 0;
 };
 
 }  // namespace surfgrasp::test
@@ -40,8 +85,11 @@ class AllocGuard {
 // Every replaceable form, so that no allocation reaches another allocator's delete (AddressSanitizer
 // checks that new and delete pair up).
 namespace surfgrasp::test::detail {
-inline void* counted_alloc(std::size_t n, std::size_t align) noexcept {
-  if (allocation_counting()) ++allocation_counter();
+// Out of line: GCC 12 otherwise sees malloc behind new and warns on every free in delete.
+[[gnu::noinline]] inline void* counted_alloc(std::size_t n, std::size_t align, void* caller) noexcept {
+  ++thread_allocation_counter();
+  if (AllocationCallers* log = AllocationCallers::current()) log->record(caller);
+  if (allocation_counting().load(std::memory_order_relaxed)) allocation_counter().fetch_add(1, std::memory_order_relaxed);
   if (n == 0) n = 1;
   if (align <= alignof(std::max_align_t)) return std::malloc(n);
   return std::aligned_alloc(align, (n + align - 1) / align * align);
@@ -49,32 +97,32 @@ inline void* counted_alloc(std::size_t n, std::size_t align) noexcept {
 }  // namespace surfgrasp::test::detail
 
 void* operator new(std::size_t n) {
-  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0)) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0))) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) {
-  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0)) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0))) return p;
   throw std::bad_alloc();
 }
 void* operator new(std::size_t n, std::align_val_t a) {
-  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a))) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0))) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n, std::align_val_t a) {
-  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a))) return p;
+  if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0))) return p;
   throw std::bad_alloc();
 }
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  return surfgrasp::test::detail::counted_alloc(n, 0);
+  return surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0));
 }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  return surfgrasp::test::detail::counted_alloc(n, 0);
+  return surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0));
 }
 void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a));
+  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0));
 }
 void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
-  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a));
+  return surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0));
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
