@@ -29,15 +29,34 @@ step "install + consumer project"
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install build/release --prefix "$prefix" >/dev/null
-cmake -S tests/install_consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+openni2=OFF
+if [ -f build/release/libsurfgrasp_openni2.a ]; then openni2=ON; fi
+cmake -S tests/install_consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCONSUMER_WITH_OPENNI2=$openni2 >/dev/null
 cmake --build build/consumer -j $jobs
 build/consumer/consumer
+# The openni2 component on the tests' synthetic OpenNI2 driver (its private driver folder).
+oni_root=build/release/tests/capture/openni2/openni2_root
+synthetic='surfgrasp-synthetic://pattern'
+if [ $openni2 = ON ]; then LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2 "$synthetic"; fi
 # The same program through the installed surfgrasp.pc, for build systems without CMake.
 pcdir=$(dirname "$(find "$prefix" -name surfgrasp.pc | head -n 1)")
 # shellcheck disable=SC2046
 c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp) \
   -o build/consumer/consumer_pkgconfig
+if [ $openni2 = ON ]; then
+  # shellcheck disable=SC2046
+  c++ -std=c++17 -O1 tests/install_consumer/openni2.cpp \
+    $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-openni2) -o build/consumer/consumer_openni2_pkgconfig
+  LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2_pkgconfig "$synthetic"
+fi
 build/consumer/consumer_pkgconfig
+if [ $openni2 = ON ]; then
+  # shellcheck disable=SC2046
+  c++ -std=c++17 -O1 tests/install_consumer/openni2.cpp \
+    $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-openni2) -o build/consumer/consumer_openni2_pkgconfig
+  LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2_pkgconfig "$synthetic"
+fi
 
 step "sanitizer build (ASan + UBSan)"
 cmake --preset sanitize >/dev/null

@@ -156,16 +156,24 @@ struct OpenNI2Camera::Impl {
     open = false;
   }
 
-  // The asked mode among the sensor's, or false.
-  bool find_mode(openni::SensorType sensor, openni::PixelFormat format, openni::VideoMode& out) {
+  // The asked mode among the sensor's (a size or rate of 0 matches any; the stream's current mode
+  // first), or false.
+  bool find_mode(openni::SensorType sensor, openni::PixelFormat format, const openni::VideoMode& current,
+                 openni::VideoMode& out) {
+    const auto fits = [&](const openni::VideoMode& m) {
+      return m.getPixelFormat() == format && (options.width == 0 || m.getResolutionX() == options.width) &&
+             (options.height == 0 || m.getResolutionY() == options.height) && (options.fps == 0 || m.getFps() == options.fps);
+    };
+    if (fits(current)) {
+      out = current;
+      return true;
+    }
     const openni::SensorInfo* info = device.getSensorInfo(sensor);
     if (info == nullptr) return false;
     const openni::Array<openni::VideoMode>& modes = info->getSupportedVideoModes();
     for (int i = 0; i < modes.getSize(); ++i) {
-      const openni::VideoMode& m = modes[i];
-      if (m.getPixelFormat() == format && m.getResolutionX() == options.width && m.getResolutionY() == options.height &&
-          m.getFps() == options.fps) {
-        out = m;
+      if (fits(modes[i])) {
+        out = modes[i];
         return true;
       }
     }
@@ -189,9 +197,9 @@ struct OpenNI2Camera::Impl {
         return fail(CaptureStatus::unsupported_mode, "the recording's depth mode has no size", false);
     } else {
       openni::VideoMode mode;
-      if (!find_mode(openni::SENSOR_DEPTH, depth_format(options.unit), mode)) {
+      if (!find_mode(openni::SENSOR_DEPTH, depth_format(options.unit), depth.getVideoMode(), mode)) {
         char reason[160];
-        std::snprintf(reason, sizeof reason, "no depth mode %ldx%ld at %d fps in %s", static_cast<long>(options.width),
+        std::snprintf(reason, sizeof reason, "no depth mode %ldx%ld at %d fps in %s (0: any)", static_cast<long>(options.width),
                       static_cast<long>(options.height), options.fps,
                       options.unit == DepthUnit::millimetre ? "mm" : "100 um");
         return fail(CaptureStatus::unsupported_mode, reason, false);
@@ -199,6 +207,9 @@ struct OpenNI2Camera::Impl {
       if (depth.setVideoMode(mode) != openni::STATUS_OK)
         return fail(CaptureStatus::unsupported_mode, "the device refused its own depth mode");
       unit = options.unit;
+      options.width = mode.getResolutionX();
+      options.height = mode.getResolutionY();
+      options.fps = mode.getFps();
     }
     return CaptureStatus::ok;
   }
@@ -239,7 +250,7 @@ struct OpenNI2Camera::Impl {
         return fail(CaptureStatus::unsupported_mode, "the recording's colour is not RGB888 of the depth's size", false);
     } else {
       openni::VideoMode mode;
-      if (!find_mode(openni::SENSOR_COLOR, openni::PIXEL_FORMAT_RGB888, mode))
+      if (!find_mode(openni::SENSOR_COLOR, openni::PIXEL_FORMAT_RGB888, color.getVideoMode(), mode))
         return fail(CaptureStatus::unsupported_mode, "no RGB888 colour mode of the depth mode's size and rate", false);
       if (color.setVideoMode(mode) != openni::STATUS_OK)
         return fail(CaptureStatus::unsupported_mode, "the device refused its own colour mode");

@@ -60,7 +60,9 @@ struct OpenNI2Options {
   /// A device URI (see OpenNI2Camera::list_devices), a path to an `.oni` recording, or empty for
   /// the first device OpenNI2 finds (openni::ANY_DEVICE).
   std::string uri;
-  Index width = 640, height = 480;  ///< depth mode (px)
+  /// The depth mode. A 0 takes whatever the device offers (its current mode first); open() sets
+  /// the chosen mode here (see OpenNI2Camera::options()). A recording keeps its own mode.
+  Index width = 640, height = 480;  ///< px
   int fps = 30;
   DepthUnit unit = DepthUnit::millimetre;
   /// When set, used instead of anything the device reports.

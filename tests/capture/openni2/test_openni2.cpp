@@ -239,6 +239,18 @@ TEST_CASE("openni2: what is missing or refused is a status with a reason", "[ope
     CHECK(cam.open(o) == CaptureStatus::unsupported_mode);
     CHECK(cam.last_error().find("640x480 at 60 fps") != std::string::npos);
   }
+  SECTION("a mode of 0 x 0 at 0 fps takes the device's own") {
+    OpenNI2Options o = synthetic("w=320&h=240&fps=100");
+    o.width = o.height = 0;
+    o.fps = 0;
+    REQUIRE(cam.open(o) == CaptureStatus::ok);
+    CHECK(cam.options().width == 320);
+    CHECK(cam.options().height == 240);
+    CHECK(cam.options().fps == 100);
+    CaptureFrame f;
+    REQUIRE(cam.read(f) == CaptureStatus::ok);
+    check_pattern_frame(f, cam.intrinsics(), 1e-3, 1);
+  }
   SECTION("the frames stop: a timeout, then the camera still works") {
     OpenNI2Options o = synthetic("frames=3&fps=100");
     o.fps = 100;
