@@ -4,3 +4,9 @@ foreach(example rsd_accuracy pc_thresholds scene_accuracy autonomous_pick shared
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE surfgrasp::surfgrasp)
 endforeach()
+
+# Live capture, where the OpenNI2 adapter is built.
+if(TARGET surfgrasp_openni2)
+  add_executable(live_grasps live_grasps.cpp)
+  target_link_libraries(live_grasps PRIVATE surfgrasp::openni2)
+endif()

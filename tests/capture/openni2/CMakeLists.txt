@@ -43,3 +43,22 @@ if(EXISTS ${_onifile})
   catch_discover_tests(test_openni2 TEST_PREFIX "test_openni2:" TEST_SPEC "[playback]"
     PROPERTIES ENVIRONMENT "LD_LIBRARY_PATH=${_root_file}" RUN_SERIAL TRUE)
 endif()
+
+# examples/live_grasps on the synthetic device's simulated table top: live, recorded, played back.
+if(SURFGRASP_BUILD_EXAMPLES)
+  set(_scene "surfgrasp-synthetic://scene?seed=5")
+  set(_oni ${CMAKE_CURRENT_BINARY_DIR}/live_grasps.oni)
+  add_test(NAME examples:live_grasps
+           COMMAND $<TARGET_FILE:live_grasps> --uri ${_scene} --frames 6 --record ${_oni})
+  set_tests_properties(examples:live_grasps PROPERTIES
+    ENVIRONMENT "LD_LIBRARY_PATH=${SURFGRASP_OPENNI2_ROOT}" RUN_SERIAL TRUE FIXTURES_SETUP live_grasps_recording
+    PASS_REGULAR_EXPRESSION "4 objects \\(cylinder box cylinder sphere\\)  -> #[0-9]+ [a-z]+, [a-z]+ grasp")
+  if(EXISTS ${_onifile})
+    # OniFile leaks on shutdown (see test_openni2.cpp): no leak detection for the played-back run.
+    add_test(NAME examples:live_grasps_playback COMMAND $<TARGET_FILE:live_grasps> --play ${_oni} --frames 100)
+    set_tests_properties(examples:live_grasps_playback PROPERTIES
+      ENVIRONMENT "LD_LIBRARY_PATH=${_root_file};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1"
+      RUN_SERIAL TRUE FIXTURES_REQUIRED live_grasps_recording
+      PASS_REGULAR_EXPRESSION "a recording.*4 objects .*frames/s processed")
+  endif()
+endif()
