@@ -24,3 +24,8 @@ target_compile_definitions(bench_grasp PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJ
 add_executable(bench_fit bench_fit.cpp)
 target_link_libraries(bench_fit PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
 target_compile_definitions(bench_fit PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
+target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(bench_pipeline PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -164,7 +164,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
     keys[k] = cell_key(q.dot(e1), q.dot(e2));
-    cells.emplace(keys[k], -1);
+    cells.try_emplace(keys[k], -1);  // emplace would make (and drop) a node for every point
   }
   std::vector<std::uint64_t> stack;
   std::int32_t components = 0;

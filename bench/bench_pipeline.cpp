@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// The whole Pipeline per frame, single-threaded, on simulated 640x480 table tops (seeds 1-3) and on
+// PCL's mug and milk scenes (when ../shared/data is there). Counters: the time of each stage, the
+// heap allocations a steady-state frame makes (operator new, counted), and the peak resident size
+// of the process. Targets (issue 7): the whole frame at >= 30 Hz and no allocation after the first
+// frame.
+
+#define SURFGRASP_ALLOC_GUARD_DEFINE
+#include "support/alloc_guard.hpp"
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "surfgrasp/io/cloud.hpp"
+#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/sim/scenes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+struct Frame {
+  Matrix3Xf points;
+  Index width = 0, height = 0;
+  bool ok = false;
+};
+
+Frame load(int which) {  // 0: mug, 1: milk, 2..4: simulated seeds 1..3
+  Frame f;
+  if (which <= 1) {
+    const std::string path = std::string(SURFGRASP_SHARED_DATA_DIR) +
+                             (which == 0 ? "/table_scene_mug_stereo_textured.pcd" : "/milk_cartoon_all_small_clorox.pcd");
+    io::Cloud c;
+    if (!std::ifstream(path) || !io::read_cloud(path, c)) return f;
+    f.points = c.xyz<float>();
+    f.width = c.width;
+    f.height = c.height;
+  } else {
+    sim::TableScene s;
+    if (sim::make_table_scene(static_cast<std::uint64_t>(which - 1), {}, s) != Status::ok) return f;
+    f.points = s.frame.points.cast<float>();
+    f.width = s.frame.width;
+    f.height = s.frame.height;
+  }
+  f.ok = true;
+  return f;
+}
+
+const Frame& frame(int which) {
+  static std::unique_ptr<Frame> cache[5];
+  if (!cache[which]) cache[which] = std::make_unique<Frame>(load(which));
+  return *cache[which];
+}
+
+const char* kNames[] = {"mug", "milk", "sim1", "sim2", "sim3"};
+
+void BM_pipeline_frame(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Frame& f = frame(which);
+  if (!f.ok) {
+    state.SkipWithError("frame not available (../shared/data?)");
+    return;
+  }
+  state.SetLabel(kNames[which]);
+  Pipeline<float> p(jaco2_arm());
+  (void)p.process(make_point_span(f.points), f.width, f.height);  // the first frame sizes everything
+  PipelineTiming sum;
+  std::size_t allocations = 0;
+  for (auto _ : state) {
+    test::AllocGuard guard;
+    benchmark::DoNotOptimize(p.process(make_point_span(f.points), f.width, f.height));
+    allocations += guard.count();
+    const PipelineTiming& t = p.timing();
+    sum.support_plane += t.support_plane;
+    sum.clusters += t.clusters;
+    sum.features += t.features;
+    sum.classify += t.classify;
+    sum.fit += t.fit;
+    sum.grasps += t.grasps;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["plane_ms"] = sum.support_plane / n;
+  state.counters["clusters_ms"] = sum.clusters / n;
+  state.counters["features_ms"] = sum.features / n;
+  state.counters["classify_ms"] = sum.classify / n;
+  state.counters["fit_ms"] = sum.fit / n;
+  state.counters["grasps_ms"] = sum.grasps / n;
+  state.counters["allocs_per_frame"] = static_cast<double>(allocations) / n;
+  state.counters["objects"] = static_cast<double>(p.scene().objects.size());
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  state.counters["peak_rss_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_pipeline_frame)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

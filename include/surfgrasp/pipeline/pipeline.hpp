@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// The whole chain as one object, configured once and fed frame after frame (docs/pipeline.md):
+/// support plane -> clusters -> features -> labels -> descriptor -> class -> fit -> grasps ->
+/// ranking -> selection. A Pipeline keeps its results and its working memory between frames; what
+/// a frame still allocates is counted by bench/bench_pipeline (the goal is nothing after the first
+/// frame).
+
+#include <cstdint>
+
+#include "surfgrasp/grasp/planner.hpp"
+#include "surfgrasp/scene/table_top.hpp"
+
+namespace surfgrasp {
+
+struct PipelineParams {
+  SceneParams scene{};
+  GraspPlanParams grasps{};
+  bool plan_grasps = true;  ///< false: stop after the scene (objects, classes, fits, poses)
+};
+
+/// Wall time of each stage of the last frame (ms, single-threaded).
+struct PipelineTiming {
+  double support_plane = 0.0;
+  double clusters = 0.0;
+  double features = 0.0;  ///< normals, voxel labels and descriptors of every cluster
+  double classify = 0.0;
+  double fit = 0.0;
+  double grasps = 0.0;    ///< candidates, collision tests, IK, kappa, selection
+  double total = 0.0;
+};
+
+template <class Scalar>
+class Pipeline {
+ public:
+  /// The arm is copied; `params` are checked by the first process().
+  explicit Pipeline(const SerialChain& arm, const PipelineParams& params = {}) : arm_(arm), params_(params) {}
+
+  /// Run the chain on one frame: `points` organized as width x height (the image-grid paths), or
+  /// width = height = 0 for an unorganized cloud.
+  /// @return ok; invalid_argument (the size disagrees with width x height, or bad parameters); the
+  /// support plane's status when the frame has no table (then scene().objects is empty).
+  Status process(PointSpan<Scalar> points, Index width, Index height);
+
+  const SceneResult& scene() const noexcept { return scene_; }
+  const GraspPlan& plan() const noexcept { return plan_; }
+  /// The autonomous choice of the last frame, or nullptr.
+  const RankedGrasp* selected() const noexcept { return plan_.selected(); }
+  /// The object the selected grasp is for, or nullptr.
+  const SceneObject* selected_object() const noexcept {
+    return plan_.selected_object < 0 ? nullptr : &scene_.objects[static_cast<std::size_t>(plan_.selected_object)];
+  }
+  const PipelineTiming& timing() const noexcept { return timing_; }
+  std::int64_t frames() const noexcept { return frames_; }
+  const SerialChain& arm() const noexcept { return arm_; }
+  const PipelineParams& params() const noexcept { return params_; }
+
+ private:
+  SerialChain arm_;
+  PipelineParams params_;
+  SceneResult scene_;
+  GraspPlan plan_;
+  PipelineTiming timing_;
+  std::int64_t frames_ = 0;
+};
+
+extern template class Pipeline<float>;
+extern template class Pipeline<double>;
+
+}  // namespace surfgrasp

@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// The Pipeline object: the same answers as the stages called one by one, frame after frame with
+// nothing carried over, float and double alike; PCL's mug scene end to end; bad frames.
+
+#include <cmath>
+#include <limits>
+
+#include "support/catch.hpp"
+#include "support/shared_data.hpp"
+#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/sim/scenes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+struct SimFrame {
+  Matrix3Xf points;
+  Index width = 0, height = 0;
+};
+
+SimFrame sim_frame(std::uint64_t seed) {
+  sim::TableScene s;
+  REQUIRE(sim::make_table_scene(seed, {}, s) == Status::ok);
+  return {s.frame.points.cast<float>(), s.frame.width, s.frame.height};
+}
+
+// Two runs agree object by object and on the selected grasp, exactly.
+void check_same(const SceneResult& a, const GraspPlan& pa, const SceneResult& b, const GraspPlan& pb) {
+  REQUIRE(a.status == b.status);
+  REQUIRE(a.objects.size() == b.objects.size());
+  for (std::size_t k = 0; k < a.objects.size(); ++k) {
+    CHECK(a.objects[k].indices == b.objects[k].indices);
+    CHECK(a.objects[k].cls == b.objects[k].cls);
+    CHECK(a.objects[k].plausible == b.objects[k].plausible);
+    CHECK(a.objects[k].pose.center == b.objects[k].pose.center);
+  }
+  CHECK(pa.selected_object == pb.selected_object);
+  CHECK(pa.selected_grasp == pb.selected_grasp);
+  if (pa.selected() && pb.selected()) {
+    CHECK(pa.selected()->kappa == pb.selected()->kappa);
+    CHECK(pa.selected()->base_position == pb.selected()->base_position);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
+  const SimFrame f = sim_frame(5);
+  const SerialChain arm = jaco2_arm();
+  Pipeline<float> p(arm);
+  REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+  CHECK(p.frames() == 1);
+  const SceneResult scene = analyze_table_top(make_point_span(f.points), f.width, f.height);
+  const GraspPlan plan = plan_grasps(scene, make_point_span(f.points), arm);
+  check_same(p.scene(), p.plan(), scene, plan);
+  // Seed 5, the demo's table: a bottle, a carton, a can and an orange, and a grasp for the JACO2.
+  Index plausible = 0;
+  for (const SceneObject& o : p.scene().objects) plausible += o.plausible;
+  CHECK(plausible == 4);
+  REQUIRE(p.selected() != nullptr);
+  REQUIRE(p.selected_object() != nullptr);
+  CHECK(p.selected_object()->plausible);
+  CHECK(p.selected()->collision_free);
+  const PipelineTiming& t = p.timing();
+  CHECK(t.total >= t.support_plane + t.clusters + t.features + t.fit + t.grasps - 1e-6);
+  CHECK(t.grasps > 0.0);
+}
+
+TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
+  const SimFrame a = sim_frame(5), b = sim_frame(2);
+  Pipeline<float> p(ur5_arm());
+  REQUIRE(p.process(make_point_span(a.points), a.width, a.height) == Status::ok);
+  const SceneResult first = p.scene();
+  const GraspPlan first_plan = p.plan();
+  REQUIRE(p.process(make_point_span(b.points), b.width, b.height) == Status::ok);
+  CHECK(p.scene().objects.size() != first.objects.size());  // seed 2's table holds another number of objects
+  REQUIRE(p.process(make_point_span(a.points), a.width, a.height) == Status::ok);
+  check_same(p.scene(), p.plan(), first, first_plan);
+  CHECK(p.frames() == 3);
+}
+
+TEST_CASE("pipeline: float and double agree", "[pipeline]") {
+  const SimFrame f = sim_frame(3);
+  const Matrix3Xd pd = f.points.cast<double>();
+  Pipeline<float> pf(jaco2_arm());
+  Pipeline<double> pdbl(jaco2_arm());
+  REQUIRE(pf.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+  REQUIRE(pdbl.process(make_point_span(pd), f.width, f.height) == Status::ok);
+  REQUIRE(pf.scene().objects.size() == pdbl.scene().objects.size());
+  for (std::size_t k = 0; k < pf.scene().objects.size(); ++k) {
+    const SceneObject &x = pf.scene().objects[k], &y = pdbl.scene().objects[k];
+    CHECK(x.indices == y.indices);
+    CHECK(x.cls == y.cls);
+    if (x.fit_status == Status::ok && y.fit_status == Status::ok) CHECK((x.pose.center - y.pose.center).norm() < 2e-3);
+  }
+}
+
+TEST_CASE("pipeline: scene only", "[pipeline]") {
+  const SimFrame f = sim_frame(5);
+  PipelineParams params;
+  params.plan_grasps = false;
+  Pipeline<float> p(jaco2_arm(), params);
+  REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+  CHECK_FALSE(p.scene().objects.empty());
+  CHECK(p.plan().ranked.size() == p.scene().objects.size());
+  CHECK(p.selected() == nullptr);
+  CHECK(p.timing().grasps == 0.0);
+}
+
+TEST_CASE("pipeline: bad frames are statuses", "[pipeline]") {
+  Pipeline<float> p(jaco2_arm());
+  const SimFrame f = sim_frame(5);
+  SECTION("a size that disagrees with width x height") {
+    CHECK(p.process(make_point_span(f.points), f.width, f.height - 1) == Status::invalid_argument);
+    CHECK(p.process(make_point_span(f.points), -f.width, -f.height) == Status::invalid_argument);
+    CHECK(p.process(make_point_span(f.points), f.width, 0) == Status::invalid_argument);
+    CHECK(p.scene().objects.empty());
+    CHECK(p.selected() == nullptr);
+  }
+  SECTION("a frame of no returns") {
+    const Matrix3Xf nan = Matrix3Xf::Constant(3, f.width * f.height, std::numeric_limits<float>::quiet_NaN());
+    const Status s = p.process(make_point_span(nan), f.width, f.height);
+    CHECK(s != Status::ok);
+    CHECK(p.scene().status == s);
+    CHECK(p.scene().objects.empty());
+    CHECK(p.selected() == nullptr);
+    // and the next good frame is whole again
+    REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    CHECK(p.selected() != nullptr);
+  }
+  SECTION("an empty cloud") {
+    const Matrix3Xf none(3, 0);
+    CHECK(p.process(make_point_span(none), 0, 0) != Status::ok);
+    CHECK(p.selected() == nullptr);
+  }
+}
+
+TEST_CASE("pipeline: PCL's mug scene, unorganized or organized alike", "[pipeline][data]") {
+  io::Cloud cloud;
+  if (!test::load_shared("table_scene_mug_stereo_textured.pcd", cloud)) return;
+  const Matrix3Xf pts = cloud.xyz<float>();
+  Pipeline<float> organized(jaco2_arm());
+  REQUIRE(organized.process(make_point_span(pts), cloud.width, cloud.height) == Status::ok);
+  REQUIRE_FALSE(organized.scene().objects.empty());
+  const SceneObject& mug = organized.scene().objects.front();
+  CHECK(mug.cls == PrimitiveClass::cylinder);
+  CHECK(mug.cylinder.radius == Approx(0.0396).margin(0.004));
+  Pipeline<float> unorganized(jaco2_arm());
+  REQUIRE(unorganized.process(make_point_span(pts), 0, 0) == Status::ok);
+  REQUIRE_FALSE(unorganized.scene().objects.empty());
+  // The kd-tree clusters and the image-grid clusters find the same mug.
+  CHECK(unorganized.scene().objects.front().indices.size() == Approx(double(mug.indices.size())).epsilon(0.02));
+  CHECK(unorganized.scene().objects.front().cls == PrimitiveClass::cylinder);
+}
