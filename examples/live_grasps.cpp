@@ -5,8 +5,9 @@
 //   build/release/examples/live_grasps [--uri URI | --play file.oni] [--record file.oni]
 //       [--frames 30] [--mode 640x480@30] [--arm jaco2|ur5] [--max-depth 2.5]
 //
-// Each frame goes from the adapter (surfgrasp::openni2) through analyze_table_top() and
-// plan_grasps(), and one line reports what was found and how long each part took; the end gives
+// Each frame goes from the adapter (surfgrasp::openni2) through one Pipeline (support plane,
+// clusters, features, class, fit, grasps, selection), and one line reports what was found and how
+// long each part took; the end gives
 // the frame rate and the latency from a frame's arrival to its grasp. Without a camera, the tests'
 // synthetic OpenNI2 driver serves a simulated table top (docs/capture.md):
 //
@@ -22,8 +23,7 @@
 #include <vector>
 
 #include <surfgrasp/capture/openni2.hpp>
-#include <surfgrasp/grasp/planner.hpp>
-#include <surfgrasp/scene/table_top.hpp>
+#include <surfgrasp/pipeline/pipeline.hpp>
 
 using namespace surfgrasp;
 using Clock = std::chrono::steady_clock;
@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
               to_string(camera.intrinsics_source()), camera.intrinsics().fx, camera.is_playback() ? ", a recording" : "",
               options.record_path.empty() ? "" : (", recording to " + options.record_path).c_str());
 
+  Pipeline<float> pipeline(arm);  // configured once, fed every frame
   std::vector<double> latency, scene_ms, grasp_ms, capture_ms;
   CaptureFrame frame;
   const Clock::time_point start = Clock::now();
@@ -99,31 +100,30 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (n == 0) first = frame.arrived;
-    const SceneResult scene = analyze_table_top(frame.points, frame.width, frame.height);
-    const Clock::time_point t_scene = Clock::now();
+    const Status ps = pipeline.process(frame.points, frame.width, frame.height);
+    last = Clock::now();
     std::printf("frame %4lld  t %8.3f s  %6ld points  ", static_cast<long long>(frame.device_index),
                 1e-6 * static_cast<double>(frame.timestamp_us), static_cast<long>(frame.finite_points));
-    if (scene.status != Status::ok) {
-      std::printf("no table (%s)\n", to_string(scene.status));
+    if (ps != Status::ok) {
+      std::printf("no table (%s)\n", to_string(ps));
       continue;
     }
-    const GraspPlan plan = plan_grasps(scene, frame.points, arm);
-    last = Clock::now();
+    const PipelineTiming& t = pipeline.timing();
     capture_ms.push_back(ms_between(frame.arrived, frame.received));
-    scene_ms.push_back(ms_between(frame.received, t_scene));
-    grasp_ms.push_back(ms_between(t_scene, last));
+    scene_ms.push_back(t.total - t.grasps);
+    grasp_ms.push_back(t.grasps);
     latency.push_back(ms_between(frame.arrived, last));
     int plausible = 0;
     std::string classes;
-    for (const SceneObject& o : scene.objects) {
+    for (const SceneObject& o : pipeline.scene().objects) {
       if (!o.plausible) continue;
       ++plausible;
       classes += classes.empty() ? "" : " ";
       classes += to_string(o.cls);
     }
     std::printf("%d objects (%s)  ", plausible, classes.c_str());
-    if (const RankedGrasp* g = plan.selected()) {
-      const SceneObject& o = scene.objects[static_cast<std::size_t>(plan.selected_object)];
+    if (const RankedGrasp* g = pipeline.selected()) {
+      const SceneObject& o = *pipeline.selected_object();
       std::printf("-> #%ld %s, %s grasp, kappa %.3f  ", static_cast<long>(o.id), to_string(o.cls), to_string(g->grasp.type),
                   g->kappa);
     } else {

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // `surfgrasp demo`: the whole chain on a built-in simulated table top. The simulated Kinect
-// renders the scene in-process; analyze_table_top() finds the table, the objects, their classes,
-// primitives and poses; plan_grasps() ranks the grasps for the arm and picks one. Prints a
+// renders the scene in-process; one Pipeline finds the table, the objects, their classes,
+// primitives and poses, ranks the grasps for the arm and picks one. Prints a
 // readable summary (with the simulator's truth beside each object) and writes the picture.
 
 #include <cmath>
@@ -12,8 +12,7 @@
 
 #include "commands.hpp"
 #include "scene_picture.hpp"
-#include "surfgrasp/grasp/planner.hpp"
-#include "surfgrasp/scene/table_top.hpp"
+#include "surfgrasp/pipeline/pipeline.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 #include "util.hpp"
 
@@ -62,10 +61,12 @@ int run_demo(const DemoOptions& o) {
   check(sim::make_table_scene(o.seed, {}, sim_scene), "the built-in scene (seed " + std::to_string(o.seed) + ")");
   const double render_ms = ms_since(t_render);
   const Matrix3Xf pts = sim_scene.frame.points.cast<float>();
-  const SceneResult scene = analyze_table_top(make_point_span(pts), sim_scene.frame.width, sim_scene.frame.height);
+  Pipeline<float> pipeline(arm);
+  const Status ps = pipeline.process(make_point_span(pts), sim_scene.frame.width, sim_scene.frame.height);
+  const SceneResult& scene = pipeline.scene();
+  const GraspPlan& plan = pipeline.plan();
   if (scene.status != Status::ok) throw CommandError{"the built-in scene: no supporting plane (" + std::string(to_string(scene.status)) + ")"};
-  const GraspPlan plan = plan_grasps(scene, make_point_span(pts), arm);
-  check(plan.status, "the built-in scene: grasps");
+  check(ps, "the built-in scene: grasps");
 
   const Eigen::Isometry3d T_cw = sim_scene.T_world_camera.inverse();
   std::printf("surfgrasp demo: a simulated Kinect v1 frame (%ldx%ld, seed %llu) of a table with %zu objects\n",
@@ -105,10 +106,10 @@ int run_demo(const DemoOptions& o) {
   } else {
     std::printf("selected: none (no object can be grasped from the default mounting)\n");
   }
-  const SceneTiming& tm = scene.timing;
+  const PipelineTiming& tm = pipeline.timing();
   std::printf("time (ms, single-threaded): render %.1f | support plane %.1f, clusters %.1f, features %.1f, classify %.2f, "
-              "fit %.1f, grasps %.1f | scene and grasps %.1f\n",
-              render_ms, tm.support_plane, tm.clusters, tm.features, tm.classify, tm.fit, plan.ms, tm.total + plan.ms);
+              "fit %.1f, grasps %.1f | the pipeline %.1f\n",
+              render_ms, tm.support_plane, tm.clusters, tm.features, tm.classify, tm.fit, tm.grasps, tm.total);
   if (!o.png.empty()) {
     write_scene_png(o.png, pts, {}, scene, plan.ranked, plan.selected_object, "surfgrasp demo (seed " + std::to_string(o.seed) + ")");
     std::printf("picture: %s\n", o.png.c_str());
