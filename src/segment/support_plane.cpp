@@ -3,9 +3,9 @@
 #include "surfgrasp/segment/support_plane.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <iterator>
-#include <unordered_map>
 
 #include <Eigen/Geometry>
 
@@ -159,63 +159,83 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     const auto cell = [&p](double x) { return static_cast<std::int32_t>(std::clamp(std::floor(x / p.extent_cell), -1e9, 1e9)); };
     return pack(cell(u), cell(v));
   };
-  std::unordered_map<std::uint64_t, std::int32_t> cells;  // cell -> component (-1: unvisited)
+  // The cells as a sorted array (a hash map would allocate a node per cell every frame).
   std::vector<std::uint64_t> keys(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
     keys[k] = cell_key(q.dot(e1), q.dot(e2));
-    cells.try_emplace(keys[k], -1);  // emplace would make (and drop) a node for every point
   }
-  std::vector<std::uint64_t> stack;
+  std::vector<std::uint64_t> cells = keys;
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  const auto cell_index = [&cells](std::uint64_t key) -> std::ptrdiff_t {
+    const auto it = std::lower_bound(cells.begin(), cells.end(), key);
+    return it != cells.end() && *it == key ? it - cells.begin() : -1;
+  };
+  std::vector<std::int32_t> component(cells.size(), -1);
+  std::vector<std::ptrdiff_t> stack;
   std::int32_t components = 0;
-  for (auto& [key, comp] : cells) {
-    if (comp >= 0) continue;
-    comp = components;
-    stack.assign(1, key);
+  for (std::size_t c0 = 0; c0 < cells.size(); ++c0) {
+    if (component[c0] >= 0) continue;
+    component[c0] = components;
+    stack.assign(1, static_cast<std::ptrdiff_t>(c0));
     while (!stack.empty()) {
-      const std::uint64_t c = stack.back();
+      const std::uint64_t c = cells[static_cast<std::size_t>(stack.back())];
       stack.pop_back();
       const auto cu = static_cast<std::int32_t>(std::uint32_t(c >> 32));
       const auto cv = static_cast<std::int32_t>(std::uint32_t(c & 0xffffffffULL));
       for (int du = -1; du <= 1; ++du)
         for (int dv = -1; dv <= 1; ++dv) {
-          const std::uint64_t nk = pack(cu + du, cv + dv);
-          const auto it = cells.find(nk);
-          if (it != cells.end() && it->second < 0) {
-            it->second = components;
-            stack.push_back(nk);
+          const std::ptrdiff_t j = cell_index(pack(cu + du, cv + dv));
+          if (j >= 0 && component[static_cast<std::size_t>(j)] < 0) {
+            component[static_cast<std::size_t>(j)] = components;
+            stack.push_back(j);
           }
         }
     }
     ++components;
   }
   std::vector<Index> count(static_cast<std::size_t>(components), 0);
-  for (const std::uint64_t k : keys) ++count[static_cast<std::size_t>(cells[k])];
+  std::vector<std::int32_t> of_inlier(out.inliers.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    of_inlier[k] = component[static_cast<std::size_t>(cell_index(keys[k]))];
+    ++count[static_cast<std::size_t>(of_inlier[k])];
+  }
   const auto main_patch = static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
-  // The hull of the patch from the extreme points of each 1 mm row along e2 (within 1 mm of the
-  // hull of all its points, at a fraction of the cost).
+  // The hull of the patch from the extreme points of each row along e2 (1 mm rows, coarser only
+  // for a patch over 8 m long: within a row's height of the hull of all its points, at a fraction
+  // of the cost).
   std::vector<Index> patch;
-  std::unordered_map<std::int64_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
+  patch.reserve(static_cast<std::size_t>(count[static_cast<std::size_t>(main_patch)]));
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
-    if (cells[keys[k]] != main_patch) continue;
+    if (of_inlier[k] != main_patch) continue;
     patch.push_back(out.inliers[k]);
-    const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
+    const double y = points.col(out.inliers[k]).template cast<double>().dot(e2);
+    lo = std::min(lo, y);
+    hi = std::max(hi, y);
+  }
+  constexpr std::size_t kMaxRows = 8192;
+  const double row_height = std::max(0.001, (hi - lo) / double(kMaxRows - 2));
+  lo = std::floor(lo / row_height) * row_height;  // rows on a fixed grid: 1 mm rows as they always were
+  const std::size_t n_rows = std::min(kMaxRows, static_cast<std::size_t>((hi - lo) / row_height) + 1);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows(
+      n_rows, {Eigen::Vector2d(inf, 0.0), Eigen::Vector2d(-inf, 0.0)});  // leftmost, rightmost
+  for (const Index i : patch) {
+    const Eigen::Vector3d q = points.col(i).template cast<double>();
     const Eigen::Vector2d f2(q.dot(e1), q.dot(e2));
-    const auto row = static_cast<std::int64_t>(std::floor(std::clamp(f2.y(), -1e6, 1e6) / 0.001));
-    const auto it = rows.find(row);
-    if (it == rows.end()) {
-      rows.emplace(row, std::make_pair(f2, f2));
-    } else {
-      if (f2.x() < it->second.first.x()) it->second.first = f2;
-      if (f2.x() > it->second.second.x()) it->second.second = f2;
-    }
+    const std::size_t r = std::min(n_rows - 1, static_cast<std::size_t>((f2.y() - lo) / row_height));
+    if (f2.x() < rows[r].first.x()) rows[r].first = f2;
+    if (f2.x() > rows[r].second.x()) rows[r].second = f2;
   }
   out.inliers.swap(patch);
   std::vector<Eigen::Vector2d> flat;
   flat.reserve(2 * rows.size());
   for (const auto& r : rows) {
-    flat.push_back(r.second.first);
-    flat.push_back(r.second.second);
+    if (!(r.first.x() <= r.second.x())) continue;  // an empty row
+    flat.push_back(r.first);
+    flat.push_back(r.second);
   }
   const std::vector<Eigen::Vector2d> hull = geometry_internal::convex_hull(std::move(flat));
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
