@@ -41,11 +41,21 @@ struct BoxParams {
   Eigen::Matrix<double, 6, 1> p;  // yaw, s1, s2, s3, s4, h
 };
 
-double quantile(std::vector<double> v, double q) {
+std::size_t quantile_rank(std::size_t n, double q) {
+  return static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * double(n - 1) + 0.5);
+}
+
+// The q-quantile of v, reordering v (no copy).
+double quantile(std::vector<double>& v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * double(v.size() - 1) + 0.5);
+  const std::size_t k = quantile_rank(v.size(), q);
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
+}
+
+// The same of sorted values.
+double sorted_quantile(const std::vector<double>& v, double q) {
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : v[quantile_rank(v.size(), q)];
 }
 
 // The extreme of sorted values that has `support` more values within `gap` of it: the edge of
@@ -206,6 +216,9 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
       Y[k] = -U[k] * s + V[k] * c;
     }
     std::vector<double> Xd, Yd, Zd;
+    Xd.reserve(m);
+    Yd.reserve(m);
+    Zd.reserve(m);
     for (std::size_t k = 0; k < m; ++k)
       if (dense[k]) {
         Xd.push_back(X[k]);
@@ -225,7 +238,7 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
     const auto extreme = [&](std::vector<double>& v, bool upper) {
       std::sort(v.begin(), v.end());
       const double e = edge(v, upper);
-      const double q = quantile(v, upper ? 1.0 - prm.trim : prm.trim);
+      const double q = sorted_quantile(v, upper ? 1.0 - prm.trim : prm.trim);
       return upper ? std::min(e, q) : std::max(e, q);
     };
     b.p << yaw, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
@@ -239,6 +252,7 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   // 3. LM on the inliers; faces with too few points of their own are frozen.
   std::array<bool, 5> frozen{};
   std::vector<Index> inl;  // positions into idx
+  std::array<std::vector<double>, 4> along, up;  // per side face: its points along it and up, kept between calls
   // A side face counts as seen when enough inliers lie on it (in dense cells, their normals, when
   // given, agreeing with its outward normal within 45 deg): min_face_points and 15 % of the best
   // seen side's, covering at least a quarter of its length and of the height. The strip of another
@@ -246,7 +260,10 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   // footprint position, which the top face's edge gives as well.
   const auto select = [&]() {
     inl.clear();
-    std::array<std::vector<double>, 4> along, up;
+    for (std::size_t j = 0; j < 4; ++j) {
+      along[j].clear();
+      up[j].clear();
+    }
     Index top = 0;
     const double c = std::cos(b.p(0)), s = std::sin(b.p(0));
     const std::array<Eigen::Vector2d, 4> outward = {Eigen::Vector2d(c, s), Eigen::Vector2d(-c, -s),

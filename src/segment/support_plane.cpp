@@ -62,6 +62,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   }
   const Eigen::Vector3d up = p.up.normalized();
   std::vector<Index> remaining;
+  remaining.reserve(static_cast<std::size_t>(points.cols()));
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i))) remaining.push_back(i);
   if (static_cast<Index>(remaining.size()) < p.min_inliers) {
@@ -79,6 +80,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     // Hypotheses scored on an evenly strided subset; inliers and refinement on every point.
     std::vector<Index> subset;
     const std::size_t stride = std::max<std::size_t>(1, remaining.size() / static_cast<std::size_t>(p.ransac_subset));
+    subset.reserve(remaining.size() / stride + 1);
     for (std::size_t i = 0; i < remaining.size(); i += stride) subset.push_back(remaining[i]);
     RansacParams rp = p.ransac;
     rp.seed = p.ransac.seed + static_cast<std::uint64_t>(k);
@@ -99,6 +101,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     Plane m;
     if (msac(plugin, Span<const Index>(subset), rp, m).status != Status::ok) break;
     Found f{m, {}, 0.0};
+    f.inliers.reserve(remaining.size());
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
     // Least squares over a band truncated at the threshold is pulled towards the hypothesis that
@@ -126,6 +129,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     f.rms = std::sqrt(ss / double(f.inliers.size()));
     // Remove the plane's inliers and go on to the next plane.
     std::vector<Index> rest;
+    rest.reserve(remaining.size() - f.inliers.size());
     std::set_difference(remaining.begin(), remaining.end(), f.inliers.begin(), f.inliers.end(), std::back_inserter(rest));
     remaining.swap(rest);
     if (f.plane.normal.dot(up) >= std::cos(p.max_tilt)) found.push_back(std::move(f));
