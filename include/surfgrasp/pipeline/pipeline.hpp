@@ -37,7 +37,8 @@ template <class Scalar>
 class Pipeline {
  public:
   /// The arm is copied; `params` are checked by the first process().
-  explicit Pipeline(const SerialChain& arm, const PipelineParams& params = {}) : arm_(arm), params_(params) {}
+  explicit Pipeline(const SerialChain& arm) : arm_(arm) {}
+  Pipeline(const SerialChain& arm, const PipelineParams& params) : arm_(arm), params_(params) {}
 
   /// Run the chain on one frame: `points` organized as width x height (the image-grid paths), or
   /// width = height = 0 for an unorganized cloud.

@@ -13,6 +13,8 @@
 //   frames   stop after this many frames (0: never), for timeout tests
 //   depth    0: the device has no depth sensor    color   1: it also has an RGB888 colour sensor
 //   seed     the scene's seed (5)
+//   pad      bytes of padding at the end of every row (a stride wider than the image)
+//   lie      1: frames claim one column less than the mode (a misbehaving driver)
 
 #include <cmath>
 #include <cstdint>
@@ -32,6 +34,8 @@ struct DeviceSpec {
   long frames = 0;
   bool depth = true, color = false;
   unsigned long long seed = 5;
+  int pad = 0;
+  bool lie = false;
 };
 
 /// Parse a URI; false when it is not one of ours or a value is malformed.
@@ -62,11 +66,13 @@ inline bool parse_uri(const char* uri, DeviceSpec& spec) {
     else if (key == "depth") spec.depth = x != 0;
     else if (key == "color") spec.color = x != 0;
     else if (key == "seed") spec.seed = static_cast<unsigned long long>(x);
+    else if (key == "pad") spec.pad = static_cast<int>(x);
+    else if (key == "lie") spec.lie = x != 0;
     else return false;
     at = amp + 1;
   }
   return spec.width > 0 && spec.height > 0 && spec.width <= 4096 && spec.height <= 4096 && spec.fps > 0 &&
-         spec.fps <= 10000;
+         spec.fps <= 10000 && spec.pad <= 4096;
 }
 
 /// The pattern source's depth (mm) at column u, row v of frame k: 0.6-2.1 m, a gap of no returns

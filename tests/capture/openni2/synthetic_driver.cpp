@@ -83,7 +83,7 @@ class SyntheticStream : public StreamBase {
     if (producer_.joinable()) producer_.join();
   }
 
-  int getRequiredFrameSize() override { return mode_.resolutionX * mode_.resolutionY * bytes_per_pixel(); }
+  int getRequiredFrameSize() override { return stride() * mode_.resolutionY; }
 
   OniBool isPropertySupported(int id) override {
     switch (id) {
@@ -117,7 +117,7 @@ class SyntheticStream : public StreamBase {
         return put(data, size, c);
       }
       case ONI_STREAM_PROPERTY_STRIDE:
-        return put(data, size, int(mode_.resolutionX * bytes_per_pixel()));
+        return put(data, size, stride());
       case ONI_STREAM_PROPERTY_MAX_VALUE:
         return put(data, size, int(mode_.pixelFormat == ONI_PIXEL_FORMAT_DEPTH_100_UM ? 65535 : 10000));
       case ONI_STREAM_PROPERTY_MIN_VALUE:
@@ -148,23 +148,26 @@ class SyntheticStream : public StreamBase {
 
  private:
   int bytes_per_pixel() const { return type_ == ONI_SENSOR_DEPTH ? 2 : 3; }
+  int stride() const { return mode_.resolutionX * bytes_per_pixel() + spec_.pad; }
 
   void fill(OniFrame& f, long k) const {
     const int w = mode_.resolutionX, h = mode_.resolutionY;
-    if (type_ == ONI_SENSOR_DEPTH) {
-      auto* d = static_cast<std::uint16_t*>(f.data);
-      const int scale = mode_.pixelFormat == ONI_PIXEL_FORMAT_DEPTH_100_UM ? 10 : 1;
-      if (spec_.source == "scene") {
-        const std::vector<std::uint16_t>& img = (*scene_)[static_cast<std::size_t>(k) % scene_->size()];
-        for (int i = 0; i < w * h; ++i) d[i] = static_cast<std::uint16_t>(std::min(65535, img[static_cast<std::size_t>(i)] * scale));
+    auto* bytes = static_cast<std::uint8_t*>(f.data);
+    std::memset(bytes, 0xAB, static_cast<std::size_t>(stride()) * static_cast<std::size_t>(h));  // the padding shows
+    for (int v = 0; v < h; ++v) {
+      std::uint8_t* row = bytes + static_cast<std::size_t>(v) * static_cast<std::size_t>(stride());
+      if (type_ == ONI_SENSOR_DEPTH) {
+        const int scale = mode_.pixelFormat == ONI_PIXEL_FORMAT_DEPTH_100_UM ? 10 : 1;
+        for (int u = 0; u < w; ++u) {
+          const int mm = spec_.source == "scene"
+                             ? (*scene_)[static_cast<std::size_t>(k) % scene_->size()][static_cast<std::size_t>(u + v * w)]
+                             : syn::pattern_depth_mm(u, v, k);
+          const auto d = static_cast<std::uint16_t>(std::min(65535, mm * scale));
+          std::memcpy(row + 2 * u, &d, 2);
+        }
       } else {
-        for (int v = 0; v < h; ++v)
-          for (int u = 0; u < w; ++u) d[u + v * w] = static_cast<std::uint16_t>(std::min(65535, syn::pattern_depth_mm(u, v, k) * scale));
+        for (int u = 0; u < w; ++u) syn::pattern_rgb(u, v, k, row + 3 * u);
       }
-    } else {
-      auto* rgb = static_cast<std::uint8_t*>(f.data);
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u) syn::pattern_rgb(u, v, k, rgb + 3 * (u + v * w));
     }
   }
 
@@ -187,11 +190,11 @@ class SyntheticStream : public StreamBase {
       f->timestamp = syn::timestamp_us(k, spec_.fps);
       f->frameIndex = static_cast<int>(k);
       f->videoMode = mode_;
-      f->width = mode_.resolutionX;
+      f->width = mode_.resolutionX - (spec_.lie ? 1 : 0);
       f->height = mode_.resolutionY;
       f->croppingEnabled = FALSE;
       f->cropOriginX = f->cropOriginY = 0;
-      f->stride = mode_.resolutionX * bytes_per_pixel();
+      f->stride = stride();
       raiseNewFrame(f);
       getServices().releaseFrame(f);
     }

@@ -265,6 +265,44 @@ TEST_CASE("openni2: what is missing or refused is a status with a reason", "[ope
   }
 }
 
+TEST_CASE("openni2: rows with padding are copied row by row", "[openni2]") {
+  require_private_driver_folder();
+  OpenNI2Camera cam;
+  OpenNI2Options o = synthetic("fps=100&w=320&h=240&pad=6&color=1");
+  o.width = 320;
+  o.height = 240;
+  o.fps = 100;
+  o.color = true;
+  REQUIRE(cam.open(o) == CaptureStatus::ok);
+  CaptureFrame f;
+  REQUIRE(cam.read(f) == CaptureStatus::ok);
+  check_pattern_frame(f, cam.intrinsics(), 1e-3, 1);
+  REQUIRE(f.rgb.size() == 3u * 320u * 240u);
+  const long k = static_cast<long>(f.color_timestamp_us * 100 / 1000000);
+  Index wrong = 0;
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      std::uint8_t rgb[3];
+      syn::pattern_rgb(u, v, k, rgb);
+      const std::uint8_t* got = f.rgb.data() + 3 * (u + v * 320);
+      wrong += got[0] != rgb[0] || got[1] != rgb[1] || got[2] != rgb[2];
+    }
+  CHECK(wrong == 0);
+}
+
+TEST_CASE("openni2: a frame of another size than the mode is a stream error", "[openni2]") {
+  require_private_driver_folder();
+  OpenNI2Camera cam;
+  OpenNI2Options o = synthetic("fps=100&lie=1");
+  o.fps = 100;
+  REQUIRE(cam.open(o) == CaptureStatus::ok);
+  CaptureFrame f;
+  CHECK(cam.read(f) == CaptureStatus::stream_error);
+  CHECK(cam.last_error().find("not of the stream's size") != std::string::npos);
+  CHECK(cam.read(f) == CaptureStatus::stream_error);  // and again, without a crash
+  CHECK(cam.is_open());
+}
+
 TEST_CASE("openni2: a moved camera keeps streaming and the moved-from one is closed", "[openni2]") {
   require_private_driver_folder();
   OpenNI2Camera a;
