@@ -72,7 +72,7 @@ add_library(surfgrasp STATIC
   src/grasp/candidates.cpp
   src/grasp/ranking.cpp
   src/grasp/planner.cpp
-  src/pipeline/pipeline.cpp
+  src/pipeline.cpp
   src/capture/depth_image.cpp
   src/grasp/intent.cpp
   src/classify/model_io.cpp

@@ -17,7 +17,7 @@
 #include <string>
 
 #include "surfgrasp/io/cloud.hpp"
-#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include <surfgrasp/capture/openni2.hpp>
-#include <surfgrasp/pipeline/pipeline.hpp>
+#include <surfgrasp/pipeline.hpp>
 
 using namespace surfgrasp;
 using Clock = std::chrono::steady_clock;

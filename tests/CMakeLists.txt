@@ -38,7 +38,7 @@ surfgrasp_add_test(test_mlp classify/test_mlp.cpp)
 surfgrasp_add_test(test_fit fit/test_primitives.cpp fit/test_box.cpp)
 surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
-surfgrasp_add_test(test_pipeline pipeline/test_pipeline.cpp)
+surfgrasp_add_test(test_pipeline test_pipeline.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 
 # The OpenNI2 adapter, end to end through OpenNI2 with a synthetic driver (where OpenNI2 is found).

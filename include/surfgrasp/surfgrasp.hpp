@@ -37,7 +37,7 @@
 #include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/grasp/planner.hpp"
-#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/capture/depth_image.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/scenes.hpp"

@@ -12,7 +12,7 @@
 
 #include "commands.hpp"
 #include "scene_picture.hpp"
-#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 #include "util.hpp"
 

@@ -8,7 +8,7 @@
 
 #include "support/catch.hpp"
 #include "support/shared_data.hpp"
-#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;

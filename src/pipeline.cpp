@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
-#include "surfgrasp/pipeline/pipeline.hpp"
+#include "surfgrasp/pipeline.hpp"
 
 #include <chrono>
 
