@@ -17,6 +17,22 @@ option(SURFGRASP_TEST_WITH_PCL "Build the PCL parity tests (needs libpcl-dev)" O
 option(SURFGRASP_BENCH_WITH_PCL "Build bench/vs_pcl (needs libpcl-dev)" OFF)
 option(SURFGRASP_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
 option(SURFGRASP_WITH_OPENNI2 "Build the OpenNI2 capture adapter where libopenni2-dev is found" ON)
+option(SURFGRASP_FIRMWARE
+       "Firmware profile: the core and its tests with -fno-exceptions -fno-rtti, float only, the native kd-tree" OFF)
+
+if(SURFGRASP_FIRMWARE)
+  # The onboard-computer profile: nothing that needs exceptions or RTTI is built (the CLI, the
+  # benches and examples, the OpenNI2 adapter, the fuzzers); nanoflann is replaced by the native
+  # tree; the compiled stages exist for float alone.
+  add_compile_options(-fno-exceptions -fno-rtti)
+  foreach(opt SURFGRASP_BUILD_CLI SURFGRASP_BUILD_BENCH SURFGRASP_BUILD_EXAMPLES SURFGRASP_WITH_OPENNI2
+              SURFGRASP_BUILD_FUZZERS SURFGRASP_TEST_WITH_PCL SURFGRASP_BENCH_WITH_PCL)
+    if(${opt})
+      message(STATUS "surfgrasp: ${opt} is off in the firmware profile")
+      set(${opt} OFF)
+    endif()
+  endforeach()
+endif()
 
 if(SURFGRASP_SANITIZE)
   # Applied to every target of this project (not exported): the sanitizer preset.
@@ -31,7 +47,9 @@ if(SURFGRASP_BUILD_FUZZERS)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(nanoflann REQUIRED)
+if(NOT SURFGRASP_FIRMWARE)
+  find_package(nanoflann REQUIRED)
+endif()
 # PCD binary_compressed: Debian's liblzf (a private dependency of the compiled library).
 find_package(liblzf CONFIG REQUIRED)
 
@@ -44,7 +62,16 @@ target_include_directories(surfgrasp_headers INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(surfgrasp_headers INTERFACE cxx_std_17)
-target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+# The same numbers on every machine: no fused multiply-add contraction (GCC contracts by default
+# where the target has FMA, aarch64 among them; then RANSAC takes other paths than on x86-64).
+target_compile_options(surfgrasp_headers INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+if(SURFGRASP_FIRMWARE)
+  # Every user of the firmware build sees the same profile (the kd-tree's layout depends on it).
+  target_compile_definitions(surfgrasp_headers INTERFACE SURFGRASP_FIRMWARE=1)
+  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen)
+else()
+  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+endif()
 
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp @ONLY)
 
@@ -145,6 +172,15 @@ if(SURFGRASP_INSTALL)
     # The optional component: find_package(surfgrasp COMPONENTS openni2).
     install(TARGETS surfgrasp_openni2 EXPORT surfgraspOpenNI2Targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
     install(EXPORT surfgraspOpenNI2Targets NAMESPACE surfgrasp:: DESTINATION ${SURFGRASP_CMAKE_DIR})
+  endif()
+  if(SURFGRASP_FIRMWARE)
+    set(SURFGRASP_FIRMWARE_BOOL TRUE)
+    set(SURFGRASP_PC_REQUIRES_NANOFLANN "")
+    set(SURFGRASP_PC_CFLAGS "-DSURFGRASP_FIRMWARE=1")
+  else()
+    set(SURFGRASP_FIRMWARE_BOOL FALSE)
+    set(SURFGRASP_PC_REQUIRES_NANOFLANN "nanoflann")
+    set(SURFGRASP_PC_CFLAGS "")
   endif()
   configure_package_config_file(cmake/surfgraspConfig.cmake.in
     ${PROJECT_BINARY_DIR}/surfgraspConfig.cmake INSTALL_DESTINATION ${SURFGRASP_CMAKE_DIR})

@@ -20,10 +20,14 @@ constexpr Index kNormalK = 30;
 struct Fixture {
   Matrix3Xf pts;
   KdTree<float> tree;
+  KdTree<float> native;  // the same points in surfgrasp's own tree
   Neighborhoods<float> knn, ball;
   Normals<float> normals;
   explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
     (void)tree.build(make_point_span(pts));
+    KdTreeParams p;
+    p.backend = KdTreeBackend::native;
+    (void)native.build(make_point_span(pts), p);
     (void)tree.knn_all(make_point_span(pts), kNormalK, knn);
     (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball, false);
     normals = estimate_normals(make_point_span(pts), knn);
@@ -32,27 +36,33 @@ struct Fixture {
 
 Fixture& fixture(Index n) { return bench::cached_fixture<Fixture>(n); }
 
-void BM_kdtree_build(benchmark::State& st) {
+const KdTree<float>& tree_of(Fixture& f, KdTreeBackend b) {
+  return b == KdTreeBackend::native ? f.native : f.tree;
+}
+
+void BM_kdtree_build(benchmark::State& st, KdTreeBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
+  KdTreeParams p;
+  p.backend = b;
   for (auto _ : st) {
     KdTree<float> t;
-    benchmark::DoNotOptimize(t.build(make_point_span(f.pts)));
+    benchmark::DoNotOptimize(t.build(make_point_span(f.pts), p));
   }
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
-void BM_knn_all(benchmark::State& st) {
+void BM_knn_all(benchmark::State& st, KdTreeBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Neighborhoods<float> nb;
-  for (auto _ : st) benchmark::DoNotOptimize(f.tree.knn_all(make_point_span(f.pts), kNormalK, nb));
+  for (auto _ : st) benchmark::DoNotOptimize(tree_of(f, b).knn_all(make_point_span(f.pts), kNormalK, nb));
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
-void BM_radius_all(benchmark::State& st) {
+void BM_radius_all(benchmark::State& st, KdTreeBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Neighborhoods<float> nb;
   for (auto _ : st)
-    benchmark::DoNotOptimize(f.tree.radius_all(make_point_span(f.pts), kRadius, 4096, nb, false));
+    benchmark::DoNotOptimize(tree_of(f, b).radius_all(make_point_span(f.pts), kRadius, 4096, nb, false));
   st.counters["neighbours/pt"] = static_cast<double>(nb.total()) / static_cast<double>(st.range(0));
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
@@ -98,9 +108,12 @@ void BM_principal_curvatures(benchmark::State& st) {
 }
 
 #define SURFGRASP_SIZES ->Arg(10000)->Arg(30000)->Arg(100000)->Arg(300000)->Unit(benchmark::kMillisecond)
-BENCHMARK(BM_kdtree_build) SURFGRASP_SIZES;
-BENCHMARK(BM_knn_all) SURFGRASP_SIZES;
-BENCHMARK(BM_radius_all) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_kdtree_build, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_kdtree_build, native, KdTreeBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
 BENCHMARK(BM_normals) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;

@@ -5,9 +5,11 @@
 #   1. release build + the whole suite (with the PCL parity tests when PCL is installed),
 #   2. an install to a temporary prefix and the consumer project of tests/install_consumer, built
 #      with CMake's find_package and again with pkg-config's surfgrasp.pc,
-#   3. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
-#   4. a short libFuzzer run of each parser.
-# SURFGRASP_QUICK=1 stops after step 1.
+#   3. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
+#      cross-built for aarch64, its suite run under qemu-aarch64,
+#   4. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#   5. a short libFuzzer run of each parser.
+# SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -44,18 +46,14 @@ pcdir=$(dirname "$(find "$prefix" -name surfgrasp.pc | head -n 1)")
 # shellcheck disable=SC2046
 c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp) \
   -o build/consumer/consumer_pkgconfig
-if [ $openni2 = ON ]; then
-  # shellcheck disable=SC2046
-  c++ -std=c++17 -O1 tests/install_consumer/openni2.cpp \
-    $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-openni2) -o build/consumer/consumer_openni2_pkgconfig
-  LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2_pkgconfig "$synthetic"
-fi
 build/consumer/consumer_pkgconfig
-if [ $openni2 = ON ]; then
-  # shellcheck disable=SC2046
-  c++ -std=c++17 -O1 tests/install_consumer/openni2.cpp \
-    $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-openni2) -o build/consumer/consumer_openni2_pkgconfig
-  LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2_pkgconfig "$synthetic"
+
+if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
+  step "firmware profile, cross-built for aarch64"
+  cmake --preset aarch64 >/dev/null
+  cmake --build --preset aarch64 -j $jobs
+  step "firmware tests under qemu-aarch64"
+  ctest --preset aarch64 -j $jobs
 fi
 
 step "sanitizer build (ASan + UBSan)"

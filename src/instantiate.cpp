@@ -30,7 +30,9 @@ namespace surfgrasp {
                               VoxelLabelParams<S>, Descriptor&);
 
 SURFGRASP_INSTANTIATE(float)
+#if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE(double)
+#endif
 
 #undef SURFGRASP_INSTANTIATE
 #undef SURFGRASP_INSTANTIATE_FOR_SOURCE

@@ -41,6 +41,8 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
 }
 
 template class Pipeline<float>;
+#if SURFGRASP_WITH_DOUBLE
 template class Pipeline<double>;
+#endif
 
 }  // namespace surfgrasp

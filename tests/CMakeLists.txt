@@ -6,6 +6,11 @@ if(NOT Catch2_FOUND)
 endif()
 include(Catch)
 
+if(SURFGRASP_FIRMWARE)
+  # Catch2 without exceptions: a failed REQUIRE ends the test executable (it cannot unwind).
+  add_compile_definitions(CATCH_CONFIG_DISABLE_EXCEPTIONS)
+endif()
+
 # The shared Catch2 main, compiled once.
 add_library(surfgrasp_test_main OBJECT support/catch_main.cpp)
 target_link_libraries(surfgrasp_test_main PUBLIC Catch2::Catch2)
@@ -41,6 +46,14 @@ surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_pipeline test_pipeline.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 
+if(SURFGRASP_FIRMWARE)
+  # What the profile promises, read off the compiled library: no throw, catch or unwinding
+  # personality, no RTTI, no iostreams, no nanoflann.
+  add_test(NAME firmware:library_symbols COMMAND ${CMAKE_NM} -C $<TARGET_FILE:surfgrasp>)
+  set_tests_properties(firmware:library_symbols PROPERTIES
+    FAIL_REGULAR_EXPRESSION "__cxa_throw|__cxa_begin_catch|__gxx_personality|typeinfo for|std::basic_(i|o|io|if|of)stream|std::ios_base::Init|nanoflann")
+endif()
+
 # The OpenNI2 adapter, end to end through OpenNI2 with a synthetic driver (where OpenNI2 is found).
 if(TARGET surfgrasp_openni2)
   add_subdirectory(capture/openni2)
@@ -49,7 +62,9 @@ else()
 endif()
 
 # Orocos KDL as a peer of the arm kinematics, where liborocos-kdl-dev is installed.
-find_package(orocos_kdl QUIET)
+if(NOT SURFGRASP_FIRMWARE)
+  find_package(orocos_kdl QUIET)
+endif()
 if(orocos_kdl_FOUND)
   surfgrasp_add_test(test_kdl_parity grasp/test_kdl_parity.cpp)
   target_include_directories(test_kdl_parity SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})

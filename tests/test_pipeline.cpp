@@ -81,6 +81,7 @@ TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
   CHECK(p.frames() == 3);
 }
 
+#if SURFGRASP_WITH_DOUBLE  // the firmware profile is float only
 TEST_CASE("pipeline: float and double agree", "[pipeline]") {
   const SimFrame f = sim_frame(3);
   const Matrix3Xd pd = f.points.cast<double>();
@@ -96,6 +97,7 @@ TEST_CASE("pipeline: float and double agree", "[pipeline]") {
     if (x.fit_status == Status::ok && y.fit_status == Status::ok) CHECK((x.pose.center - y.pose.center).norm() < 2e-3);
   }
 }
+#endif
 
 TEST_CASE("pipeline: scene only", "[pipeline]") {
   const SimFrame f = sim_frame(5);

@@ -114,7 +114,9 @@ Index register_depth_to_color(PointSpan<Scalar> points, const Eigen::Isometry3d&
   template Index register_depth_to_color<S>(PointSpan<S>, const Eigen::Isometry3d&, const CameraIntrinsics&, Span<Index>, \
                                             Span<float>);
 SURFGRASP_INSTANTIATE_DEPTH(float)
+#if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_DEPTH(double)
+#endif
 #undef SURFGRASP_INSTANTIATE_DEPTH
 
 }  // namespace surfgrasp

@@ -2,12 +2,12 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "surfgrasp/classify/model_io.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <cstring>
 
 namespace surfgrasp {
 namespace {
@@ -114,19 +114,23 @@ struct Parser {
   }
 };
 
+// stdio, not iostreams: the core has no <iostream> family (STYLE.md, the firmware profile).
 bool read_file(const std::string& path, std::string& out, std::string& why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = "cannot open";
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) {
+    why = std::string("cannot open (") + std::strerror(errno) + ")";
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) {
+  out.clear();
+  char buf[4096];
+  std::size_t got = 0;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, got);
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) {
     why = "read error";
     return false;
   }
-  out = ss.str();
   return true;
 }
 
@@ -240,11 +244,12 @@ std::string format_model(const MlpModel& m) {
 }
 
 ModelResult save_model(const std::string& path, const MlpModel& m) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return ModelResult{false, path + ": cannot open for writing"};
-  out << format_model(m);
-  out.close();
-  if (!out) return ModelResult{false, path + ": write error"};
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return ModelResult{false, path + ": cannot open for writing (" + std::strerror(errno) + ")"};
+  const std::string text = format_model(m);
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed) return ModelResult{false, path + ": write error"};
   return ModelResult{};
 }
 

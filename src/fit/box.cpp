@@ -406,7 +406,9 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen:
   template BoxFit fit_box<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const BoxFitParams&, \
                              std::uint64_t);
 SURFGRASP_INSTANTIATE_BOX(float)
+#if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_BOX(double)
+#endif
 #undef SURFGRASP_INSTANTIATE_BOX
 
 }  // namespace surfgrasp

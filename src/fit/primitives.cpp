@@ -212,8 +212,10 @@ bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Pl
 
 template bool least_squares_plane<float>(PointSpan<float>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
                                          Eigen::Matrix3d&, Eigen::Vector3d*);
+#if SURFGRASP_WITH_DOUBLE
 template bool least_squares_plane<double>(PointSpan<double>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,
                                           Eigen::Matrix3d&, Eigen::Vector3d*);
+#endif
 
 template <class Scalar>
 bool algebraic_sphere(PointSpan<Scalar> pts, const std::vector<Index>& in, Sphere& s) {
@@ -242,7 +244,9 @@ bool algebraic_sphere(PointSpan<Scalar> pts, const std::vector<Index>& in, Spher
 }
 
 template bool algebraic_sphere<float>(PointSpan<float>, const std::vector<Index>&, Sphere&);
+#if SURFGRASP_WITH_DOUBLE
 template bool algebraic_sphere<double>(PointSpan<double>, const std::vector<Index>&, Sphere&);
+#endif
 
 double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) { return sphere_residual_inline(s, p, J); }
 
@@ -430,7 +434,7 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   }
   lm(out.inliers);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
-  // gap: more than 2 cm, or 20 times the median spacing, without an inlier).
+  // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
   std::vector<double> along(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k)
     along[k] = (points.col(out.inliers[k]).template cast<double>() - out.model.point).dot(out.model.axis);
@@ -449,7 +453,10 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
       begin = k;
     }
   }
-  const double lo = along[best_begin], hi = along[best_end - 1];
+  // Stray points of the infinite surface (clutter within the threshold of it) can continue the
+  // run past the ends a few at a time: the ends are the run's 0.5 % and 99.5 % points.
+  const std::size_t trim = (best_end - best_begin) / 200;
+  const double lo = along[best_begin + trim], hi = along[best_end - 1 - trim];
   out.model.center = out.model.point + 0.5 * (lo + hi) * out.model.axis;
   out.model.point = out.model.center;
   out.model.height = hi - lo;
@@ -478,7 +485,9 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
   template CylinderFit fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&,              \
                                                  const RansacParams&, const RadiusLimits&, double);
 SURFGRASP_INSTANTIATE_FIT(float)
+#if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_FIT(double)
+#endif
 #undef SURFGRASP_INSTANTIATE_FIT
 
 }  // namespace surfgrasp

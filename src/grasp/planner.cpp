@@ -78,6 +78,8 @@ GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const 
 }
 
 template GraspPlan plan_grasps<float>(const SceneResult&, PointSpan<float>, const SerialChain&, const GraspPlanParams&);
+#if SURFGRASP_WITH_DOUBLE
 template GraspPlan plan_grasps<double>(const SceneResult&, PointSpan<double>, const SerialChain&, const GraspPlanParams&);
+#endif
 
 }  // namespace surfgrasp

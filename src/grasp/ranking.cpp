@@ -163,7 +163,9 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
                                                    const Eigen::Isometry3d&, const Plane&, PointSpan<S>,          \
                                                    const KdTree<S>&, const GripperModel&, const RankParams&);
 SURFGRASP_INSTANTIATE_RANK(float)
+#if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_RANK(double)
+#endif
 #undef SURFGRASP_INSTANTIATE_RANK
 
 }  // namespace surfgrasp

@@ -107,9 +107,12 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
                       (lying && std::abs(n.dot(f.model.center) + sp.plane.d - f.model.radius) <
                                     0.01 + 0.2 * f.model.radius);
       }
-      if (f.status != Status::ok || !c.plausible) {
-        // A free fit that cannot rest on the table (a tapered cup's side looks like a tilted
-        // cylinder's): fit a standing one, its axis the table's normal.
+      // A free fit that cannot rest on the table (a tapered cup's side looks like a tilted
+      // cylinder's), or one that stands: fit a standing one, its axis the table's normal. A
+      // cylinder stands on its flat end, so its axis is the normal; the free fit's few degrees
+      // off it come from a bottle's shoulder or a cup's taper (and on such a shape, from the
+      // last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64).
+      if (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle) {
         const CylinderFit standing = fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits);
         if (standing.status == Status::ok) {
           f = standing;

@@ -253,6 +253,8 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
 }
 
 template SupportPlane find_support_plane<float>(PointSpan<float>, const SupportPlaneParams&);
+#if SURFGRASP_WITH_DOUBLE
 template SupportPlane find_support_plane<double>(PointSpan<double>, const SupportPlaneParams&);
+#endif
 
 }  // namespace surfgrasp

@@ -18,7 +18,7 @@
 
 using namespace surfgrasp;
 
-TEMPLATE_TEST_CASE("depth_to_points follows the pinhole formula; no return is NaN", "[capture]", float, double) {
+TEMPLATE_TEST_CASE("depth_to_points follows the pinhole formula; no return is NaN", "[capture]", SURFGRASP_SCALARS) {
   using S = TestType;
   CameraIntrinsics k;
   k.width = 7;
@@ -62,7 +62,9 @@ TEMPLATE_TEST_CASE("depth_to_points follows the pinhole formula; no return is Na
   CHECK(double(pts(2, 20)) == Approx(1.5));
 }
 
-TEST_CASE("depth_to_points reproduces the simulated Kinect's frame from its depth image", "[capture]") {
+TEMPLATE_TEST_CASE("depth_to_points reproduces the simulated Kinect's frame from its depth image", "[capture]",
+                   SURFGRASP_SCALARS) {
+  using S = TestType;
   const std::vector<sim::Shape> shapes = {sim::Shape::sphere(0.1, Eigen::Isometry3d(Eigen::Translation3d(0.05, -0.02, 1.0))),
                                           sim::Shape::plane(4, 4, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 1.6)))};
   sim::KinectNoise noise;
@@ -70,8 +72,8 @@ TEST_CASE("depth_to_points reproduces the simulated Kinect's frame from its dept
   const sim::DepthFrame f = sim::render_depth(shapes, sim::PinholeCamera{}, Eigen::Isometry3d::Identity(), noise, 1);
   std::vector<float> depth(static_cast<std::size_t>(f.width * f.height));
   for (Index i = 0; i < f.width * f.height; ++i) depth[static_cast<std::size_t>(i)] = static_cast<float>(f.points(2, i));
-  Matrix3Xd pts(3, f.width * f.height);
-  const Index n = depth_to_points<double>(Span<const float>(depth), CameraIntrinsics::kinect_v1(), make_mutable_point_span(pts));
+  Matrix3X<S> pts(3, f.width * f.height);
+  const Index n = depth_to_points<S>(Span<const float>(depth), CameraIntrinsics::kinect_v1(), make_mutable_point_span(pts));
   Index finite = 0;
   double worst = 0.0;
   for (Index i = 0; i < pts.cols(); ++i) {
@@ -80,11 +82,11 @@ TEST_CASE("depth_to_points reproduces the simulated Kinect's frame from its dept
       continue;
     }
     ++finite;
-    worst = std::max(worst, (pts.col(i) - f.points.col(i)).norm());
+    worst = std::max(worst, (pts.col(i).template cast<double>() - f.points.col(i)).norm());
   }
   CHECK(n == finite);
   CHECK(finite > 200000);
-  CHECK(worst < 1e-6);  // float depth: a few tenths of a micrometre
+  CHECK(worst < 1e-6);  // float depth (and float points): a few tenths of a micrometre
 }
 
 TEST_CASE("Kinect intrinsics at other resolutions, and from OpenNI's fields of view", "[capture]") {

@@ -157,7 +157,7 @@ TEST_CASE("model file: malformed or mismatched models are rejected with file, li
   MlpModel m;
   const ModelResult missing = load_model("/nonexistent/model.txt", m);
   CHECK_FALSE(missing.ok);
-  CHECK(missing.message == "/nonexistent/model.txt: cannot open");
+  CHECK(missing.message == "/nonexistent/model.txt: cannot open (No such file or directory)");
 }
 
 TEST_CASE("training: deterministic with a seed, learns a separable problem", "[classify][train]") {

@@ -69,7 +69,7 @@ std::size_t allocations_for(Index n_points) {
 }
 }  // namespace
 
-TEMPLATE_TEST_CASE("per-point estimators allocate nothing per point", "[alloc]", float, double) {
+TEMPLATE_TEST_CASE("per-point estimators allocate nothing per point", "[alloc]", SURFGRASP_SCALARS) {
   using S = TestType;
   const std::size_t small = allocations_for<S>(2000);
   const std::size_t large = allocations_for<S>(8000);

@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "support/catch.hpp"
 
+#include "support/shared_data.hpp"
 #include "support/surfaces.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 
@@ -16,172 +17,277 @@ Matrix3X<Scalar> random_cloud(Index n, std::uint64_t seed, double offset = 0.0) 
     for (int k = 0; k < 3; ++k) m(k, i) = static_cast<Scalar>(offset + rng.uniform(-1.0, 1.0));
   return m;
 }
+
+// Every test runs on each backend this build has: the two trees must agree with brute force.
+std::vector<KdTreeBackend> backends() {
+#if SURFGRASP_FIRMWARE
+  return {KdTreeBackend::native};
+#else
+  return {KdTreeBackend::nanoflann, KdTreeBackend::native};
+#endif
+}
+const char* name(KdTreeBackend b) { return b == KdTreeBackend::native ? "native" : "nanoflann"; }
+KdTreeParams on(KdTreeBackend b, Index leaf = 24) {
+  KdTreeParams p;
+  p.leaf_size = leaf;
+  p.backend = b;
+  return p;
+}
 }  // namespace
 
-TEMPLATE_TEST_CASE("kd-tree radius search equals brute force", "[kdtree]", float, double) {
+TEMPLATE_TEST_CASE("kd-tree radius search equals brute force", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  const Matrix3X<S> pts = random_cloud<S>(3000, 7);
-  KdTree<S> tree;
-  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  REQUIRE(tree.size() == 3000);
-  std::vector<Neighbor<S>> buf(4000);
-  sim::Rng rng(11);
-  for (int q = 0; q < 200; ++q) {
-    const Vector3<S> query(S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)));
-    const S r = S(0.25);
-    const auto truth = test::brute_radius<S>(make_point_span(pts), query, r);
-    const Index n = tree.radius(query, r, 4000, buf.data());
-    REQUIRE(n == static_cast<Index>(truth.size()));
-    for (Index i = 0; i < n; ++i) {
-      CHECK(buf[i].index == truth[i].index);
-      CHECK(buf[i].sq_dist == truth[i].sq_dist);
-    }
-    // A cap keeps exactly the nearest `cap` of them.
-    const Index cap = 5;
-    const Index m = tree.radius(query, r, cap, buf.data());
-    REQUIRE(m == std::min<Index>(cap, static_cast<Index>(truth.size())));
-    for (Index i = 0; i < m; ++i) CHECK(buf[i].index == truth[i].index);
-  }
-}
-
-TEMPLATE_TEST_CASE("kd-tree knn equals brute force, far from the origin too", "[kdtree]", float,
-                   double) {
-  using S = TestType;
-  for (double offset : {0.0, 1000.0}) {
-    const Matrix3X<S> pts = random_cloud<S>(2000, 3, offset);
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    const Matrix3X<S> pts = random_cloud<S>(3000, 7);
     KdTree<S> tree;
-    REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-    std::vector<Neighbor<S>> buf(16);
-    for (Index q = 0; q < 100; ++q) {
-      const Vector3<S> query = pts.col(q * 7);
-      const auto all = test::brute_radius<S>(make_point_span(pts), query,
-                                             std::numeric_limits<S>::infinity());
-      const Index n = tree.knn(query, 16, buf.data());
-      REQUIRE(n == 16);
-      CHECK(buf[0].index == q * 7);  // the query itself, at distance 0
-      for (Index i = 0; i < n; ++i) CHECK(buf[i].sq_dist == all[static_cast<std::size_t>(i)].sq_dist);
+    REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
+    REQUIRE(tree.size() == 3000);
+    std::vector<Neighbor<S>> buf(4000);
+    sim::Rng rng(11);
+    for (int q = 0; q < 200; ++q) {
+      const Vector3<S> query(S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)));
+      const S r = S(0.25);
+      const auto truth = test::brute_radius<S>(make_point_span(pts), query, r);
+      const Index n = tree.radius(query, r, 4000, buf.data());
+      REQUIRE(n == static_cast<Index>(truth.size()));
+      for (Index i = 0; i < n; ++i) {
+        CHECK(buf[i].index == truth[i].index);
+        CHECK(buf[i].sq_dist == truth[i].sq_dist);
+      }
+      // A cap keeps exactly the nearest `cap` of them.
+      const Index cap = 5;
+      const Index m = tree.radius(query, r, cap, buf.data());
+      REQUIRE(m == std::min<Index>(cap, static_cast<Index>(truth.size())));
+      for (Index i = 0; i < m; ++i) CHECK(buf[i].index == truth[i].index);
     }
   }
 }
 
-TEMPLATE_TEST_CASE("kd-tree skips NaN points and NaN queries", "[kdtree]", float, double) {
+TEMPLATE_TEST_CASE("kd-tree knn equals brute force, far from the origin too", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  Matrix3X<S> pts = random_cloud<S>(500, 5);
-  for (Index i = 0; i < 500; i += 3) pts(i % 3, i) = std::numeric_limits<S>::quiet_NaN();
-  KdTree<S> tree;
-  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  CHECK(tree.size() == 500 - 167);
-  CHECK(tree.source_size() == 500);
-  std::vector<Neighbor<S>> buf(600);
-  const Index n = tree.radius(Vector3<S>::Zero(), S(10), 600, buf.data());
-  CHECK(n == tree.size());
-  for (Index i = 0; i < n; ++i) CHECK(buf[i].index % 3 != 0);
-  const Vector3<S> bad(std::numeric_limits<S>::quiet_NaN(), 0, 0);
-  CHECK(tree.knn(bad, 3, buf.data()) == 0);
-  CHECK(tree.radius(bad, S(1), 10, buf.data()) == 0);
-}
-
-TEMPLATE_TEST_CASE("kd-tree edge cases", "[kdtree]", float, double) {
-  using S = TestType;
-  KdTree<S> tree;
-  Matrix3X<S> none(3, 0);
-  CHECK(tree.build(make_point_span(none)) == Status::empty_input);
-  std::vector<Neighbor<S>> buf(8);
-  CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
-  Matrix3X<S> all_nan = Matrix3X<S>::Constant(3, 4, std::numeric_limits<S>::quiet_NaN());
-  CHECK(tree.build(make_point_span(all_nan)) == Status::empty_input);
-
-  Matrix3X<S> one(3, 1);
-  one << 1, 2, 3;
-  REQUIRE(tree.build(make_point_span(one)) == Status::ok);
-  CHECK(tree.knn(Vector3<S>::Zero(), 5, buf.data()) == 1);  // k > size: everything
-  CHECK(tree.build(make_point_span(one), KdTreeParams{0}) == Status::invalid_argument);
-
-  // Duplicates: all found, ties broken by index.
-  Matrix3X<S> dup = Matrix3X<S>::Zero(3, 6);
-  REQUIRE(tree.build(make_point_span(dup)) == Status::ok);
-  const Index n = tree.knn(Vector3<S>::Zero(), 4, buf.data());
-  REQUIRE(n == 4);
-  for (Index i = 0; i < n; ++i) CHECK(buf[i].index == i);
-
-  // A neighbour exactly at the radius is outside (strict, as FLANN).
-  Matrix3X<S> two(3, 2);
-  two << 0, S(0.5), 0, 0, 0, 0;
-  REQUIRE(tree.build(make_point_span(two)) == Status::ok);
-  CHECK(tree.radius(Vector3<S>::Zero(), S(0.5), 8, buf.data()) == 1);
-}
-
-TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", float, double) {
-  using S = TestType;
-  const Matrix3X<S> pts = random_cloud<S>(1000, 9);
-  // The same points in a padded xyzw buffer.
-  std::vector<S> padded(4 * 1000);
-  for (Index i = 0; i < 1000; ++i)
-    for (int k = 0; k < 4; ++k) padded[4 * i + k] = k < 3 ? pts(k, i) : S(1);
-  const PointSpan<S> span4 = make_point_span(padded.data(), 1000, 4);
-  KdTree<S> tree;
-  REQUIRE(tree.build(span4) == Status::ok);
-  Neighborhoods<S> nb;
-  REQUIRE(tree.radius_all(span4, S(0.2), 32, nb) == Status::ok);
-  REQUIRE(nb.size() == 1000);
-  std::vector<Neighbor<S>> buf(32);
-  for (Index q = 0; q < 1000; q += 13) {
-    const Index n = tree.radius(Vector3<S>(pts.col(q)), S(0.2), 32, buf.data());
-    REQUIRE(nb.count(q) == n);
-    CHECK(nb.saturated(q) == (n == 32));
-    for (Index i = 0; i < n; ++i) CHECK(nb[q][i].index == buf[i].index);
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    for (double offset : {0.0, 1000.0}) {
+      const Matrix3X<S> pts = random_cloud<S>(2000, 3, offset);
+      KdTree<S> tree;
+      REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
+      std::vector<Neighbor<S>> buf(16);
+      for (Index q = 0; q < 100; ++q) {
+        const Vector3<S> query = pts.col(q * 7);
+        const auto all = test::brute_radius<S>(make_point_span(pts), query,
+                                               std::numeric_limits<S>::infinity());
+        const Index n = tree.knn(query, 16, buf.data());
+        REQUIRE(n == 16);
+        CHECK(buf[0].index == q * 7);  // the query itself, at distance 0
+        for (Index i = 0; i < n; ++i) CHECK(buf[i].sq_dist == all[static_cast<std::size_t>(i)].sq_dist);
+      }
+    }
   }
-  REQUIRE(tree.knn_all(span4, 8, nb) == Status::ok);
-  for (Index q = 0; q < 1000; ++q) CHECK(nb.count(q) == 8);
-  CHECK(tree.knn_all(span4, 0, nb) == Status::invalid_argument);
-  CHECK(tree.radius_all(span4, S(-1), 8, nb) == Status::invalid_argument);
-
-  // A fixed-capacity Neighborhoods refuses to grow.
-  Neighborhoods<S> fixed;
-  fixed.reserve(1000, 100);
-  fixed.growable = false;
-  CHECK(tree.knn_all(span4, 8, fixed) == Status::capacity_exceeded);
-  fixed.reserve(1000, 8000);
-  CHECK(tree.knn_all(span4, 8, fixed) == Status::ok);
 }
 
-TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]", float, double) {
+TEMPLATE_TEST_CASE("kd-tree skips NaN points and NaN queries", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  const Matrix3X<S> pts = random_cloud<S>(2000, 21);
-  KdTree<S> ordered, plain;
-  REQUIRE(ordered.build(make_point_span(pts)) == Status::ok);
-  KdTreeParams p;
-  p.spatial_order = false;
-  REQUIRE(plain.build(make_point_span(pts), p) == Status::ok);
-  // The storage order is a permutation of the finite points.
-  std::vector<Index> order(ordered.storage_order().begin(), ordered.storage_order().end());
-  std::sort(order.begin(), order.end());
-  for (Index i = 0; i < 2000; ++i) REQUIRE(order[i] == i);
-  std::vector<Neighbor<S>> a(64), b(64);
-  for (Index q = 0; q < 2000; q += 7) {
-    const Index na = ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data());
-    const Index nb = plain.radius(Vector3<S>(pts.col(q)), S(0.2), 64, b.data());
-    REQUIRE(na == nb);
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    Matrix3X<S> pts = random_cloud<S>(500, 5);
+    for (Index i = 0; i < 500; i += 3) pts(i % 3, i) = std::numeric_limits<S>::quiet_NaN();
+    KdTree<S> tree;
+    REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
+    CHECK(tree.size() == 500 - 167);
+    CHECK(tree.source_size() == 500);
+    std::vector<Neighbor<S>> buf(600);
+    const Index n = tree.radius(Vector3<S>::Zero(), S(10), 600, buf.data());
+    CHECK(n == tree.size());
+    for (Index i = 0; i < n; ++i) CHECK(buf[i].index % 3 != 0);
+    const Vector3<S> bad(std::numeric_limits<S>::quiet_NaN(), 0, 0);
+    CHECK(tree.knn(bad, 3, buf.data()) == 0);
+    CHECK(tree.radius(bad, S(1), 10, buf.data()) == 0);
+  }
+}
+
+TEMPLATE_TEST_CASE("kd-tree edge cases", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    KdTree<S> tree;
+    Matrix3X<S> none(3, 0);
+    CHECK(tree.build(make_point_span(none), on(be)) == Status::empty_input);
+    std::vector<Neighbor<S>> buf(8);
+    CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
+    Matrix3X<S> all_nan = Matrix3X<S>::Constant(3, 4, std::numeric_limits<S>::quiet_NaN());
+    CHECK(tree.build(make_point_span(all_nan), on(be)) == Status::empty_input);
+
+    Matrix3X<S> one(3, 1);
+    one << 1, 2, 3;
+    REQUIRE(tree.build(make_point_span(one), on(be)) == Status::ok);
+    CHECK(tree.knn(Vector3<S>::Zero(), 5, buf.data()) == 1);  // k > size: everything
+    CHECK(tree.build(make_point_span(one), on(be, 0)) == Status::invalid_argument);
+
+    // Duplicates: all found, ties broken by index.
+    Matrix3X<S> dup = Matrix3X<S>::Zero(3, 6);
+    REQUIRE(tree.build(make_point_span(dup), on(be)) == Status::ok);
+    const Index n = tree.knn(Vector3<S>::Zero(), 4, buf.data());
+    REQUIRE(n == 4);
+    for (Index i = 0; i < n; ++i) CHECK(buf[i].index == i);
+
+    // A neighbour exactly at the radius is outside (strict, as FLANN).
+    Matrix3X<S> two(3, 2);
+    two << 0, S(0.5), 0, 0, 0, 0;
+    REQUIRE(tree.build(make_point_span(two), on(be)) == Status::ok);
+    CHECK(tree.radius(Vector3<S>::Zero(), S(0.5), 8, buf.data()) == 1);
+  }
+}
+
+TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    const Matrix3X<S> pts = random_cloud<S>(1000, 9);
+    // The same points in a padded xyzw buffer.
+    std::vector<S> padded(4 * 1000);
+    for (Index i = 0; i < 1000; ++i)
+      for (int k = 0; k < 4; ++k) padded[4 * i + k] = k < 3 ? pts(k, i) : S(1);
+    const PointSpan<S> span4 = make_point_span(padded.data(), 1000, 4);
+    KdTree<S> tree;
+    REQUIRE(tree.build(span4, on(be)) == Status::ok);
+    Neighborhoods<S> nb;
+    REQUIRE(tree.radius_all(span4, S(0.2), 32, nb) == Status::ok);
+    REQUIRE(nb.size() == 1000);
+    std::vector<Neighbor<S>> buf(32);
+    for (Index q = 0; q < 1000; q += 13) {
+      const Index n = tree.radius(Vector3<S>(pts.col(q)), S(0.2), 32, buf.data());
+      REQUIRE(nb.count(q) == n);
+      CHECK(nb.saturated(q) == (n == 32));
+      for (Index i = 0; i < n; ++i) CHECK(nb[q][i].index == buf[i].index);
+    }
+    REQUIRE(tree.knn_all(span4, 8, nb) == Status::ok);
+    for (Index q = 0; q < 1000; ++q) CHECK(nb.count(q) == 8);
+    CHECK(tree.knn_all(span4, 0, nb) == Status::invalid_argument);
+    CHECK(tree.radius_all(span4, S(-1), 8, nb) == Status::invalid_argument);
+
+    // A fixed-capacity Neighborhoods refuses to grow.
+    Neighborhoods<S> fixed;
+    fixed.reserve(1000, 100);
+    fixed.growable = false;
+    CHECK(tree.knn_all(span4, 8, fixed) == Status::capacity_exceeded);
+    fixed.reserve(1000, 8000);
+    CHECK(tree.knn_all(span4, 8, fixed) == Status::ok);
+  }
+}
+
+TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    const Matrix3X<S> pts = random_cloud<S>(2000, 21);
+    KdTree<S> ordered, plain;
+    REQUIRE(ordered.build(make_point_span(pts), on(be)) == Status::ok);
+    KdTreeParams p = on(be);
+    p.spatial_order = false;
+    REQUIRE(plain.build(make_point_span(pts), p) == Status::ok);
+    // The storage order is a permutation of the finite points.
+    std::vector<Index> order(ordered.storage_order().begin(), ordered.storage_order().end());
+    std::sort(order.begin(), order.end());
+    for (Index i = 0; i < 2000; ++i) REQUIRE(order[i] == i);
+    std::vector<Neighbor<S>> a(64), b(64);
+    for (Index q = 0; q < 2000; q += 7) {
+      const Index na = ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data());
+      const Index nb = plain.radius(Vector3<S>(pts.col(q)), S(0.2), 64, b.data());
+      REQUIRE(na == nb);
+      for (Index i = 0; i < na; ++i) CHECK(a[i].index == b[i].index);
+      // Unsorted lists start with the nearest point: the query itself.
+      CHECK(ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data(), false) == na);
+      CHECK(a[0].index == q);
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("a moved kd-tree keeps answering", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    const Matrix3X<S> pts = random_cloud<S>(500, 33);
+    std::vector<Neighbor<S>> a(8), b(8);
+    KdTree<S> first;
+    REQUIRE(first.build(make_point_span(pts), on(be)) == Status::ok);
+    const Index na = first.knn(Vector3<S>(pts.col(10)), 8, a.data());
+    KdTree<S> moved(std::move(first));
+    KdTree<S> assigned;
+    assigned = std::move(moved);
+    std::vector<KdTree<S>> many;
+    many.push_back(std::move(assigned));
+    many.emplace_back();  // may reallocate: the first tree moves again
+    REQUIRE(many[0].knn(Vector3<S>(pts.col(10)), 8, b.data()) == na);
     for (Index i = 0; i < na; ++i) CHECK(a[i].index == b[i].index);
-    // Unsorted lists start with the nearest point: the query itself.
-    CHECK(ordered.radius(Vector3<S>(pts.col(q)), S(0.2), 64, a.data(), false) == na);
-    CHECK(a[0].index == q);
   }
 }
 
-TEMPLATE_TEST_CASE("a moved kd-tree keeps answering", "[kdtree]", float, double) {
+TEMPLATE_TEST_CASE("kd-tree ties: equal distances resolve by index on every backend", "[kdtree]",
+                   SURFGRASP_SCALARS) {
   using S = TestType;
-  const Matrix3X<S> pts = random_cloud<S>(500, 33);
-  std::vector<Neighbor<S>> a(8), b(8);
-  KdTree<S> first;
-  REQUIRE(first.build(make_point_span(pts)) == Status::ok);
-  const Index na = first.knn(Vector3<S>(pts.col(10)), 8, a.data());
-  KdTree<S> moved(std::move(first));
-  KdTree<S> assigned;
-  assigned = std::move(moved);
-  std::vector<KdTree<S>> many;
-  many.push_back(std::move(assigned));
-  many.emplace_back();  // may reallocate: the first tree moves again
-  REQUIRE(many[0].knn(Vector3<S>(pts.col(10)), 8, b.data()) == na);
-  for (Index i = 0; i < na; ++i) CHECK(a[i].index == b[i].index);
+  // An integer lattice: shells of many points at exactly the same distance from a lattice query.
+  Matrix3X<S> pts(3, 9 * 9 * 9);
+  Index n = 0;
+  for (int x = -4; x <= 4; ++x)
+    for (int y = -4; y <= 4; ++y)
+      for (int z = -4; z <= 4; ++z) pts.col(n++) = Vector3<S>(S(x), S(y), S(z)) * S(0.25);
+  // Reverse the order so that index and build order disagree.
+  pts = pts.rowwise().reverse().eval();
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    for (const Index leaf : {1, 3, 24}) {
+      KdTree<S> tree;
+      REQUIRE(tree.build(make_point_span(pts), on(be, leaf)) == Status::ok);
+      CHECK(tree.backend() == be);
+      std::vector<Neighbor<S>> buf(800);
+      for (Index q = 0; q < n; q += 37) {
+        const Vector3<S> query = pts.col(q);
+        const auto all = test::brute_radius<S>(make_point_span(pts), query, std::numeric_limits<S>::infinity());
+        for (const Index k : {1, 7, 10, 19, 24, 27, 30}) {  // 7, 19, 27 close a shell; 10, 24, 30 cut one
+          const Index got = tree.knn(query, k, buf.data());
+          INFO("leaf " << leaf << " query " << q << " k " << k);
+          REQUIRE(got == k);
+          for (Index i = 0; i < k; ++i) CHECK(buf[i].index == all[static_cast<std::size_t>(i)].index);
+          // A capped radius search keeps the same k nearest.
+          REQUIRE(tree.radius(query, S(0.8), k, buf.data()) == k);
+          for (Index i = 0; i < k; ++i) CHECK(buf[i].index == all[static_cast<std::size_t>(i)].index);
+        }
+      }
+    }
+  }
+}
+
+TEMPLATE_TEST_CASE("kd-tree backends: the same neighbour sets on a real cloud", "[kdtree][data]",
+                   SURFGRASP_SCALARS) {
+  using S = TestType;
+  io::Cloud file;
+  if (!test::load_shared("table_scene_mug_stereo_textured.pcd", file)) return;
+  const Matrix3X<S> cloud = file.xyz<S>();
+  // Brute force on a sample, every backend, unsorted lists compared as sets.
+  for (const KdTreeBackend be : backends()) {
+    INFO("backend " << name(be));
+    KdTree<S> tree;
+    REQUIRE(tree.build(make_point_span(cloud), on(be)) == Status::ok);
+    std::vector<Neighbor<S>> buf(4096);
+    std::vector<Index> got;
+    std::size_t checked = 0;
+    for (Index q = 0; q < cloud.cols(); q += 997) {
+      const Vector3<S> query = cloud.col(q);
+      if (!is_finite_point(query)) continue;
+      const auto truth = test::brute_radius<S>(make_point_span(cloud), query, S(0.02));
+      const Index m = tree.radius(query, S(0.02), 4096, buf.data(), false);
+      REQUIRE(m == static_cast<Index>(truth.size()));
+      REQUIRE(buf[0].index == truth[0].index);  // unsorted lists start with the nearest
+      got.clear();
+      for (Index i = 0; i < m; ++i) got.push_back(buf[i].index);
+      std::sort(got.begin(), got.end());
+      std::vector<Index> want;
+      for (const auto& t : truth) want.push_back(t.index);
+      std::sort(want.begin(), want.end());
+      REQUIRE(got == want);
+      ++checked;
+    }
+    CHECK(checked > 100);
+  }
 }

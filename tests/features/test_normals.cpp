@@ -29,7 +29,7 @@ double max_angle_error(const Normals<S>& n, const Matrix3X<S>& truth, bool orien
 }  // namespace
 
 TEMPLATE_TEST_CASE("normals of a plane and a sphere match the analytic normals", "[normals]",
-                   float, double) {
+                   SURFGRASP_SCALARS) {
   using S = TestType;
   // Plane patch 20 cm square, 8000 points, tilted and moved; viewpoint above (+z side).
   const auto T = pose(0.7, {1, 2, 3}, {0.3, -0.2, 1.1});
@@ -55,7 +55,7 @@ TEMPLATE_TEST_CASE("normals of a plane and a sphere match the analytic normals",
 }
 
 TEMPLATE_TEST_CASE("normals are rigid-motion equivariant and point-order invariant", "[normals]",
-                   float, double) {
+                   SURFGRASP_SCALARS) {
   using S = TestType;
   const auto cyl = test::sample<S>(sim::Shape::cylinder(0.03, 0.12, false), 6000, 0.0002, 3);
   test::Features<S> a, b, c;
@@ -89,7 +89,7 @@ TEMPLATE_TEST_CASE("normals are rigid-motion equivariant and point-order invaria
   }
 }
 
-TEMPLATE_TEST_CASE("normals far from the origin keep their accuracy", "[normals]", float, double) {
+TEMPLATE_TEST_CASE("normals far from the origin keep their accuracy", "[normals]", SURFGRASP_SCALARS) {
   using S = TestType;
   // 100 m away a float has 7.6e-6 m resolution: 5e-4 rad over a 1.5 cm neighbourhood. A one-pass
   // float covariance would lose the plane entirely (sums of ~1e4 m^2 against 1e-4 m^2 spreads).
@@ -102,7 +102,7 @@ TEMPLATE_TEST_CASE("normals far from the origin keep their accuracy", "[normals]
 }
 
 TEMPLATE_TEST_CASE("normals report NaN input, small and degenerate neighbourhoods", "[normals]",
-                   float, double) {
+                   SURFGRASP_SCALARS) {
   using S = TestType;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   // 0: isolated point; 1..2: a pair far away (2 neighbours each); 3..7: collinear;
@@ -130,7 +130,7 @@ TEMPLATE_TEST_CASE("normals report NaN input, small and degenerate neighbourhood
   }
 }
 
-TEMPLATE_TEST_CASE("normals face the viewpoint", "[normals]", float, double) {
+TEMPLATE_TEST_CASE("normals face the viewpoint", "[normals]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto plane = test::sample<S>(sim::Shape::plane(0.1, 0.1), 2000, 0.0, 5);
   test::Features<S> f;
@@ -140,7 +140,7 @@ TEMPLATE_TEST_CASE("normals face the viewpoint", "[normals]", float, double) {
   for (Index i = 0; i < 2000; ++i) CHECK(f.normals.normals(2, i) > S(0.999));
 }
 
-TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]", float, double) {
+TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto s = test::sample<S>(sim::Shape::sphere(0.05), 3000, 0.0002, 9);
   Matrix3X<S> pts = s.points;

@@ -20,8 +20,7 @@ PrincipalCurvatures<S> pc_of(const Matrix3X<S>& pts, double radius, const Vector
 }
 }  // namespace
 
-TEMPLATE_TEST_CASE("principal curvatures of a sphere, a cylinder and a plane", "[pc]", float,
-                   double) {
+TEMPLATE_TEST_CASE("principal curvatures of a sphere, a cylinder and a plane", "[pc]", SURFGRASP_SCALARS) {
   using S = TestType;
   const double rho = 0.015;
   {
@@ -60,7 +59,7 @@ TEMPLATE_TEST_CASE("principal curvatures of a sphere, a cylinder and a plane", "
   }
 }
 
-TEMPLATE_TEST_CASE("principal curvatures are rigid-motion invariant", "[pc]", float, double) {
+TEMPLATE_TEST_CASE("principal curvatures are rigid-motion invariant", "[pc]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto s = test::sample<S>(sim::Shape::cylinder(0.04, 0.2, false), 8000, 0.0, 34);
   const auto T = pose(0.8, {1, -1, 2}, {0.5, 1.0, -1.5});
@@ -75,7 +74,7 @@ TEMPLATE_TEST_CASE("principal curvatures are rigid-motion invariant", "[pc]", fl
   CHECK(agree >= 7920);  // a neighbour may cross the radius under float rounding
 }
 
-TEMPLATE_TEST_CASE("principal curvatures report bad input", "[pc]", float, double) {
+TEMPLATE_TEST_CASE("principal curvatures report bad input", "[pc]", SURFGRASP_SCALARS) {
   using S = TestType;
   Matrix3X<S> pts(3, 5);
   pts << 0, S(0.001), 0, 1, std::numeric_limits<S>::quiet_NaN(), 0, 0, S(0.001), 1, 0, 0, 0, 0, 1, 0;

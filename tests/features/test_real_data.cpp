@@ -40,7 +40,7 @@ Run<S> run_features(const Matrix3X<S>& pts, S normal_radius) {
 }
 }  // namespace
 
-TEMPLATE_TEST_CASE("features of milk.pcd (a Kinect carton)", "[real]", float, double) {
+TEMPLATE_TEST_CASE("features of milk.pcd (a Kinect carton)", "[real]", SURFGRASP_SCALARS) {
   using S = TestType;
   io::Cloud c;
   if (!test::load_shared("milk.pcd", c)) return;

@@ -45,7 +45,7 @@ VectorX<double> subset(const V& v, Index n) {
 }
 }  // namespace
 
-TEMPLATE_TEST_CASE("exact RSD of a clean sphere is its radius", "[rsd]", float, double) {
+TEMPLATE_TEST_CASE("exact RSD of a clean sphere is its radius", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   // 12000 points on r = 5 cm (~ 480 neighbours per 2 cm ball).
   const auto sphere = test::sample<S>(sim::Shape::sphere(0.05), 12000, 0.0, 21);
@@ -57,7 +57,7 @@ TEMPLATE_TEST_CASE("exact RSD of a clean sphere is its radius", "[rsd]", float, 
 }
 
 TEMPLATE_TEST_CASE("exact RSD of a clean cylinder: r_min is its radius, r_max the plane cap",
-                   "[rsd]", float, double) {
+                   "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto T = pose(0.9, {1, 1, 0}, {0.2, 0.1, 0.9});
   // Open cylinder r = 3 cm, 20 cm long; test the points at least 3 cm from the ends.
@@ -80,7 +80,7 @@ TEMPLATE_TEST_CASE("exact RSD of a clean cylinder: r_min is its radius, r_max th
   CHECK(med(rmax) > 0.9 * 0.2);
 }
 
-TEMPLATE_TEST_CASE("exact RSD with 0.3 mm noise stays within 10 %", "[rsd]", float, double) {
+TEMPLATE_TEST_CASE("exact RSD with 0.3 mm noise stays within 10 %", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto sphere = test::sample<S>(sim::Shape::sphere(0.05), 12000, 0.0003, 23);
   const Rsd<S> rs = rsd_of<S>(sphere.points, RsdMethod::exact, Vector3<S>::Zero());
@@ -97,7 +97,7 @@ TEMPLATE_TEST_CASE("exact RSD with 0.3 mm noise stays within 10 %", "[rsd]", flo
   CHECK(rmin[rmin.size() / 2] == Approx(0.03).epsilon(0.10));
 }
 
-TEMPLATE_TEST_CASE("RSD of a plane reaches the plane cap", "[rsd]", float, double) {
+TEMPLATE_TEST_CASE("RSD of a plane reaches the plane cap", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto plane = test::sample<S>(sim::Shape::plane(0.3, 0.3), 20000, 0.0, 25);
   const Rsd<S> ex = rsd_of<S>(plane.points, RsdMethod::exact, Vector3<S>(0, 0, 1));
@@ -109,8 +109,7 @@ TEMPLATE_TEST_CASE("RSD of a plane reaches the plane cap", "[rsd]", float, doubl
   CHECK(test::median_finite(pc.r_max) == Approx(1.1 * 0.2).epsilon(1e-6));
 }
 
-TEMPLATE_TEST_CASE("PCL's RSD has its documented bias on a sphere and a cylinder", "[rsd]", float,
-                   double) {
+TEMPLATE_TEST_CASE("PCL's RSD has its documented bias on a sphere and a cylinder", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   // REFERENCE.md: on r = 5 cm with R = 2 cm PCL gives r_min ~ 38 mm, r_max ~ 65 mm; on a 3 cm
   // cylinder r_min ~ 23 mm. The binned min/max angles make the bias; it depends weakly on density.
@@ -123,7 +122,7 @@ TEMPLATE_TEST_CASE("PCL's RSD has its documented bias on a sphere and a cylinder
   CHECK(test::median_finite(subset(rc.r_min, rc.r_min.size())) == Approx(0.023).epsilon(0.15));
 }
 
-TEMPLATE_TEST_CASE("RSD is invariant to rigid motion and point order", "[rsd]", float, double) {
+TEMPLATE_TEST_CASE("RSD is invariant to rigid motion and point order", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   const auto sphere = test::sample<S>(sim::Shape::sphere(0.04), 6000, 0.0002, 28);
   const auto T = pose(2.0, {0.3, 1, -0.5}, {1.5, -0.7, 2.2});
@@ -148,7 +147,7 @@ TEMPLATE_TEST_CASE("RSD is invariant to rigid motion and point order", "[rsd]", 
   }
 }
 
-TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", float, double) {
+TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", SURFGRASP_SCALARS) {
   using S = TestType;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   Matrix3X<S> pts(3, 4);

@@ -70,7 +70,7 @@ double yaw_error_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("fit_box recovers planted boxes from one view", "[fit][box]", float, double) {
+TEMPLATE_TEST_CASE("fit_box recovers planted boxes from one view", "[fit][box]", SURFGRASP_SCALARS) {
   sim::Rng rng(7);
   for (int trial = 0; trial < 12; ++trial) {
     const double sx = rng.uniform(0.06, 0.25), sy = rng.uniform(0.04, 0.12), sz = rng.uniform(0.05, 0.3);
@@ -168,15 +168,16 @@ TEST_CASE("box residual Jacobian agrees with finite differences", "[fit][box]") 
   }
 }
 
-TEST_CASE("fit_box rejects bad input with a status", "[fit][box]") {
+TEMPLATE_TEST_CASE("fit_box rejects bad input with a status", "[fit][box]", SURFGRASP_SCALARS) {
+  using S = TestType;
   Plane table;
-  Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 5);
-  const Eigen::Matrix3Xd none(3, 0);
+  Matrix3X<S> few = Matrix3X<S>::Random(3, 5);
+  const Matrix3X<S> none(3, 0);
   CHECK(fit_box(make_point_span(few), make_point_span(none), table).status == Status::too_few_points);
-  Eigen::Matrix3Xd nan = Eigen::Matrix3Xd::Constant(3, 50, std::nan(""));
+  Matrix3X<S> nan = Matrix3X<S>::Constant(3, 50, std::numeric_limits<S>::quiet_NaN());
   CHECK(fit_box(make_point_span(nan), make_point_span(none), table).status == Status::too_few_points);
-  Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 50);
-  const Eigen::Matrix3Xd wrong(3, 7);
+  Matrix3X<S> pts = Matrix3X<S>::Random(3, 50);
+  const Matrix3X<S> wrong(3, 7);
   CHECK(fit_box(make_point_span(pts), make_point_span(wrong), table).status == Status::invalid_argument);
   Plane bad;
   bad.normal = Eigen::Vector3d(0, 0, 2);
@@ -185,7 +186,7 @@ TEST_CASE("fit_box rejects bad input with a status", "[fit][box]") {
   p.threshold = -1;
   CHECK(fit_box(make_point_span(pts), make_point_span(none), table, p).status == Status::invalid_argument);
   // All points on one vertical line: no footprint.
-  Eigen::Matrix3Xd line(3, 50);
-  for (Index i = 0; i < 50; ++i) line.col(i) = Eigen::Vector3d(0.1, 0.2, 0.002 * double(i));
+  Matrix3X<S> line(3, 50);
+  for (Index i = 0; i < 50; ++i) line.col(i) = Vector3<S>(S(0.1), S(0.2), S(0.002) * S(i));
   CHECK(fit_box(make_point_span(line), make_point_span(none), table).status == Status::degenerate);
 }

@@ -55,7 +55,7 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("fit_plane recovers planted planes", "[fit][plane]", float, double) {
+TEMPLATE_TEST_CASE("fit_plane recovers planted planes", "[fit][plane]", SURFGRASP_SCALARS) {
   sim::Rng rng(1);
   for (int trial = 0; trial < 10; ++trial) {
     const Eigen::Isometry3d pose = random_pose(rng);
@@ -77,7 +77,7 @@ TEMPLATE_TEST_CASE("fit_plane recovers planted planes", "[fit][plane]", float, d
   }
 }
 
-TEMPLATE_TEST_CASE("fit_sphere recovers planted spheres from one view", "[fit][sphere]", float, double) {
+TEMPLATE_TEST_CASE("fit_sphere recovers planted spheres from one view", "[fit][sphere]", SURFGRASP_SCALARS) {
   sim::Rng rng(2);
   for (int trial = 0; trial < 10; ++trial) {
     const double r = rng.uniform(0.03, 0.12);
@@ -96,7 +96,7 @@ TEMPLATE_TEST_CASE("fit_sphere recovers planted spheres from one view", "[fit][s
   }
 }
 
-TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fit][cylinder]", float, double) {
+TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fit][cylinder]", SURFGRASP_SCALARS) {
   sim::Rng rng(3);
   for (int trial = 0; trial < 10; ++trial) {
     const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
@@ -168,47 +168,54 @@ TEST_CASE("LM Jacobians agree with finite differences", "[fit]") {
   }
 }
 
-TEST_CASE("radius limits hold through the refinement", "[fit]") {
+TEMPLATE_TEST_CASE("radius limits hold through the refinement", "[fit]", SURFGRASP_SCALARS) {
+  using S = TestType;
   sim::Rng rng(5);
   const Eigen::Isometry3d pose = random_pose(rng);
   const Sample s = partial(sim::Shape::sphere(0.05, pose), 1500, 0.001, 0.0, rng);
   RansacParams p;
   p.threshold = 0.01;
-  const SphereFit in = fit_sphere(make_point_span(s.pts), p, RadiusLimits{0.04, 0.06});
+  const Matrix3X<S> s_pts = s.pts.cast<S>();
+  const SphereFit in = fit_sphere(make_point_span(s_pts), p, RadiusLimits{0.04, 0.06});
   REQUIRE(in.status == Status::ok);
   CHECK(std::abs(in.model.radius - 0.05) < 0.002);
-  const SphereFit capped = fit_sphere(make_point_span(s.pts), p, RadiusLimits{0.01, 0.03});
+  const SphereFit capped = fit_sphere(make_point_span(s_pts), p, RadiusLimits{0.01, 0.03});
   if (capped.status == Status::ok) {
     CHECK(capped.model.radius >= 0.01);
     CHECK(capped.model.radius <= 0.03);
   }
   const Sample c = partial(sim::Shape::cylinder(0.04, 0.2, false, pose), 1500, 0.001, 0.0, rng);
-  const CylinderFit cc = fit_cylinder(make_point_span(c.pts), make_point_span(c.nrm), p, RadiusLimits{0.01, 0.02});
+  const Matrix3X<S> c_pts = c.pts.cast<S>(), c_nrm = c.nrm.cast<S>();
+  const CylinderFit cc = fit_cylinder(make_point_span(c_pts), make_point_span(c_nrm), p, RadiusLimits{0.01, 0.02});
   if (cc.status == Status::ok) {
     CHECK(cc.model.radius >= 0.01);
     CHECK(cc.model.radius <= 0.02);
   }
 }
 
-TEST_CASE("degenerate samples and bad input", "[fit]") {
+TEMPLATE_TEST_CASE("degenerate samples and bad input", "[fit]", SURFGRASP_SCALARS) {
+  using S = TestType;
   // Collinear points: no plane, no sphere, no cylinder.
-  Eigen::Matrix3Xd line(3, 50), nrm(3, 50);
+  Matrix3X<S> line(3, 50), nrm(3, 50);
   for (Index i = 0; i < 50; ++i) {
-    line.col(i) = Eigen::Vector3d(0.01 * i, 0.0, 1.0);
-    nrm.col(i) = Eigen::Vector3d::UnitZ();
+    line.col(i) = Vector3<S>(S(0.01) * S(i), S(0), S(1));
+    nrm.col(i) = Vector3<S>::UnitZ();
   }
   CHECK(fit_plane(make_point_span(line)).status == Status::degenerate);
   CHECK(fit_sphere(make_point_span(line)).status == Status::degenerate);
   // A plane's normals are all parallel: no cylinder axis.
   sim::Rng rng(6);
-  const auto plane = sim::sample_surface(sim::Shape::plane(0.3, 0.3), 200, 0.0, rng);
+  const auto plane_d = sim::sample_surface(sim::Shape::plane(0.3, 0.3), 200, 0.0, rng);
+  struct {
+    Matrix3X<S> points, normals;
+  } const plane{plane_d.points.cast<S>(), plane_d.normals.cast<S>()};
   CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(plane.normals)).status == Status::degenerate);
   // Coplanar points have no circumsphere within the default limits... or any: degenerate.
   CHECK(fit_sphere(make_point_span(plane.points)).status == Status::degenerate);
 
-  Eigen::Matrix3Xd two = line.leftCols(2);
+  Matrix3X<S> two = line.leftCols(2);
   CHECK(fit_plane(make_point_span(two)).status == Status::too_few_points);
-  Eigen::Matrix3Xd nan = Eigen::Matrix3Xd::Constant(3, 10, std::nan(""));
+  Matrix3X<S> nan = Matrix3X<S>::Constant(3, 10, std::numeric_limits<S>::quiet_NaN());
   CHECK(fit_sphere(make_point_span(nan)).status == Status::too_few_points);
   RansacParams bad;
   bad.threshold = 0;
@@ -218,7 +225,7 @@ TEST_CASE("degenerate samples and bad input", "[fit]") {
   CHECK(fit_sphere(make_point_span(plane.points), bad).status == Status::invalid_argument);
   CHECK(fit_sphere(make_point_span(plane.points), {}, RadiusLimits{0.0, 1.0}).status == Status::invalid_argument);
   CHECK(fit_sphere(make_point_span(plane.points), {}, RadiusLimits{0.2, 0.1}).status == Status::invalid_argument);
-  Eigen::Matrix3Xd fewer = plane.normals.leftCols(10);
+  Matrix3X<S> fewer = plane.normals.leftCols(10);
   CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(fewer)).status == Status::invalid_argument);
   CHECK(fit_cylinder(make_point_span(plane.points), make_point_span(plane.normals), {}, {}, 2.0).status ==
         Status::invalid_argument);

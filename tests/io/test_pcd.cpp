@@ -133,7 +133,7 @@ Matrix3X<Scalar> random_points(int n, unsigned seed, int nan_every) {
 // ------------------------------------------------------------------------------------------------
 // Round trips
 
-TEMPLATE_TEST_CASE("pcd: xyz round trips exactly in every encoding", "[io][pcd]", float, double) {
+TEMPLATE_TEST_CASE("pcd: xyz round trips exactly in every encoding", "[io][pcd]", SURFGRASP_SCALARS) {
   const Matrix3X<TestType> pts = random_points<TestType>(200, 42, 7);
   const Cloud c = make_cloud(make_point_span(pts));
   REQUIRE(c.fields.size() == 3);
@@ -160,8 +160,7 @@ TEMPLATE_TEST_CASE("pcd: xyz round trips exactly in every encoding", "[io][pcd]"
 
 TEMPLATE_TEST_CASE("pcd: organized clouds keep width, height and viewpoint",
                    "[io][pcd]",
-                   float,
-                   double) {
+                   SURFGRASP_SCALARS) {
   const Matrix3X<TestType> pts = random_points<TestType>(12, 3, 5);
   Cloud c = make_cloud(make_point_span(pts), 4, 3);
   CHECK(c.width == 4);

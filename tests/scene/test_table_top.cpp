@@ -94,7 +94,11 @@ TEST_CASE("the scene stage: float and double, organized and unorganized agree", 
   REQUIRE(sim::make_table_scene(21, regular_families(), scene) == Status::ok);
   const Eigen::Matrix3Xf pf = scene.frame.points.cast<float>();
   const SceneResult a = analyze_table_top(make_point_span(pf), scene.frame.width, scene.frame.height);
+#if SURFGRASP_WITH_DOUBLE
   const SceneResult b = analyze_table_top(make_point_span(scene.frame.points), scene.frame.width, scene.frame.height);
+#else
+  const SceneResult b = a;  // the firmware profile is float only: no double half to compare
+#endif
   // Unorganized and shuffled: the kd-tree clusters the same objects.
   std::vector<Index> order(static_cast<std::size_t>(pf.cols()));
   std::iota(order.begin(), order.end(), 0);

@@ -13,7 +13,7 @@ using namespace surfgrasp;
 using test::pose;
 
 TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the tolerance",
-                   "[clusters]", float, double) {
+                   "[clusters]", SURFGRASP_SCALARS) {
   using S = TestType;
   // Three spheres of different sizes, 5 cm apart at the closest, and some NaN points.
   const auto a = test::sample<S>(sim::Shape::sphere(0.04, pose(0, {0, 0, 1}, {0, 0, 1})), 3000, 0, 1);
@@ -45,8 +45,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the t
   CHECK(euclidean_clusters(make_point_span(pts), tree, p).clusters.at(0).indices.size() == 5100);
 }
 
-TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clusters]", float,
-                   double) {
+TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clusters]", SURFGRASP_SCALARS) {
   using S = TestType;
   Matrix3X<S> pts = Matrix3X<S>::Random(3, 50);
   KdTree<S> tree;
@@ -68,7 +67,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clust
         Status::empty_input);
 }
 
-TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[clusters][grid]", float, double) {
+TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[clusters][grid]", SURFGRASP_SCALARS) {
   using S = TestType;
   // Four objects on a table, 4-10 cm apart, seen by the simulated Kinect (640 x 480, holes and all).
   const auto at = [](double x, double y, double z) { return Eigen::Isometry3d(Eigen::Translation3d(x, y, z)); };

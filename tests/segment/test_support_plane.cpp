@@ -22,7 +22,7 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall", "[segment][plane]", float, double) {
+TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall", "[segment][plane]", SURFGRASP_SCALARS) {
   using S = TestType;
   const double table_h = 0.75;
   std::vector<sim::Shape> shapes = {
@@ -90,16 +90,17 @@ TEST_CASE("support plane: milk_cartoon_all_small_clorox.pcd, objects standing on
 }
 
 TEST_CASE("support plane: bad input", "[segment][plane]") {
-  Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 100);
+  Matrix3Xf few = Matrix3Xf::Random(3, 100);
   CHECK(find_support_plane(make_point_span(few)).status == Status::too_few_points);
   // A wall facing the sensor only: no horizontal plane.
   sim::Rng rng(1);
   const auto wall = sim::sample_surface(sim::Shape::plane(2, 2, Eigen::Translation3d(0, 0, 2) * Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitX())), 5000, 0.001, rng);
-  CHECK(find_support_plane(make_point_span(wall.points)).status == Status::degenerate);
+  const Matrix3Xf wall_points = wall.points.cast<float>();
+  CHECK(find_support_plane(make_point_span(wall_points)).status == Status::degenerate);
   SupportPlaneParams p;
   p.up = Eigen::Vector3d::Zero();
-  CHECK(find_support_plane(make_point_span(wall.points), p).status == Status::invalid_argument);
+  CHECK(find_support_plane(make_point_span(wall_points), p).status == Status::invalid_argument);
   p = {};
   p.max_height = 0.0;
-  CHECK(find_support_plane(make_point_span(wall.points), p).status == Status::invalid_argument);
+  CHECK(find_support_plane(make_point_span(wall_points), p).status == Status::invalid_argument);
 }

@@ -94,23 +94,31 @@ namespace surfgrasp::test::detail {
   if (align <= alignof(std::max_align_t)) return std::malloc(n);
   return std::aligned_alloc(align, (n + align - 1) / align * align);
 }
+// Out of memory: bad_alloc, or abort where exceptions are off (the firmware profile).
+[[noreturn]] inline void out_of_memory() {
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  throw std::bad_alloc();
+#else
+  std::abort();
+#endif
+}
 }  // namespace surfgrasp::test::detail
 
 void* operator new(std::size_t n) {
   if (void* p = surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0))) return p;
-  throw std::bad_alloc();
+  surfgrasp::test::detail::out_of_memory();
 }
 void* operator new[](std::size_t n) {
   if (void* p = surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0))) return p;
-  throw std::bad_alloc();
+  surfgrasp::test::detail::out_of_memory();
 }
 void* operator new(std::size_t n, std::align_val_t a) {
   if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0))) return p;
-  throw std::bad_alloc();
+  surfgrasp::test::detail::out_of_memory();
 }
 void* operator new[](std::size_t n, std::align_val_t a) {
   if (void* p = surfgrasp::test::detail::counted_alloc(n, static_cast<std::size_t>(a), __builtin_return_address(0))) return p;
-  throw std::bad_alloc();
+  surfgrasp::test::detail::out_of_memory();
 }
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
   return surfgrasp::test::detail::counted_alloc(n, 0, __builtin_return_address(0));

@@ -3,7 +3,8 @@
 #pragma once
 
 /// @file
-/// KdTree: exact k-nearest and radius neighbour search over a PointSpan (nanoflann inside).
+/// KdTree: exact k-nearest and radius neighbour search over a PointSpan (nanoflann inside, or
+/// surfgrasp's own tree: always in the firmware profile).
 
 #include <algorithm>
 #include <cmath>
@@ -11,19 +12,40 @@
 #include <memory>
 #include <vector>
 
+#include "surfgrasp/core/impl/native_kdtree.hpp"
 #include "surfgrasp/core/neighbors.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
+// The firmware profile (SURFGRASP_FIRMWARE, core/types.hpp) builds without exceptions, where
+// nanoflann does not compile.
+#if !SURFGRASP_FIRMWARE && !(defined(__cpp_exceptions) || defined(__EXCEPTIONS))
+#error "surfgrasp: built without exceptions, define SURFGRASP_FIRMWARE=1 (cmake -DSURFGRASP_FIRMWARE=ON): nanoflann needs exceptions"
+#endif
+
 namespace surfgrasp {
+
+/// Which tree answers a KdTree's queries. Both are exact and find the same neighbour sets (the
+/// parity tests hold them against each other); unsorted lists may come in another order.
+enum class KdTreeBackend : std::uint8_t {
+  nanoflann,  ///< nanoflann's KDTreeSingleIndexAdaptor (not in the firmware profile)
+  native,     ///< surfgrasp's own tree (core/impl/native_kdtree.hpp): never throws
+};
+
+/// The backend a KdTree uses unless told otherwise: nanoflann, or native in the firmware profile.
+inline constexpr KdTreeBackend kDefaultKdTreeBackend =
+    SURFGRASP_FIRMWARE ? KdTreeBackend::native : KdTreeBackend::nanoflann;
 
 /// Parameters of a KdTree build.
 struct KdTreeParams {
   /// Maximum points per leaf (nanoflann's leaf_max_size), >= 1. 24 was the fastest of
   /// {8, 12, 24, 48} for 2 cm radius and k = 30 searches on 100k Kinect-density points.
   Index leaf_size = 24;
-  /// Store the points in Morton (Z-curve) order and visit them in that order in the per-point
-  /// drivers: cache-friendly for clouds in any input order (O(N) radix sort at build).
+  /// nanoflann backend: store the points in Morton (Z-curve) order and visit them in that order
+  /// in the per-point drivers, cache-friendly for clouds in any input order (O(N) radix sort at
+  /// build). The native backend always stores them in its leaves' order, spatially coherent too.
   bool spatial_order = true;
+  /// The tree. Asking for nanoflann in the firmware profile is invalid_argument.
+  KdTreeBackend backend = kDefaultKdTreeBackend;
 };
 
 namespace detail {
@@ -58,13 +80,16 @@ class KdTree {
   /// Build over the finite points of `points`. Replaces any previous tree.
   /// @return Status::ok; Status::empty_input when no point is finite (the tree is then empty and
   /// every query finds nothing); Status::invalid_argument for leaf_size < 1;
-  /// Status::capacity_exceeded if memory runs out.
+  /// Status::capacity_exceeded if memory runs out (nanoflann backend; the firmware profile
+  /// aborts on exhausted memory, as any build without exceptions).
   [[nodiscard]] Status build(PointSpan<Scalar> points, const KdTreeParams& params = {});
 
   /// Number of points in the tree (the finite input points).
   Index size() const { return static_cast<Index>(original_.size()); }
   /// Number of points of the span the tree was built from (finite or not).
   Index source_size() const { return source_size_; }
+  /// The backend of the last successful build.
+  KdTreeBackend backend() const { return backend_; }
   /// Source indices of the finite points in the tree's storage order (spatially coherent when
   /// built with spatial_order): the order in which the per-point drivers visit them.
   Span<const Index> storage_order() const {
@@ -98,9 +123,17 @@ class KdTree {
                                   Neighborhoods<Scalar>& out, bool sorted = true) const;
 
  private:
+  // Offers the points to a nanoflann-style result set, on whichever tree was built.
+  template <class ResultSet>
+  void search(ResultSet& rs, const Scalar* query) const;
+
   std::vector<Scalar> points_;    // compact xyz of the finite points
   std::vector<Index> original_;   // compact index -> index in the source span
+#if !SURFGRASP_FIRMWARE
   std::unique_ptr<detail::NanoflannIndex<Scalar>> index_;
+#endif
+  detail::NativeKdIndex<Scalar> native_;
+  KdTreeBackend backend_ = kDefaultKdTreeBackend;
   Index source_size_ = 0;
   friend struct detail::NanoflannIndex<Scalar>;
 };

@@ -11,6 +11,18 @@
 #include <limits>
 #include <type_traits>
 
+/// 1 in the firmware profile (CMake option SURFGRASP_FIRMWARE, which defines it for every target
+/// that links surfgrasp): no exceptions, no RTTI, float only, surfgrasp's own kd-tree.
+#ifndef SURFGRASP_FIRMWARE
+#define SURFGRASP_FIRMWARE 0
+#endif
+/// 1 where the compiled stages (support plane, fits, scene, grasps, Pipeline, ...) are also
+/// instantiated for double: every build but the firmware profile's. The header-only templates
+/// take double anywhere.
+#ifndef SURFGRASP_WITH_DOUBLE
+#define SURFGRASP_WITH_DOUBLE (!SURFGRASP_FIRMWARE)
+#endif
+
 namespace surfgrasp {
 
 /// Index type used for point indices, counts and sizes throughout the library.

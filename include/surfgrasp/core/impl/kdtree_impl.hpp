@@ -2,18 +2,25 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// Template bodies of core/kdtree.hpp. nanoflann does the tree; this file adapts it: a dataset
-// adaptor over the compact copy, a version shim (1.4.x SearchParams vs >= 1.5
-// SearchParameters) and one result set that serves both k-nearest and capped radius search
-// without allocating.
+// Template bodies of core/kdtree.hpp. Either tree (nanoflann, or the native one of
+// native_kdtree.hpp) feeds one result set that serves both k-nearest and capped radius search
+// without allocating. For nanoflann this file adds a dataset adaptor over the compact copy and a
+// version shim (1.4.x SearchParams vs >= 1.5 SearchParameters); the firmware profile leaves
+// nanoflann out.
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <new>
 
+#if !SURFGRASP_FIRMWARE
 #include <nanoflann.hpp>
+#endif
 
 namespace surfgrasp {
 namespace detail {
+
+#if !SURFGRASP_FIRMWARE
 
 // Points to the compact copy's heap buffer (not to the vector object), so that moving a KdTree,
 // which moves the vector and keeps its buffer, leaves the index valid.
@@ -34,6 +41,7 @@ inline NanoflannSearchParams make_search_params() { return NanoflannSearchParams
 using NanoflannSearchParams = nanoflann::SearchParams;
 inline NanoflannSearchParams make_search_params() { return NanoflannSearchParams(32, 0.0f, false); }
 #endif
+#endif  // !SURFGRASP_FIRMWARE
 
 template <class Scalar>
 inline bool neighbor_less(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) {
@@ -59,62 +67,77 @@ inline void nearest_first(Neighbor<Scalar>* out, Index n) {
 }
 
 // Keeps the `cap` nearest points with d^2 < bound. While it is not full it accepts everything
-// under the bound; once full it is a max-heap on distance (worst on top), so each later point
-// costs O(log cap) and the search prunes with the current worst distance. Indices stay compact
-// here; the caller maps them back to the source span.
+// under the bound; once full it is a max-heap on (distance, index) (worst on top), so each later
+// point costs O(log cap) and the search prunes with the current worst distance. The trees hand
+// it compact indices; it stores source indices (`original`), so that ties between equally
+// distant points resolve by the caller's index whatever the tree's storage order.
 template <class Scalar>
 class CappedResultSet {
  public:
   using DistanceType = Scalar;
-  CappedResultSet(Neighbor<Scalar>* out, std::uint32_t cap, Scalar bound)
-      : out_(out), cap_(cap), bound_(bound) {}
+  CappedResultSet(Neighbor<Scalar>* out, std::uint32_t cap, Scalar bound, const Index* original)
+      : out_(out), original_(original), cap_(cap), bound_(bound) {}
 
   std::size_t size() const { return count_; }
   bool full() const { return count_ == cap_; }
-  Scalar worstDist() const { return count_ < cap_ ? bound_ : out_[0].sq_dist; }  // NOLINT
+  // The trees offer a point only when d^2 < worstDist() (nanoflann's leaf test). Once full, a
+  // point at exactly the worst distance can still win its tie by index, so the bound is the next
+  // value above the worst distance; before, it is the strict radius bound itself.
+  Scalar worstDist() const { return worst_; }  // NOLINT
 
   bool addPoint(Scalar dist, std::uint32_t index) {  // NOLINT(readability-identifier-naming)
     if (count_ < cap_) {
       if (!(dist < bound_)) return true;
-      out_[count_++] = Neighbor<Scalar>{static_cast<Index>(index), dist};
-      if (count_ == cap_) std::make_heap(out_, out_ + cap_, NeighborLess{});
+      out_[count_++] = Neighbor<Scalar>{original_[index], dist};
+      if (count_ == cap_) {
+        std::make_heap(out_, out_ + cap_, NeighborLess{});
+        worst_ = above(out_[0].sq_dist);
+      }
       return true;
     }
-    const Neighbor<Scalar> cand{static_cast<Index>(index), dist};
+    const Neighbor<Scalar> cand{original_[index], dist};
     if (neighbor_less(cand, out_[0])) {
       std::pop_heap(out_, out_ + cap_, NeighborLess{});
       out_[cap_ - 1] = cand;
       std::push_heap(out_, out_ + cap_, NeighborLess{});
+      worst_ = above(out_[0].sq_dist);
     }
     return true;
   }
 
  private:
+  static Scalar above(Scalar d) { return std::nextafter(d, std::numeric_limits<Scalar>::infinity()); }
+
   Neighbor<Scalar>* out_;
+  const Index* original_;
   std::uint32_t cap_;
   std::uint32_t count_ = 0;
   Scalar bound_;
+  Scalar worst_ = bound_;
 };
 
-// Appends every point with d^2 < bound to a vector.
+// Appends every point with d^2 < bound to a vector (source indices).
 template <class Scalar>
 class UnboundedResultSet {
  public:
   using DistanceType = Scalar;
-  UnboundedResultSet(std::vector<Neighbor<Scalar>>& out, Scalar bound) : out_(out), bound_(bound) {}
+  UnboundedResultSet(std::vector<Neighbor<Scalar>>& out, Scalar bound, const Index* original)
+      : out_(out), original_(original), bound_(bound) {}
   std::size_t size() const { return out_.size(); }
   bool full() const { return true; }
   Scalar worstDist() const { return bound_; }  // NOLINT
   bool addPoint(Scalar dist, std::uint32_t index) {  // NOLINT
-    if (dist < bound_) out_.push_back(Neighbor<Scalar>{static_cast<Index>(index), dist});
+    if (dist < bound_) out_.push_back(Neighbor<Scalar>{original_[index], dist});
     return true;
   }
 
  private:
   std::vector<Neighbor<Scalar>>& out_;
+  const Index* original_;
   Scalar bound_;
 };
 
+#if !SURFGRASP_FIRMWARE
 template <class Scalar>
 struct NanoflannIndex {
   using Adaptor = CompactCloudAdaptor<Scalar>;
@@ -132,6 +155,7 @@ struct NanoflannIndex {
     tree.findNeighbors(rs, q, make_search_params());
   }
 };
+#endif  // !SURFGRASP_FIRMWARE
 
 // Spreads the low 10 bits of v so that two zero bits separate each (for a 30-bit Morton code).
 inline std::uint32_t spread_bits_10(std::uint32_t v) {
@@ -196,11 +220,6 @@ void morton_reorder(std::vector<Scalar>& xyz, std::vector<Index>& original) {
   original.swap(original_sorted);
 }
 
-template <class Scalar>
-inline void map_to_source(Neighbor<Scalar>* out, Index n, const std::vector<Index>& original) {
-  for (Index i = 0; i < n; ++i) out[i].index = original[static_cast<std::size_t>(out[i].index)];
-}
-
 }  // namespace detail
 
 template <class Scalar>
@@ -213,13 +232,34 @@ template <class Scalar>
 KdTree<Scalar>& KdTree<Scalar>::operator=(KdTree&&) noexcept = default;
 
 template <class Scalar>
+template <class ResultSet>
+void KdTree<Scalar>::search(ResultSet& rs, const Scalar* query) const {
+#if !SURFGRASP_FIRMWARE
+  if (index_) {
+    index_->search(rs, query);
+    return;
+  }
+#endif
+  native_.search(rs, points_.data(), query);
+}
+
+template <class Scalar>
 Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& params) {
   detail::check_scalar<Scalar>();
+#if !SURFGRASP_FIRMWARE
   index_.reset();
+#endif
+  native_.clear();
   points_.clear();
   original_.clear();
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
+#if SURFGRASP_FIRMWARE
+  if (params.backend != KdTreeBackend::native) return Status::invalid_argument;
+#else
+  if (params.backend != KdTreeBackend::native && params.backend != KdTreeBackend::nanoflann)
+    return Status::invalid_argument;
+#endif
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   try {
 #endif
@@ -234,12 +274,22 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
       original_.push_back(i);
     }
     if (original_.empty()) return Status::empty_input;
-    if (params.spatial_order) detail::morton_reorder(points_, original_);
-    index_ = std::make_unique<detail::NanoflannIndex<Scalar>>(
-        points_, static_cast<std::size_t>(params.leaf_size));
+    backend_ = params.backend;
+    if (params.backend == KdTreeBackend::native) {
+      native_.build(points_, original_, params.leaf_size);
+    } else {
+#if !SURFGRASP_FIRMWARE
+      if (params.spatial_order) detail::morton_reorder(points_, original_);
+      index_ = std::make_unique<detail::NanoflannIndex<Scalar>>(
+          points_, static_cast<std::size_t>(params.leaf_size));
+#endif
+    }
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   } catch (const std::bad_alloc&) {
+#if !SURFGRASP_FIRMWARE
     index_.reset();
+#endif
+    native_.clear();
     points_.clear();
     original_.clear();
     return Status::capacity_exceeded;
@@ -251,25 +301,26 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
 template <class Scalar>
 Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
                           Scalar bound_sq) const {
-  if (!index_ || k <= 0 || !is_finite_point(query)) return 0;
-  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k), bound_sq);
-  index_->search(rs, query.data());
+  if (original_.empty() || k <= 0 || !is_finite_point(query)) return 0;
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k), bound_sq, original_.data());
+  search(rs, query.data());
   const Index n = static_cast<Index>(rs.size());
   std::sort(out, out + n, detail::NeighborLess{});
-  detail::map_to_source(out, n, original_);
   return n;
 }
 
 template <class Scalar>
 Index KdTree<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap,
                              Neighbor<Scalar>* out, bool sorted) const {
-  if (!index_ || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
-  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius);
-  index_->search(rs, query.data());
+  if (original_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius, original_.data());
+  search(rs, query.data());
   const Index n = static_cast<Index>(rs.size());
-  if (sorted) std::sort(out, out + n, detail::NeighborLess{});
-  detail::map_to_source(out, n, original_);
-  if (!sorted) detail::nearest_first(out, n);
+  if (sorted) {
+    std::sort(out, out + n, detail::NeighborLess{});
+  } else {
+    detail::nearest_first(out, n);
+  }
   return n;
 }
 
@@ -277,10 +328,9 @@ template <class Scalar>
 void KdTree<Scalar>::radius_unbounded(const Vector3<Scalar>& query, Scalar radius,
                                       std::vector<Neighbor<Scalar>>& out) const {
   out.clear();
-  if (!index_ || !(radius > Scalar(0)) || !is_finite_point(query)) return;
-  detail::UnboundedResultSet<Scalar> rs(out, radius * radius);
-  index_->search(rs, query.data());
-  detail::map_to_source(out.data(), static_cast<Index>(out.size()), original_);
+  if (original_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
+  detail::UnboundedResultSet<Scalar> rs(out, radius * radius, original_.data());
+  search(rs, query.data());
 }
 
 template <class Scalar>
