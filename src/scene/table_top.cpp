@@ -324,6 +324,8 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
 }
 
 template SceneResult analyze_table_top<float>(PointSpan<float>, Index, Index, const SceneParams&);
+#if SURFGRASP_WITH_DOUBLE
 template SceneResult analyze_table_top<double>(PointSpan<double>, Index, Index, const SceneParams&);
+#endif
 
 }  // namespace surfgrasp
