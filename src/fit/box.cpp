@@ -74,10 +74,12 @@ double dense_extreme(const std::vector<double>& v, bool upper, std::size_t suppo
   return v[n / 2];
 }
 
-// Yaw of the minimum-area rectangle around 2D points (edges of their convex hull).
-double hull_yaw(std::vector<Eigen::Vector2d> q) {
+// Yaws of the smallest rectangles around 2D points, one per edge of their convex hull (the
+// minimum-area rectangle has a side on one), smallest area first: at most `count` of them, each
+// more than 2 deg (modulo 90 deg) from those before it.
+std::vector<double> hull_yaws(std::vector<Eigen::Vector2d> q, std::size_t count) {
   const std::vector<Eigen::Vector2d> h = geometry_internal::convex_hull(std::move(q));
-  double best_area = std::numeric_limits<double>::infinity(), best_yaw = 0.0;
+  std::vector<std::pair<double, double>> rects;  // (area, yaw)
   for (std::size_t i = 0; i < h.size(); ++i) {
     const Eigen::Vector2d d = h[(i + 1) % h.size()] - h[i];
     if (d.norm() < 1e-12) continue;
@@ -91,13 +93,22 @@ double hull_yaw(std::vector<Eigen::Vector2d> q) {
       y0 = std::min(y0, y);
       y1 = std::max(y1, y);
     }
-    const double area = (x1 - x0) * (y1 - y0);
-    if (area < best_area) {
-      best_area = area;
-      best_yaw = yaw;
-    }
+    rects.emplace_back((x1 - x0) * (y1 - y0), yaw);
   }
-  return best_yaw;
+  std::sort(rects.begin(), rects.end());
+  std::vector<double> yaws;
+  constexpr double kQuarter = 0.5 * 3.141592653589793;
+  for (const auto& r : rects) {
+    if (yaws.size() == count) break;
+    bool distinct = true;
+    for (const double y : yaws) {
+      const double d = std::remainder(r.second - y, kQuarter);
+      distinct = distinct && std::abs(d) > 2.0 * 3.141592653589793 / 180.0;
+    }
+    if (distinct) yaws.push_back(r.second);
+  }
+  if (yaws.empty()) yaws.push_back(0.0);
+  return yaws;
 }
 
 // Marks the points whose cell of a `cell`-sized grid holds at least a quarter as many points as a
@@ -197,19 +208,30 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   // they would stretch the hull and the footprint of the faces the view does not show.
   const std::vector<std::uint8_t> dense = dense_points(U, V, Z, 0.01);
   if (!yaw_found) {
-    std::vector<Eigen::Vector2d> q;
-    for (std::size_t k = 0; k < m; ++k)
-      if (dense[k]) q.emplace_back(U[k], V[k]);
-    if (q.size() < 3) {
+    std::size_t dense_count = 0;
+    for (std::size_t k = 0; k < m; ++k) dense_count += dense[k];
+    if (dense_count < 3) {
       out.status = Status::too_few_points;
       return out;
     }
-    yaw = hull_yaw(std::move(q));
+  }
+  // Without normals the yaw comes from the hull, where another rectangle can be nearly as small
+  // as the smallest (a partial footprint, a few stray points on it): the fit starts from each of
+  // the three smallest and keeps the one that explains the most points.
+  std::vector<double> starts;
+  if (yaw_found) {
+    starts.push_back(yaw);
+  } else {
+    std::vector<Eigen::Vector2d> q;
+    for (std::size_t k = 0; k < m; ++k)
+      if (dense[k]) q.emplace_back(U[k], V[k]);
+    starts = hull_yaws(std::move(q), 3);
   }
   // 2. footprint and height, from the points in dense cells
   BoxParams b;
-  {
-    const double c = std::cos(yaw), s = std::sin(yaw);
+  BoxParams footprint;
+  const auto start_from = [&](double yaw0) -> Status {
+    const double c = std::cos(yaw0), s = std::sin(yaw0);
     std::vector<double> X(m), Y(m);
     for (std::size_t k = 0; k < m; ++k) {
       X[k] = U[k] * c + V[k] * s;
@@ -225,10 +247,7 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
         Yd.push_back(Y[k]);
         Zd.push_back(Z[k]);
       }
-    if (Xd.size() < 10) {
-      out.status = Status::too_few_points;
-      return out;
-    }
+    if (Xd.size() < 10) return Status::too_few_points;
     const auto edge = [&prm](std::vector<double>& v, bool upper) {
       return dense_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap);
     };
@@ -241,13 +260,11 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
       const double q = sorted_quantile(v, upper ? 1.0 - prm.trim : prm.trim);
       return upper ? std::min(e, q) : std::max(e, q);
     };
-    b.p << yaw, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
-  }
-  if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) {
-    out.status = Status::degenerate;
-    return out;
-  }
-  const BoxParams footprint = b;
+    b.p << yaw0, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
+    if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) return Status::degenerate;
+    footprint = b;
+    return Status::ok;
+  };
 
   // 3. LM on the inliers; faces with too few points of their own are frozen.
   std::array<bool, 5> frozen{};
@@ -307,15 +324,53 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   const auto apply = [](BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; };
   Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
   double ss = 0.0;
-  select();
-  for (int round = 0; round <= prm.refine_rounds; ++round) {
-    if (inl.size() < 6) break;
-    ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+  const auto refine = [&](double yaw0) -> Status {
+    const Status st = start_from(yaw0);
+    if (st != Status::ok) return st;
     select();
-  }
-  if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0)) {
-    out.status = Status::degenerate;
-    return out;
+    for (int round = 0; round <= prm.refine_rounds; ++round) {
+      if (inl.size() < 6) break;
+      ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+      select();
+    }
+    if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0))
+      return Status::degenerate;
+    return Status::ok;
+  };
+  if (starts.size() == 1) {
+    const Status st = refine(starts.front());
+    if (st != Status::ok) {
+      out.status = st;
+      return out;
+    }
+  } else {
+    struct Kept {
+      BoxParams b, footprint;
+      std::array<bool, 5> frozen;
+      std::vector<Index> inl;
+      double ss;
+    };
+    Kept best{};
+    bool have = false;
+    Status first = Status::degenerate;
+    for (std::size_t t = 0; t < starts.size(); ++t) {
+      const Status st = refine(starts[t]);
+      if (t == 0) first = st;
+      if (st != Status::ok) continue;
+      if (!have || inl.size() > best.inl.size() || (inl.size() == best.inl.size() && ss < best.ss)) {
+        best = Kept{b, footprint, frozen, inl, ss};
+        have = true;
+      }
+    }
+    if (!have) {
+      out.status = first;
+      return out;
+    }
+    b = best.b;
+    footprint = best.footprint;
+    frozen = best.frozen;
+    inl.swap(best.inl);
+    ss = best.ss;
   }
   ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
   Eigen::Matrix<double, 6, 6> cov = fit_internal::covariance_from<6>(JtJ, ss, inl.size());
