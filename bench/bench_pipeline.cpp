@@ -69,19 +69,20 @@ void BM_pipeline_frame(benchmark::State& state) {
   state.SetLabel(kNames[which]);
   Pipeline<float> p(jaco2_arm());
   (void)p.process(make_point_span(f.points), f.width, f.height);  // the first frame sizes everything
-  PipelineTiming sum;
+  SceneTiming sum;
+  double grasps = 0.0;
   std::size_t allocations = 0;
   for (auto _ : state) {
     test::AllocGuard guard;
     benchmark::DoNotOptimize(p.process(make_point_span(f.points), f.width, f.height));
     allocations += guard.count();
-    const PipelineTiming& t = p.timing();
+    const SceneTiming& t = p.timing().scene;
     sum.support_plane += t.support_plane;
     sum.clusters += t.clusters;
     sum.features += t.features;
     sum.classify += t.classify;
     sum.fit += t.fit;
-    sum.grasps += t.grasps;
+    grasps += p.timing().grasps;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["plane_ms"] = sum.support_plane / n;
@@ -89,7 +90,7 @@ void BM_pipeline_frame(benchmark::State& state) {
   state.counters["features_ms"] = sum.features / n;
   state.counters["classify_ms"] = sum.classify / n;
   state.counters["fit_ms"] = sum.fit / n;
-  state.counters["grasps_ms"] = sum.grasps / n;
+  state.counters["grasps_ms"] = grasps / n;
   state.counters["allocs_per_frame"] = static_cast<double>(allocations) / n;
   state.counters["objects"] = static_cast<double>(p.scene().objects.size());
   rusage u{};

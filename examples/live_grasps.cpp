@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
     }
     const PipelineTiming& t = pipeline.timing();
     capture_ms.push_back(ms_between(frame.arrived, frame.received));
-    scene_ms.push_back(t.total - t.grasps);
+    scene_ms.push_back(t.scene.total);
     grasp_ms.push_back(t.grasps);
     latency.push_back(ms_between(frame.arrived, last));
     int plausible = 0;

@@ -21,12 +21,7 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
     return Status::invalid_argument;
   }
   scene_ = analyze_table_top(points, width, height, params_.scene);
-  const SceneTiming& st = scene_.timing;
-  timing_.support_plane = st.support_plane;
-  timing_.clusters = st.clusters;
-  timing_.features = st.features;
-  timing_.classify = st.classify;
-  timing_.fit = st.fit;
+  timing_.scene = scene_.timing;
   if (params_.plan_grasps) {
     plan_ = plan_grasps(scene_, points, arm_, params_.grasps);
     timing_.grasps = plan_.ms;

@@ -64,7 +64,8 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   CHECK(p.selected_object()->plausible);
   CHECK(p.selected()->collision_free);
   const PipelineTiming& t = p.timing();
-  CHECK(t.total >= t.support_plane + t.clusters + t.features + t.fit + t.grasps - 1e-6);
+  CHECK(t.scene.total >= t.scene.support_plane + t.scene.clusters + t.scene.features + t.scene.fit - 1e-6);
+  CHECK(t.total >= t.scene.total + t.grasps - 1e-6);
   CHECK(t.grasps > 0.0);
 }
 

@@ -22,15 +22,12 @@ struct PipelineParams {
   bool plan_grasps = true;  ///< false: stop after the scene (objects, classes, fits, poses)
 };
 
-/// Wall time of each stage of the last frame (ms, single-threaded).
+/// Wall time of each stage of the last frame (ms, single-threaded): the scene stage's own split
+/// (support plane, clusters, features, classify, fit and its total), then the grasps.
 struct PipelineTiming {
-  double support_plane = 0.0;
-  double clusters = 0.0;
-  double features = 0.0;  ///< normals, voxel labels and descriptors of every cluster
-  double classify = 0.0;
-  double fit = 0.0;
-  double grasps = 0.0;    ///< candidates, collision tests, IK, kappa, selection
-  double total = 0.0;
+  SceneTiming scene{};
+  double grasps = 0.0;  ///< candidates, collision tests, IK, kappa, selection
+  double total = 0.0;   ///< the whole process() call
 };
 
 template <class Scalar>

@@ -180,37 +180,45 @@ struct OpenNI2Camera::Impl {
     return false;
   }
 
+  // The mode of `stream`: a recording's own (it has the mode it was recorded in), or the asked one
+  // (options' size and rate, 0: any) among the device's in `format`, set on the stream.
+  CaptureStatus choose_mode(openni::VideoStream& stream, openni::SensorType sensor, openni::PixelFormat format,
+                            const char* what, const char* format_name, openni::VideoMode& chosen) {
+    if (playback) {
+      chosen = stream.getVideoMode();
+      return CaptureStatus::ok;
+    }
+    if (!find_mode(sensor, format, stream.getVideoMode(), chosen)) {
+      char reason[160];
+      std::snprintf(reason, sizeof reason, "no %s mode %ldx%ld at %d fps in %s (0: any)", what,
+                    static_cast<long>(options.width), static_cast<long>(options.height), options.fps, format_name);
+      return fail(CaptureStatus::unsupported_mode, reason, false);
+    }
+    if (stream.setVideoMode(chosen) != openni::STATUS_OK) {
+      char reason[80];
+      std::snprintf(reason, sizeof reason, "the device refused its own %s mode", what);
+      return fail(CaptureStatus::unsupported_mode, reason);
+    }
+    return CaptureStatus::ok;
+  }
+
   CaptureStatus open_depth() {
     if (!device.hasSensor(openni::SENSOR_DEPTH)) return fail(CaptureStatus::no_depth_stream, "the device has no depth sensor", false);
     if (depth.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK)
       return fail(CaptureStatus::no_depth_stream, "cannot create the depth stream");
-    if (playback) {
-      // A recording has the mode it was recorded in.
-      const openni::VideoMode m = depth.getVideoMode();
-      if (m.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_1_MM) unit = DepthUnit::millimetre;
-      else if (m.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_100_UM) unit = DepthUnit::hundred_micrometres;
-      else return fail(CaptureStatus::unsupported_mode, "the recording's depth is neither in mm nor in 100 um", false);
-      options.width = m.getResolutionX();
-      options.height = m.getResolutionY();
-      options.fps = m.getFps();
-      if (options.width <= 0 || options.height <= 0)
-        return fail(CaptureStatus::unsupported_mode, "the recording's depth mode has no size", false);
-    } else {
-      openni::VideoMode mode;
-      if (!find_mode(openni::SENSOR_DEPTH, depth_format(options.unit), depth.getVideoMode(), mode)) {
-        char reason[160];
-        std::snprintf(reason, sizeof reason, "no depth mode %ldx%ld at %d fps in %s (0: any)", static_cast<long>(options.width),
-                      static_cast<long>(options.height), options.fps,
-                      options.unit == DepthUnit::millimetre ? "mm" : "100 um");
-        return fail(CaptureStatus::unsupported_mode, reason, false);
-      }
-      if (depth.setVideoMode(mode) != openni::STATUS_OK)
-        return fail(CaptureStatus::unsupported_mode, "the device refused its own depth mode");
-      unit = options.unit;
-      options.width = mode.getResolutionX();
-      options.height = mode.getResolutionY();
-      options.fps = mode.getFps();
-    }
+    openni::VideoMode m;
+    if (const CaptureStatus s = choose_mode(depth, openni::SENSOR_DEPTH, depth_format(options.unit), "depth",
+                                            options.unit == DepthUnit::millimetre ? "mm" : "100 um", m);
+        s != CaptureStatus::ok)
+      return s;
+    if (m.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_1_MM) unit = DepthUnit::millimetre;
+    else if (m.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_100_UM) unit = DepthUnit::hundred_micrometres;
+    else return fail(CaptureStatus::unsupported_mode, "the recording's depth is neither in mm nor in 100 um", false);
+    options.width = m.getResolutionX();
+    options.height = m.getResolutionY();
+    options.fps = m.getFps();
+    if (options.width <= 0 || options.height <= 0)
+      return fail(CaptureStatus::unsupported_mode, "the recording's depth mode has no size", false);
     return CaptureStatus::ok;
   }
 
@@ -243,18 +251,13 @@ struct OpenNI2Camera::Impl {
     if (!device.hasSensor(openni::SENSOR_COLOR)) return fail(CaptureStatus::no_color_stream, "the device has no colour sensor", false);
     if (color.create(device, openni::SENSOR_COLOR) != openni::STATUS_OK)
       return fail(CaptureStatus::no_color_stream, "cannot create the colour stream");
-    if (playback) {
-      const openni::VideoMode m = color.getVideoMode();
-      if (m.getPixelFormat() != openni::PIXEL_FORMAT_RGB888 || m.getResolutionX() != options.width ||
-          m.getResolutionY() != options.height)
-        return fail(CaptureStatus::unsupported_mode, "the recording's colour is not RGB888 of the depth's size", false);
-    } else {
-      openni::VideoMode mode;
-      if (!find_mode(openni::SENSOR_COLOR, openni::PIXEL_FORMAT_RGB888, color.getVideoMode(), mode))
-        return fail(CaptureStatus::unsupported_mode, "no RGB888 colour mode of the depth mode's size and rate", false);
-      if (color.setVideoMode(mode) != openni::STATUS_OK)
-        return fail(CaptureStatus::unsupported_mode, "the device refused its own colour mode");
-    }
+    openni::VideoMode m;
+    if (const CaptureStatus s = choose_mode(color, openni::SENSOR_COLOR, openni::PIXEL_FORMAT_RGB888, "colour", "RGB888", m);
+        s != CaptureStatus::ok)
+      return s;
+    if (playback && (m.getPixelFormat() != openni::PIXEL_FORMAT_RGB888 || m.getResolutionX() != options.width ||
+                     m.getResolutionY() != options.height))
+      return fail(CaptureStatus::unsupported_mode, "the recording's colour is not RGB888 of the depth's size", false);
     color_intrinsics = options.color_intrinsics ? *options.color_intrinsics : intrinsics;
     if (!color_intrinsics.valid() || color_intrinsics.width != options.width || color_intrinsics.height != options.height)
       return fail(CaptureStatus::bad_intrinsics, "the colour intrinsics are invalid or not of the colour mode's size", false);

@@ -109,7 +109,8 @@ int run_demo(const DemoOptions& o) {
   const PipelineTiming& tm = pipeline.timing();
   std::printf("time (ms, single-threaded): render %.1f | support plane %.1f, clusters %.1f, features %.1f, classify %.2f, "
               "fit %.1f, grasps %.1f | the pipeline %.1f\n",
-              render_ms, tm.support_plane, tm.clusters, tm.features, tm.classify, tm.fit, tm.grasps, tm.total);
+              render_ms, tm.scene.support_plane, tm.scene.clusters, tm.scene.features, tm.scene.classify, tm.scene.fit,
+              tm.grasps, tm.total);
   if (!o.png.empty()) {
     write_scene_png(o.png, pts, {}, scene, plan.ranked, plan.selected_object, "surfgrasp demo (seed " + std::to_string(o.seed) + ")");
     std::printf("picture: %s\n", o.png.c_str());

@@ -12,6 +12,7 @@
 #define SURFGRASP_ALLOC_GUARD_DEFINE
 #include "support/alloc_guard.hpp"
 #include "support/catch.hpp"
+#include "support/pinhole.hpp"
 #include "surfgrasp/capture/depth_image.hpp"
 #include "surfgrasp/sim/kinect.hpp"
 #include "surfgrasp/sim/shapes.hpp"
@@ -35,19 +36,12 @@ TEMPLATE_TEST_CASE("depth_to_points follows the pinhole formula; no return is Na
   DepthRange range;
   range.max_depth = 10.0;
   REQUIRE(depth_to_points<S>(Span<const std::uint16_t>(mm), k, 0.001, make_mutable_point_span(pts), range) == 33);
-  for (Index v = 0; v < 5; ++v)
-    for (Index u = 0; u < 7; ++u) {
-      const Index i = u + 7 * v;
-      if (i == 4 || i == 10) {
-        CHECK(std::isnan(pts(0, i)));
-        CHECK(std::isnan(pts(2, i)));
-        continue;
-      }
-      const double z = 0.001 * mm[static_cast<std::size_t>(i)];
-      CHECK(double(pts(2, i)) == Approx(z).epsilon(1e-7));
-      CHECK(double(pts(0, i)) == Approx((double(u) - 3.2) * z / 400.0).margin(1e-7));
-      CHECK(double(pts(1, i)) == Approx((double(v) - 2.1) * z / 410.0).margin(1e-7));
-    }
+  // 0 and 65535 (beyond the range) are no return.
+  const test::PinholeCheck c = test::check_pinhole(
+      pts, k, [&](Index u, Index v) { const Index i = u + 7 * v; return i == 4 || i == 10 ? 0.0 : 0.001 * mm[static_cast<std::size_t>(i)]; },
+      2.5e-7);
+  CHECK(c.wrong == 0);
+  CHECK(c.finite == 33);
   // Float depth in metres: NaN and 0 are no return; the range cuts.
   std::vector<float> m(35, 1.5f);
   m[0] = std::nanf("");

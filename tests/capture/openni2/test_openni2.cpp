@@ -11,7 +11,6 @@
 #include <malloc.h>
 
 #include <algorithm>
-#include "support/catch.hpp"
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +25,8 @@ extern "C" const char* __lsan_default_suppressions() { return "leak:libOniFile.s
 #endif
 
 #include "capture/openni2/synthetic_device.hpp"
+#include "support/catch.hpp"
+#include "support/pinhole.hpp"
 #include "surfgrasp/capture/openni2.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 
@@ -56,25 +57,18 @@ void check_pattern_frame(const CaptureFrame& f, const CameraIntrinsics& k, doubl
   REQUIRE(f.height == k.height);
   REQUIRE(static_cast<Index>(f.depth.size()) == k.width * k.height);
   REQUIRE(static_cast<Index>(f.points.cols()) == k.width * k.height);
-  Index wrong_depth = 0, wrong_point = 0, finite = 0;
-  for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u) {
-      const Index i = u + v * k.width;
-      const std::uint16_t d = static_cast<std::uint16_t>(syn::pattern_depth_mm(u, v, frame) * unit_scale);
-      if (f.depth[static_cast<std::size_t>(i)] != d) ++wrong_depth;
-      const Eigen::Vector3f p = f.points.col(i);
-      if (d == 0) {
-        if (!std::isnan(p.x())) ++wrong_point;
-        continue;
-      }
-      ++finite;
-      const double z = d * metres_per_unit;
-      const Eigen::Vector3d expected((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
-      if ((p.cast<double>() - expected).norm() > 1e-6) ++wrong_point;
-    }
+  const auto expected_units = [&](Index u, Index v) {
+    return static_cast<std::uint16_t>(syn::pattern_depth_mm(static_cast<int>(u), static_cast<int>(v), frame) * unit_scale);
+  };
+  Index wrong_depth = 0;
+  for (Index v = 0; v < k.height; ++v)
+    for (Index u = 0; u < k.width; ++u)
+      if (f.depth[static_cast<std::size_t>(u + v * k.width)] != expected_units(u, v)) ++wrong_depth;
+  const test::PinholeCheck points = test::check_pinhole(
+      f.points, k, [&](Index u, Index v) { return double(expected_units(u, v)) * metres_per_unit; }, 1e-6);
   CHECK(wrong_depth == 0);
-  CHECK(wrong_point == 0);
-  CHECK(f.finite_points == finite);
+  CHECK(points.wrong == 0);
+  CHECK(f.finite_points == points.finite);
 }
 
 // Debian's OniFile driver (it plays recordings) leaks about 1-9 KB that it allocates while OpenNI2

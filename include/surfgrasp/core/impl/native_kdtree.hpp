@@ -43,7 +43,9 @@ class NativeKdIndex {
     leaf_ = static_cast<std::uint32_t>(std::max<Index>(leaf_size, 1));
     perm_.resize(n);
     for (std::size_t i = 0; i < n; ++i) perm_[i] = static_cast<std::uint32_t>(i);
-    nodes_.reserve(2 * (n / leaf_ + 1));
+    // Median splits stop at leaf_ points or fewer, so a leaf holds more than leaf_ / 2 (but for
+    // leaf_ = 1): at most 2n / leaf_ + 1 leaves and twice as many nodes.
+    nodes_.reserve(4 * (n / leaf_ + 1));
     const Scalar* p = xyz.data();
     bounds(p, 0, static_cast<std::uint32_t>(n), root_lo_, root_hi_);
     make_node(p, 0, static_cast<std::uint32_t>(n), root_lo_, root_hi_);
