@@ -28,4 +28,8 @@ target_compile_definitions(bench_fit PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJEC
 add_executable(bench_pipeline bench_pipeline.cpp)
 target_link_libraries(bench_pipeline PRIVATE surfgrasp::surfgrasp benchmark::benchmark)
 target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(bench_pipeline PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(bench_pipeline PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  SURFGRASP_ALLOC_GUARD_WRAP_MALLOC)
+# allocs_per_frame counts malloc (Eigen's) as well as operator new: see tests/support/alloc_guard.hpp.
+target_link_options(bench_pipeline PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign")

@@ -2,9 +2,9 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // The whole Pipeline per frame, single-threaded, on simulated 640x480 table tops (seeds 1-3) and on
 // PCL's mug and milk scenes (when ../shared/data is there). Counters: the time of each stage, the
-// heap allocations a steady-state frame makes (operator new, counted), and the peak resident size
-// of the process. Targets (issue 7): the whole frame at >= 30 Hz and no allocation after the first
-// frame.
+// heap allocations a steady-state frame makes (operator new and malloc, counted), and the peak
+// resident size of the process. Targets (issue 7): the whole frame at >= 30 Hz and no allocation
+// after the first frame.
 
 #define SURFGRASP_ALLOC_GUARD_DEFINE
 #include "support/alloc_guard.hpp"

@@ -14,21 +14,34 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
   const bool organized = width > 0 && height > 0;
   if (width < 0 || height < 0 || (organized && width * height != static_cast<Index>(points.cols())) ||
       (width == 0) != (height == 0)) {
-    scene_ = SceneResult{};
+    // Nothing from the last frame stays (the lists keep their memory).
+    detail::resize_recycling(scene_.objects, 0, scene_ws_.spare_objects);
+    scene_.support.inliers.clear();
+    scene_.support.above.clear();
+    scene_.support.status = Status::invalid_argument;
+    scene_.support.plane = Plane{};
+    scene_.support.rms = 0.0;
+    scene_.support.planes_found = 0;
+    scene_.timing = SceneTiming{};
     scene_.status = Status::invalid_argument;
-    plan_ = GraspPlan{};
+    detail::resize_recycling(plan_.ranked, 0, grasp_ws_.spare);
+    plan_.selected_object = plan_.selected_grasp = -1;
+    plan_.ms = 0.0;
     plan_.status = Status::invalid_argument;
     return Status::invalid_argument;
   }
-  scene_ = analyze_table_top(points, width, height, params_.scene);
+  analyze_table_top(points, width, height, params_.scene, scene_ws_, scene_);
   timing_.scene = scene_.timing;
   if (params_.plan_grasps) {
-    plan_ = plan_grasps(scene_, points, arm_, params_.grasps);
+    plan_grasps(scene_, points, arm_, params_.grasps, grasp_ws_, plan_);
     timing_.grasps = plan_.ms;
   } else {
-    plan_ = GraspPlan{};
+    detail::resize_recycling(plan_.ranked, scene_.objects.size(), grasp_ws_.spare);
+    for (auto& r : plan_.ranked) r.clear();
+    plan_.T_base_camera = Eigen::Isometry3d::Identity();
+    plan_.selected_object = plan_.selected_grasp = -1;
+    plan_.ms = 0.0;
     plan_.status = scene_.status;
-    plan_.ranked.resize(scene_.objects.size());
   }
   timing_.total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (scene_.status != Status::ok) return scene_.status;

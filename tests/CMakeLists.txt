@@ -44,6 +44,10 @@ surfgrasp_add_test(test_fit fit/test_primitives.cpp fit/test_box.cpp)
 surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_pipeline test_pipeline.cpp)
+# The steady-state allocation test counts malloc too (Eigen's): see support/alloc_guard.hpp.
+target_compile_definitions(test_pipeline PRIVATE SURFGRASP_ALLOC_GUARD_WRAP_MALLOC)
+target_link_options(test_pipeline PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign")
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 
 if(SURFGRASP_FIRMWARE)

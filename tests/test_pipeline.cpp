@@ -1,10 +1,16 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // The Pipeline object: the same answers as the stages called one by one, frame after frame with
-// nothing carried over, float and double alike; PCL's mug scene end to end; bad frames.
+// nothing carried over, float and double alike; either kd-tree; no allocation in steady state;
+// PCL's mug scene end to end; bad frames.
+
+#define SURFGRASP_ALLOC_GUARD_DEFINE
+#include "support/alloc_guard.hpp"
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "support/catch.hpp"
 #include "support/shared_data.hpp"
@@ -52,8 +58,10 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   Pipeline<float> p(arm);
   REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
   CHECK(p.frames() == 1);
-  const SceneResult scene = analyze_table_top(make_point_span(f.points), f.width, f.height);
-  const GraspPlan plan = plan_grasps(scene, make_point_span(f.points), arm);
+  const PipelineParams defaults;
+  CHECK(defaults.scene.tree == KdTreeBackend::native);
+  const SceneResult scene = analyze_table_top(make_point_span(f.points), f.width, f.height, defaults.scene);
+  const GraspPlan plan = plan_grasps(scene, make_point_span(f.points), arm, defaults.grasps);
   check_same(p.scene(), p.plan(), scene, plan);
   // Seed 5, the demo's table: a bottle, a carton, a can and an orange, and a grasp for the JACO2.
   Index plausible = 0;
@@ -67,6 +75,26 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   CHECK(t.scene.total >= t.scene.support_plane + t.scene.clusters + t.scene.features + t.scene.fit - 1e-6);
   CHECK(t.total >= t.scene.total + t.grasps - 1e-6);
   CHECK(t.grasps > 0.0);
+}
+
+TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pipeline]") {
+  // The trees find the same neighbours in another order: the normals differ in their last bits,
+  // the clusters, classes and grasps not at all, the poses by far less than the noise.
+  const SimFrame f = sim_frame(5);
+  PipelineParams nano;
+  nano.scene.tree = nano.grasps.tree = KdTreeBackend::nanoflann;
+  Pipeline<float> a(jaco2_arm()), b(jaco2_arm(), nano);
+  REQUIRE(a.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+  REQUIRE(b.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+  REQUIRE(a.scene().objects.size() == b.scene().objects.size());
+  for (std::size_t k = 0; k < a.scene().objects.size(); ++k) {
+    const SceneObject &x = a.scene().objects[k], &y = b.scene().objects[k];
+    CHECK(x.indices == y.indices);
+    CHECK(x.cls == y.cls);
+    CHECK(x.plausible == y.plausible);
+    CHECK((x.pose.center - y.pose.center).norm() < 1e-3);
+  }
+  CHECK(a.plan().selected_object == b.plan().selected_object);
 }
 
 TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
@@ -156,4 +184,55 @@ TEST_CASE("pipeline: PCL's mug scene, unorganized or organized alike", "[pipelin
   // The kd-tree clusters and the image-grid clusters find the same mug.
   CHECK(unorganized.scene().objects.front().indices.size() == Approx(double(mug.indices.size())).epsilon(0.02));
   CHECK(unorganized.scene().objects.front().cls == PrimitiveClass::cylinder);
+}
+
+TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
+  // The counter sees Eigen's mallocs as well as operator new (the check could not pass blind).
+  {
+    test::AllocGuard guard;
+    Eigen::MatrixXf m(64, 64);
+    std::vector<int> v(64);
+    CHECK(guard.count() == 2);
+  }
+  struct Frame {
+    std::string name;
+    Matrix3Xf points;
+    Index width, height;
+  };
+  std::vector<Frame> frames;
+  for (const std::uint64_t seed : {1u, 2u, 5u}) {
+    const SimFrame f = sim_frame(seed);
+    frames.push_back({"simulated seed " + std::to_string(seed), f.points, f.width, f.height});
+  }
+  for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
+    io::Cloud c;
+    if (!test::load_shared(name, c)) continue;
+    frames.push_back({name, c.xyz<float>(), static_cast<Index>(c.width), static_cast<Index>(c.height)});
+    frames.push_back({std::string(name) + ", unorganized", c.xyz<float>(), 0, 0});
+  }
+  // One pass over the frames sizes every workspace (the largest cluster, the most objects of any
+  // of them); from then on, in any order, a frame allocates nothing.
+  Pipeline<float> p(jaco2_arm());
+  std::size_t first = 0;
+  for (const Frame& f : frames) {
+    test::AllocGuard guard;
+    REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    first += guard.count();
+  }
+  CHECK(first > 100);  // the first pass does allocate: what the workspaces hold
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const Frame& f = pass == 0 ? frames[k] : frames[frames.size() - 1 - k];
+      INFO(f.name << ", pass " << pass + 2);
+      std::size_t count = 0;
+      {
+        test::AllocGuard guard;
+        const Status s = p.process(make_point_span(f.points), f.width, f.height);
+        count = guard.count();
+        REQUIRE(s == Status::ok);
+      }
+      CHECK(count == 0);
+      CHECK_FALSE(p.scene().objects.empty());
+    }
+  }
 }

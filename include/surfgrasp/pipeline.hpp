@@ -5,9 +5,10 @@
 /// @file
 /// The whole chain as one object, configured once and fed frame after frame (docs/pipeline.md):
 /// support plane -> clusters -> features -> labels -> descriptor -> class -> fit -> grasps ->
-/// ranking -> selection. A Pipeline keeps its results and its working memory between frames; what
-/// a frame still allocates is counted by bench/bench_pipeline (the goal is nothing after the first
-/// frame).
+/// ranking -> selection. A Pipeline keeps its results and every stage's working memory between
+/// frames: once they have grown to the largest frame seen, a frame allocates nothing (the test
+/// `pipeline: no allocation in steady state` counts operator new and malloc; bench/bench_pipeline
+/// reports the count per frame).
 
 #include <cstdint>
 
@@ -16,10 +17,19 @@
 
 namespace surfgrasp {
 
+/// The Pipeline's kd-trees are surfgrasp's own (KdTreeBackend::native): nanoflann 1.4.3 frees and
+/// reallocates its node pool on every build. Setting nanoflann back is allowed (the normals then
+/// match the built-in models' training bit for bit) at the cost of a few allocations per cluster.
 struct PipelineParams {
-  SceneParams scene{};
-  GraspPlanParams grasps{};
+  SceneParams scene = native_trees(SceneParams{});
+  GraspPlanParams grasps = native_trees(GraspPlanParams{});
   bool plan_grasps = true;  ///< false: stop after the scene (objects, classes, fits, poses)
+
+  template <class P>
+  static P native_trees(P p) {
+    p.tree = KdTreeBackend::native;
+    return p;
+  }
 };
 
 /// Wall time of each stage of the last frame (ms, single-threaded): the scene stage's own split
@@ -59,6 +69,8 @@ class Pipeline {
  private:
   SerialChain arm_;
   PipelineParams params_;
+  SceneWorkspace<Scalar> scene_ws_;
+  GraspWorkspace<Scalar> grasp_ws_;
   SceneResult scene_;
   GraspPlan plan_;
   PipelineTiming timing_;

@@ -38,7 +38,7 @@ struct PlaneFrame {
 };
 
 struct BoxParams {
-  Eigen::Matrix<double, 6, 1> p;  // yaw, s1, s2, s3, s4, h
+  Eigen::Matrix<double, 6, 1> p = Eigen::Matrix<double, 6, 1>::Zero();  // yaw, s1, s2, s3, s4, h
 };
 
 std::size_t quantile_rank(std::size_t n, double q) {
@@ -77,9 +77,12 @@ double dense_extreme(const std::vector<double>& v, bool upper, std::size_t suppo
 // Yaws of the smallest rectangles around 2D points, one per edge of their convex hull (the
 // minimum-area rectangle has a side on one), smallest area first: at most `count` of them, each
 // more than 2 deg (modulo 90 deg) from those before it.
-std::vector<double> hull_yaws(std::vector<Eigen::Vector2d> q, std::size_t count) {
-  const std::vector<Eigen::Vector2d> h = geometry_internal::convex_hull(std::move(q));
-  std::vector<std::pair<double, double>> rects;  // (area, yaw)
+// The points are ws.hull_points (reordered); the yaws go to ws.starts.
+void hull_yaws(BoxWorkspace& ws, std::size_t count) {
+  geometry_internal::convex_hull(ws.hull_points, ws.hull);
+  const std::vector<Eigen::Vector2d>& h = ws.hull;
+  std::vector<std::pair<double, double>>& rects = ws.rects;  // (area, yaw)
+  rects.clear();
   for (std::size_t i = 0; i < h.size(); ++i) {
     const Eigen::Vector2d d = h[(i + 1) % h.size()] - h[i];
     if (d.norm() < 1e-12) continue;
@@ -96,7 +99,8 @@ std::vector<double> hull_yaws(std::vector<Eigen::Vector2d> q, std::size_t count)
     rects.emplace_back((x1 - x0) * (y1 - y0), yaw);
   }
   std::sort(rects.begin(), rects.end());
-  std::vector<double> yaws;
+  std::vector<double>& yaws = ws.starts;
+  yaws.clear();
   constexpr double kQuarter = 0.5 * 3.141592653589793;
   for (const auto& r : rects) {
     if (yaws.size() == count) break;
@@ -108,21 +112,24 @@ std::vector<double> hull_yaws(std::vector<Eigen::Vector2d> q, std::size_t count)
     if (distinct) yaws.push_back(r.second);
   }
   if (yaws.empty()) yaws.push_back(0.0);
-  return yaws;
 }
 
 // Marks the points whose cell of a `cell`-sized grid holds at least a quarter as many points as a
-// typical occupied cell of the surface (the 75th percentile of the counts), and at least 2.
-std::vector<std::uint8_t> dense_points(const std::vector<double>& X, const std::vector<double>& Y,
-                                       const std::vector<double>& Z, double cell) {
+// typical occupied cell of the surface (the 75th percentile of the counts), and at least 2: the
+// points are ws.u, ws.v, ws.z; the marks go to ws.dense.
+void dense_points(BoxWorkspace& ws, double cell) {
+  const std::vector<double>&X = ws.u, &Y = ws.v, &Z = ws.z;
   const std::size_t m = X.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(m);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>>& keys = ws.cell_keys;
+  keys.resize(m);
   const auto q = [cell](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) + (1 << 20)) & 0x1FFFFFu; };
   for (std::size_t k = 0; k < m; ++k)
     keys[k] = {(q(X[k]) << 42) | (q(Y[k]) << 21) | q(Z[k]), static_cast<std::uint32_t>(k)};
   std::sort(keys.begin(), keys.end());
-  std::vector<std::uint32_t> count_of(m, 0);
-  std::vector<std::uint32_t> counts;
+  std::vector<std::uint32_t>& count_of = ws.cell_count;
+  count_of.assign(m, 0);
+  std::vector<std::uint32_t>& counts = ws.counts;
+  counts.clear();
   for (std::size_t a = 0; a < m;) {
     std::size_t e = a;
     while (e < m && keys[e].first == keys[a].first) ++e;
@@ -132,29 +139,30 @@ std::vector<std::uint8_t> dense_points(const std::vector<double>& X, const std::
   }
   std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(3 * counts.size() / 4), counts.end());
   const std::uint32_t need = std::max<std::uint32_t>(2, counts[3 * counts.size() / 4] / 4);
-  std::vector<std::uint8_t> dense(m);
-  for (std::size_t k = 0; k < m; ++k) dense[k] = count_of[k] >= need;
-  return dense;
+  ws.dense.resize(m);
+  for (std::size_t k = 0; k < m; ++k) ws.dense[k] = count_of[k] >= need;
 }
 
 template <class Scalar>
-BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support,
-                    const BoxFitParams& prm) {
-  BoxFit out;
+void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& prm,
+                  BoxWorkspace& ws, BoxFit& out) {
+  reset(out);
+  out.faces_seen = 0;
   const bool have_normals = normals.cols() > 0;
   if (!(prm.threshold > 0.0) || !(prm.trim >= 0.0 && prm.trim < 0.5) || !(prm.edge_gap > 0.0) || prm.edge_support < 1 || prm.min_face_points < 1 ||
       prm.refine_rounds < 0 || !(prm.side_normal_max > 0.0 && prm.side_normal_max <= 1.0) ||
       (have_normals && normals.cols() != points.cols()) || !support.normal.allFinite() ||
       !std::isfinite(support.d) || std::abs(support.normal.norm() - 1.0) > 1e-6) {
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
-  std::vector<Index> idx;
+  std::vector<Index>& idx = ws.finite;
+  idx.clear();
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i))) idx.push_back(i);
   if (idx.size() < 10) {
     out.status = Status::too_few_points;
-    return out;
+    return;
   }
   PlaneFrame f;
   f.n = support.normal;
@@ -166,9 +174,15 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   f.origin = centroid - (f.n.dot(centroid) + support.d) * f.n;
 
   const std::size_t m = idx.size();
-  std::vector<double> U(m), V(m), Z(m);
-  std::vector<std::uint8_t> side(m, 1);
-  std::vector<double> NU(m, 0.0), NV(m, 0.0);  // horizontal components of the normals
+  std::vector<double>&U = ws.u, &V = ws.v, &Z = ws.z;
+  U.resize(m);
+  V.resize(m);
+  Z.resize(m);
+  std::vector<std::uint8_t>& side = ws.side;
+  side.assign(m, 1);
+  std::vector<double>&NU = ws.nu, &NV = ws.nv;  // horizontal components of the normals
+  NU.assign(m, 0.0);
+  NV.assign(m, 0.0);
   for (std::size_t k = 0; k < m; ++k) {
     const Eigen::Vector3d d = points.col(idx[k]).template cast<double>() - f.origin;
     U[k] = d.dot(f.e1);
@@ -206,38 +220,41 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   }
   // Stray points (flying pixels, leftovers of the segmentation) sit alone in their 1 cm cell;
   // they would stretch the hull and the footprint of the faces the view does not show.
-  const std::vector<std::uint8_t> dense = dense_points(U, V, Z, 0.01);
-  if (!yaw_found) {
-    std::size_t dense_count = 0;
-    for (std::size_t k = 0; k < m; ++k) dense_count += dense[k];
-    if (dense_count < 3) {
-      out.status = Status::too_few_points;
-      return out;
-    }
-  }
+  dense_points(ws, 0.01);
+  const std::vector<std::uint8_t>& dense = ws.dense;
   // Without normals the yaw comes from the hull, where another rectangle can be nearly as small
   // as the smallest (a partial footprint, a few stray points on it): the fit starts from each of
   // the three smallest and keeps the one that explains the most points.
-  std::vector<double> starts;
+  std::vector<double>& starts = ws.starts;
   if (yaw_found) {
-    starts.push_back(yaw);
+    starts.assign(1, yaw);
   } else {
-    std::vector<Eigen::Vector2d> q;
+    std::vector<Eigen::Vector2d>& q = ws.hull_points;
+    q.clear();
     for (std::size_t k = 0; k < m; ++k)
       if (dense[k]) q.emplace_back(U[k], V[k]);
-    starts = hull_yaws(std::move(q), 3);
+    if (q.size() < 3) {
+      out.status = Status::too_few_points;
+      return;
+    }
+    hull_yaws(ws, 3);
   }
   // 2. footprint and height, from the points in dense cells
   BoxParams b;
   BoxParams footprint;
   const auto start_from = [&](double yaw0) -> Status {
     const double c = std::cos(yaw0), s = std::sin(yaw0);
-    std::vector<double> X(m), Y(m);
+    std::vector<double>&X = ws.x, &Y = ws.y;
+    X.resize(m);
+    Y.resize(m);
     for (std::size_t k = 0; k < m; ++k) {
       X[k] = U[k] * c + V[k] * s;
       Y[k] = -U[k] * s + V[k] * c;
     }
-    std::vector<double> Xd, Yd, Zd;
+    std::vector<double>&Xd = ws.xd, &Yd = ws.yd, &Zd = ws.zd;
+    Xd.clear();
+    Yd.clear();
+    Zd.clear();
     Xd.reserve(m);
     Yd.reserve(m);
     Zd.reserve(m);
@@ -268,8 +285,8 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
 
   // 3. LM on the inliers; faces with too few points of their own are frozen.
   std::array<bool, 5> frozen{};
-  std::vector<Index> inl;  // positions into idx
-  std::array<std::vector<double>, 4> along, up;  // per side face: its points along it and up, kept between calls
+  std::vector<Index>& inl = ws.inliers;  // positions into idx
+  std::array<std::vector<double>, 4>&along = ws.along, &up = ws.up;  // per side face: its points along it and up
   // A side face counts as seen when enough inliers lie on it (in dense cells, their normals, when
   // given, agreeing with its outward normal within 45 deg): min_face_points and 15 % of the best
   // seen side's, covering at least a quarter of its length and of the height. The strip of another
@@ -341,35 +358,36 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
     const Status st = refine(starts.front());
     if (st != Status::ok) {
       out.status = st;
-      return out;
+      return;
     }
   } else {
     struct Kept {
       BoxParams b, footprint;
       std::array<bool, 5> frozen;
-      std::vector<Index> inl;
       double ss;
     };
     Kept best{};
+    std::vector<Index>& best_inl = ws.kept;
     bool have = false;
     Status first = Status::degenerate;
     for (std::size_t t = 0; t < starts.size(); ++t) {
       const Status st = refine(starts[t]);
       if (t == 0) first = st;
       if (st != Status::ok) continue;
-      if (!have || inl.size() > best.inl.size() || (inl.size() == best.inl.size() && ss < best.ss)) {
-        best = Kept{b, footprint, frozen, inl, ss};
+      if (!have || inl.size() > best_inl.size() || (inl.size() == best_inl.size() && ss < best.ss)) {
+        best = Kept{b, footprint, frozen, ss};
+        best_inl.assign(inl.begin(), inl.end());
         have = true;
       }
     }
     if (!have) {
       out.status = first;
-      return out;
+      return;
     }
     b = best.b;
     footprint = best.footprint;
     frozen = best.frozen;
-    inl.swap(best.inl);
+    inl.assign(best_inl.begin(), best_inl.end());  // a copy: each list keeps its capacity
     ss = best.ss;
   }
   ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
@@ -416,14 +434,22 @@ BoxFit fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const P
   for (const Index k : inl) out.inliers.push_back(idx[static_cast<std::size_t>(k)]);
   out.rms = std::sqrt(ss / double(inl.size()));
   out.iterations = 0;
-  return out;
 }
 
 }  // namespace
 
 template <class Scalar>
+void fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& params,
+             BoxWorkspace& ws, BoxFit& out) {
+  fit_on_plane(points, normals, support, params, ws, out);
+}
+
+template <class Scalar>
 BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& params) {
-  return fit_on_plane(points, normals, support, params);
+  BoxWorkspace ws;
+  BoxFit out;
+  fit_on_plane(points, normals, support, params, ws, out);
+  return out;
 }
 
 template <class Scalar>
@@ -432,9 +458,11 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen:
   RansacParams rp;
   rp.threshold = params.threshold;
   rp.seed = seed;
-  const PlaneFit face = fit_plane(points, rp);
+  BoxWorkspace ws;
+  BoxFit out;
+  PlaneFit& face = ws.face_fit;
+  fit_plane(points, rp, ws.face, face);
   if (face.status != Status::ok) {
-    BoxFit out;
     out.status = face.status;
     return out;
   }
@@ -448,16 +476,18 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen:
     }
   centroid /= double(std::max<Index>(count, 1));
   if (support.normal.dot(viewpoint - centroid) < 0.0) support.normal = -support.normal;
-  std::vector<double> h;
+  std::vector<double>& h = ws.heights;
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i))) h.push_back(support.normal.dot(points.col(i).template cast<double>()));
   std::sort(h.begin(), h.end());
   support.d = -dense_extreme(h, false, static_cast<std::size_t>(params.edge_support), params.edge_gap);
-  return fit_on_plane(points, normals, support, params);
+  fit_on_plane(points, normals, support, params, ws, out);
+  return out;
 }
 
 #define SURFGRASP_INSTANTIATE_BOX(S)                                                                    \
   template BoxFit fit_box<S>(PointSpan<S>, PointSpan<S>, const Plane&, const BoxFitParams&);          \
+  template void fit_box<S>(PointSpan<S>, PointSpan<S>, const Plane&, const BoxFitParams&, BoxWorkspace&, BoxFit&); \
   template BoxFit fit_box<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const BoxFitParams&, \
                              std::uint64_t);
 SURFGRASP_INSTANTIATE_BOX(float)

@@ -4,6 +4,7 @@
 // Internal to the compiled fits: a small dense Levenberg-Marquardt and the covariance it implies.
 
 #include <algorithm>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -76,10 +77,19 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
   return ss;
 }
 
+// sigma^2 (J^T J)^+, sigma^2 = ss / (n - N). The pseudo-inverse from the symmetric
+// eigendecomposition, eigenvalues below N * eps * the largest taken as 0 (a parameter held fixed
+// has a zero row and column): fixed-size throughout, so nothing is allocated (Eigen's complete
+// orthogonal decomposition allocates a temporary for a rank-deficient matrix).
 template <int N>
 Eigen::Matrix<double, N, N> covariance_from(const Eigen::Matrix<double, N, N>& JtJ, double ss, std::size_t n) {
   const double dof = double(n) > N ? double(n) - N : 1.0;
-  Eigen::Matrix<double, N, N> cov = JtJ.completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(JtJ);
+  const Eigen::Matrix<double, N, 1>& lambda = es.eigenvalues();
+  const double cut = double(N) * std::numeric_limits<double>::epsilon() * lambda.cwiseAbs().maxCoeff();
+  Eigen::Matrix<double, N, 1> inv;
+  for (int i = 0; i < N; ++i) inv(i) = lambda(i) > cut ? 1.0 / lambda(i) : 0.0;
+  const Eigen::Matrix<double, N, N> cov = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
   return cov * (ss / dof);
 }
 

@@ -16,8 +16,9 @@ using fit_internal::covariance_from;
 using fit_internal::levenberg_marquardt;
 
 template <class Scalar>
-std::vector<Index> finite_indices(PointSpan<Scalar> points, PointSpan<Scalar>* normals = nullptr) {
-  std::vector<Index> idx;
+const std::vector<Index>& finite_indices(PointSpan<Scalar> points, std::vector<Index>& idx,
+                                         PointSpan<Scalar>* normals = nullptr) {
+  idx.clear();
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i)) && (!normals || is_finite_point(normals->col(i)))) idx.push_back(i);
   return idx;
@@ -270,28 +271,27 @@ double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eig
 }  // namespace fit_detail
 
 template <class Scalar>
-PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
-  PlaneFit out;
+void fit_plane(PointSpan<Scalar> points, const RansacParams& params, FitWorkspace& ws, PlaneFit& out) {
+  reset(out);
   if (!valid_params(params)) {
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
-  const std::vector<Index> cand = finite_indices(points);
+  const std::vector<Index>& cand = finite_indices(points, ws.candidates);
   PlanePlugin<Scalar> pl{points};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {
     out.status = o.status;
-    return out;
+    return;
   }
   Eigen::Vector3d centroid;
   Eigen::Matrix3d basis;
   // The rounds on an evenly strided subset of score_subset points when there are more than twice
   // as many (a plane has 3 parameters: a thousand points pin them), then one more on every point.
-  std::vector<Index> strided;
   const std::vector<Index>* rounds_on =
       params.score_subset > 0 && cand.size() > 2 * static_cast<std::size_t>(params.score_subset)
-          ? &strided_subset(cand, static_cast<std::size_t>(params.score_subset), strided)
+          ? &strided_subset(cand, static_cast<std::size_t>(params.score_subset), ws.subset)
           : &cand;
   select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
   for (int round = 0; round < params.refine_rounds; ++round) {
@@ -305,7 +305,7 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
   if (out.inliers.size() < 3 ||
       !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis, &sums)) {
     out.status = Status::degenerate;
-    return out;
+    return;
   }
   // Residual r_i = n . p_i + d; perturbing n by tilts a e1 + b e2 about the centroid and d by c:
   // dr/da = (p_i - centroid) . e1, dr/db = (p_i - centroid) . e2, dr/dc = 1. In the eigenbasis
@@ -318,23 +318,31 @@ PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
   const double ss = sums(0);
   out.rms = std::sqrt(ss / double(out.inliers.size()));
   out.covariance = covariance_from<3>(JtJ, ss, out.inliers.size());
+}
+
+template <class Scalar>
+PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params) {
+  FitWorkspace ws;
+  PlaneFit out;
+  fit_plane(points, params, ws, out);
   return out;
 }
 
 template <class Scalar>
-SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const RadiusLimits& limits) {
-  SphereFit out;
+void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const RadiusLimits& limits, FitWorkspace& ws,
+                SphereFit& out) {
+  reset(out);
   if (!valid_params(params) || !valid_limits(limits)) {
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
-  const std::vector<Index> cand = finite_indices(points);
+  const std::vector<Index>& cand = finite_indices(points, ws.candidates);
   SpherePlugin<Scalar> pl{points, limits};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {
     out.status = o.status;
-    return out;
+    return;
   }
   const auto f = [&points](const Sphere& s, Index i, double* J) {
     return sphere_residual_inline(s, points.col(i).template cast<double>(), J);
@@ -349,8 +357,7 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   // algebraically (one pass, no iterations; its slight bias on partial views only moves which
   // points count as inliers); then the inliers among all candidates, and the geometric LM on
   // every one of them.
-  std::vector<Index> subset;
-  const std::vector<Index>& round_cand = strided_subset(cand, kRoundPoints, subset);
+  const std::vector<Index>& round_cand = strided_subset(cand, kRoundPoints, ws.subset);
   select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 4) break;
@@ -366,33 +373,41 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
   if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   if (out.inliers.size() < 4) {
     out.status = Status::degenerate;
-    return out;
+    return;
   }
   ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
   out.rms = std::sqrt(ss / double(out.inliers.size()));
   out.covariance = covariance_from<4>(JtJ, ss, out.inliers.size());
+}
+
+template <class Scalar>
+SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const RadiusLimits& limits) {
+  FitWorkspace ws;
+  SphereFit out;
+  fit_sphere(points, params, limits, ws, out);
   return out;
 }
 
 namespace {
 template <class Scalar>
-CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
-                              const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis) {
-  CylinderFit out;
+void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                       const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis,
+                       FitWorkspace& ws, CylinderFit& out) {
+  reset(out);
   if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
       !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708) ||
       (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6))) {
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
-  const std::vector<Index> cand = finite_indices(points, &normals);
+  const std::vector<Index>& cand = finite_indices(points, ws.candidates, &normals);
   CylinderPlugin<Scalar> pl{points, normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
                             fixed_axis};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model);
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {
     out.status = o.status;
-    return out;
+    return;
   }
   Eigen::Vector3d e1, e2;
   const auto basis = [&e1, &e2](const Cylinder& c) {
@@ -413,7 +428,6 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   Eigen::Matrix<double, 5, 5> JtJ;
   double ss = 0.0;
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  std::vector<Index> subset;
   const auto lm = [&](const std::vector<Index>& on) {
     // A few restarts re-centre the basis on the current axis (the linearisation is local).
     for (int k = 0; k < 3; ++k) {
@@ -424,22 +438,24 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
     const std::size_t before = out.inliers.size();
-    lm(strided_subset(out.inliers, kRoundPoints, subset));
+    lm(strided_subset(out.inliers, kRoundPoints, ws.subset));
     select_inliers(pl, out.model, cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
   if (out.inliers.size() < 5) {
     out.status = Status::degenerate;
-    return out;
+    return;
   }
   lm(out.inliers);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
-  std::vector<double> along(out.inliers.size());
+  std::vector<double>& along = ws.along;
+  along.resize(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k)
     along[k] = (points.col(out.inliers[k]).template cast<double>() - out.model.point).dot(out.model.axis);
   std::sort(along.begin(), along.end());
-  std::vector<double> gaps(along.size() - 1);
+  std::vector<double>& gaps = ws.gaps;
+  gaps.resize(along.size() - 1);
   for (std::size_t k = 1; k < along.size(); ++k) gaps[k - 1] = along[k] - along[k - 1];
   std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
   const double max_gap = std::max(0.02, 20.0 * gaps[gaps.size() / 2]);
@@ -462,20 +478,38 @@ CylinderFit fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normal
   out.model.height = hi - lo;
   out.rms = std::sqrt(ss / double(out.inliers.size()));
   out.covariance = covariance_from<5>(JtJ, ss, out.inliers.size());
-  return out;
 }
 }  // namespace
 
 template <class Scalar>
+void fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                  const RadiusLimits& limits, double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, ws, out);
+}
+
+template <class Scalar>
 CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                          const RadiusLimits& limits, double max_normal_angle) {
-  return fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr);
+  FitWorkspace ws;
+  CylinderFit out;
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, ws, out);
+  return out;
+}
+
+template <class Scalar>
+void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                            const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
+                            FitWorkspace& ws, CylinderFit& out) {
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, ws, out);
 }
 
 template <class Scalar>
 CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                                    const RansacParams& params, const RadiusLimits& limits, double max_normal_angle) {
-  return fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis);
+  FitWorkspace ws;
+  CylinderFit out;
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, ws, out);
+  return out;
 }
 
 #define SURFGRASP_INSTANTIATE_FIT(S)                                                                  \
@@ -483,7 +517,13 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
   template SphereFit fit_sphere<S>(PointSpan<S>, const RansacParams&, const RadiusLimits&);         \
   template CylinderFit fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double); \
   template CylinderFit fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&,              \
-                                                 const RansacParams&, const RadiusLimits&, double);
+                                                 const RansacParams&, const RadiusLimits&, double);               \
+  template void fit_plane<S>(PointSpan<S>, const RansacParams&, FitWorkspace&, PlaneFit&);                     \
+  template void fit_sphere<S>(PointSpan<S>, const RansacParams&, const RadiusLimits&, FitWorkspace&, SphereFit&); \
+  template void fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double,   \
+                                FitWorkspace&, CylinderFit&);                                                  \
+  template void fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const RansacParams&, \
+                                          const RadiusLimits&, double, FitWorkspace&, CylinderFit&);
 SURFGRASP_INSTANTIATE_FIT(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_FIT(double)

@@ -22,14 +22,18 @@ std::vector<Eigen::Isometry3d> GraspPlan::goals(const SceneResult& scene, std::v
 }
 
 template <class Scalar>
-GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
-                      const GraspPlanParams& prm) {
+void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
+                 const GraspPlanParams& prm, GraspWorkspace<Scalar>& ws, GraspPlan& plan) {
   const auto t0 = std::chrono::steady_clock::now();
-  GraspPlan plan;
-  plan.ranked.resize(scene.objects.size());
+  plan.status = Status::ok;
+  plan.T_base_camera = Eigen::Isometry3d::Identity();
+  plan.selected_object = plan.selected_grasp = -1;
+  plan.ms = 0.0;
+  detail::resize_recycling(plan.ranked, scene.objects.size(), ws.spare);
+  for (auto& r : plan.ranked) r.clear();
   if (scene.status != Status::ok) {
     plan.status = scene.status;
-    return plan;
+    return;
   }
   // The default mounting looks at the plausible objects' middle, weighted by their points.
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();
@@ -43,29 +47,33 @@ GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const 
   plan.T_base_camera = prm.camera_pose ? *prm.camera_pose : default_camera_pose(scene.support.plane, middle);
 
   const std::vector<Index>& above_idx = scene.support.above;
-  Matrix3X<Scalar> above(3, static_cast<Index>(above_idx.size()));
-  for (std::size_t k = 0; k < above_idx.size(); ++k) above.col(static_cast<Index>(k)) = points.col(above_idx[k]);
-  KdTree<Scalar> tree;
+  ws.above.resize(above_idx.size());
+  for (std::size_t k = 0; k < above_idx.size(); ++k) ws.above[k] = points.col(above_idx[k]);
+  const PointSpan<Scalar> above = make_point_span(ws.above);
+  KdTree<Scalar>& tree = ws.tree;
   if (above.cols() > 0) {
     // Built for a few hundred box queries, not millions of point queries: big leaves, no
     // Morton reordering (a quicker build; the searches hardly slower).
     KdTreeParams tp;
     tp.leaf_size = 64;
     tp.spatial_order = false;
-    const Status ts = tree.build(make_point_span(above), tp);
+    tp.backend = prm.tree;
+    const Status ts = tree.build(above, tp);
     if (ts != Status::ok) {  // never rank without the collision test
       plan.status = ts;
-      return plan;
+      return;
     }
+  } else {
+    (void)tree.build(above);  // empty: every query finds nothing
   }
 
   double best = -1.0;
-  std::vector<Grasp> cand;
+  std::vector<Grasp>& cand = ws.candidates;
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     cand.clear();
     grasp_candidates(scene.objects[k], scene.support.plane.normal, prm.viewpoint, prm.candidates, cand);
-    plan.ranked[k] = rank_grasps(cand, arm, plan.T_base_camera, scene.support.plane, make_point_span(above), tree,
-                                 prm.candidates.gripper, prm.rank);
+    rank_grasps(cand, arm, plan.T_base_camera, scene.support.plane, above, tree, prm.candidates.gripper, prm.rank,
+                ws.near, plan.ranked[k]);
     const std::vector<RankedGrasp>& r = plan.ranked[k];
     if (!r.empty() && r[0].collision_free && r[0].kappa > best && scene.objects[k].plausible) {
       best = r[0].kappa;
@@ -74,12 +82,25 @@ GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const 
     }
   }
   plan.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class Scalar>
+GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
+                      const GraspPlanParams& prm) {
+  GraspWorkspace<Scalar> ws;
+  GraspPlan plan;
+  plan_grasps(scene, points, arm, prm, ws, plan);
   return plan;
 }
 
-template GraspPlan plan_grasps<float>(const SceneResult&, PointSpan<float>, const SerialChain&, const GraspPlanParams&);
+#define SURFGRASP_INSTANTIATE_PLAN(S)                                                                       \
+  template GraspPlan plan_grasps<S>(const SceneResult&, PointSpan<S>, const SerialChain&, const GraspPlanParams&); \
+  template void plan_grasps<S>(const SceneResult&, PointSpan<S>, const SerialChain&, const GraspPlanParams&,   \
+                               GraspWorkspace<S>&, GraspPlan&);
+SURFGRASP_INSTANTIATE_PLAN(float)
 #if SURFGRASP_WITH_DOUBLE
-template GraspPlan plan_grasps<double>(const SceneResult&, PointSpan<double>, const SerialChain&, const GraspPlanParams&);
+SURFGRASP_INSTANTIATE_PLAN(double)
 #endif
+#undef SURFGRASP_INSTANTIATE_PLAN
 
 }  // namespace surfgrasp

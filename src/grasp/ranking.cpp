@@ -98,14 +98,14 @@ bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar>
 }
 
 template <class Scalar>
-std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm_flange,
-                                     const Eigen::Isometry3d& T_base_camera, const Plane& table, PointSpan<Scalar> points,
-                                     const KdTree<Scalar>& tree, const GripperModel& gripper, const RankParams& prm) {
+void rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm_flange, const Eigen::Isometry3d& T_base_camera,
+                 const Plane& table, PointSpan<Scalar> points, const KdTree<Scalar>& tree, const GripperModel& gripper,
+                 const RankParams& prm, std::vector<Neighbor<Scalar>>& near, std::vector<RankedGrasp>& out) {
   // The gripper hangs off the flange: its grasp point is the palm and the fingers (less the
   // fingertips' 1 cm past it) further along the flange's z.
   SerialChain arm = arm_flange;
   arm.tool = arm_flange.tool * Eigen::Translation3d(0.0, 0.0, gripper_tool_length(gripper));
-  std::vector<RankedGrasp> out;
+  out.clear();
   out.reserve(grasps.size());
   // The table in the base frame, for the links.
   Plane table_base;
@@ -116,7 +116,6 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
   for (int i = 0; i < arm.dof; ++i) reach += std::hypot(arm.joints[static_cast<std::size_t>(i)].a, arm.joints[static_cast<std::size_t>(i)].d);
   std::array<IkResult, 8> sols;
   std::array<Eigen::Vector3d, kMaxJoints + 2> links;
-  std::vector<Neighbor<Scalar>> near;  // the gripper test's neighbours, reused
   const int keep = std::clamp(prm.max_solutions, 1, 8);
   for (const Grasp& g : grasps) {
     RankedGrasp r;
@@ -148,11 +147,29 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
     r.kappa = r.solutions > 0 ? sum / r.solutions : 0.0;
     out.push_back(r);
   }
-  // Best first: collision-free and reachable before the rest, then by kappa.
-  std::stable_sort(out.begin(), out.end(), [](const RankedGrasp& a, const RankedGrasp& b) {
+  // Best first: collision-free and reachable before the rest, then by kappa; stable (equal ones
+  // keep the candidates' order). An insertion sort: a few dozen grasps, and no buffer to allocate
+  // (std::stable_sort takes one).
+  const auto before = [](const RankedGrasp& a, const RankedGrasp& b) {
     if (a.collision_free != b.collision_free) return a.collision_free;
     return a.kappa > b.kappa;
-  });
+  };
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    if (!before(out[i], out[i - 1])) continue;
+    RankedGrasp r = out[i];
+    std::size_t j = i;
+    for (; j > 0 && before(r, out[j - 1]); --j) out[j] = out[j - 1];
+    out[j] = r;
+  }
+}
+
+template <class Scalar>
+std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm,
+                                     const Eigen::Isometry3d& T_base_camera, const Plane& table, PointSpan<Scalar> points,
+                                     const KdTree<Scalar>& tree, const GripperModel& gripper, const RankParams& prm) {
+  std::vector<Neighbor<Scalar>> near;
+  std::vector<RankedGrasp> out;
+  rank_grasps(grasps, arm, T_base_camera, table, points, tree, gripper, prm, near, out);
   return out;
 }
 
@@ -161,7 +178,10 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
                                 const RankParams&);                                                             \
   template std::vector<RankedGrasp> rank_grasps<S>(const std::vector<Grasp>&, const SerialChain&,                \
                                                    const Eigen::Isometry3d&, const Plane&, PointSpan<S>,          \
-                                                   const KdTree<S>&, const GripperModel&, const RankParams&);
+                                                   const KdTree<S>&, const GripperModel&, const RankParams&);      \
+  template void rank_grasps<S>(const std::vector<Grasp>&, const SerialChain&, const Eigen::Isometry3d&, const Plane&, \
+                               PointSpan<S>, const KdTree<S>&, const GripperModel&, const RankParams&,             \
+                               std::vector<Neighbor<S>>&, std::vector<RankedGrasp>&);
 SURFGRASP_INSTANTIATE_RANK(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_RANK(double)

@@ -7,8 +7,6 @@
 #include <cmath>
 
 #include "surfgrasp/classify/model_io.hpp"
-#include "surfgrasp/descriptors/cluster_describer.hpp"
-#include "surfgrasp/segment/euclidean_clusters.hpp"
 
 namespace surfgrasp {
 namespace {
@@ -43,10 +41,10 @@ struct ClusterShape {
 };
 
 template <class Scalar>
-ClusterShape shape_of(PointSpan<Scalar> pts, const Plane& support) {
+ClusterShape shape_of(PointSpan<Scalar> pts, const Plane& support, std::vector<double>& h) {
   ClusterShape c;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
-  std::vector<double> h;
+  h.clear();
   h.reserve(static_cast<std::size_t>(pts.cols()));
   for (Index i = 0; i < pts.cols(); ++i) {
     if (!is_finite_point(pts.col(i))) continue;
@@ -73,7 +71,7 @@ bool rests_on_support(const ClusterShape& shape, double height) {
 
 template <class Scalar>
 Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
-                    const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed) {
+                    const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed, SceneWorkspace<Scalar>& ws) {
   Candidate c;
   const double extent = shape.extent;
   c.cls = cls;
@@ -82,7 +80,8 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
   rp.seed = seed;
   switch (cls) {
     case PrimitiveClass::sphere: {
-      const SphereFit f = fit_sphere(pts, rp, prm.radius_limits);
+      SphereFit& f = ws.sphere;
+      fit_sphere(pts, rp, prm.radius_limits, ws.fit, f);
       c.status = f.status;
       c.sphere = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
@@ -96,7 +95,8 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
     }
     case PrimitiveClass::cylinder: {
       const Eigen::Vector3d& n = sp.plane.normal;
-      CylinderFit f = fit_cylinder(pts, normals, rp, prm.radius_limits);
+      CylinderFit& f = ws.cylinder;
+      fit_cylinder(pts, normals, rp, prm.radius_limits, 0.5, ws.fit, f);
       double tilt = 0.0;
       if (f.status == Status::ok) {
         if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
@@ -113,9 +113,9 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       // off it come from a bottle's shoulder or a cup's taper (and on such a shape, from the
       // last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64).
       if (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle) {
-        const CylinderFit standing = fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits);
-        if (standing.status == Status::ok) {
-          f = standing;
+        fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
+        if (ws.standing.status == Status::ok) {
+          f = ws.standing;  // f is ws.cylinder: a copy, each keeps its capacity
           tilt = 0.0;
           c.plausible = true;
         }
@@ -133,8 +133,8 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
         // neck included: the gripper has to clear it), robust to a few stray points.
         const double t = -(n.dot(cy.point) + sp.plane.d) / n.dot(cy.axis);
         const Eigen::Vector3d foot = cy.point + t * cy.axis;
-        std::vector<double> h;
-        h.reserve(static_cast<std::size_t>(pts.cols()));
+        std::vector<double>& h = ws.heights;
+        h.clear();
         for (Index i = 0; i < pts.cols(); ++i)
           if (is_finite_point(pts.col(i))) h.push_back((pts.col(i).template cast<double>() - foot).dot(cy.axis));
         const auto k = static_cast<std::size_t>(0.998 * double(h.size() - 1));
@@ -160,7 +160,8 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
     case PrimitiveClass::box: {
       BoxFitParams bp;
       bp.threshold = prm.fit_threshold;
-      const BoxFit f = fit_box(pts, normals, sp.plane, bp);
+      BoxFit& f = ws.box_fit;
+      fit_box(pts, normals, sp.plane, bp, ws.box, f);
       c.status = f.status;
       c.box = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
@@ -200,27 +201,45 @@ void set_pose(SceneObject& o, const SupportPlane& sp, const Eigen::Vector3d& vie
   }
 }
 
+// A recycled object made new, keeping its index list's capacity.
+void reset_object(SceneObject& o) {
+  std::vector<Index> indices;
+  indices.swap(o.indices);
+  o = SceneObject{};
+  indices.clear();
+  o.indices.swap(indices);
+}
+
 }  // namespace
 
 template <class Scalar>
-SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm) {
+void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
+                       SceneWorkspace<Scalar>& ws, SceneResult& out) {
   const auto t_start = Clock::now();
-  SceneResult out;
+  out.status = Status::ok;
+  out.timing = SceneTiming{};
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
       !prm.viewpoint.allFinite()) {
+    detail::resize_recycling(out.objects, 0, ws.spare_objects);
+    out.support.status = Status::invalid_argument;
+    out.support.inliers.clear();
+    out.support.above.clear();
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
   const MlpModel& model = prm.model ? *prm.model : builtin_model(prm.descriptor);
+  KdTreeParams tree_params;
+  tree_params.backend = prm.tree;
 
   auto t0 = Clock::now();
-  out.support = find_support_plane(points, prm.support);
+  find_support_plane(points, prm.support, ws.support, out.support);
   out.timing.support_plane = ms_since(t0);
   if (out.support.status != Status::ok) {
+    detail::resize_recycling(out.objects, 0, ws.spare_objects);
     out.status = out.support.status;
     out.timing.total = ms_since(t_start);
-    return out;
+    return;
   }
 
   t0 = Clock::now();
@@ -228,39 +247,48 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
   cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
   cp.min_size = prm.min_cluster;
   cp.max_size = prm.max_cluster;
-  Clusters clusters;
+  Clusters& clusters = ws.clusters;
+  const std::vector<Index>& above = out.support.above;
   const bool organized = width > 0 && height > 1 && width * height == static_cast<Index>(points.cols());
-  if (out.support.above.empty()) {
+  if (above.empty()) {
+    detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
     clusters.status = Status::empty_input;
   } else if (organized && prm.use_grid) {
-    clusters = grid_clusters(points, width, height, Span<const Index>(out.support.above), cp, prm.grid_window);
+    grid_clusters(points, width, height, Span<const Index>(above), cp, prm.grid_window, ws.cluster, clusters);
   } else {
-    Matrix3X<Scalar> sub(3, static_cast<Index>(out.support.above.size()));
-    for (std::size_t k = 0; k < out.support.above.size(); ++k)
-      sub.col(static_cast<Index>(k)) = points.col(out.support.above[k]);
-    KdTree<Scalar> tree;
-    if (tree.build(make_point_span(sub)) == Status::ok) {
-      clusters = euclidean_clusters(make_point_span(sub), tree, cp);
+    ws.above.resize(above.size());
+    for (std::size_t k = 0; k < above.size(); ++k) ws.above[k] = points.col(above[k]);
+    const Status built = ws.tree.build(make_point_span(ws.above), tree_params);
+    if (built == Status::ok) {
+      euclidean_clusters(make_point_span(ws.above), ws.tree, cp, ws.cluster, clusters);
       for (auto& c : clusters.clusters)
-        for (Index& i : c.indices) i = out.support.above[static_cast<std::size_t>(i)];
+        for (Index& i : c.indices) i = above[static_cast<std::size_t>(i)];
+    } else {
+      detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
+      clusters.status = built;
     }
   }
   out.timing.clusters = ms_since(t0);
 
-  ClusterDescriber<Scalar> describer;
-  Matrix3X<Scalar> local;
+  ClusterDescriber<Scalar>& describer = ws.describer;
+  describer.set_tree_params(tree_params);
+  std::vector<Vector3<Scalar>>& local = ws.local;
   const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
+  detail::resize_recycling(out.objects, clusters.clusters.size(), ws.spare_objects);
   for (std::size_t ci = 0; ci < clusters.clusters.size(); ++ci) {
-    SceneObject o;
+    SceneObject& o = out.objects[ci];
+    reset_object(o);
     o.id = static_cast<Index>(ci);
-    o.indices = std::move(clusters.clusters[ci].indices);
-    local.resize(3, static_cast<Index>(o.indices.size()));
-    for (std::size_t k = 0; k < o.indices.size(); ++k) local.col(static_cast<Index>(k)) = points.col(o.indices[k]);
-    o.centroid = local.template cast<double>().rowwise().mean();
+    const std::vector<Index>& members = clusters.clusters[ci].indices;
+    o.indices.assign(members.begin(), members.end());
+    local.resize(o.indices.size());
+    for (std::size_t k = 0; k < o.indices.size(); ++k) local[k] = points.col(o.indices[k]);
+    const PointSpan<Scalar> pts = make_point_span(local);
+    o.centroid = pts.template cast<double>().rowwise().mean();
 
     t0 = Clock::now();
     Descriptor d;
-    const Status ds = describer.describe(make_point_span(local), model.settings, model.descriptor, d, viewpoint);
+    const Status ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint);
     out.timing.features += ms_since(t0);
     t0 = Clock::now();
     if (ds == Status::ok) {
@@ -271,17 +299,15 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
     out.timing.classify += ms_since(t0);
     if (o.classification.status != Status::ok) {
       o.fit_status = o.classification.status;
-      out.objects.push_back(std::move(o));
       continue;
     }
 
     t0 = Clock::now();
-    const PointSpan<Scalar> pts = make_point_span(local);
-    const PointSpan<Scalar> nrm = make_point_span(describer.last_normals());
+    const PointSpan<Scalar> nrm = describer.last_normals();
     const std::uint64_t seed = prm.seed + 7919u * static_cast<std::uint64_t>(ci);
     const double count = double(o.indices.size());
-    const ClusterShape shape = shape_of(pts, out.support.plane);
-    Candidate best = fit_class(o.classification.cls, pts, nrm, shape, out.support, prm, seed);
+    const ClusterShape shape = shape_of(pts, out.support.plane, ws.heights);
+    Candidate best = fit_class(o.classification.cls, pts, nrm, shape, out.support, prm, seed, ws);
     const Veto veto = best.status != Status::ok                                          ? Veto::fit_failed
                       : double(best.inliers) < prm.veto_min_inlier_fraction * count ? Veto::few_inliers
                       : !best.plausible                                                  ? Veto::implausible_pose
@@ -292,7 +318,7 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
       bool any = false;
       for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
         if (c == o.classification.cls) continue;
-        const Candidate alt = fit_class(c, pts, nrm, shape, out.support, prm, seed);
+        const Candidate alt = fit_class(c, pts, nrm, shape, out.support, prm, seed, ws);
         if (alt.status == Status::ok && alt.plausible && double(alt.inliers) >= prm.veto_min_inlier_fraction * count &&
             (!any || alt.inliers > alt_best.inliers)) {
           alt_best = alt;
@@ -317,15 +343,26 @@ SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index heigh
     o.inliers = best.inliers;
     o.rms = best.rms;
     if (o.fit_status == Status::ok) set_pose(o, out.support, prm.viewpoint);
-    out.objects.push_back(std::move(o));
   }
   out.timing.total = ms_since(t_start);
+}
+
+template <class Scalar>
+SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm) {
+  SceneWorkspace<Scalar> ws;
+  SceneResult out;
+  analyze_table_top(points, width, height, prm, ws, out);
   return out;
 }
 
-template SceneResult analyze_table_top<float>(PointSpan<float>, Index, Index, const SceneParams&);
+#define SURFGRASP_INSTANTIATE_SCENE(S)                                                                \
+  template SceneResult analyze_table_top<S>(PointSpan<S>, Index, Index, const SceneParams&);         \
+  template void analyze_table_top<S>(PointSpan<S>, Index, Index, const SceneParams&, SceneWorkspace<S>&, \
+                                     SceneResult&);
+SURFGRASP_INSTANTIATE_SCENE(float)
 #if SURFGRASP_WITH_DOUBLE
-template SceneResult analyze_table_top<double>(PointSpan<double>, Index, Index, const SceneParams&);
+SURFGRASP_INSTANTIATE_SCENE(double)
 #endif
+#undef SURFGRASP_INSTANTIATE_SCENE
 
 }  // namespace surfgrasp

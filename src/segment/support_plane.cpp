@@ -52,33 +52,40 @@ bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector
 }  // namespace
 
 template <class Scalar>
-SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p) {
-  SupportPlane out;
+void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, SupportPlaneWorkspace& ws,
+                        SupportPlane& out) {
+  out.status = Status::ok;
+  out.plane = Plane{};
+  out.inliers.clear();
+  out.above.clear();
+  out.rms = 0.0;
+  out.planes_found = 0;
   if (!(p.up.norm() > 0.0) || !(p.max_tilt >= 0.0 && p.max_tilt < 1.5708) || p.max_planes < 1 || p.min_inliers < 3 ||
       !(p.min_height >= 0.0 && p.max_height > p.min_height) || p.ransac_subset < 3 || !(p.ransac.threshold > 0.0) ||
       !(p.extent_cell > 0.0)) {
     out.status = Status::invalid_argument;
-    return out;
+    return;
   }
   const Eigen::Vector3d up = p.up.normalized();
-  std::vector<Index> remaining;
+  std::vector<Index>& remaining = ws.remaining;
+  remaining.clear();
   remaining.reserve(static_cast<std::size_t>(points.cols()));
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
     if (is_finite_point(points.col(i))) remaining.push_back(i);
   if (static_cast<Index>(remaining.size()) < p.min_inliers) {
     out.status = Status::too_few_points;
-    return out;
+    return;
   }
-  struct Found {
-    Plane plane;
-    std::vector<Index> inliers;
-    double rms;
-  };
-  std::vector<Found> found;
+  // The horizontal planes found: ws.planes[k], ws.plane_inliers[k], ws.plane_rms[k] for k < found.
+  // The inlier lists are never destroyed, so that their capacity serves the next frame.
+  std::size_t found = 0;
+  ws.planes.clear();
+  ws.plane_rms.clear();
   const HorizontalPlane<Scalar> plugin{points, up, std::cos(p.max_tilt)};
   for (int k = 0; k < p.max_planes && static_cast<Index>(remaining.size()) >= p.min_inliers; ++k) {
     // Hypotheses scored on an evenly strided subset; inliers and refinement on every point.
-    std::vector<Index> subset;
+    std::vector<Index>& subset = ws.subset;
+    subset.clear();
     const std::size_t stride = std::max<std::size_t>(1, remaining.size() / static_cast<std::size_t>(p.ransac_subset));
     subset.reserve(remaining.size() / stride + 1);
     for (std::size_t i = 0; i < remaining.size(); i += stride) subset.push_back(remaining[i]);
@@ -88,7 +95,7 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     // matter: stop when too few points remain for one, and draw only the hypotheses that find one
     // that big with the RANSAC confidence.
     std::size_t biggest = 0;
-    for (const Found& g : found) biggest = std::max(biggest, g.inliers.size());
+    for (std::size_t g = 0; g < found; ++g) biggest = std::max(biggest, ws.plane_inliers[g].size());
     if (biggest > 0) {
       const double need = p.min_relative_size * double(biggest);
       if (double(remaining.size()) < need) break;
@@ -99,8 +106,14 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
                                        std::max(rp.min_iterations, 1), rp.max_iterations);
     }
     Plane m;
-    if (msac(plugin, Span<const Index>(subset), rp, m).status != Status::ok) break;
-    Found f{m, {}, 0.0};
+    if (msac(plugin, Span<const Index>(subset), rp, m, ws.strided).status != Status::ok) break;
+    if (ws.plane_inliers.size() == found) ws.plane_inliers.emplace_back();
+    struct Found {
+      Plane plane;
+      std::vector<Index>& inliers;
+      double rms;
+    } f{m, ws.plane_inliers[found], 0.0};
+    f.inliers.clear();
     f.inliers.reserve(remaining.size());
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
@@ -128,29 +141,34 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     for (const Index i : f.inliers) ss += std::pow(plugin.residual(f.plane, i), 2);
     f.rms = std::sqrt(ss / double(f.inliers.size()));
     // Remove the plane's inliers and go on to the next plane.
-    std::vector<Index> rest;
-    rest.reserve(remaining.size() - f.inliers.size());
+    std::vector<Index>& rest = ws.rest;
+    rest.clear();
+    rest.reserve(static_cast<std::size_t>(points.cols()));  // as remaining: they swap
     std::set_difference(remaining.begin(), remaining.end(), f.inliers.begin(), f.inliers.end(), std::back_inserter(rest));
     remaining.swap(rest);
-    if (f.plane.normal.dot(up) >= std::cos(p.max_tilt)) found.push_back(std::move(f));
+    if (f.plane.normal.dot(up) >= std::cos(p.max_tilt)) {
+      ws.planes.push_back(f.plane);
+      ws.plane_rms.push_back(f.rms);
+      ++found;
+    }
   }
-  out.planes_found = static_cast<int>(found.size());
-  if (found.empty()) {
+  out.planes_found = static_cast<int>(found);
+  if (found == 0) {
     out.status = Status::degenerate;
-    return out;
+    return;
   }
+  const auto inliers_of = [&ws](std::size_t k) { return ws.plane_inliers[k].size(); };
   std::size_t largest = 0;
-  for (std::size_t k = 1; k < found.size(); ++k)
-    if (found[k].inliers.size() > found[largest].inliers.size()) largest = k;
+  for (std::size_t k = 1; k < found; ++k)
+    if (inliers_of(k) > inliers_of(largest)) largest = k;
   // The highest plane along `up` (n . p = -d) among the big enough ones.
   std::size_t best = largest;
-  for (std::size_t k = 0; k < found.size(); ++k)
-    if (double(found[k].inliers.size()) >= p.min_relative_size * double(found[largest].inliers.size()) &&
-        -found[k].plane.d > -found[best].plane.d)
+  for (std::size_t k = 0; k < found; ++k)
+    if (double(inliers_of(k)) >= p.min_relative_size * double(inliers_of(largest)) && -ws.planes[k].d > -ws.planes[best].d)
       best = k;
-  out.plane = found[best].plane;
-  out.inliers = std::move(found[best].inliers);
-  out.rms = found[best].rms;
+  out.plane = ws.planes[best];
+  out.inliers.assign(ws.plane_inliers[best].begin(), ws.plane_inliers[best].end());
+  out.rms = ws.plane_rms[best];
 
   // The largest 8-connected patch of inlier cells in the plane is the support's extent.
   const Eigen::Vector3d n = out.plane.normal;
@@ -164,20 +182,23 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     return pack(cell(u), cell(v));
   };
   // The cells as a sorted array (a hash map would allocate a node per cell every frame).
-  std::vector<std::uint64_t> keys(out.inliers.size());
+  std::vector<std::uint64_t>& keys = ws.keys;
+  keys.resize(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
     keys[k] = cell_key(q.dot(e1), q.dot(e2));
   }
-  std::vector<std::uint64_t> cells = keys;
+  std::vector<std::uint64_t>& cells = ws.cells;
+  cells.assign(keys.begin(), keys.end());
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   const auto cell_index = [&cells](std::uint64_t key) -> std::ptrdiff_t {
     const auto it = std::lower_bound(cells.begin(), cells.end(), key);
     return it != cells.end() && *it == key ? it - cells.begin() : -1;
   };
-  std::vector<std::int32_t> component(cells.size(), -1);
-  std::vector<std::ptrdiff_t> stack;
+  std::vector<std::int32_t>& component = ws.component;
+  component.assign(cells.size(), -1);
+  std::vector<std::ptrdiff_t>& stack = ws.stack;
   std::int32_t components = 0;
   for (std::size_t c0 = 0; c0 < cells.size(); ++c0) {
     if (component[c0] >= 0) continue;
@@ -199,8 +220,10 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     }
     ++components;
   }
-  std::vector<Index> count(static_cast<std::size_t>(components), 0);
-  std::vector<std::int32_t> of_inlier(out.inliers.size());
+  std::vector<Index>& count = ws.count;
+  count.assign(static_cast<std::size_t>(components), 0);
+  std::vector<std::int32_t>& of_inlier = ws.of_inlier;
+  of_inlier.resize(out.inliers.size());
   for (std::size_t k = 0; k < keys.size(); ++k) {
     of_inlier[k] = component[static_cast<std::size_t>(cell_index(keys[k]))];
     ++count[static_cast<std::size_t>(of_inlier[k])];
@@ -209,7 +232,8 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   // The hull of the patch from the extreme points of each row along e2 (1 mm rows, coarser only
   // for a patch over 8 m long: within a row's height of the hull of all its points, at a fraction
   // of the cost).
-  std::vector<Index> patch;
+  std::vector<Index>& patch = ws.patch;
+  patch.clear();
   patch.reserve(static_cast<std::size_t>(count[static_cast<std::size_t>(main_patch)]));
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
@@ -224,8 +248,8 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
   lo = std::floor(lo / row_height) * row_height;  // rows on a fixed grid: 1 mm rows as they always were
   const std::size_t n_rows = std::min(kMaxRows, static_cast<std::size_t>((hi - lo) / row_height) + 1);
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows(
-      n_rows, {Eigen::Vector2d(inf, 0.0), Eigen::Vector2d(-inf, 0.0)});  // leftmost, rightmost
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& rows = ws.rows;
+  rows.assign(n_rows, {Eigen::Vector2d(inf, 0.0), Eigen::Vector2d(-inf, 0.0)});  // leftmost, rightmost
   for (const Index i : patch) {
     const Eigen::Vector3d q = points.col(i).template cast<double>();
     const Eigen::Vector2d f2(q.dot(e1), q.dot(e2));
@@ -233,15 +257,17 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     if (f2.x() < rows[r].first.x()) rows[r].first = f2;
     if (f2.x() > rows[r].second.x()) rows[r].second = f2;
   }
-  out.inliers.swap(patch);
-  std::vector<Eigen::Vector2d> flat;
+  out.inliers.assign(patch.begin(), patch.end());  // a copy: each list keeps its capacity
+  std::vector<Eigen::Vector2d>& flat = ws.flat;
+  flat.clear();
   flat.reserve(2 * rows.size());
   for (const auto& r : rows) {
     if (!(r.first.x() <= r.second.x())) continue;  // an empty row
     flat.push_back(r.first);
     flat.push_back(r.second);
   }
-  const std::vector<Eigen::Vector2d> hull = geometry_internal::convex_hull(std::move(flat));
+  geometry_internal::convex_hull(flat, ws.hull);
+  const std::vector<Eigen::Vector2d>& hull = ws.hull;
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;
     const Eigen::Vector3d q = points.col(i).template cast<double>();
@@ -249,12 +275,23 @@ SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlanePara
     if (h > p.min_height && h < p.max_height && inside_convex(hull, Eigen::Vector2d(q.dot(e1), q.dot(e2))))
       out.above.push_back(i);
   }
+}
+
+template <class Scalar>
+SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params) {
+  SupportPlaneWorkspace ws;
+  SupportPlane out;
+  find_support_plane(points, params, ws, out);
   return out;
 }
 
-template SupportPlane find_support_plane<float>(PointSpan<float>, const SupportPlaneParams&);
+#define SURFGRASP_INSTANTIATE_SUPPORT(S)                                                        \
+  template SupportPlane find_support_plane<S>(PointSpan<S>, const SupportPlaneParams&);      \
+  template void find_support_plane<S>(PointSpan<S>, const SupportPlaneParams&, SupportPlaneWorkspace&, SupportPlane&);
+SURFGRASP_INSTANTIATE_SUPPORT(float)
 #if SURFGRASP_WITH_DOUBLE
-template SupportPlane find_support_plane<double>(PointSpan<double>, const SupportPlaneParams&);
+SURFGRASP_INSTANTIATE_SUPPORT(double)
 #endif
+#undef SURFGRASP_INSTANTIATE_SUPPORT
 
 }  // namespace surfgrasp

@@ -5,6 +5,12 @@
 // one translation unit of a test executable with SURFGRASP_ALLOC_GUARD_DEFINE defined: that TU
 // replaces the global operator new/delete. Counts every thread's allocations (a capture test has
 // OpenNI's and its driver's threads running).
+//
+// Eigen allocates with malloc, not operator new. An executable linked with
+// -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign (and
+// compiled with SURFGRASP_ALLOC_GUARD_WRAP_MALLOC) counts those calls too: every call from its own
+// objects and from the static libsurfgrasp.a goes through the wrappers below (libstdc++'s own
+// calls are operator new's, counted there).
 
 #include <atomic>
 #include <cstddef>
@@ -84,15 +90,31 @@ class AllocationCallers {
 #if defined(SURFGRASP_ALLOC_GUARD_DEFINE)
 // Every replaceable form, so that no allocation reaches another allocator's delete (AddressSanitizer
 // checks that new and delete pair up).
+#if defined(SURFGRASP_ALLOC_GUARD_WRAP_MALLOC)
+extern "C" void* __real_malloc(std::size_t);
+extern "C" void* __real_calloc(std::size_t, std::size_t);
+extern "C" void* __real_realloc(void*, std::size_t);
+extern "C" void* __real_aligned_alloc(std::size_t, std::size_t);
+extern "C" int __real_posix_memalign(void**, std::size_t, std::size_t);
+#define SURFGRASP_RAW_MALLOC __real_malloc
+#define SURFGRASP_RAW_ALIGNED_ALLOC __real_aligned_alloc
+#else
+#define SURFGRASP_RAW_MALLOC std::malloc
+#define SURFGRASP_RAW_ALIGNED_ALLOC std::aligned_alloc
+#endif
+
 namespace surfgrasp::test::detail {
-// Out of line: GCC 12 otherwise sees malloc behind new and warns on every free in delete.
-[[gnu::noinline]] inline void* counted_alloc(std::size_t n, std::size_t align, void* caller) noexcept {
+inline void count_allocation(void* caller) noexcept {
   ++thread_allocation_counter();
   if (AllocationCallers* log = AllocationCallers::current()) log->record(caller);
   if (allocation_counting().load(std::memory_order_relaxed)) allocation_counter().fetch_add(1, std::memory_order_relaxed);
+}
+// Out of line: GCC 12 otherwise sees malloc behind new and warns on every free in delete.
+[[gnu::noinline]] inline void* counted_alloc(std::size_t n, std::size_t align, void* caller) noexcept {
+  count_allocation(caller);
   if (n == 0) n = 1;
-  if (align <= alignof(std::max_align_t)) return std::malloc(n);
-  return std::aligned_alloc(align, (n + align - 1) / align * align);
+  if (align <= alignof(std::max_align_t)) return SURFGRASP_RAW_MALLOC(n);
+  return SURFGRASP_RAW_ALIGNED_ALLOC(align, (n + align - 1) / align * align);
 }
 // Out of memory: bad_alloc, or abort where exceptions are off (the firmware profile).
 [[noreturn]] inline void out_of_memory() {
@@ -148,4 +170,27 @@ void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); 
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 #pragma GCC diagnostic pop
+
+#if defined(SURFGRASP_ALLOC_GUARD_WRAP_MALLOC)
+extern "C" void* __wrap_malloc(std::size_t n) {
+  surfgrasp::test::detail::count_allocation(__builtin_return_address(0));
+  return __real_malloc(n);
+}
+extern "C" void* __wrap_calloc(std::size_t n, std::size_t size) {
+  surfgrasp::test::detail::count_allocation(__builtin_return_address(0));
+  return __real_calloc(n, size);
+}
+extern "C" void* __wrap_realloc(void* p, std::size_t n) {
+  surfgrasp::test::detail::count_allocation(__builtin_return_address(0));
+  return __real_realloc(p, n);
+}
+extern "C" void* __wrap_aligned_alloc(std::size_t align, std::size_t n) {
+  surfgrasp::test::detail::count_allocation(__builtin_return_address(0));
+  return __real_aligned_alloc(align, n);
+}
+extern "C" int __wrap_posix_memalign(void** p, std::size_t align, std::size_t n) {
+  surfgrasp::test::detail::count_allocation(__builtin_return_address(0));
+  return __real_posix_memalign(p, align, n);
+}
+#endif
 #endif

@@ -156,6 +156,9 @@ struct RadiusSearch {
   Scalar radius;       ///< search radius (m), > 0
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
+  /// Memory for the one list, kept between calls (a frame loop's): nullptr, one is allocated per
+  /// batch call.
+  std::vector<Neighbor<Scalar>>* scratch = nullptr;
 };
 
 /// A neighbour source that searches on demand: every point's `k` nearest neighbours.
@@ -163,13 +166,14 @@ template <class Scalar>
 struct KnnSearch {
   const KdTree<Scalar>& tree;
   Index k;  ///< neighbours per point (the point itself included), > 0
+  std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
 };
 
 namespace detail {
 
 // One interface over the three neighbour sources for the per-point drivers: `get(i, q)` returns
-// point i's list. The on-demand cursors own one scratch list, allocated when the cursor is made
-// (once per batch call), never per point.
+// point i's list. The on-demand cursors hold one list: the source's scratch, or their own,
+// allocated when the cursor is made (once per batch call), never per point.
 template <class Source>
 class NeighborCursor;
 
@@ -196,7 +200,9 @@ template <class Scalar>
 class NeighborCursor<RadiusSearch<Scalar>> {
  public:
   explicit NeighborCursor(const RadiusSearch<Scalar>& s)
-      : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.cap, 0))) {}
+      : s_(s), buf_(s.scratch ? *s.scratch : own_) {
+    buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
+  }
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
   // Visiting order: the finite points in the tree's storage order (the others are left to the
   // caller's initial "invalid" fill).
@@ -210,14 +216,16 @@ class NeighborCursor<RadiusSearch<Scalar>> {
 
  private:
   RadiusSearch<Scalar> s_;
-  std::vector<Neighbor<Scalar>> buf_;
+  std::vector<Neighbor<Scalar>> own_;
+  std::vector<Neighbor<Scalar>>& buf_;
 };
 
 template <class Scalar>
 class NeighborCursor<KnnSearch<Scalar>> {
  public:
-  explicit NeighborCursor(const KnnSearch<Scalar>& s)
-      : s_(s), buf_(static_cast<std::size_t>(std::max<Index>(s.k, 0))) {}
+  explicit NeighborCursor(const KnnSearch<Scalar>& s) : s_(s), buf_(s.scratch ? *s.scratch : own_) {
+    buf_.resize(static_cast<std::size_t>(std::max<Index>(s.k, 0)));
+  }
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
   Index order_size(Index) const { return s_.tree.size(); }
   Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
@@ -244,7 +252,8 @@ class NeighborCursor<KnnSearch<Scalar>> {
 
  private:
   KnnSearch<Scalar> s_;
-  std::vector<Neighbor<Scalar>> buf_;
+  std::vector<Neighbor<Scalar>> own_;
+  std::vector<Neighbor<Scalar>>& buf_;
   bool have_prev_ = false;
   Scalar prev_kth_sq_ = 0;
   Vector3<Scalar> prev_q_ = Vector3<Scalar>::Zero();

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <limits>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 /// 1 in the firmware profile (CMake option SURFGRASP_FIRMWARE, which defines it for every target
 /// that links surfgrasp): no exceptions, no RTTI, float only, surfgrasp's own kd-tree.
@@ -123,6 +125,27 @@ using nondeduced_t = typename type_identity<T>::type;
 template <class Scalar>
 constexpr void check_scalar() {
   static_assert(std::is_floating_point_v<Scalar>, "surfgrasp: Scalar must be float or double");
+}
+
+/// Resize `v` to `n` without destroying an element: those it drops wait in `spare`, those it
+/// adds come from there (as they were left: the caller resets them), so that their own buffers
+/// keep their capacity for the next frame. Allocates only when more elements are needed than
+/// ever before (spare is then made large enough to take them all back).
+template <class T>
+void resize_recycling(std::vector<T>& v, std::size_t n, std::vector<T>& spare) {
+  if (n > v.size() + spare.size()) spare.reserve(n);
+  while (v.size() > n) {
+    spare.push_back(std::move(v.back()));
+    v.pop_back();
+  }
+  while (v.size() < n) {
+    if (spare.empty()) {
+      v.emplace_back();
+    } else {
+      v.push_back(std::move(spare.back()));
+      spare.pop_back();
+    }
+  }
 }
 }  // namespace detail
 

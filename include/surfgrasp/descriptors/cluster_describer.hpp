@@ -5,7 +5,9 @@
 /// @file
 /// From the raw points of one object cluster to its GRSD and GPCSD: normals (radius
 /// neighbourhoods over a kd-tree, facing the sensor), voxel labels, transition histograms. One
-/// ClusterDescriber keeps the tree, the normals and the labeler between clusters.
+/// ClusterDescriber keeps the tree, the normals and the labeler between clusters: once its
+/// buffers have grown to the largest cluster, describing allocates nothing (with the native
+/// kd-tree; nanoflann 1.4.3 frees and reallocates its node pool on every build).
 
 #include "surfgrasp/descriptors/descriptor.hpp"
 #include "surfgrasp/features/normals.hpp"
@@ -36,6 +38,10 @@ struct DescriptorSettings {
 template <class Scalar>
 class ClusterDescriber {
  public:
+  /// @param tree how the normals' kd-tree is built (its backend: the default's, nanoflann outside
+  /// the firmware profile, is what the built-in models were trained with)
+  explicit ClusterDescriber(const KdTreeParams& tree = {}) : tree_params_(tree) {}
+
   /// Compute the normals of `points` (facing `viewpoint`, the sensor) and both descriptors.
   /// @return ok, or why not: empty_input (no finite point), invalid_argument (bad settings).
   [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings,
@@ -72,28 +78,38 @@ class ClusterDescriber {
   }
 
   const VoxelLabeler<Scalar>& labeler() const { return labeler_; }
-  const Matrix3X<Scalar>& last_normals() const { return normals_; }
+  /// The normals of the last described cluster, one per point (NaN where undefined).
+  PointSpan<Scalar> last_normals() const { return make_point_span(normals_); }
+  const KdTreeParams& tree_params() const { return tree_params_; }
+  void set_tree_params(const KdTreeParams& tree) { tree_params_ = tree; }
 
  private:
   Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint) {
-    const Status b = tree_.build(points);
+    const Status b = tree_.build(points, tree_params_);
     if (b != Status::ok) return b;
     const Index n = static_cast<Index>(points.cols());
-    normals_.resize(3, n);
-    curvature_.resize(n);
+    // std::vector, not Eigen matrices: resizing keeps the capacity.
+    normals_.resize(static_cast<std::size_t>(n));
+    curvature_.resize(static_cast<std::size_t>(n));
     status_.resize(static_cast<std::size_t>(n));
     NormalParams<Scalar> np;
     np.viewpoint = viewpoint;
     RadiusSearch<Scalar> src{tree_, static_cast<Scalar>(settings.normals_radius)};
-    const BatchResult r = estimate_normals(points, src, np, make_mutable_point_span(normals_),
-                                           curvature_, Span<PointStatus>(status_));
+    src.scratch = &list_;
+    const BatchResult r =
+        estimate_normals(points, src, np,
+                         MutablePointSpan<Scalar>(normals_.empty() ? nullptr : normals_.front().data(), 3, n,
+                                                  Eigen::OuterStride<>(3)),
+                         Eigen::Map<VectorX<Scalar>>(curvature_.data(), n), Span<PointStatus>(status_));
     return r.status;
   }
 
+  KdTreeParams tree_params_;
   KdTree<Scalar> tree_;
-  Matrix3X<Scalar> normals_;
-  VectorX<Scalar> curvature_;
+  std::vector<Vector3<Scalar>> normals_;
+  std::vector<Scalar> curvature_;
   std::vector<PointStatus> status_;
+  std::vector<Neighbor<Scalar>> list_;
   VoxelLabeler<Scalar> labeler_;
 };
 

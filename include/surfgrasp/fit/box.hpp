@@ -24,7 +24,10 @@
 /// The bottom is the support plane, not the lowest observed point, so a box whose foot is hidden or
 /// cut by the segmentation's height band still gets its true height.
 
+#include <array>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "surfgrasp/fit/primitives.hpp"
 
@@ -72,6 +75,27 @@ struct BoxFit : FitResult<Box, 6> {
 template <class Scalar>
 BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support,
                const BoxFitParams& params = {});
+
+/// Scratch memory of the box fit (see FitWorkspace): reused call after call, the fit allocates
+/// nothing once it has grown to the largest cluster. Its contents are of no use to the caller.
+struct BoxWorkspace {
+  std::vector<Index> finite, inliers, kept;               ///< positions among the finite points
+  std::vector<double> u, v, z, nu, nv, x, y, xd, yd, zd;  ///< the points in the plane's frame
+  std::vector<std::uint8_t> side, dense;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_keys;
+  std::vector<std::uint32_t> cell_count, counts;
+  std::array<std::vector<double>, 4> along, up;  ///< per side face
+  std::vector<Eigen::Vector2d> hull_points, hull;
+  std::vector<std::pair<double, double>> rects;
+  std::vector<double> starts, heights;
+  FitWorkspace face;   ///< the support-less overload's face plane
+  PlaneFit face_fit;
+};
+
+/// The same fit into `out`, with the scratch in `ws`.
+template <class Scalar>
+void fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& params,
+             BoxWorkspace& ws, BoxFit& out);
 
 /// Fit a box without a known support: the support is taken parallel to the cluster's largest face
 /// (a RANSAC plane, normal turned towards `viewpoint`) through the cluster's far side (its

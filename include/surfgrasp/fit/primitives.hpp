@@ -81,11 +81,38 @@ using PlaneFit = FitResult<Plane, 3>;
 using SphereFit = FitResult<Sphere, 4>;
 using CylinderFit = FitResult<Cylinder, 5>;
 
+/// Scratch memory of the fits. Pass the same one (and the same result) call after call, as a
+/// frame loop does: a fit then allocates nothing once these and the result's `inliers` have grown
+/// to the largest input seen. The contents between calls are of no use to the caller.
+struct FitWorkspace {
+  std::vector<Index> candidates;  ///< the finite points
+  std::vector<Index> strided;     ///< RANSAC's scoring subset
+  std::vector<Index> subset;      ///< the refinement rounds' subset
+  std::vector<double> along, gaps;  ///< a cylinder's inliers along its axis
+};
+
+/// Start a result over for a new fit, keeping the capacity of its inlier list.
+template <class Model, int Dof>
+void reset(FitResult<Model, Dof>& r) noexcept {
+  r.status = Status::ok;
+  r.model = Model{};
+  r.inliers.clear();
+  r.rms = 0.0;
+  r.iterations = 0;
+  r.covariance.setZero();
+}
+
 template <class Scalar>
 PlaneFit fit_plane(PointSpan<Scalar> points, const RansacParams& params = {});
+/// The same fit into `out`, with the scratch in `ws` (see FitWorkspace); likewise for every fit.
+template <class Scalar>
+void fit_plane(PointSpan<Scalar> points, const RansacParams& params, FitWorkspace& ws, PlaneFit& out);
 
 template <class Scalar>
 SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params = {}, const RadiusLimits& limits = {});
+template <class Scalar>
+void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const RadiusLimits& limits, FitWorkspace& ws,
+                SphereFit& out);
 
 /// @param normals one unit normal per point (NaN allowed: such points are not sampled)
 /// @param max_normal_angle when > 0 (default 0.5 rad), an inlier's normal must also be within this angle (rad) of
@@ -93,6 +120,9 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params = {}, 
 template <class Scalar>
 CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params = {},
                          const RadiusLimits& limits = {}, double max_normal_angle = 0.5);
+template <class Scalar>
+void fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                  const RadiusLimits& limits, double max_normal_angle, FitWorkspace& ws, CylinderFit& out);
 
 /// A cylinder whose axis direction is known (unit `axis`: a standing object's is the support's
 /// normal): the same sampling and refinement with the tilt held, so only the axis position and the
@@ -101,6 +131,10 @@ template <class Scalar>
 CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                                    const RansacParams& params = {}, const RadiusLimits& limits = {},
                                    double max_normal_angle = 0.5);
+template <class Scalar>
+void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                            const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
+                            FitWorkspace& ws, CylinderFit& out);
 
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).

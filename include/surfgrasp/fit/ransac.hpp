@@ -35,9 +35,11 @@ struct MsacOutcome {
   Index inliers = 0;           ///< candidates within the threshold of the best model
 };
 
+/// `strided` holds the subset between calls (its capacity is kept: nothing is allocated once it has
+/// grown to score_subset).
 template <class Plugin>
 MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const RansacParams& params,
-                 typename Plugin::Model& best) {
+                 typename Plugin::Model& best, std::vector<Index>& strided) {
   constexpr int s = Plugin::kSampleSize;
   MsacOutcome out;
   if (static_cast<Index>(candidates.size()) < s) {
@@ -46,9 +48,9 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
   }
   // Large inputs: samples drawn from, and hypotheses scored on, an evenly strided subset (the
   // caller refines the winner on every candidate).
-  std::vector<Index> strided;
   if (params.score_subset >= 4 * s && candidates.size() > static_cast<std::size_t>(params.score_subset)) {
     const double step = double(candidates.size()) / double(params.score_subset);
+    strided.clear();
     strided.reserve(static_cast<std::size_t>(params.score_subset));
     for (Index k = 0; k < params.score_subset; ++k)
       strided.push_back(candidates[static_cast<std::size_t>(double(k) * step)]);
@@ -101,6 +103,13 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
   }
   if (!found) out.status = Status::degenerate;
   return out;
+}
+
+template <class Plugin>
+MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const RansacParams& params,
+                 typename Plugin::Model& best) {
+  std::vector<Index> strided;
+  return msac(plugin, candidates, params, best, strided);
 }
 
 }  // namespace surfgrasp

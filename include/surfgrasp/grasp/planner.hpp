@@ -28,6 +28,9 @@ struct GraspPlanParams {
   /// The sensor's pose in the arm's base frame (T_base_camera); empty: the default mounting.
   std::optional<Eigen::Isometry3d> camera_pose{};
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor in the cloud's frame
+  /// The collision test's kd-tree (over the points standing on the table). Both backends give the
+  /// same answers here; the native one is rebuilt without allocating.
+  KdTreeBackend tree = kDefaultKdTreeBackend;
 };
 
 struct GraspPlan {
@@ -54,5 +57,21 @@ struct GraspPlan {
 template <class Scalar>
 GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
                       const GraspPlanParams& params = {});
+
+/// Working memory of plan_grasps (see SceneWorkspace): passed frame after frame with the same
+/// GraspPlan, planning allocates nothing once it has grown to the largest frame.
+template <class Scalar>
+struct GraspWorkspace {
+  std::vector<Vector3<Scalar>> above;  ///< the points standing on the table
+  KdTree<Scalar> tree;                 ///< ... and their tree (native: rebuilt without allocating)
+  std::vector<Grasp> candidates;
+  std::vector<Neighbor<Scalar>> near;
+  std::vector<std::vector<RankedGrasp>> spare;
+};
+
+/// The same plan into `plan` (its lists keep their capacity), with the memory in `ws`.
+template <class Scalar>
+void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
+                 const GraspPlanParams& params, GraspWorkspace<Scalar>& ws, GraspPlan& plan);
 
 }  // namespace surfgrasp

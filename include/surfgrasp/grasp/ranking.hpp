@@ -76,5 +76,11 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
                                      const Eigen::Isometry3d& T_base_camera, const Plane& table,
                                      PointSpan<Scalar> points, const KdTree<Scalar>& tree,
                                      const GripperModel& gripper, const RankParams& params = {});
+/// The same ranking into `out` (cleared first, its capacity kept), with `near` the collision
+/// test's neighbour list, kept between calls: nothing is allocated once both are large enough.
+template <class Scalar>
+void rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm, const Eigen::Isometry3d& T_base_camera,
+                 const Plane& table, PointSpan<Scalar> points, const KdTree<Scalar>& tree, const GripperModel& gripper,
+                 const RankParams& params, std::vector<Neighbor<Scalar>>& near, std::vector<RankedGrasp>& out);
 
 }  // namespace surfgrasp

@@ -24,7 +24,9 @@
 #include <Eigen/Geometry>
 
 #include "surfgrasp/classify/mlp.hpp"
+#include "surfgrasp/descriptors/cluster_describer.hpp"
 #include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/segment/euclidean_clusters.hpp"
 #include "surfgrasp/segment/support_plane.hpp"
 
 namespace surfgrasp {
@@ -44,6 +46,11 @@ struct SceneParams {
   double upright_max_angle = 0.2;   ///< rad: a cylinder this close to the plane normal stands; this close to the plane, lies
   std::uint64_t seed = 1;           ///< RANSAC seeds derive from it
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor, for the normals
+  /// The kd-trees (the normals', the clusters' of an unorganized frame). nanoflann's (the default
+  /// outside the firmware profile) is what the built-in models were trained with; the native tree
+  /// finds the same neighbours, in another order (so normals differ in their last bits), and
+  /// allocates nothing when rebuilt: the Pipeline's choice.
+  KdTreeBackend tree = kDefaultKdTreeBackend;
 };
 
 /// Where an object is: its frame (axes: the primitive's, see SceneObject) and its size.
@@ -112,5 +119,32 @@ struct SceneResult {
 /// or a product other than points.cols(), for an unorganized one).
 template <class Scalar>
 SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& params = {});
+
+/// Working memory of analyze_table_top: every stage's scratch and intermediate results. Passed
+/// frame after frame with the same SceneResult, the analysis allocates nothing once they have grown
+/// to the largest frame (with params.tree native: see SceneParams::tree). Its contents are of no
+/// use to the caller.
+template <class Scalar>
+struct SceneWorkspace {
+  SupportPlaneWorkspace support;
+  ClusterWorkspace<Scalar> cluster;
+  Clusters clusters;
+  std::vector<Vector3<Scalar>> above;  ///< an unorganized frame's points over the support
+  KdTree<Scalar> tree;                 ///< ... and their tree
+  ClusterDescriber<Scalar> describer;
+  std::vector<Vector3<Scalar>> local;  ///< one cluster's points
+  FitWorkspace fit;
+  BoxWorkspace box;
+  SphereFit sphere;
+  CylinderFit cylinder, standing;
+  BoxFit box_fit;
+  std::vector<double> heights;
+  std::vector<SceneObject> spare_objects;
+};
+
+/// The same analysis into `out` (its lists keep their capacity), with the memory in `ws`.
+template <class Scalar>
+void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& params,
+                       SceneWorkspace<Scalar>& ws, SceneResult& out);
 
 }  // namespace surfgrasp

@@ -14,6 +14,8 @@
 /// stretch it. The points on it are those between min_height and max_height above it and over its
 /// extent (inside the convex hull of that patch, projected on the plane).
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "surfgrasp/fit/primitives.hpp"
@@ -46,5 +48,26 @@ struct SupportPlane {
 
 template <class Scalar>
 SupportPlane find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params = {});
+
+/// Scratch memory of find_support_plane (see FitWorkspace): reused frame after frame, the search
+/// allocates nothing once it has grown to the largest frame. Its contents are of no use to the
+/// caller.
+struct SupportPlaneWorkspace {
+  std::vector<Index> remaining, subset, rest, strided, patch;
+  std::vector<Plane> planes;                      ///< the horizontal planes found
+  std::vector<std::vector<Index>> plane_inliers;  ///< ... their inliers (as many lists as planes were ever found)
+  std::vector<double> plane_rms;
+  std::vector<std::uint64_t> keys, cells;
+  std::vector<std::int32_t> component, of_inlier;
+  std::vector<std::ptrdiff_t> stack;
+  std::vector<Index> count;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
+  std::vector<Eigen::Vector2d> flat, hull;
+};
+
+/// The same search into `out` (its lists keep their capacity), with the scratch in `ws`.
+template <class Scalar>
+void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params, SupportPlaneWorkspace& ws,
+                        SupportPlane& out);
 
 }  // namespace surfgrasp
