@@ -21,15 +21,10 @@ namespace surfgrasp {
 /// reallocates its node pool on every build. Setting nanoflann back is allowed (the normals then
 /// match the built-in models' training bit for bit) at the cost of a few allocations per cluster.
 struct PipelineParams {
-  SceneParams scene = native_trees(SceneParams{});
-  GraspPlanParams grasps = native_trees(GraspPlanParams{});
+  PipelineParams() { scene.tree = grasps.tree = KdTreeBackend::native; }
+  SceneParams scene{};
+  GraspPlanParams grasps{};
   bool plan_grasps = true;  ///< false: stop after the scene (objects, classes, fits, poses)
-
-  template <class P>
-  static P native_trees(P p) {
-    p.tree = KdTreeBackend::native;
-    return p;
-  }
 };
 
 /// Wall time of each stage of the last frame (ms, single-threaded): the scene stage's own split
