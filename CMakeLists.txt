@@ -65,12 +65,15 @@ target_compile_features(surfgrasp_headers INTERFACE cxx_std_17)
 # The same numbers on every machine: no fused multiply-add contraction (GCC contracts by default
 # where the target has FMA, aarch64 among them; then RANSAC takes other paths than on x86-64).
 target_compile_options(surfgrasp_headers INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# std::thread for the opt-in parallelism (core/parallel.hpp).
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
 if(SURFGRASP_FIRMWARE)
   # Every user of the firmware build sees the same profile (the kd-tree's layout depends on it).
   target_compile_definitions(surfgrasp_headers INTERFACE SURFGRASP_FIRMWARE=1)
-  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen)
+  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen Threads::Threads)
 else()
-  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanoflann)
+  target_link_libraries(surfgrasp_headers INTERFACE Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 endif()
 
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp @ONLY)

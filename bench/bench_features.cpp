@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // Per-stage benches: kd-tree build, kNN and radius queries, normals, both RSDs and principal
-// curvatures at 10k to 300k points (single-threaded). Each stage's time excludes the others'.
+// curvatures at 10k to 300k points (single-threaded), and the normals and exact RSD on 1 and 2
+// threads. Each stage's time excludes the others'.
 
 #include <benchmark/benchmark.h>
 
@@ -107,6 +108,35 @@ void BM_principal_curvatures(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+// The opt-in parallelism (core/parallel.hpp): wall time on 100k points with 1 and 2 threads, the
+// normals from on-demand 2 cm searches (as the scene computes them) and the exact RSD.
+void BM_normals_radius_threads(benchmark::State& st) {
+  auto& f = fixture(100000);
+  const Index n = f.pts.cols();
+  Matrix3Xf nrm(3, n);
+  VectorX<float> c(n);
+  std::vector<PointStatus> s(static_cast<std::size_t>(n));
+  const Execution e = Execution::parallel(static_cast<int>(st.range(0)));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(estimate_normals(make_point_span(f.pts), RadiusSearch<float>{f.tree, kRadius},
+                                              NormalParams<float>{}, make_mutable_point_span(nrm), c,
+                                              Span<PointStatus>(s), e));
+  st.SetItemsProcessed(st.iterations() * n);
+}
+void BM_rsd_exact_threads(benchmark::State& st) {
+  auto& f = fixture(100000);
+  const Index n = f.pts.cols();
+  VectorX<float> lo(n), hi(n);
+  std::vector<PointStatus> s(static_cast<std::size_t>(n));
+  RsdParams<float> p;
+  p.radius = kRadius;
+  const Execution e = Execution::parallel(static_cast<int>(st.range(0)));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(estimate_rsd(make_point_span(f.pts), make_point_span(f.normals.normals), f.ball, p, lo,
+                                          hi, Span<PointStatus>(s), e));
+  st.SetItemsProcessed(st.iterations() * n);
+}
+
 #define SURFGRASP_SIZES ->Arg(10000)->Arg(30000)->Arg(100000)->Arg(300000)->Unit(benchmark::kMillisecond)
 BENCHMARK_CAPTURE(BM_kdtree_build, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_kdtree_build, native, KdTreeBackend::native) SURFGRASP_SIZES;
@@ -118,6 +148,8 @@ BENCHMARK(BM_normals) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;
 BENCHMARK(BM_principal_curvatures) SURFGRASP_SIZES;
+BENCHMARK(BM_normals_radius_threads)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_rsd_exact_threads)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -67,7 +67,9 @@ void BM_pipeline_frame(benchmark::State& state) {
     return;
   }
   state.SetLabel(kNames[which]);
-  Pipeline<float> p(jaco2_arm());
+  PipelineParams params;
+  params.scene.execution = Execution::parallel(static_cast<int>(state.range(1)));
+  Pipeline<float> p(jaco2_arm(), params);
   (void)p.process(make_point_span(f.points), f.width, f.height);  // the first frame sizes everything
   SceneTiming sum;
   double grasps = 0.0;
@@ -97,7 +99,13 @@ void BM_pipeline_frame(benchmark::State& state) {
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_rss_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
 }
-BENCHMARK(BM_pipeline_frame)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// Args: the frame, the features' threads (1: serial, as issue 7's targets are stated; 2: the
+// opt-in parallelism on this 2-core machine). Wall time.
+BENCHMARK(BM_pipeline_frame)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 

@@ -220,7 +220,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   out.timing = SceneTiming{};
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
-      !prm.viewpoint.allFinite()) {
+      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0) {
     detail::resize_recycling(out.objects, 0, ws.spare_objects);
     out.support.status = Status::invalid_argument;
     out.support.inliers.clear();
@@ -272,6 +272,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
 
   ClusterDescriber<Scalar>& describer = ws.describer;
   describer.set_tree_params(tree_params);
+  describer.set_execution(prm.execution);
   std::vector<Vector3<Scalar>>& local = ws.local;
   const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
   detail::resize_recycling(out.objects, clusters.clusters.size(), ws.spare_objects);

@@ -180,7 +180,7 @@ class NeighborCursor;
 template <class Scalar>
 class NeighborCursor<Neighborhoods<Scalar>> {
  public:
-  explicit NeighborCursor(const Neighborhoods<Scalar>& nb) : nb_(nb) {}
+  explicit NeighborCursor(const Neighborhoods<Scalar>& nb, bool = true) : nb_(nb) {}
   bool valid_for(Index n) const { return nb_.size() == n; }
   // Visiting order: every point, in index order.
   Index order_size(Index n) const { return n; }
@@ -199,8 +199,9 @@ class NeighborCursor<Neighborhoods<Scalar>> {
 template <class Scalar>
 class NeighborCursor<RadiusSearch<Scalar>> {
  public:
-  explicit NeighborCursor(const RadiusSearch<Scalar>& s)
-      : s_(s), buf_(s.scratch ? *s.scratch : own_) {
+  // use_scratch false: a list of its own (a second thread's cursor over the same source).
+  explicit NeighborCursor(const RadiusSearch<Scalar>& s, bool use_scratch = true)
+      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
   }
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
@@ -223,7 +224,8 @@ class NeighborCursor<RadiusSearch<Scalar>> {
 template <class Scalar>
 class NeighborCursor<KnnSearch<Scalar>> {
  public:
-  explicit NeighborCursor(const KnnSearch<Scalar>& s) : s_(s), buf_(s.scratch ? *s.scratch : own_) {
+  explicit NeighborCursor(const KnnSearch<Scalar>& s, bool use_scratch = true)
+      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.k, 0)));
   }
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }

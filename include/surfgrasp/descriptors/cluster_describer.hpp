@@ -82,6 +82,9 @@ class ClusterDescriber {
   PointSpan<Scalar> last_normals() const { return make_point_span(normals_); }
   const KdTreeParams& tree_params() const { return tree_params_; }
   void set_tree_params(const KdTreeParams& tree) { tree_params_ = tree; }
+  /// How the normals are computed: serial by default, threads give identical results.
+  void set_execution(const Execution& exec) { exec_ = exec; }
+  const Execution& execution() const { return exec_; }
 
  private:
   Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint) {
@@ -100,11 +103,12 @@ class ClusterDescriber {
         estimate_normals(points, src, np,
                          MutablePointSpan<Scalar>(normals_.empty() ? nullptr : normals_.front().data(), 3, n,
                                                   Eigen::OuterStride<>(3)),
-                         Eigen::Map<VectorX<Scalar>>(curvature_.data(), n), Span<PointStatus>(status_));
+                         Eigen::Map<VectorX<Scalar>>(curvature_.data(), n), Span<PointStatus>(status_), exec_);
     return r.status;
   }
 
   KdTreeParams tree_params_;
+  Execution exec_{};
   KdTree<Scalar> tree_;
   std::vector<Vector3<Scalar>> normals_;
   std::vector<Scalar> curvature_;

@@ -15,6 +15,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
 namespace surfgrasp {
@@ -63,11 +64,14 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
 /// @note Non-finite points get PointStatus::invalid_point; fewer than 3 neighbours give
 /// too_few_neighbors; coincident or collinear neighbourhoods give degenerate. All three are NaN
 /// in `normals` and `curvature`. With a Neighborhoods source it allocates nothing; a search
-/// source allocates its one list per call.
+/// source allocates its one list per call (none with a `scratch` list).
+/// @param exec serial by default; threads give identical results (core/parallel.hpp); an
+/// invalid one (negative threads) is Status::invalid_argument
 template <class Scalar, class Source>
 BatchResult estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
                              const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
-                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status);
+                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status,
+                             const Execution& exec = {});
 
 /// Allocating form of estimate_normals().
 template <class Scalar, class Source>

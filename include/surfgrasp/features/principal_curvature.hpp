@@ -20,6 +20,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
 namespace surfgrasp {
@@ -75,10 +76,12 @@ struct PrincipalCurvatureOut {
 /// to point i) or a KnnSearch / RadiusSearch over a tree on the same points.
 /// @return the number of points with status ok; Status::invalid_argument (nothing written) when
 /// the source or the normals do not belong to these points. With a Neighborhoods source it
-/// allocates nothing.
+/// allocates nothing. `exec`: serial by default; threads give identical results
+/// (core/parallel.hpp).
 template <class Scalar, class Source>
 BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                                          const Source& nbrs, PrincipalCurvatureOut<Scalar> out);
+                                          const Source& nbrs, PrincipalCurvatureOut<Scalar> out,
+                                          const Execution& exec = {});
 
 /// Allocating form of estimate_principal_curvatures().
 template <class Scalar, class Source>

@@ -21,6 +21,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
 namespace surfgrasp {
@@ -106,12 +107,14 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> s
 /// source does not belong to these points.
 /// @note The `pcl` method takes each list's first entry as the reference: every KdTree list,
 /// sorted or not, starts with the nearest point (the query itself). Allocates only the
-/// workspace, once per call.
+/// workspace, once per call (once per thread).
+/// @param exec serial by default; threads give identical results (core/parallel.hpp)
 template <class Scalar, class Source>
 BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& nbrs,
                          const RsdParams<Scalar>& params,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_min,
-                         Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status);
+                         Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status,
+                         const Execution& exec = {});
 
 /// Allocating form of estimate_rsd().
 template <class Scalar, class Source>

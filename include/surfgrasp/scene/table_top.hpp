@@ -51,6 +51,8 @@ struct SceneParams {
   /// finds the same neighbours, in another order (so normals differ in their last bits), and
   /// allocates nothing when rebuilt: the Pipeline's choice.
   KdTreeBackend tree = kDefaultKdTreeBackend;
+  /// The clusters' normals, serial by default; with threads, the same results (core/parallel.hpp).
+  Execution execution{};
 };
 
 /// Where an object is: its frame (axes: the primitive's, see SceneObject) and its size.

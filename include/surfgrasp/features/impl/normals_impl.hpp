@@ -4,6 +4,9 @@
 
 // Template bodies of features/normals.hpp.
 
+#include <array>
+#include <optional>
+
 #include <Eigen/Eigenvalues>
 
 namespace surfgrasp {
@@ -72,7 +75,8 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
 template <class Scalar, class Source>
 BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
                              const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
-                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status) {
+                             Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status,
+                             const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
                 "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
@@ -86,24 +90,37 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
     return res;
   }
   const Index visits = cursor.order_size(n);
+  const int threads = detail::thread_count(exec, visits);
+  if (threads == 0) {
+    res.status = Status::invalid_argument;
+    return res;
+  }
   if (visits < n) {  // the cursor skips non-finite points: mark everything first
     normals.setConstant(constants::nan<Scalar>);
     curvature.setConstant(constants::nan<Scalar>);
     for (auto& st : status) st = PointStatus::invalid_point;
   }
-  for (Index k = 0; k < visits; ++k) {
-    const Index i = cursor.order_at(k);
-    const Vector3<Scalar> p = points.col(i);
-    Vector3<Scalar> nrm;
-    Scalar c;
-    const PointStatus st = is_finite_point(p)
-                               ? normal_at(points, cursor.get(i, p), p, params, nrm, c)
-                               : normal_at(points, Span<const Neighbor<Scalar>>(), p, params, nrm, c);
-    status[static_cast<std::size_t>(i)] = st;
-    normals.col(i) = nrm;
-    curvature(i) = c;
-    res.valid += st == PointStatus::ok ? 1 : 0;
-  }
+  std::array<Index, Execution::kMaxThreads> valid{};
+  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
+    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
+    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
+    Index ok = 0;
+    for (Index k = begin; k < end; ++k) {
+      const Index i = cur.order_at(k);
+      const Vector3<Scalar> p = points.col(i);
+      Vector3<Scalar> nrm;
+      Scalar c;
+      const PointStatus st = is_finite_point(p)
+                                 ? normal_at(points, cur.get(i, p), p, params, nrm, c)
+                                 : normal_at(points, Span<const Neighbor<Scalar>>(), p, params, nrm, c);
+      status[static_cast<std::size_t>(i)] = st;
+      normals.col(i) = nrm;
+      curvature(i) = c;
+      ok += st == PointStatus::ok ? 1 : 0;
+    }
+    valid[static_cast<std::size_t>(t)] = ok;
+  });
+  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
   return res;
 }
 

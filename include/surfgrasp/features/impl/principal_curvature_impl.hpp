@@ -4,6 +4,9 @@
 
 // Template bodies of features/principal_curvature.hpp.
 
+#include <array>
+#include <optional>
+
 #include <Eigen/Eigenvalues>
 
 namespace surfgrasp {
@@ -80,7 +83,8 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
 
 template <class Scalar, class Source>
 BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                                          const Source& source, PrincipalCurvatureOut<Scalar> out) {
+                                          const Source& source, PrincipalCurvatureOut<Scalar> out,
+                                          const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
                 "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
@@ -94,8 +98,12 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
     res.status = Status::invalid_argument;
     return res;
   }
-  PrincipalCurvature<Scalar> pc;
   const Index visits = cursor.order_size(n);
+  const int threads = detail::thread_count(exec, visits);
+  if (threads == 0) {
+    res.status = Status::invalid_argument;
+    return res;
+  }
   if (visits < n) {  // the cursor skips non-finite points: mark everything first
     const Scalar nan = constants::nan<Scalar>;
     out.pc1.setConstant(nan);
@@ -105,21 +113,30 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
     out.k2.setConstant(nan);
     for (auto& st : out.status) st = PointStatus::invalid_point;
   }
-  for (Index k = 0; k < visits; ++k) {
-    const Index i = cursor.order_at(k);
-    const Vector3<Scalar> p = points.col(i);
-    const Span<const Neighbor<Scalar>> nbrs =
-        is_finite_point(p) ? cursor.get(i, p) : Span<const Neighbor<Scalar>>();
-    const PointStatus st =
-        principal_curvature_at(p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, pc);
-    out.pc1(i) = pc.pc1;
-    out.pc2(i) = pc.pc2;
-    out.direction.col(i) = pc.direction;
-    out.k1(i) = pc.k1;
-    out.k2(i) = pc.k2;
-    out.status[static_cast<std::size_t>(i)] = st;
-    res.valid += st == PointStatus::ok ? 1 : 0;
-  }
+  std::array<Index, Execution::kMaxThreads> valid{};
+  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
+    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
+    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
+    PrincipalCurvature<Scalar> pc;
+    Index ok = 0;
+    for (Index k = begin; k < end; ++k) {
+      const Index i = cur.order_at(k);
+      const Vector3<Scalar> p = points.col(i);
+      const Span<const Neighbor<Scalar>> nbrs =
+          is_finite_point(p) ? cur.get(i, p) : Span<const Neighbor<Scalar>>();
+      const PointStatus st =
+          principal_curvature_at(p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, pc);
+      out.pc1(i) = pc.pc1;
+      out.pc2(i) = pc.pc2;
+      out.direction.col(i) = pc.direction;
+      out.k1(i) = pc.k1;
+      out.k2(i) = pc.k2;
+      out.status[static_cast<std::size_t>(i)] = st;
+      ok += st == PointStatus::ok ? 1 : 0;
+    }
+    valid[static_cast<std::size_t>(t)] = ok;
+  });
+  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
   return res;
 }
 

@@ -5,7 +5,9 @@
 // Template bodies of features/rsd.hpp.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 
@@ -206,7 +208,8 @@ template <class Scalar, class Source>
 BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& source,
                          const RsdParams<Scalar>& params,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_min,
-                         Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status) {
+                         Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status,
+                         const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
                 "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
@@ -218,31 +221,43 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
     res.status = Status::invalid_argument;
     return res;
   }
-  RsdWorkspace ws;
-  if (params.method == RsdMethod::exact) ws.reserve(cursor.max_count());
   const Index visits = cursor.order_size(n);
+  const int threads = detail::thread_count(exec, visits);
+  if (threads == 0) {
+    res.status = Status::invalid_argument;
+    return res;
+  }
   if (visits < n) {  // the cursor skips non-finite points: mark everything first
     r_min.setConstant(constants::nan<Scalar>);
     r_max.setConstant(constants::nan<Scalar>);
     for (auto& st : status) st = PointStatus::invalid_point;
   }
-  for (Index k = 0; k < visits; ++k) {
-    const Index i = cursor.order_at(k);
-    Scalar lo = constants::nan<Scalar>, hi = constants::nan<Scalar>;
-    PointStatus st = PointStatus::invalid_point;
-    const Vector3<Scalar> p = points.col(i);
-    if (is_finite_point(p)) {
-      const auto nbrs = cursor.get(i, p);
-      st = params.method == RsdMethod::pcl
-               ? rsd_pcl_at(normals, nbrs, params, lo, hi)
-               : rsd_exact_at(p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, params, ws,
-                              lo, hi);
+  std::array<Index, Execution::kMaxThreads> valid{};
+  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
+    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
+    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
+    RsdWorkspace ws;
+    if (params.method == RsdMethod::exact) ws.reserve(cur.max_count());
+    Index ok = 0;
+    for (Index k = begin; k < end; ++k) {
+      const Index i = cur.order_at(k);
+      Scalar lo = constants::nan<Scalar>, hi = constants::nan<Scalar>;
+      PointStatus st = PointStatus::invalid_point;
+      const Vector3<Scalar> p = points.col(i);
+      if (is_finite_point(p)) {
+        const auto nbrs = cur.get(i, p);
+        st = params.method == RsdMethod::pcl
+                 ? rsd_pcl_at(normals, nbrs, params, lo, hi)
+                 : rsd_exact_at(p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, params, ws, lo, hi);
+      }
+      r_min(i) = lo;
+      r_max(i) = hi;
+      status[static_cast<std::size_t>(i)] = st;
+      ok += st == PointStatus::ok ? 1 : 0;
     }
-    r_min(i) = lo;
-    r_max(i) = hi;
-    status[static_cast<std::size_t>(i)] = st;
-    res.valid += st == PointStatus::ok ? 1 : 0;
-  }
+    valid[static_cast<std::size_t>(t)] = ok;
+  });
+  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
   return res;
 }
 
