@@ -5,6 +5,16 @@ if(SURFGRASP_BENCH_WITH_PCL)
   add_subdirectory(peers)
 endif()
 
+# Instruction counts per stage under callgrind (scripts/callgrind_stages.sh), where valgrind's
+# client-request header is installed (Debian's valgrind package).
+find_path(SURFGRASP_CALLGRIND_INCLUDE valgrind/callgrind.h)
+if(SURFGRASP_CALLGRIND_INCLUDE)
+  add_executable(callgrind_stages callgrind_stages.cpp)
+  target_link_libraries(callgrind_stages PRIVATE surfgrasp::surfgrasp)
+  target_include_directories(callgrind_stages SYSTEM PRIVATE ${SURFGRASP_CALLGRIND_INCLUDE})
+  target_compile_definitions(callgrind_stages PRIVATE SURFGRASP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+endif()
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   message(STATUS "surfgrasp: Google Benchmark not found, benches skipped")

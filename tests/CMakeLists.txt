@@ -26,7 +26,13 @@ function(surfgrasp_add_test name)
   target_compile_definitions(${name} PRIVATE SURFGRASP_ENABLE_ASSERTS
     SURFGRASP_SHARED_DATA_DIR="${SURFGRASP_SHARED_DATA_DIR}")
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  catch_discover_tests(${name} TEST_PREFIX "${name}:")
+  if(CMAKE_CROSSCOMPILING)
+    # Under qemu-user (Debian 12's 7.2) pthread_create never returns, even in a 10-line program:
+    # the test cases that start threads ([threads]) run in the host builds only.
+    catch_discover_tests(${name} TEST_PREFIX "${name}:" TEST_SPEC "~[threads]")
+  else()
+    catch_discover_tests(${name} TEST_PREFIX "${name}:")
+  endif()
 endfunction()
 
 surfgrasp_add_test(test_kdtree core/test_kdtree.cpp)

@@ -103,7 +103,7 @@ void check_all_stages(const Matrix3X<S>& pts, S radius, KdTreeBackend backend) {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("parallel: threads give the serial results, bit for bit (sphere with holes)", "[parallel]",
+TEMPLATE_TEST_CASE("parallel: threads give the serial results, bit for bit (sphere with holes)", "[parallel][threads]",
                    SURFGRASP_SCALARS) {
   using S = TestType;
   Matrix3X<S> pts = test::sample<S>(sim::Shape::sphere(0.05), 6000, 0.0003, 11).points;
@@ -111,7 +111,7 @@ TEMPLATE_TEST_CASE("parallel: threads give the serial results, bit for bit (sphe
   for (const KdTreeBackend b : {KdTreeBackend::native, kDefaultKdTreeBackend}) check_all_stages<S>(pts, S(0.02), b);
 }
 
-TEST_CASE("parallel: threads give the serial results, bit for bit (PCL's mug scene)", "[parallel][data]") {
+TEST_CASE("parallel: threads give the serial results, bit for bit (PCL's mug scene)", "[parallel][threads][data]") {
   io::Cloud c;
   if (!test::load_shared("table_scene_mug_stereo_textured.pcd", c)) return;
   const Matrix3Xf all = c.xyz<float>();
@@ -144,7 +144,7 @@ TEST_CASE("parallel: a bad policy is invalid_argument, and nothing is written", 
         Status::invalid_argument);
 }
 
-TEST_CASE("parallel: the scene's features on two threads, the same scene", "[parallel]") {
+TEST_CASE("parallel: the scene's features on two threads, the same scene", "[parallel][threads]") {
   sim::TableScene scene;
   REQUIRE(sim::make_table_scene(5, {}, scene) == Status::ok);
   const Matrix3Xf frame = scene.frame.points.cast<float>();
