@@ -16,15 +16,11 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
       (width == 0) != (height == 0)) {
     // Nothing from the last frame stays (the lists keep their memory).
     detail::resize_recycling(scene_.objects, 0, scene_ws_.spare_objects);
-    scene_.support.inliers.clear();
-    scene_.support.above.clear();
-    scene_.support.status = Status::invalid_argument;
-    scene_.support.plane = Plane{};
-    scene_.support.rms = 0.0;
-    scene_.support.planes_found = 0;
+    reset(scene_.support);
     scene_.timing = SceneTiming{};
     scene_.status = Status::invalid_argument;
     detail::resize_recycling(plan_.ranked, 0, grasp_ws_.spare);
+    plan_.T_base_camera = Eigen::Isometry3d::Identity();
     plan_.selected_object = plan_.selected_grasp = -1;
     plan_.ms = 0.0;
     plan_.status = Status::invalid_argument;

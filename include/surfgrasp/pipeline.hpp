@@ -6,7 +6,8 @@
 /// The whole chain as one object, configured once and fed frame after frame (docs/pipeline.md):
 /// support plane -> clusters -> features -> labels -> descriptor -> class -> fit -> grasps ->
 /// ranking -> selection. A Pipeline keeps its results and every stage's working memory between
-/// frames: once they have grown to the largest frame seen, a frame allocates nothing (the test
+/// frames: once they have grown to the largest frame seen, a serial frame allocates nothing (with
+/// scene.execution on threads, each cluster's normals start threads: a few allocations; the test
 /// `pipeline: no allocation in steady state` counts operator new and malloc; bench/bench_pipeline
 /// reports the count per frame).
 

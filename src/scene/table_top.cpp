@@ -222,9 +222,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
       !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0) {
     detail::resize_recycling(out.objects, 0, ws.spare_objects);
-    out.support.status = Status::invalid_argument;
-    out.support.inliers.clear();
-    out.support.above.clear();
+    reset(out.support);  // as the value-returning form always gave: no plane looked for
     out.status = Status::invalid_argument;
     return;
   }

@@ -54,12 +54,7 @@ bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, SupportPlaneWorkspace& ws,
                         SupportPlane& out) {
-  out.status = Status::ok;
-  out.plane = Plane{};
-  out.inliers.clear();
-  out.above.clear();
-  out.rms = 0.0;
-  out.planes_found = 0;
+  reset(out);
   if (!(p.up.norm() > 0.0) || !(p.max_tilt >= 0.0 && p.max_tilt < 1.5708) || p.max_planes < 1 || p.min_inliers < 3 ||
       !(p.min_height >= 0.0 && p.max_height > p.min_height) || p.ransac_subset < 3 || !(p.ransac.threshold > 0.0) ||
       !(p.extent_cell > 0.0)) {

@@ -157,7 +157,8 @@ struct RadiusSearch {
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
   /// Memory for the one list, kept between calls (a frame loop's): nullptr, one is allocated per
-  /// batch call.
+  /// batch call. The calls that share one scratch list must not run at the same time (a parallel
+  /// Execution is fine: its other threads use lists of their own).
   std::vector<Neighbor<Scalar>>* scratch = nullptr;
 };
 
@@ -204,6 +205,8 @@ class NeighborCursor<RadiusSearch<Scalar>> {
       : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
   }
+  NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
+  NeighborCursor& operator=(const NeighborCursor&) = delete;
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
   // Visiting order: the finite points in the tree's storage order (the others are left to the
   // caller's initial "invalid" fill).
@@ -228,6 +231,8 @@ class NeighborCursor<KnnSearch<Scalar>> {
       : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.k, 0)));
   }
+  NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
+  NeighborCursor& operator=(const NeighborCursor&) = delete;
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
   Index order_size(Index) const { return s_.tree.size(); }
   Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }

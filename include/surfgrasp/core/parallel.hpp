@@ -56,9 +56,22 @@ void parallel_runs(int threads, Index count, Body&& body) {
   }
   const auto begin_of = [&](int t) { return static_cast<Index>((static_cast<long long>(count) * t) / threads); };
   std::array<std::thread, Execution::kMaxThreads> pool;
-  for (int t = 1; t < threads; ++t) pool[static_cast<std::size_t>(t)] = std::thread([&, t] { body(t, begin_of(t), begin_of(t + 1)); });
+  int started = 1;
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  try {
+#endif
+    for (; started < threads; ++started) {
+      const int t = started;
+      pool[static_cast<std::size_t>(t)] = std::thread([&body, &begin_of, t] { body(t, begin_of(t), begin_of(t + 1)); });
+    }
+#if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
+  } catch (...) {
+    // No more threads to be had (std::system_error, bad_alloc): the caller runs the rest.
+  }
+#endif
   body(0, Index(0), begin_of(1));
-  for (int t = 1; t < threads; ++t) pool[static_cast<std::size_t>(t)].join();
+  for (int t = started; t < threads; ++t) body(t, begin_of(t), begin_of(t + 1));
+  for (int t = 1; t < started; ++t) pool[static_cast<std::size_t>(t)].join();
 }
 
 }  // namespace detail

@@ -40,7 +40,8 @@ class ClusterDescriber {
  public:
   /// @param tree how the normals' kd-tree is built (its backend: the default's, nanoflann outside
   /// the firmware profile, is what the built-in models were trained with)
-  explicit ClusterDescriber(const KdTreeParams& tree = {}) : tree_params_(tree) {}
+  ClusterDescriber() = default;
+  explicit ClusterDescriber(const KdTreeParams& tree) : tree_params_(tree) {}
 
   /// Compute the normals of `points` (facing `viewpoint`, the sensor) and both descriptors.
   /// @return ok, or why not: empty_input (no finite point), invalid_argument (bad settings).

@@ -65,6 +65,16 @@ struct SupportPlaneWorkspace {
   std::vector<Eigen::Vector2d> flat, hull;
 };
 
+/// `out` as a default-constructed SupportPlane, keeping its lists' capacity.
+inline void reset(SupportPlane& out) noexcept {
+  out.status = Status::ok;
+  out.plane = Plane{};
+  out.inliers.clear();
+  out.above.clear();
+  out.rms = 0.0;
+  out.planes_found = 0;
+}
+
 /// The same search into `out` (its lists keep their capacity), with the scratch in `ws`.
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params, SupportPlaneWorkspace& ws,
