@@ -77,6 +77,7 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   CHECK(t.grasps > 0.0);
 }
 
+#if !SURFGRASP_FIRMWARE  // the firmware profile has the native tree alone
 TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pipeline]") {
   // The trees find the same neighbours in another order: the normals differ in their last bits,
   // the clusters, classes and grasps not at all, the poses by far less than the noise.
@@ -96,6 +97,7 @@ TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pi
   }
   CHECK(a.plan().selected_object == b.plan().selected_object);
 }
+#endif
 
 TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
   const SimFrame a = sim_frame(5), b = sim_frame(2);
@@ -192,6 +194,8 @@ TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
     test::AllocGuard guard;
     Eigen::MatrixXf m(64, 64);
     std::vector<int> v(64);
+    // The pointers escape, so that the compiler cannot elide the allocations (GCC does on aarch64).
+    asm volatile("" : : "r"(m.data()), "r"(v.data()) : "memory");
     CHECK(guard.count() == 2);
   }
   struct Frame {
