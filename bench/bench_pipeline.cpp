@@ -69,6 +69,7 @@ void BM_pipeline_frame(benchmark::State& state) {
   state.SetLabel(kNames[which]);
   PipelineParams params;
   params.scene.execution = Execution::parallel(static_cast<int>(state.range(1)));
+  params.scene.grid_normals = state.range(2) != 0;
   Pipeline<float> p(jaco2_arm(), params);
   (void)p.process(make_point_span(f.points), f.width, f.height);  // the first frame sizes everything
   SceneTiming sum;
@@ -95,14 +96,16 @@ void BM_pipeline_frame(benchmark::State& state) {
   state.counters["grasps_ms"] = grasps / n;
   state.counters["allocs_per_frame"] = static_cast<double>(allocations) / n;
   state.counters["objects"] = static_cast<double>(p.scene().objects.size());
+  state.counters["normals_on_grid"] = p.scene().normals_on_grid ? 1.0 : 0.0;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_rss_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
 }
-// Args: the frame, the features' threads (1: serial, as issue 7's targets are stated; 2: the
-// opt-in parallelism on this 2-core machine). Wall time.
+// Args: the frame; the features' threads (1: serial, as issue 7's targets are stated; 2: the
+// opt-in parallelism on this 2-core machine); the normals on the image grid (1, the default) or
+// from a kd-tree (0). Wall time.
 BENCHMARK(BM_pipeline_frame)
-    ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2}, {1, 0}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);

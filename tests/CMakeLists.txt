@@ -35,7 +35,7 @@ function(surfgrasp_add_test name)
   endif()
 endfunction()
 
-surfgrasp_add_test(test_kdtree core/test_kdtree.cpp)
+surfgrasp_add_test(test_kdtree core/test_kdtree.cpp core/test_image_grid.cpp)
 surfgrasp_add_test(test_allocations core/test_allocations.cpp)
 surfgrasp_add_test(test_normals features/test_normals.cpp)
 surfgrasp_add_test(test_rsd features/test_rsd.cpp)

@@ -82,9 +82,10 @@ TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pi
   // The trees find the same neighbours in another order: the normals differ in their last bits,
   // the clusters, classes and grasps not at all, the poses by far less than the noise.
   const SimFrame f = sim_frame(5);
-  PipelineParams nano;
+  PipelineParams native, nano;
+  native.scene.grid_normals = nano.scene.grid_normals = false;  // the normals from the trees too
   nano.scene.tree = nano.grasps.tree = KdTreeBackend::nanoflann;
-  Pipeline<float> a(jaco2_arm()), b(jaco2_arm(), nano);
+  Pipeline<float> a(jaco2_arm(), native), b(jaco2_arm(), nano);
   REQUIRE(a.process(make_point_span(f.points), f.width, f.height) == Status::ok);
   REQUIRE(b.process(make_point_span(f.points), f.width, f.height) == Status::ok);
   REQUIRE(a.scene().objects.size() == b.scene().objects.size());
@@ -98,6 +99,40 @@ TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pi
   CHECK(a.plan().selected_object == b.plan().selected_object);
 }
 #endif
+
+TEST_CASE("pipeline: the normals on the image grid or from a kd-tree, the same scene", "[pipeline]") {
+  // The grid finds the kd-tree's neighbours and sums them in another order: the same clusters,
+  // classes and grasps; poses within a micrometre.
+  std::vector<SimFrame> frames{sim_frame(5), sim_frame(2)};
+  io::Cloud mug;
+  if (test::load_shared("table_scene_mug_stereo_textured.pcd", mug))
+    frames.push_back({mug.xyz<float>(), Index(mug.width), Index(mug.height)});
+  for (const SimFrame& f : frames) {
+    PipelineParams tree_params;
+    tree_params.scene.grid_normals = false;
+    Pipeline<float> grid(jaco2_arm()), tree(jaco2_arm(), tree_params);
+    REQUIRE(grid.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    REQUIRE(tree.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    CHECK(grid.scene().normals_on_grid);
+    CHECK_FALSE(tree.scene().normals_on_grid);
+    REQUIRE(grid.scene().objects.size() == tree.scene().objects.size());
+    REQUIRE_FALSE(grid.scene().objects.empty());
+    for (std::size_t k = 0; k < grid.scene().objects.size(); ++k) {
+      const SceneObject &x = grid.scene().objects[k], &y = tree.scene().objects[k];
+      CHECK(x.indices == y.indices);
+      CHECK(x.classification.cls == y.classification.cls);
+      CHECK(x.cls == y.cls);
+      CHECK(x.plausible == y.plausible);
+      CHECK((x.pose.center - y.pose.center).norm() < 1e-6);
+    }
+    CHECK(grid.plan().selected_object == tree.plan().selected_object);
+    CHECK(grid.plan().selected_grasp == tree.plan().selected_grasp);
+    // Unorganized, the same points take the kd-tree.
+    Pipeline<float> flat(jaco2_arm());
+    REQUIRE(flat.process(make_point_span(f.points), 0, 0) == Status::ok);
+    CHECK_FALSE(flat.scene().normals_on_grid);
+  }
+}
 
 TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
   const SimFrame a = sim_frame(5), b = sim_frame(2);

@@ -218,9 +218,10 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   const auto t_start = Clock::now();
   out.status = Status::ok;
   out.timing = SceneTiming{};
+  out.normals_on_grid = false;
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
-      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0) {
+      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0)) {
     detail::resize_recycling(out.objects, 0, ws.spare_objects);
     reset(out.support);  // as the value-returning form always gave: no plane looked for
     out.status = Status::invalid_argument;
@@ -268,6 +269,15 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   }
   out.timing.clusters = ms_since(t0);
 
+  // The normals on the image grid when the frame is a pinhole grid (a check of every point).
+  t0 = Clock::now();
+  GridProjection projection;
+  if (organized && prm.grid_normals && !clusters.clusters.empty()) {
+    projection = fit_grid_projection(points, width, height);
+    out.normals_on_grid = projection.status == Status::ok && projection.slack <= prm.grid_max_slack;
+  }
+  out.timing.features += ms_since(t0);
+
   ClusterDescriber<Scalar>& describer = ws.describer;
   describer.set_tree_params(tree_params);
   describer.set_execution(prm.execution);
@@ -287,7 +297,13 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
 
     t0 = Clock::now();
     Descriptor d;
-    const Status ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint);
+    Status ds = Status::ok;
+    if (out.normals_on_grid) {
+      ds = ws.grid.build(points, width, height, Span<const Index>(o.indices), projection);
+      if (ds == Status::ok) ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint, ws.grid);
+    } else {
+      ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint);
+    }
     out.timing.features += ms_since(t0);
     t0 = Clock::now();
     if (ds == Status::ok) {

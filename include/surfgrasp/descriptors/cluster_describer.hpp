@@ -4,7 +4,8 @@
 
 /// @file
 /// From the raw points of one object cluster to its GRSD and GPCSD: normals (radius
-/// neighbourhoods over a kd-tree, facing the sensor), voxel labels, transition histograms. One
+/// neighbourhoods over a kd-tree, or over the image grid of an organized frame; facing the
+/// sensor), voxel labels, transition histograms. One
 /// ClusterDescriber keeps the tree, the normals and the labeler between clusters: once its
 /// buffers have grown to the largest cluster, describing allocates nothing (with the native
 /// kd-tree; nanoflann 1.4.3 frees and reallocates its node pool on every build).
@@ -69,13 +70,17 @@ class ClusterDescriber {
   /// One descriptor only (computes only the estimates it needs).
   [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
                                 Descriptor& out, const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
-    out = Descriptor{};
-    out.kind = kind;
-    if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
-    const Status s = normals(points, settings, viewpoint);
-    if (s != Status::ok) return s;
-    return surfgrasp::describe(labeler_, points, make_point_span(normals_), kind,
-                               settings.template label_params<Scalar>(), out);
+    return describe_impl(points, settings, kind, out, viewpoint, nullptr);
+  }
+
+  /// One descriptor, with the normals' neighbours found on `grid` instead of a kd-tree: `grid`
+  /// indexes these same points, in this order, on their organized frame (GridIndex::build with
+  /// the cluster's pixels). The neighbourhoods are the kd-tree's; the normals agree to ~1e-16
+  /// relative before rounding to Scalar (core/image_grid.hpp, docs/features.md).
+  /// @return as describe(); invalid_argument also when `grid` does not index points.cols() points
+  [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
+                                Descriptor& out, const Vector3<Scalar>& viewpoint, const GridIndex<Scalar>& grid) {
+    return describe_impl(points, settings, kind, out, viewpoint, &grid);
   }
 
   const VoxelLabeler<Scalar>& labeler() const { return labeler_; }
@@ -88,9 +93,27 @@ class ClusterDescriber {
   const Execution& execution() const { return exec_; }
 
  private:
-  Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint) {
-    const Status b = tree_.build(points, tree_params_);
-    if (b != Status::ok) return b;
+  Status describe_impl(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
+                       Descriptor& out, const Vector3<Scalar>& viewpoint, const GridIndex<Scalar>* grid) {
+    out = Descriptor{};
+    out.kind = kind;
+    if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
+    const Status s = normals(points, settings, viewpoint, grid);
+    if (s != Status::ok) return s;
+    return surfgrasp::describe(labeler_, points, make_point_span(normals_), kind,
+                               settings.template label_params<Scalar>(), out);
+  }
+
+  Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint,
+                 const GridIndex<Scalar>* grid = nullptr) {
+    if (grid == nullptr) {
+      const Status b = tree_.build(points, tree_params_);
+      if (b != Status::ok) return b;
+    } else if (grid->source_size() != points.cols()) {
+      return Status::invalid_argument;
+    } else if (grid->size() == 0) {
+      return Status::empty_input;  // as the tree's build says of no finite point
+    }
     const Index n = static_cast<Index>(points.cols());
     // std::vector, not Eigen matrices: resizing keeps the capacity.
     normals_.resize(static_cast<std::size_t>(n));
@@ -98,13 +121,20 @@ class ClusterDescriber {
     status_.resize(static_cast<std::size_t>(n));
     NormalParams<Scalar> np;
     np.viewpoint = viewpoint;
-    RadiusSearch<Scalar> src{tree_, static_cast<Scalar>(settings.normals_radius)};
-    src.scratch = &list_;
-    const BatchResult r =
-        estimate_normals(points, src, np,
-                         MutablePointSpan<Scalar>(normals_.empty() ? nullptr : normals_.front().data(), 3, n,
-                                                  Eigen::OuterStride<>(3)),
-                         Eigen::Map<VectorX<Scalar>>(curvature_.data(), n), Span<PointStatus>(status_), exec_);
+    const MutablePointSpan<Scalar> nrm(normals_.empty() ? nullptr : normals_.front().data(), 3, n,
+                                       Eigen::OuterStride<>(3));
+    const Eigen::Map<VectorX<Scalar>> curv(curvature_.data(), n);
+    const Scalar radius = static_cast<Scalar>(settings.normals_radius);
+    BatchResult r;
+    if (grid != nullptr) {
+      GridRadiusSearch<Scalar> src{*grid, radius};
+      src.scratch = &list_;
+      r = estimate_normals(points, src, np, nrm, curv, Span<PointStatus>(status_), exec_);
+    } else {
+      RadiusSearch<Scalar> src{tree_, radius};
+      src.scratch = &list_;
+      r = estimate_normals(points, src, np, nrm, curv, Span<PointStatus>(status_), exec_);
+    }
     return r.status;
   }
 

@@ -14,6 +14,7 @@
 /// from the origin keep their accuracy.
 
 #include "surfgrasp/core/assert.hpp"
+#include "surfgrasp/core/image_grid.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"

@@ -53,6 +53,11 @@ struct SceneParams {
   KdTreeBackend tree = kDefaultKdTreeBackend;
   /// The clusters' normals, serial by default; with threads, the same results (core/parallel.hpp).
   Execution execution{};
+  /// On an organized frame whose points sit on a pinhole grid (fit_grid_projection, slack at most
+  /// `grid_max_slack` px), find the normals' neighbours on the image grid instead of a kd-tree:
+  /// the same neighbours, about twice as fast (core/image_grid.hpp, docs/features.md).
+  bool grid_normals = true;
+  double grid_max_slack = 1.0;  ///< px; a larger slack only widens the windows, it stays exact
 };
 
 /// Where an object is: its frame (axes: the primitive's, see SceneObject) and its size.
@@ -115,6 +120,8 @@ struct SceneResult {
   SupportPlane support{};
   std::vector<SceneObject> objects;  ///< largest cluster first
   SceneTiming timing{};
+  /// The normals' neighbours came from the image grid (see SceneParams::grid_normals).
+  bool normals_on_grid = false;
 };
 
 /// Analyse one table-top frame. `width` x `height` is the image grid of an organized frame (both 0,
@@ -135,6 +142,7 @@ struct SceneWorkspace {
   KdTree<Scalar> tree;                 ///< ... and their tree
   ClusterDescriber<Scalar> describer;
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
+  GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
   FitWorkspace fit;
   BoxWorkspace box;
   SphereFit sphere;

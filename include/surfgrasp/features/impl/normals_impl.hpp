@@ -48,6 +48,66 @@ inline constexpr double kCollinearRatio = 1e-7;
 
 }  // namespace detail
 
+namespace detail {
+
+// The normal and curvature of a neighbourhood of n finite points with 1/N covariance `cov`.
+template <class Scalar>
+PointStatus normal_from_covariance(Index n, const Eigen::Matrix3d& cov, const Vector3<Scalar>& at,
+                                   const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+  if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  const double sum = ev.sum();
+  if (!(sum > 0.0) || ev(1) <= kCollinearRatio * ev(2)) return PointStatus::degenerate;
+  Eigen::Vector3d nrm = es.eigenvectors().col(0).normalized();
+  const Eigen::Vector3d to_view = (params.viewpoint - at).template cast<double>();
+  if (to_view.dot(nrm) < 0.0) nrm = -nrm;
+  normal = nrm.cast<Scalar>();
+  curvature = static_cast<Scalar>(std::max(ev(0), 0.0) / sum);
+  return PointStatus::ok;
+}
+
+// One point's normal from a driver's cursor: the cursor's list, through normal_at().
+template <class Source, class Scalar>
+PointStatus normal_from(NeighborCursor<Source>& cur, PointSpan<Scalar> points, Index i, const Vector3<Scalar>& at,
+                        const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+  return normal_at(points, cur.get(i, at), at, params, normal, curvature);
+}
+
+// Over the image grid no list is needed: one pass over the window sums d = p - at and d d^T in
+// double (shifted to the query, so the sums do not cancel), and cov = S2/N - m m^T with
+// m = S1/N. The neighbourhood is the one RadiusSearch finds; only the order and the form of the
+// sums differ, by ~1e-16 relative. A neighbourhood over the cap takes the list's way (its
+// `cap` nearest), as RadiusSearch does.
+template <class Scalar>
+PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan<Scalar> points, Index i,
+                        const Vector3<Scalar>& at, const NormalParams<Scalar>& params, Vector3<Scalar>& normal,
+                        Scalar& curvature) {
+  normal.setConstant(constants::nan<Scalar>);
+  curvature = constants::nan<Scalar>;
+  if (!is_finite_point(at)) return PointStatus::invalid_point;
+  const GridRadiusSearch<Scalar>& src = cur.source();
+  const double ax = double(at.x()), ay = double(at.y()), az = double(at.z());
+  double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+  const Index n = src.grid.for_each_within(at, src.radius, [&](const Scalar* p) {
+    const double dx = double(p[0]) - ax, dy = double(p[1]) - ay, dz = double(p[2]) - az;
+    sx += dx, sy += dy, sz += dz;
+    sxx += dx * dx, sxy += dx * dy, sxz += dx * dz;
+    syy += dy * dy, syz += dy * dz, szz += dz * dz;
+  });
+  if (n > src.cap) return normal_at(points, cur.get(i, at), at, params, normal, curvature);
+  if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
+  const double inv = 1.0 / double(n);
+  const Eigen::Vector3d m(sx * inv, sy * inv, sz * inv);
+  Eigen::Matrix3d cov;
+  cov << sxx * inv, sxy * inv, sxz * inv, sxy * inv, syy * inv, syz * inv, sxz * inv, syz * inv, szz * inv;
+  cov.noalias() -= m * m.transpose();
+  return normal_from_covariance(n, cov, at, params, normal, curvature);
+}
+
+}  // namespace detail
+
 template <class Scalar>
 PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
                       const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
@@ -58,18 +118,7 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
   Eigen::Vector3d mean;
   Eigen::Matrix3d cov;
   const Index n = detail::neighborhood_covariance(points, nbrs, mean, cov);
-  if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(cov);
-  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-  const double sum = ev.sum();
-  if (!(sum > 0.0) || ev(1) <= detail::kCollinearRatio * ev(2)) return PointStatus::degenerate;
-  Eigen::Vector3d nrm = es.eigenvectors().col(0).normalized();
-  const Eigen::Vector3d to_view = (params.viewpoint - at).template cast<double>();
-  if (to_view.dot(nrm) < 0.0) nrm = -nrm;
-  normal = nrm.cast<Scalar>();
-  curvature = static_cast<Scalar>(std::max(ev(0), 0.0) / sum);
-  return PointStatus::ok;
+  return detail::normal_from_covariance(n, cov, at, params, normal, curvature);
 }
 
 template <class Scalar, class Source>
@@ -111,7 +160,7 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
       Vector3<Scalar> nrm;
       Scalar c;
       const PointStatus st = is_finite_point(p)
-                                 ? normal_at(points, cur.get(i, p), p, params, nrm, c)
+                                 ? detail::normal_from(cur, points, i, p, params, nrm, c)
                                  : normal_at(points, Span<const Neighbor<Scalar>>(), p, params, nrm, c);
       status[static_cast<std::size_t>(i)] = st;
       normals.col(i) = nrm;

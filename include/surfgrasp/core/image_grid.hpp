@@ -1,0 +1,338 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// Radius neighbours over the image grid of an organized frame, with the same answer as a
+/// kd-tree over the same points.
+///
+/// A depth sensor's frame is a pinhole grid: pixel (u, v) holds a point p with
+/// u ~ fx p.x / p.z + cx and v ~ fy p.y / p.z + cy. fit_grid_projection() finds fx, fy, cx, cy by
+/// least squares and measures the slack, the largest distance (px) of a point's projection from
+/// its pixel. A point within r of a query q (q.z > r) then lies in an ellipse of the image around
+/// q's projection: for d = p - q and t = (q.x, q.y) / q.z,
+///   |(p.x/p.z - t.x, p.y/p.z - t.y)| = |(d.x - t.x d.z, d.y - t.y d.z)| / p.z
+///                                   <= r sqrt(1 + |t|^2) / (q.z - r),
+/// and the pixels add the slack. GridIndex scans only that ellipse, so it finds every point a
+/// kd-tree finds (and, through the same capped result set, the same `cap` nearest); a query
+/// with q.z <= r scans the whole subset. docs/features.md compares the two.
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "surfgrasp/core/kdtree.hpp"
+
+namespace surfgrasp {
+
+/// How the points of an organized frame sit on its pixels (camera frame, z forward).
+struct GridProjection {
+  double fx = 0.0, fy = 0.0;  ///< focal lengths (px)
+  double cx = 0.0, cy = 0.0;  ///< principal point (px)
+  /// Largest |u - (fx x/z + cx)| or |v - (fy y/z + cy)| over the finite points (px).
+  double slack = 0.0;
+  Index points = 0;           ///< finite points the fit used
+  /// ok; invalid_argument (width x height is not the frame); empty_input (fewer than 3 finite
+  /// points); degenerate (a finite point at z <= 0, or no positive focal length fits: the points
+  /// are not in the frame of a camera looking along +z).
+  Status status = Status::empty_input;
+};
+
+/// Least-squares pinhole fit of an organized frame (row-major, `width` points per row) and its
+/// slack. Two passes over the frame; allocates nothing.
+template <class Scalar>
+GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height);
+
+/// A subset of an organized frame's points (one object cluster, say) on the image grid, for
+/// radius searches: the subset's bounding box of pixels, its points copied in raster order with
+/// NaN where a pixel is not in the subset. Rebuilt per subset, it keeps its buffers' capacity.
+template <class Scalar>
+class GridIndex {
+ public:
+  /// Index the points frame.col(pixels[k]); neighbour indices are then k.
+  /// @return ok; invalid_argument (width x height is not the frame, a pixel out of range or
+  /// repeated, or a projection that is not ok)
+  [[nodiscard]] Status build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+                             const GridProjection& projection);
+
+  /// Number of points indexed (the subset's size, finite or not).
+  Index source_size() const { return source_size_; }
+  /// Number of finite points indexed.
+  Index size() const { return static_cast<Index>(order_.size()); }
+  /// The finite points in raster order (a cache-friendly visiting order).
+  const std::vector<Index>& storage_order() const { return order_; }
+
+  /// The points within `radius` of `query` (strictly: d^2 < radius^2, as the kd-tree), at most
+  /// `cap` (the nearest; ties by index), sorted nearest first or, unsorted, with the nearest
+  /// entry first, exactly as KdTree::radius. Returns the count written to `out` (room for cap).
+  Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
+               bool sorted = false) const;
+
+  /// Calls visit(const Scalar* xyz) for every point within `radius` of `query` (d^2 < radius^2,
+  /// no cap, in raster order) and returns their number.
+  template <class Visitor>
+  Index for_each_within(const Vector3<Scalar>& query, Scalar radius, Visitor&& visit) const;
+
+ private:
+  struct Window {  // the box's rows, and the ellipse that bounds each row's columns
+    bool bounded = false;
+    double uq = 0, vq = 0, reach = 0;  // the query's projection (box px) and the ellipse's radius
+    Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
+  };
+  Window window(const Vector3<Scalar>& query, Scalar radius) const;
+  void columns(const Window& w, Index v, Index& lo, Index& hi) const;
+
+  std::vector<Scalar> xyz_;    // box cells in raster order, 3 per cell, NaN outside the subset
+  std::vector<Index> local_;   // box cell -> subset index, -1 outside
+  std::vector<Index> order_;   // finite subset points in raster order
+  GridProjection proj_{};
+  Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
+  Index source_size_ = 0;
+};
+
+/// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
+template <class Scalar>
+struct GridRadiusSearch {
+  const GridIndex<Scalar>& grid;
+  Scalar radius;       ///< search radius (m), > 0
+  Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
+  bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
+  std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
+};
+
+// ---------------------------------------------------------------------------------------------
+
+namespace detail {
+// x clamped to [lo, hi] before the conversion (a far-off window edge can exceed Index's range).
+inline Index clamp_to_index(double x, Index lo, Index hi) {
+  return x <= double(lo) ? lo : x >= double(hi) ? hi : static_cast<Index>(x);
+}
+}  // namespace detail
+
+template <class Scalar>
+GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height) {
+  GridProjection g;
+  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols()) {
+    g.status = Status::invalid_argument;
+    return g;
+  }
+  // u on t = x/z and v on s = y/z: two independent lines, from sums centred on the first point's
+  // values to keep the normal equations well conditioned.
+  double t0 = 0, s0 = 0, u0 = 0, v0 = 0;
+  double st = 0, stt = 0, su = 0, stu = 0, ss = 0, sss = 0, sv = 0, ssv = 0;
+  Index n = 0;
+  for (Index i = 0; i < frame.cols(); ++i) {
+    const auto p = frame.col(i);
+    if (!is_finite_point(p)) continue;
+    if (!(p.z() > Scalar(0))) {
+      g.status = Status::degenerate;
+      return g;
+    }
+    const double t = double(p.x()) / double(p.z()), s = double(p.y()) / double(p.z());
+    const double u = double(i % width), v = double(i / width);
+    if (n == 0) {
+      t0 = t, s0 = s, u0 = u, v0 = v;
+    }
+    const double dt = t - t0, ds = s - s0, du = u - u0, dv = v - v0;
+    st += dt, stt += dt * dt, su += du, stu += dt * du;
+    ss += ds, sss += ds * ds, sv += dv, ssv += ds * dv;
+    ++n;
+  }
+  g.points = n;
+  if (n < 3) {
+    g.status = Status::empty_input;
+    return g;
+  }
+  const double nn = double(n);
+  const double dtt = nn * stt - st * st, dss = nn * sss - ss * ss;
+  if (!(dtt > 0.0) || !(dss > 0.0)) {
+    g.status = Status::degenerate;
+    return g;
+  }
+  g.fx = (nn * stu - st * su) / dtt;
+  g.fy = (nn * ssv - ss * sv) / dss;
+  g.cx = u0 + (su - g.fx * st) / nn - g.fx * t0;
+  g.cy = v0 + (sv - g.fy * ss) / nn - g.fy * s0;
+  if (!(g.fx > 0.0) || !(g.fy > 0.0) || !std::isfinite(g.fx + g.fy + g.cx + g.cy)) {
+    g.status = Status::degenerate;
+    return g;
+  }
+  double slack = 0.0;
+  for (Index i = 0; i < frame.cols(); ++i) {
+    const auto p = frame.col(i);
+    if (!is_finite_point(p)) continue;
+    const double z = double(p.z());
+    slack = std::max(slack, std::abs(double(i % width) - (g.fx * double(p.x()) / z + g.cx)));
+    slack = std::max(slack, std::abs(double(i / width) - (g.fy * double(p.y()) / z + g.cy)));
+  }
+  g.slack = slack;
+  g.status = Status::ok;
+  return g;
+}
+
+template <class Scalar>
+Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+                                const GridProjection& projection) {
+  source_size_ = 0;
+  order_.clear();
+  bw_ = bh_ = 0;
+  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
+      projection.status != Status::ok || !(projection.slack >= 0.0))
+    return Status::invalid_argument;
+  Index umin = width, umax = -1, vmin = height, vmax = -1;
+  for (const Index px : pixels) {
+    if (px < 0 || px >= frame.cols()) return Status::invalid_argument;
+    const Index u = px % width, v = px / width;
+    umin = std::min(umin, u), umax = std::max(umax, u);
+    vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  }
+  proj_ = projection;
+  if (pixels.size() == 0) return Status::ok;
+  u0_ = umin, v0_ = vmin, bw_ = umax - umin + 1, bh_ = vmax - vmin + 1;
+  const std::size_t cells = static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_);
+  xyz_.assign(3 * cells, constants::nan<Scalar>);
+  local_.assign(cells, Index(-1));
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const Index px = pixels[k];
+    const std::size_t c =
+        static_cast<std::size_t>(px / width - v0_) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(px % width - u0_);
+    if (local_[c] >= 0) {
+      bw_ = bh_ = 0;
+      return Status::invalid_argument;
+    }
+    local_[c] = static_cast<Index>(k);
+    const auto p = frame.col(px);
+    if (!is_finite_point(p)) continue;  // stays NaN: never within any radius
+    xyz_[3 * c] = p.x(), xyz_[3 * c + 1] = p.y(), xyz_[3 * c + 2] = p.z();
+  }
+  for (std::size_t c = 0; c < cells; ++c)
+    if (local_[c] >= 0 && !std::isnan(xyz_[3 * c])) order_.push_back(local_[c]);
+  source_size_ = static_cast<Index>(pixels.size());
+  return Status::ok;
+}
+
+template <class Scalar>
+typename GridIndex<Scalar>::Window GridIndex<Scalar>::window(const Vector3<Scalar>& query, Scalar radius) const {
+  Window w;
+  w.row_hi = bh_ - 1;
+  w.col_hi = bw_ - 1;
+  const double qz = double(query.z()), r = double(radius) * (1.0 + 1e-4);  // covers d^2's rounding
+  w.bounded = qz - r > 0.0;
+  if (!w.bounded) return w;  // within the radius of z = 0: the whole box
+  const double tx = double(query.x()) / qz, ty = double(query.y()) / qz;
+  w.reach = r * std::sqrt(1.0 + tx * tx + ty * ty) / (qz - r) +
+            (proj_.slack + 1e-3) * std::sqrt(1.0 / (proj_.fx * proj_.fx) + 1.0 / (proj_.fy * proj_.fy));
+  w.uq = proj_.fx * tx + proj_.cx - double(u0_);
+  w.vq = proj_.fy * ty + proj_.cy - double(v0_);
+  const double dv = proj_.fy * w.reach;
+  w.row_lo = detail::clamp_to_index(std::ceil(w.vq - dv), 0, bh_);
+  w.row_hi = detail::clamp_to_index(std::floor(w.vq + dv), -1, bh_ - 1);
+  return w;
+}
+
+template <class Scalar>
+void GridIndex<Scalar>::columns(const Window& w, Index v, Index& lo, Index& hi) const {
+  if (!w.bounded) {
+    lo = w.col_lo, hi = w.col_hi;
+    return;
+  }
+  const double a = (double(v) - w.vq) / proj_.fy;
+  const double half = proj_.fx * std::sqrt(std::max(0.0, w.reach * w.reach - a * a));
+  lo = detail::clamp_to_index(std::ceil(w.uq - half), 0, bw_);
+  hi = detail::clamp_to_index(std::floor(w.uq + half), -1, bw_ - 1);
+}
+
+template <class Scalar>
+Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
+                                bool sorted) const {
+  if (order_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
+  const Window w = window(query, radius);
+  detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius, local_.data());
+  Scalar worst = rs.worstDist();
+  const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
+  for (Index v = w.row_lo; v <= w.row_hi; ++v) {
+    Index lo, hi;
+    columns(w, v, lo, hi);
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
+    for (Index u = lo; u <= hi; ++u) {
+      const std::size_t c = row + static_cast<std::size_t>(u);
+      const Scalar* p = xyz_.data() + 3 * c;
+      // The kd-tree's expression, term for term: the same d^2 decides the same ties.
+      const Scalar dx = q0 - p[0];
+      const Scalar dy = q1 - p[1];
+      const Scalar dz = q2 - p[2];
+      const Scalar d = dx * dx + dy * dy + dz * dz;
+      if (d < worst) {  // false for NaN: cells outside the subset
+        rs.addPoint(d, static_cast<std::uint32_t>(c));
+        worst = rs.worstDist();
+      }
+    }
+  }
+  const Index n = static_cast<Index>(rs.size());
+  if (sorted) {
+    std::sort(out, out + n, detail::NeighborLess{});
+  } else {
+    detail::nearest_first(out, n);
+  }
+  return n;
+}
+
+template <class Scalar>
+template <class Visitor>
+Index GridIndex<Scalar>::for_each_within(const Vector3<Scalar>& query, Scalar radius, Visitor&& visit) const {
+  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
+  const Window w = window(query, radius);
+  const Scalar r2 = radius * radius;
+  const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
+  Index n = 0;
+  for (Index v = w.row_lo; v <= w.row_hi; ++v) {
+    Index lo, hi;
+    columns(w, v, lo, hi);
+    const Scalar* p = xyz_.data() + 3 * (static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_) +
+                                         static_cast<std::size_t>(lo));
+    for (Index u = lo; u <= hi; ++u, p += 3) {
+      const Scalar dx = q0 - p[0];
+      const Scalar dy = q1 - p[1];
+      const Scalar dz = q2 - p[2];
+      const Scalar d = dx * dx + dy * dy + dz * dz;
+      if (d < r2) {
+        visit(p);
+        ++n;
+      }
+    }
+  }
+  return n;
+}
+
+namespace detail {
+
+template <class Scalar>
+class NeighborCursor<GridRadiusSearch<Scalar>> {
+ public:
+  explicit NeighborCursor(const GridRadiusSearch<Scalar>& s, bool use_scratch = true)
+      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
+    buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
+  }
+  NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
+  NeighborCursor& operator=(const NeighborCursor&) = delete;
+  bool valid_for(Index n) const { return s_.grid.source_size() == n && s_.cap > 0 && s_.radius > 0; }
+  Index order_size(Index) const { return s_.grid.size(); }
+  Index order_at(Index k) const { return s_.grid.storage_order()[static_cast<std::size_t>(k)]; }
+  Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
+    const Index n = s_.grid.radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
+    return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
+  }
+  Index max_count() const { return s_.cap; }
+  const GridRadiusSearch<Scalar>& source() const { return s_; }
+
+ private:
+  GridRadiusSearch<Scalar> s_;
+  std::vector<Neighbor<Scalar>> own_;
+  std::vector<Neighbor<Scalar>>& buf_;
+};
+
+template <class S>
+struct is_neighbor_source<GridRadiusSearch<S>> : std::true_type {};
+
+}  // namespace detail
+}  // namespace surfgrasp

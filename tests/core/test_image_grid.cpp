@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#include "support/catch.hpp"
+
+#include "support/shared_data.hpp"
+#include "support/surfaces.hpp"
+#include "surfgrasp/core/image_grid.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/sim/scenes.hpp"
+
+using namespace surfgrasp;
+
+namespace {
+
+// An organized frame, and the pixels of a subset of it (the objects', as a clusterer would give).
+template <class Scalar>
+struct GridFrame {
+  Matrix3X<Scalar> points;
+  Index width = 0, height = 0;
+  std::vector<Index> pixels;
+};
+
+template <class Scalar>
+GridFrame<Scalar> sim_objects(std::uint64_t seed, const sim::PinholeCamera& camera = {}) {
+  sim::TableSceneParams prm;
+  prm.camera = camera;
+  sim::TableScene s;
+  REQUIRE(sim::make_table_scene(seed, prm, s) == Status::ok);
+  GridFrame<Scalar> f;
+  f.points = s.frame.points.cast<Scalar>();
+  f.width = s.frame.width;
+  f.height = s.frame.height;
+  const Index first_object = static_cast<Index>(s.shapes.size() - s.objects.size());
+  for (Index i = 0; i < f.width * f.height; ++i)
+    if (s.frame.shape_id[static_cast<std::size_t>(i)] >= first_object) f.pixels.push_back(i);
+  REQUIRE(f.pixels.size() > 1000);
+  return f;
+}
+
+template <class Scalar>
+Matrix3X<Scalar> subset(const GridFrame<Scalar>& f) {
+  Matrix3X<Scalar> m(3, static_cast<Index>(f.pixels.size()));
+  for (std::size_t k = 0; k < f.pixels.size(); ++k) m.col(static_cast<Index>(k)) = f.points.col(f.pixels[k]);
+  return m;
+}
+
+// Every query's grid list is the tree's, entry for entry (sorted), with and without a cap.
+template <class Scalar>
+void check_same_lists(const GridFrame<Scalar>& f, Scalar radius, Index stride) {
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  REQUIRE(g.status == Status::ok);
+  const Matrix3X<Scalar> pts = subset(f);
+  KdTree<Scalar> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  GridIndex<Scalar> grid;
+  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  REQUIRE(grid.size() == tree.size());
+  std::vector<Neighbor<Scalar>> a(4096), b(4096);
+  Index checked = 0, neighbours = 0;
+  for (Index i = 0; i < pts.cols(); i += stride) {
+    for (const Index cap : {Index(4096), Index(7)}) {
+      const Index na = tree.radius(pts.col(i), radius, cap, a.data(), true);
+      const Index nb = grid.radius(pts.col(i), radius, cap, b.data(), true);
+      REQUIRE(na == nb);
+      for (Index k = 0; k < na; ++k) {
+        REQUIRE(a[static_cast<std::size_t>(k)].index == b[static_cast<std::size_t>(k)].index);
+        REQUIRE(a[static_cast<std::size_t>(k)].sq_dist == b[static_cast<std::size_t>(k)].sq_dist);
+      }
+      if (cap == 4096) neighbours += na;
+    }
+    ++checked;
+  }
+  CHECK(checked > 100);
+  CHECK(neighbours > 20 * checked);  // real neighbourhoods, not a handful of points
+}
+
+}  // namespace
+
+TEST_CASE("grid projection: a rendered frame gives back its camera", "[image_grid]") {
+  sim::PinholeCamera cam;
+  cam.width = 320;
+  cam.height = 240;
+  cam.fx = 300.0;
+  cam.fy = 290.0;
+  cam.cx = 161.0;
+  cam.cy = 118.5;
+  for (const auto& c : {sim::PinholeCamera{}, cam}) {
+    const GridFrame<double> f = sim_objects<double>(3, c);
+    const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+    REQUIRE(g.status == Status::ok);
+    CHECK(g.fx == Approx(c.fx).epsilon(1e-6));
+    CHECK(g.fy == Approx(c.fy).epsilon(1e-6));
+    CHECK(g.cx == Approx(c.cx).margin(1e-4));
+    CHECK(g.cy == Approx(c.cy).margin(1e-4));
+    CHECK(g.slack < 1e-3);
+    CHECK(g.points > f.width * f.height / 2);
+  }
+}
+
+TEST_CASE("grid projection: PCL's real organized frames are pinhole grids", "[image_grid]") {
+  for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
+    INFO(name);
+    io::Cloud c;
+    if (!test::load_shared(name, c)) return;
+    const Matrix3Xf p = c.xyz<float>();
+    const GridProjection g = fit_grid_projection(make_point_span(p), Index(c.width), Index(c.height));
+    REQUIRE(g.status == Status::ok);
+    CHECK(g.slack < 0.05);                // px: every point sits on its pixel
+    CHECK(g.fx == Approx(g.fy).epsilon(1e-4));  // square pixels
+  }
+}
+
+TEST_CASE("grid projection: what is not a camera's grid", "[image_grid]") {
+  GridFrame<double> f = sim_objects<double>(1);
+  const auto span = make_point_span(f.points);
+  CHECK(fit_grid_projection(span, f.width + 1, f.height).status == Status::invalid_argument);
+  CHECK(fit_grid_projection(span, 0, 0).status == Status::invalid_argument);
+  Matrix3Xd nan = Matrix3Xd::Constant(3, 12, constants::nan<double>);
+  CHECK(fit_grid_projection(make_point_span(nan), 4, 3).status == Status::empty_input);
+  // A point behind the camera: not a camera-frame grid.
+  Matrix3Xd behind = f.points;
+  for (Index i = 0; i < behind.cols(); ++i)
+    if (behind.col(i).allFinite()) {
+      behind(2, i) = -behind(2, i);
+      break;
+    }
+  CHECK(fit_grid_projection(make_point_span(behind), f.width, f.height).status == Status::degenerate);
+  // The same frame turned into another frame: it fits, with a slack that says it is no grid.
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+  const Matrix3Xd turned = rot * f.points;
+  const GridProjection g = fit_grid_projection(make_point_span(turned), f.width, f.height);
+  CHECK((g.status != Status::ok || g.slack > 5.0));
+}
+
+TEMPLATE_TEST_CASE("grid radius search equals the kd-tree's", "[image_grid]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  SECTION("simulated frame") { check_same_lists(sim_objects<S>(5), S(0.02), 7); }
+  SECTION("simulated frame, 5 cm") { check_same_lists(sim_objects<S>(2), S(0.05), 31); }
+  SECTION("PCL's mug scene") {
+    io::Cloud c;
+    if (!test::load_shared("table_scene_mug_stereo_textured.pcd", c)) return;
+    GridFrame<S> f;
+    f.points = c.xyz<S>();
+    f.width = Index(c.width);
+    f.height = Index(c.height);
+    for (Index i = 0; i < f.points.cols(); ++i)  // the near part of the table and the mug
+      if (f.points.col(i).allFinite() && f.points(2, i) < S(1.0)) f.pixels.push_back(i);
+    check_same_lists(f, S(0.02), 97);
+  }
+}
+
+TEMPLATE_TEST_CASE("grid radius search: queries off the subset, and near the camera", "[image_grid]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  // A 40 x 30 grid at z = 1 cm with a 2 cm radius: the window is the whole box; and queries
+  // anywhere, brute force is the truth.
+  const Index w = 40, h = 30;
+  Matrix3X<S> p(3, w * h);
+  std::vector<Index> pixels;
+  sim::Rng rng(4);
+  for (Index v = 0; v < h; ++v)
+    for (Index u = 0; u < w; ++u) {
+      const double z = 0.01 + 0.005 * rng.uniform(0.0, 1.0);
+      p.col(u + v * w) = Vector3<S>(S((u - 19.5) * z / 50.0), S((v - 14.5) * z / 50.0), S(z));
+      if ((u + v) % 3 != 0) pixels.push_back(u + v * w);
+    }
+  p.col(5) = Vector3<S>::Constant(constants::nan<S>);  // a hole in the subset
+  const GridProjection g = fit_grid_projection(make_point_span(p), w, h);
+  REQUIRE(g.status == Status::ok);
+  GridIndex<S> grid;
+  REQUIRE(grid.build(make_point_span(p), w, h, Span<const Index>(pixels), g) == Status::ok);
+  Matrix3X<S> sub(3, static_cast<Index>(pixels.size()));
+  for (std::size_t k = 0; k < pixels.size(); ++k) sub.col(static_cast<Index>(k)) = p.col(pixels[k]);
+  CHECK(grid.size() == grid.source_size() - (std::find(pixels.begin(), pixels.end(), 5) != pixels.end() ? 1 : 0));
+  std::vector<Neighbor<S>> out(2000);
+  for (int q = 0; q < 50; ++q) {
+    const Vector3<S> query(S(rng.uniform(-0.01, 0.01)), S(rng.uniform(-0.01, 0.01)), S(rng.uniform(0.005, 0.03)));
+    const auto truth = test::brute_radius<S>(make_point_span(sub), query, S(0.02));
+    const Index n = grid.radius(query, S(0.02), 2000, out.data(), true);
+    REQUIRE(n == static_cast<Index>(truth.size()));
+    for (Index k = 0; k < n; ++k) CHECK(out[static_cast<std::size_t>(k)].index == truth[static_cast<std::size_t>(k)].index);
+  }
+  // Far queries find nothing; a NaN query finds nothing.
+  CHECK(grid.radius(Vector3<S>(S(0), S(0), S(5)), S(0.02), 2000, out.data()) == 0);
+  CHECK(grid.radius(Vector3<S>::Constant(constants::nan<S>), S(0.02), 2000, out.data()) == 0);
+}
+
+TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  const GridFrame<S> f = sim_objects<S>(4);
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  const Matrix3X<S> pts = subset(f);
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  GridIndex<S> grid;
+  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  for (const Index cap : {Index(4096), Index(40)}) {  // 40: the capped lists' way
+    INFO("cap " << cap);
+    RadiusSearch<S> ts{tree, S(0.02), cap};
+    GridRadiusSearch<S> gs{grid, S(0.02), cap};
+    const Normals<S> a = estimate_normals(make_point_span(pts), ts);
+    const Normals<S> b = estimate_normals(make_point_span(pts), gs);
+    REQUIRE(a.result == Status::ok);
+    REQUIRE(b.result == Status::ok);
+    CHECK(a.valid == b.valid);
+    CHECK(a.valid > pts.cols() * 9 / 10);
+    double worst = 0.0;
+    for (Index i = 0; i < pts.cols(); ++i) {
+      REQUIRE(a.status[static_cast<std::size_t>(i)] == b.status[static_cast<std::size_t>(i)]);
+      if (a.status[static_cast<std::size_t>(i)] != PointStatus::ok) continue;
+      worst = std::max(worst, double((a.normals.col(i) - b.normals.col(i)).norm()));
+      worst = std::max(worst, double(std::abs(a.curvature(i) - b.curvature(i))));
+    }
+    CHECK(worst < (std::is_same<S, float>::value ? 1e-5 : 1e-11));
+  }
+  // A source over another subset's size is refused.
+  const Matrix3X<S> fewer = pts.leftCols(pts.cols() - 1);
+  CHECK(estimate_normals(make_point_span(fewer), GridRadiusSearch<S>{grid, S(0.02)}).result == Status::invalid_argument);
+}
+
+TEST_CASE("grid index: bad input", "[image_grid]") {
+  const GridFrame<float> f = sim_objects<float>(1);
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  const auto span = make_point_span(f.points);
+  GridIndex<float> grid;
+  std::vector<Index> repeated{f.pixels[0], f.pixels[1], f.pixels[0]};
+  CHECK(grid.build(span, f.width, f.height, Span<const Index>(repeated), g) == Status::invalid_argument);
+  CHECK(grid.source_size() == 0);
+  std::vector<Index> outside{f.pixels[0], f.width * f.height};
+  CHECK(grid.build(span, f.width, f.height, Span<const Index>(outside), g) == Status::invalid_argument);
+  std::vector<Index> negative{-1};
+  CHECK(grid.build(span, f.width, f.height, Span<const Index>(negative), g) == Status::invalid_argument);
+  GridProjection bad = g;
+  bad.status = Status::degenerate;
+  CHECK(grid.build(span, f.width, f.height, Span<const Index>(f.pixels), bad) == Status::invalid_argument);
+  CHECK(grid.build(span, f.width, f.height - 1, Span<const Index>(f.pixels), g) == Status::invalid_argument);
+  // No pixels: an empty index that finds nothing.
+  REQUIRE(grid.build(span, f.width, f.height, Span<const Index>(), g) == Status::ok);
+  std::vector<Neighbor<float>> out(16);
+  CHECK(grid.size() == 0);
+  CHECK(grid.radius(f.points.col(f.pixels[0]), 0.02f, 16, out.data()) == 0);
+}
