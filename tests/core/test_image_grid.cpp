@@ -210,7 +210,7 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
       worst = std::max(worst, double((a.normals.col(i) - b.normals.col(i)).norm()));
       worst = std::max(worst, double(std::abs(a.curvature(i) - b.curvature(i))));
     }
-    CHECK(worst < (std::is_same<S, float>::value ? 1e-5 : 1e-11));
+    CHECK(worst < (std::is_same<S, float>::value ? 1e-5 : 1e-9));
   }
   // A source over another subset's size is refused.
   const Matrix3X<S> fewer = pts.leftCols(pts.cols() - 1);

@@ -18,7 +18,10 @@
 /// with q.z <= r scans the whole subset. docs/features.md compares the two.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "surfgrasp/core/kdtree.hpp"
@@ -42,6 +45,24 @@ struct GridProjection {
 /// slack. Two passes over the frame; allocates nothing.
 template <class Scalar>
 GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height);
+
+/// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
+/// ss = sum (p - o)(p - o)^T as xx, xy, xz, yy, yz, zz.
+struct GridMoments {
+  Index n = 0;
+  std::array<double, 3> s{};
+  std::array<double, 6> ss{};
+  /// The 1/N covariance, C = ss/N - m m^T with m = s/N (n > 0).
+  Eigen::Matrix3d covariance() const {
+    const double inv = 1.0 / double(n);
+    const Eigen::Vector3d m(s[0] * inv, s[1] * inv, s[2] * inv);
+    Eigen::Matrix3d c;
+    c << ss[0] * inv, ss[1] * inv, ss[2] * inv, ss[1] * inv, ss[3] * inv, ss[4] * inv, ss[2] * inv, ss[4] * inv,
+        ss[5] * inv;
+    c.noalias() -= m * m.transpose();
+    return c;
+  }
+};
 
 /// A subset of an organized frame's points (one object cluster, say) on the image grid, for
 /// radius searches: the subset's bounding box of pixels, its points copied in raster order with
@@ -68,10 +89,11 @@ class GridIndex {
   Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
                bool sorted = false) const;
 
-  /// Calls visit(const Scalar* xyz) for every point within `radius` of `query` (d^2 < radius^2,
-  /// no cap, in raster order) and returns their number.
-  template <class Visitor>
-  Index for_each_within(const Vector3<Scalar>& query, Scalar radius, Visitor&& visit) const;
+  /// The count, sum and sum of outer products of the points within `radius` of `query`
+  /// (d^2 < radius^2, no cap), relative to origin(); see GridMoments.
+  void moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const;
+  /// The point the moments are taken about: the subset's mean.
+  const Eigen::Vector3d& origin() const { return origin_; }
 
  private:
   struct Window {  // the box's rows, and the ellipse that bounds each row's columns
@@ -82,9 +104,15 @@ class GridIndex {
   Window window(const Vector3<Scalar>& query, Scalar radius) const;
   void columns(const Window& w, Index v, Index& lo, Index& hi) const;
 
-  std::vector<Scalar> xyz_;    // box cells in raster order, 3 per cell, NaN outside the subset
+  // The box's cells in raster order, one plane per coordinate, NaN outside the subset.
+  std::vector<Scalar> x_, y_, z_;
   std::vector<Index> local_;   // box cell -> subset index, -1 outside
   std::vector<Index> order_;   // finite subset points in raster order
+  // Per row, prefix sums of the point count, (p - origin_) and its outer products' six entries
+  // (bw_ + 1 per row): a run of cells within the radius costs one subtraction, not one sum per
+  // cell.
+  std::vector<std::array<double, 10>> prefix_;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   GridProjection proj_{};
   Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
   Index source_size_ = 0;
@@ -103,9 +131,58 @@ struct GridRadiusSearch {
 // ---------------------------------------------------------------------------------------------
 
 namespace detail {
-// x clamped to [lo, hi] before the conversion (a far-off window edge can exceed Index's range).
-inline Index clamp_to_index(double x, Index lo, Index hi) {
-  return x <= double(lo) ? lo : x >= double(hi) ? hi : static_cast<Index>(x);
+// floor(x) and ceil(x) clamped to [lo, hi], clamped before the conversion (a far-off window edge
+// can exceed Index's range). Without -msse4.1, std::floor and std::ceil are library calls.
+inline Index floor_clamped(double x, Index lo, Index hi) {
+  if (!(x > double(lo))) return lo;
+  if (x >= double(hi)) return hi;
+  const Index t = static_cast<Index>(x);  // truncation, toward zero
+  return double(t) > x ? t - 1 : t;
+}
+// Four floats or two doubles at a time, through the GCC/Clang vector extensions (SSE2 on x86-64,
+// NEON on aarch64): the squared distances of a pack of cells, in the scalar expression's order.
+template <class Scalar>
+struct Pack;
+template <>
+struct Pack<float> {
+  typedef float type __attribute__((vector_size(16)));
+  typedef std::int32_t mask __attribute__((vector_size(16)));
+  static constexpr int size = 4;
+  static bool all(mask m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
+  static bool none(mask m) { return (m[0] | m[1] | m[2] | m[3]) == 0; }
+  static type load(const float* p) {
+    type v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static type sq_dist(const float* x, const float* y, const float* z, float q0, float q1, float q2) {
+    const type dx = q0 - load(x), dy = q1 - load(y), dz = q2 - load(z);
+    return dx * dx + dy * dy + dz * dz;
+  }
+};
+template <>
+struct Pack<double> {
+  typedef double type __attribute__((vector_size(16)));
+  typedef std::int64_t mask __attribute__((vector_size(16)));
+  static constexpr int size = 2;
+  static bool all(mask m) { return (m[0] & m[1]) != 0; }
+  static bool none(mask m) { return (m[0] | m[1]) == 0; }
+  static type load(const double* p) {
+    type v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static type sq_dist(const double* x, const double* y, const double* z, double q0, double q1, double q2) {
+    const type dx = q0 - load(x), dy = q1 - load(y), dz = q2 - load(z);
+    return dx * dx + dy * dy + dz * dz;
+  }
+};
+
+inline Index ceil_clamped(double x, Index lo, Index hi) {
+  if (!(x > double(lo))) return lo;
+  if (x >= double(hi)) return hi;
+  const Index t = static_cast<Index>(x);
+  return double(t) < x ? t + 1 : t;
 }
 }  // namespace detail
 
@@ -190,7 +267,9 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
   if (pixels.size() == 0) return Status::ok;
   u0_ = umin, v0_ = vmin, bw_ = umax - umin + 1, bh_ = vmax - vmin + 1;
   const std::size_t cells = static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_);
-  xyz_.assign(3 * cells, constants::nan<Scalar>);
+  x_.assign(cells, constants::nan<Scalar>);
+  y_.assign(cells, constants::nan<Scalar>);
+  z_.assign(cells, constants::nan<Scalar>);
   local_.assign(cells, Index(-1));
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const Index px = pixels[k];
@@ -203,10 +282,32 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
     local_[c] = static_cast<Index>(k);
     const auto p = frame.col(px);
     if (!is_finite_point(p)) continue;  // stays NaN: never within any radius
-    xyz_[3 * c] = p.x(), xyz_[3 * c + 1] = p.y(), xyz_[3 * c + 2] = p.z();
+    x_[c] = p.x(), y_[c] = p.y(), z_[c] = p.z();
   }
+  origin_.setZero();
   for (std::size_t c = 0; c < cells; ++c)
-    if (local_[c] >= 0 && !std::isnan(xyz_[3 * c])) order_.push_back(local_[c]);
+    if (local_[c] >= 0 && !std::isnan(x_[c])) {
+      order_.push_back(local_[c]);
+      origin_ += Eigen::Vector3d(double(x_[c]), double(y_[c]), double(z_[c]));
+    }
+  if (!order_.empty()) origin_ /= double(order_.size());
+  const std::size_t stride = static_cast<std::size_t>(bw_) + 1;
+  prefix_.resize(stride * static_cast<std::size_t>(bh_));
+  for (Index v = 0; v < bh_; ++v) {
+    std::array<double, 10> acc{};
+    std::array<double, 10>* out = prefix_.data() + static_cast<std::size_t>(v) * stride;
+    out[0] = acc;
+    for (Index u = 0; u < bw_; ++u) {
+      const std::size_t c = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(u);
+      if (!std::isnan(x_[c])) {
+        const double x = double(x_[c]) - origin_.x(), y = double(y_[c]) - origin_.y(), z = double(z_[c]) - origin_.z();
+        acc[0] += 1.0;
+        acc[1] += x, acc[2] += y, acc[3] += z;
+        acc[4] += x * x, acc[5] += x * y, acc[6] += x * z, acc[7] += y * y, acc[8] += y * z, acc[9] += z * z;
+      }
+      out[u + 1] = acc;
+    }
+  }
   source_size_ = static_cast<Index>(pixels.size());
   return Status::ok;
 }
@@ -225,8 +326,8 @@ typename GridIndex<Scalar>::Window GridIndex<Scalar>::window(const Vector3<Scala
   w.uq = proj_.fx * tx + proj_.cx - double(u0_);
   w.vq = proj_.fy * ty + proj_.cy - double(v0_);
   const double dv = proj_.fy * w.reach;
-  w.row_lo = detail::clamp_to_index(std::ceil(w.vq - dv), 0, bh_);
-  w.row_hi = detail::clamp_to_index(std::floor(w.vq + dv), -1, bh_ - 1);
+  w.row_lo = detail::ceil_clamped(w.vq - dv, 0, bh_);
+  w.row_hi = detail::floor_clamped(w.vq + dv, -1, bh_ - 1);
   return w;
 }
 
@@ -238,8 +339,8 @@ void GridIndex<Scalar>::columns(const Window& w, Index v, Index& lo, Index& hi) 
   }
   const double a = (double(v) - w.vq) / proj_.fy;
   const double half = proj_.fx * std::sqrt(std::max(0.0, w.reach * w.reach - a * a));
-  lo = detail::clamp_to_index(std::ceil(w.uq - half), 0, bw_);
-  hi = detail::clamp_to_index(std::floor(w.uq + half), -1, bw_ - 1);
+  lo = detail::ceil_clamped(w.uq - half, 0, bw_);
+  hi = detail::floor_clamped(w.uq + half, -1, bw_ - 1);
 }
 
 template <class Scalar>
@@ -256,11 +357,10 @@ Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Ind
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
     for (Index u = lo; u <= hi; ++u) {
       const std::size_t c = row + static_cast<std::size_t>(u);
-      const Scalar* p = xyz_.data() + 3 * c;
       // The kd-tree's expression, term for term: the same d^2 decides the same ties.
-      const Scalar dx = q0 - p[0];
-      const Scalar dy = q1 - p[1];
-      const Scalar dz = q2 - p[2];
+      const Scalar dx = q0 - x_[c];
+      const Scalar dy = q1 - y_[c];
+      const Scalar dz = q2 - z_[c];
       const Scalar d = dx * dx + dy * dy + dz * dz;
       if (d < worst) {  // false for NaN: cells outside the subset
         rs.addPoint(d, static_cast<std::uint32_t>(c));
@@ -278,30 +378,59 @@ Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Ind
 }
 
 template <class Scalar>
-template <class Visitor>
-Index GridIndex<Scalar>::for_each_within(const Vector3<Scalar>& query, Scalar radius, Visitor&& visit) const {
-  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
+void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
+  out = GridMoments{};
+  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
   const Window w = window(query, radius);
   const Scalar r2 = radius * radius;
   const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
-  Index n = 0;
+  const std::size_t stride = static_cast<std::size_t>(bw_) + 1;
+  std::array<double, 10> sum{};
+  const auto add_run = [&sum](const std::array<double, 10>* row, Index a, Index b) {  // cells [a, b)
+    const std::array<double, 10>& hi = row[b];
+    const std::array<double, 10>& lo = row[a];
+    for (std::size_t k = 0; k < 10; ++k) sum[k] += hi[k] - lo[k];
+  };
   for (Index v = w.row_lo; v <= w.row_hi; ++v) {
     Index lo, hi;
     columns(w, v, lo, hi);
-    const Scalar* p = xyz_.data() + 3 * (static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_) +
-                                         static_cast<std::size_t>(lo));
-    for (Index u = lo; u <= hi; ++u, p += 3) {
-      const Scalar dx = q0 - p[0];
-      const Scalar dy = q1 - p[1];
-      const Scalar dz = q2 - p[2];
-      const Scalar d = dx * dx + dy * dy + dz * dz;
-      if (d < r2) {
-        visit(p);
-        ++n;
+    const std::array<double, 10>* row = prefix_.data() + static_cast<std::size_t>(v) * stride;
+    const std::size_t c0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
+    const Scalar* xs = x_.data() + c0;
+    const Scalar* ys = y_.data() + c0;
+    const Scalar* zs = z_.data() + c0;
+    // Runs of cells not farther than the radius. A cell outside the subset (NaN) has nothing in
+    // the prefix sums, so it may sit inside a run: only a point at d^2 >= r^2 ends one. A pack of
+    // cells in the current state (all far outside a run, none far inside one) changes nothing.
+    Index run = -1;
+    const auto step = [&](Index u, bool far) {
+      if (far == (run >= 0)) {  // a change: a run starts or ends here
+        if (far) {
+          add_run(row, run, u);
+          run = -1;
+        } else {
+          run = u;
+        }
       }
+    };
+    using P = detail::Pack<Scalar>;
+    Index u = lo;
+    for (; u + P::size - 1 <= hi; u += P::size) {
+      const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
+      if (run < 0 ? P::all(far) : P::none(far)) continue;
+      for (int k = 0; k < P::size; ++k) step(u + k, far[k] != 0);
     }
+    for (; u <= hi; ++u) {
+      const Scalar dx = q0 - xs[u];
+      const Scalar dy = q1 - ys[u];
+      const Scalar dz = q2 - zs[u];
+      step(u, dx * dx + dy * dy + dz * dz >= r2);
+    }
+    if (run >= 0) add_run(row, run, hi + 1);
   }
-  return n;
+  out.n = static_cast<Index>(sum[0]);
+  std::copy(sum.begin() + 1, sum.begin() + 4, out.s.begin());
+  std::copy(sum.begin() + 4, sum.end(), out.ss.begin());
 }
 
 namespace detail {

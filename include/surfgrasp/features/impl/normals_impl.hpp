@@ -75,11 +75,11 @@ PointStatus normal_from(NeighborCursor<Source>& cur, PointSpan<Scalar> points, I
   return normal_at(points, cur.get(i, at), at, params, normal, curvature);
 }
 
-// Over the image grid no list is needed: one pass over the window sums d = p - at and d d^T in
-// double (shifted to the query, so the sums do not cancel), and cov = S2/N - m m^T with
-// m = S1/N. The neighbourhood is the one RadiusSearch finds; only the order and the form of the
-// sums differ, by ~1e-16 relative. A neighbourhood over the cap takes the list's way (its
-// `cap` nearest), as RadiusSearch does.
+// Over the image grid no list is needed: the window's runs of cells within the radius give the
+// moments about the cluster's mean from per-row prefix sums, and cov = ss/N - m m^T. The
+// neighbourhood is the one RadiusSearch finds; only the form of the sums differs (~1e-12
+// relative, docs/features.md). A neighbourhood over the cap takes the list's way (its `cap`
+// nearest), as RadiusSearch does.
 template <class Scalar>
 PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan<Scalar> points, Index i,
                         const Vector3<Scalar>& at, const NormalParams<Scalar>& params, Vector3<Scalar>& normal,
@@ -88,21 +88,12 @@ PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan
   curvature = constants::nan<Scalar>;
   if (!is_finite_point(at)) return PointStatus::invalid_point;
   const GridRadiusSearch<Scalar>& src = cur.source();
-  const double ax = double(at.x()), ay = double(at.y()), az = double(at.z());
-  double sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
-  const Index n = src.grid.for_each_within(at, src.radius, [&](const Scalar* p) {
-    const double dx = double(p[0]) - ax, dy = double(p[1]) - ay, dz = double(p[2]) - az;
-    sx += dx, sy += dy, sz += dz;
-    sxx += dx * dx, sxy += dx * dy, sxz += dx * dz;
-    syy += dy * dy, syz += dy * dz, szz += dz * dz;
-  });
-  if (n > src.cap) return normal_at(points, cur.get(i, at), at, params, normal, curvature);
-  if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
-  const double inv = 1.0 / double(n);
-  const Eigen::Vector3d m(sx * inv, sy * inv, sz * inv);
-  Eigen::Matrix3d cov;
-  cov << sxx * inv, sxy * inv, sxz * inv, sxy * inv, syy * inv, syz * inv, sxz * inv, syz * inv, szz * inv;
-  cov.noalias() -= m * m.transpose();
+  GridMoments m;
+  src.grid.moments(at, src.radius, m);
+  if (m.n > src.cap) return normal_at(points, cur.get(i, at), at, params, normal, curvature);
+  if (m.n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
+  const Eigen::Matrix3d cov = m.covariance();
+  const Index n = m.n;
   return normal_from_covariance(n, cov, at, params, normal, curvature);
 }
 
