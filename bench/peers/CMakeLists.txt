@@ -4,7 +4,7 @@
 # PCL's CMake config needs the C language and MPI looked up first (REFERENCE.md).
 enable_language(C)
 find_package(MPI QUIET)
-find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search features segmentation filters sample_consensus)
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search features segmentation filters sample_consensus surface)
 
 add_executable(vs_pcl vs_pcl.cpp)
 # bench/ for bench_common.hpp (the seeded clouds every bench shares).
@@ -32,3 +32,9 @@ target_include_directories(fit_vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(fit_vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
 target_compile_definitions(fit_vs_pcl PRIVATE SURFGRASP_SHARED_DATA_DIR="${_vs_pcl_data}")
 target_compile_options(fit_vs_pcl PRIVATE -Wall -Wextra)
+
+add_executable(pipeline_vs_pcl pipeline_vs_pcl.cpp)
+target_include_directories(pipeline_vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(pipeline_vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
+target_compile_definitions(pipeline_vs_pcl PRIVATE SURFGRASP_SHARED_DATA_DIR="${_vs_pcl_data}")
+target_compile_options(pipeline_vs_pcl PRIVATE -Wall -Wextra)
