@@ -99,13 +99,25 @@ int main(int argc, char** argv) {
   tp.backend = sp.tree;
   ws.describer.set_tree_params(tp);
   std::vector<Descriptor> descriptors(ws.clusters.clusters.size());
+  // As the scene analysis does: the normals on the image grid when the frame is a pinhole grid.
   measure("features", [&] {
+    GridProjection projection;
+    bool on_grid = false;
+    if (sp.grid_normals) {
+      projection = fit_grid_projection(pts, width, height);
+      on_grid = projection.status == Status::ok && projection.slack <= sp.grid_max_slack;
+    }
     for (std::size_t k = 0; k < ws.clusters.clusters.size(); ++k) {
       const std::vector<Index>& idx = ws.clusters.clusters[k].indices;
       ws.local.resize(idx.size());
       for (std::size_t j = 0; j < idx.size(); ++j) ws.local[j] = points.col(idx[j]);
-      (void)ws.describer.describe(make_point_span(ws.local), model.settings, model.descriptor, descriptors[k],
-                                  sp.viewpoint.cast<float>());
+      if (on_grid && ws.grid.build(pts, width, height, Span<const Index>(idx), projection) == Status::ok) {
+        (void)ws.describer.describe(make_point_span(ws.local), model.settings, model.descriptor, descriptors[k],
+                                    sp.viewpoint.cast<float>(), ws.grid);
+      } else {
+        (void)ws.describer.describe(make_point_span(ws.local), model.settings, model.descriptor, descriptors[k],
+                                    sp.viewpoint.cast<float>());
+      }
     }
   });
   std::vector<Classification> classes(descriptors.size());

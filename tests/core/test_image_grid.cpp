@@ -62,10 +62,13 @@ void check_same_lists(const GridFrame<Scalar>& f, Scalar radius, Index stride) {
       const Index na = tree.radius(pts.col(i), radius, cap, a.data(), true);
       const Index nb = grid.radius(pts.col(i), radius, cap, b.data(), true);
       REQUIRE(na == nb);
-      for (Index k = 0; k < na; ++k) {
-        REQUIRE(a[static_cast<std::size_t>(k)].index == b[static_cast<std::size_t>(k)].index);
-        REQUIRE(a[static_cast<std::size_t>(k)].sq_dist == b[static_cast<std::size_t>(k)].sq_dist);
+      Index first_difference = -1;  // one assertion per list: the suite runs under qemu and ASan too
+      for (Index k = 0; k < na && first_difference < 0; ++k) {
+        const auto &x = a[static_cast<std::size_t>(k)], &y = b[static_cast<std::size_t>(k)];
+        if (x.index != y.index || x.sq_dist != y.sq_dist) first_difference = k;
       }
+      INFO("query " << i << ", cap " << cap << ", " << na << " neighbours");
+      REQUIRE(first_difference == -1);
       if (cap == 4096) neighbours += na;
     }
     ++checked;
