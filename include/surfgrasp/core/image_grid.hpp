@@ -46,90 +46,6 @@ struct GridProjection {
 template <class Scalar>
 GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height);
 
-/// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
-/// ss = sum (p - o)(p - o)^T as xx, xy, xz, yy, yz, zz.
-struct GridMoments {
-  Index n = 0;
-  std::array<double, 3> s{};
-  std::array<double, 6> ss{};
-  /// The 1/N covariance, C = ss/N - m m^T with m = s/N (n > 0).
-  Eigen::Matrix3d covariance() const {
-    const double inv = 1.0 / double(n);
-    const Eigen::Vector3d m(s[0] * inv, s[1] * inv, s[2] * inv);
-    Eigen::Matrix3d c;
-    c << ss[0] * inv, ss[1] * inv, ss[2] * inv, ss[1] * inv, ss[3] * inv, ss[4] * inv, ss[2] * inv, ss[4] * inv,
-        ss[5] * inv;
-    c.noalias() -= m * m.transpose();
-    return c;
-  }
-};
-
-/// A subset of an organized frame's points (one object cluster, say) on the image grid, for
-/// radius searches: the subset's bounding box of pixels, its points copied in raster order with
-/// NaN where a pixel is not in the subset. Rebuilt per subset, it keeps its buffers' capacity.
-template <class Scalar>
-class GridIndex {
- public:
-  /// Index the points frame.col(pixels[k]); neighbour indices are then k.
-  /// @return ok; invalid_argument (width x height is not the frame, a pixel out of range or
-  /// repeated, or a projection that is not ok)
-  [[nodiscard]] Status build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
-                             const GridProjection& projection);
-
-  /// Number of points indexed (the subset's size, finite or not).
-  Index source_size() const { return source_size_; }
-  /// Number of finite points indexed.
-  Index size() const { return static_cast<Index>(order_.size()); }
-  /// The finite points in raster order (a cache-friendly visiting order).
-  const std::vector<Index>& storage_order() const { return order_; }
-
-  /// The points within `radius` of `query` (strictly: d^2 < radius^2, as the kd-tree), at most
-  /// `cap` (the nearest; ties by index), sorted nearest first or, unsorted, with the nearest
-  /// entry first, exactly as KdTree::radius. Returns the count written to `out` (room for cap).
-  Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
-               bool sorted = false) const;
-
-  /// The count, sum and sum of outer products of the points within `radius` of `query`
-  /// (d^2 < radius^2, no cap), relative to origin(); see GridMoments.
-  void moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const;
-  /// The point the moments are taken about: the subset's mean.
-  const Eigen::Vector3d& origin() const { return origin_; }
-
- private:
-  struct Window {  // the box's rows, and the ellipse that bounds each row's columns
-    bool bounded = false;
-    double uq = 0, vq = 0, reach = 0;  // the query's projection (box px) and the ellipse's radius
-    Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
-  };
-  Window window(const Vector3<Scalar>& query, Scalar radius) const;
-  void columns(const Window& w, Index v, Index& lo, Index& hi) const;
-
-  // The box's cells in raster order, one plane per coordinate, NaN outside the subset.
-  std::vector<Scalar> x_, y_, z_;
-  std::vector<Index> local_;   // box cell -> subset index, -1 outside
-  std::vector<Index> order_;   // finite subset points in raster order
-  // Per row, prefix sums of the point count, (p - origin_) and its outer products' six entries
-  // (bw_ + 1 per row): a run of cells within the radius costs one subtraction, not one sum per
-  // cell.
-  std::vector<std::array<double, 10>> prefix_;
-  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  GridProjection proj_{};
-  Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
-  Index source_size_ = 0;
-};
-
-/// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
-template <class Scalar>
-struct GridRadiusSearch {
-  const GridIndex<Scalar>& grid;
-  Scalar radius;       ///< search radius (m), > 0
-  Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
-  bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
-  std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
-};
-
-// ---------------------------------------------------------------------------------------------
-
 namespace detail {
 // floor(x) and ceil(x) clamped to [lo, hi], clamped before the conversion (a far-off window edge
 // can exceed Index's range). Without -msse4.1, std::floor and std::ceil are library calls.
@@ -185,6 +101,104 @@ inline Index ceil_clamped(double x, Index lo, Index hi) {
   return double(t) < x ? t + 1 : t;
 }
 }  // namespace detail
+
+/// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
+/// ss = sum (p - o)(p - o)^T as xx, xy, xz, yy, yz, zz.
+struct GridMoments {
+  Index n = 0;
+  std::array<double, 3> s{};
+  std::array<double, 6> ss{};
+  /// The 1/N covariance, C = ss/N - m m^T with m = s/N (n > 0).
+  Eigen::Matrix3d covariance() const {
+    const double inv = 1.0 / double(n);
+    const Eigen::Vector3d m(s[0] * inv, s[1] * inv, s[2] * inv);
+    Eigen::Matrix3d c;
+    c << ss[0] * inv, ss[1] * inv, ss[2] * inv, ss[1] * inv, ss[3] * inv, ss[4] * inv, ss[2] * inv, ss[4] * inv,
+        ss[5] * inv;
+    c.noalias() -= m * m.transpose();
+    return c;
+  }
+};
+
+/// A subset of an organized frame's points (one object cluster, say) on the image grid, for
+/// radius searches: the subset's bounding box of pixels, its points copied in raster order with
+/// NaN where a pixel is not in the subset. Rebuilt per subset, it keeps its buffers' capacity.
+template <class Scalar>
+class GridIndex {
+ public:
+  /// Index the points frame.col(pixels[k]); neighbour indices are then k.
+  /// @return ok; invalid_argument (width x height is not the frame, a pixel out of range or
+  /// repeated, or a projection that is not ok)
+  [[nodiscard]] Status build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+                             const GridProjection& projection);
+
+  /// Number of points indexed (the subset's size, finite or not).
+  Index source_size() const { return source_size_; }
+  /// Number of finite points indexed.
+  Index size() const { return static_cast<Index>(order_.size()); }
+  /// The finite points in raster order (a cache-friendly visiting order).
+  const std::vector<Index>& storage_order() const { return order_; }
+
+  /// The points within `radius` of `query` (strictly: d^2 < radius^2, as the kd-tree), at most
+  /// `cap` (the nearest; ties by index), sorted nearest first or, unsorted, with the nearest
+  /// entry first, exactly as KdTree::radius. Returns the count written to `out` (room for cap).
+  Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
+               bool sorted = false) const;
+
+  /// The count, sum and sum of outer products of the points within `radius` of `query`
+  /// (d^2 < radius^2, no cap), relative to origin(); see GridMoments.
+  void moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const;
+  /// The point the moments are taken about: the subset's mean.
+  const Eigen::Vector3d& origin() const { return origin_; }
+
+ private:
+  struct Window {  // the box's rows, and the ellipse that bounds each row's columns
+    bool bounded = false;
+    double uq = 0, vq = 0, reach = 0;  // the query's projection (box px) and the ellipse's radius
+    double reach2 = 0, inv_fy = 0;
+    Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
+  };
+  Window window(const Vector3<Scalar>& query, Scalar radius) const;
+  // Row v's columns inside the ellipse, [lo, hi] (empty when lo > hi). Called once per row of
+  // every query: defined here, to be inlined.
+  void columns(const Window& w, Index v, Index& lo, Index& hi) const {
+    if (!w.bounded) {
+      lo = w.col_lo, hi = w.col_hi;
+      return;
+    }
+    const double a = (double(v) - w.vq) * w.inv_fy;
+    const double t = w.reach2 - a * a;
+    const double half = t > 0.0 ? proj_.fx * std::sqrt(t) : 0.0;
+    lo = detail::ceil_clamped(w.uq - half, 0, bw_);
+    hi = detail::floor_clamped(w.uq + half, -1, bw_ - 1);
+  }
+
+  // The box's cells in raster order, one plane per coordinate, NaN outside the subset.
+  std::vector<Scalar> x_, y_, z_;
+  std::vector<Index> local_;   // box cell -> subset index, -1 outside
+  std::vector<Index> order_;   // finite subset points in raster order
+  // Per row, prefix sums of the point count, (p - origin_) and its outer products' six entries
+  // (bw_ + 1 per row): a run of cells within the radius costs one subtraction, not one sum per
+  // cell.
+  std::vector<std::array<double, 10>> prefix_;
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  GridProjection proj_{};
+  Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
+  Index source_size_ = 0;
+};
+
+/// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
+template <class Scalar>
+struct GridRadiusSearch {
+  const GridIndex<Scalar>& grid;
+  Scalar radius;       ///< search radius (m), > 0
+  Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
+  bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
+  std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
+};
+
+// ---------------------------------------------------------------------------------------------
+
 
 template <class Scalar>
 GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height) {
@@ -323,24 +337,14 @@ typename GridIndex<Scalar>::Window GridIndex<Scalar>::window(const Vector3<Scala
   const double tx = double(query.x()) / qz, ty = double(query.y()) / qz;
   w.reach = r * std::sqrt(1.0 + tx * tx + ty * ty) / (qz - r) +
             (proj_.slack + 1e-3) * std::sqrt(1.0 / (proj_.fx * proj_.fx) + 1.0 / (proj_.fy * proj_.fy));
+  w.reach2 = w.reach * w.reach;
+  w.inv_fy = 1.0 / proj_.fy;
   w.uq = proj_.fx * tx + proj_.cx - double(u0_);
   w.vq = proj_.fy * ty + proj_.cy - double(v0_);
   const double dv = proj_.fy * w.reach;
   w.row_lo = detail::ceil_clamped(w.vq - dv, 0, bh_);
   w.row_hi = detail::floor_clamped(w.vq + dv, -1, bh_ - 1);
   return w;
-}
-
-template <class Scalar>
-void GridIndex<Scalar>::columns(const Window& w, Index v, Index& lo, Index& hi) const {
-  if (!w.bounded) {
-    lo = w.col_lo, hi = w.col_hi;
-    return;
-  }
-  const double a = (double(v) - w.vq) / proj_.fy;
-  const double half = proj_.fx * std::sqrt(std::max(0.0, w.reach * w.reach - a * a));
-  lo = detail::ceil_clamped(w.uq - half, 0, bw_);
-  hi = detail::floor_clamped(w.uq + half, -1, bw_ - 1);
 }
 
 template <class Scalar>
