@@ -15,15 +15,8 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
   if (width < 0 || height < 0 || (organized && width * height != static_cast<Index>(points.cols())) ||
       (width == 0) != (height == 0)) {
     // Nothing from the last frame stays (the lists keep their memory).
-    detail::resize_recycling(scene_.objects, 0, scene_ws_.spare_objects);
-    reset(scene_.support);
-    scene_.timing = SceneTiming{};
-    scene_.status = Status::invalid_argument;
-    detail::resize_recycling(plan_.ranked, 0, grasp_ws_.spare);
-    plan_.T_base_camera = Eigen::Isometry3d::Identity();
-    plan_.selected_object = plan_.selected_grasp = -1;
-    plan_.ms = 0.0;
-    plan_.status = Status::invalid_argument;
+    reset(scene_, scene_ws_.spare_objects, Status::invalid_argument);
+    reset(plan_, 0, grasp_ws_.spare, Status::invalid_argument);
     return Status::invalid_argument;
   }
   analyze_table_top(points, width, height, params_.scene, scene_ws_, scene_);
@@ -32,12 +25,7 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
     plan_grasps(scene_, points, arm_, params_.grasps, grasp_ws_, plan_);
     timing_.grasps = plan_.ms;
   } else {
-    detail::resize_recycling(plan_.ranked, scene_.objects.size(), grasp_ws_.spare);
-    for (auto& r : plan_.ranked) r.clear();
-    plan_.T_base_camera = Eigen::Isometry3d::Identity();
-    plan_.selected_object = plan_.selected_grasp = -1;
-    plan_.ms = 0.0;
-    plan_.status = scene_.status;
+    reset(plan_, scene_.objects.size(), grasp_ws_.spare, scene_.status);
   }
   timing_.total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (scene_.status != Status::ok) return scene_.status;

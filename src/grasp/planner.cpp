@@ -21,16 +21,20 @@ std::vector<Eigen::Isometry3d> GraspPlan::goals(const SceneResult& scene, std::v
   return out;
 }
 
+void reset(GraspPlan& plan, std::size_t objects, std::vector<std::vector<RankedGrasp>>& spare, Status status) {
+  detail::resize_recycling(plan.ranked, objects, spare);
+  for (auto& r : plan.ranked) r.clear();
+  plan.T_base_camera = Eigen::Isometry3d::Identity();
+  plan.selected_object = plan.selected_grasp = -1;
+  plan.ms = 0.0;
+  plan.status = status;
+}
+
 template <class Scalar>
 void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
                  const GraspPlanParams& prm, GraspWorkspace<Scalar>& ws, GraspPlan& plan) {
   const auto t0 = std::chrono::steady_clock::now();
-  plan.status = Status::ok;
-  plan.T_base_camera = Eigen::Isometry3d::Identity();
-  plan.selected_object = plan.selected_grasp = -1;
-  plan.ms = 0.0;
-  detail::resize_recycling(plan.ranked, scene.objects.size(), ws.spare);
-  for (auto& r : plan.ranked) r.clear();
+  reset(plan, scene.objects.size(), ws.spare);
   if (scene.status != Status::ok) {
     plan.status = scene.status;
     return;

@@ -212,6 +212,14 @@ void reset_object(SceneObject& o) {
 
 }  // namespace
 
+void reset(SceneResult& out, std::vector<SceneObject>& spare, Status status) {
+  detail::resize_recycling(out.objects, 0, spare);
+  reset(out.support);
+  out.timing = SceneTiming{};
+  out.normals_on_grid = false;
+  out.status = status;
+}
+
 template <class Scalar>
 void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
                        SceneWorkspace<Scalar>& ws, SceneResult& out) {
@@ -222,9 +230,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
       !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0)) {
-    detail::resize_recycling(out.objects, 0, ws.spare_objects);
-    reset(out.support);  // as the value-returning form always gave: no plane looked for
-    out.status = Status::invalid_argument;
+    reset(out, ws.spare_objects, Status::invalid_argument);  // as the value-returning form gave
     return;
   }
   const MlpModel& model = prm.model ? *prm.model : builtin_model(prm.descriptor);

@@ -69,6 +69,11 @@ struct GraspWorkspace {
   std::vector<std::vector<RankedGrasp>> spare;
 };
 
+/// Empties `plan` for a frame of `objects` objects: an empty ranked list each, no selection, the
+/// identity camera pose, no time, `status`. The lists' memory stays, in the plan or in `spare`.
+void reset(GraspPlan& plan, std::size_t objects, std::vector<std::vector<RankedGrasp>>& spare,
+           Status status = Status::ok);
+
 /// The same plan into `plan` (its lists keep their capacity), with the memory in `ws`.
 template <class Scalar>
 void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,

@@ -152,6 +152,10 @@ struct SceneWorkspace {
   std::vector<SceneObject> spare_objects;
 };
 
+/// Empties `out`: no support plane looked for, no objects, no time, `status`. The lists' memory
+/// stays, in `out` or in `spare`.
+void reset(SceneResult& out, std::vector<SceneObject>& spare, Status status = Status::ok);
+
 /// The same analysis into `out` (its lists keep their capacity), with the memory in `ws`.
 template <class Scalar>
 void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& params,
