@@ -6,6 +6,8 @@
 #include "support/surfaces.hpp"
 #include "surfgrasp/core/image_grid.hpp"
 #include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
+#include "surfgrasp/features/rsd.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;
@@ -215,6 +217,30 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
     }
     CHECK(worst < (std::is_same<S, float>::value ? 1e-5 : 1e-9));
   }
+  // RSD and the principal curvatures take the grid's lists: the same values as the tree's.
+  const Normals<S> nrm = estimate_normals(make_point_span(pts), RadiusSearch<S>{tree, S(0.02)});
+  RsdParams<S> rp;
+  rp.method = RsdMethod::pcl;
+  const Rsd<S> ra = estimate_rsd(make_point_span(pts), make_point_span(nrm.normals), RadiusSearch<S>{tree, S(0.02)}, rp);
+  const Rsd<S> rb = estimate_rsd(make_point_span(pts), make_point_span(nrm.normals), GridRadiusSearch<S>{grid, S(0.02)}, rp);
+  REQUIRE(ra.valid == rb.valid);
+  CHECK(ra.valid > pts.cols() / 2);
+  Index rsd_differences = 0;
+  for (Index i = 0; i < pts.cols(); ++i)
+    if (ra.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+        (ra.r_min(i) != rb.r_min(i) || ra.r_max(i) != rb.r_max(i)))
+      ++rsd_differences;
+  CHECK(rsd_differences == 0);  // PCL's RSD is a histogram of the list: order does not matter
+  const PrincipalCurvatures<S> ca =
+      estimate_principal_curvatures(make_point_span(pts), make_point_span(nrm.normals), RadiusSearch<S>{tree, S(0.02)});
+  const PrincipalCurvatures<S> cb = estimate_principal_curvatures(make_point_span(pts), make_point_span(nrm.normals),
+                                                                  GridRadiusSearch<S>{grid, S(0.02)});
+  REQUIRE(ca.valid == cb.valid);
+  double pc_worst = 0.0;
+  for (Index i = 0; i < pts.cols(); ++i)
+    if (ca.status[static_cast<std::size_t>(i)] == PointStatus::ok)
+      pc_worst = std::max(pc_worst, double(std::abs(ca.pc1(i) - cb.pc1(i)) + std::abs(ca.pc2(i) - cb.pc2(i))));
+  CHECK(pc_worst < (std::is_same<S, float>::value ? 1e-3 : 1e-9));
   // A source over another subset's size is refused.
   const Matrix3X<S> fewer = pts.leftCols(pts.cols() - 1);
   CHECK(estimate_normals(make_point_span(fewer), GridRadiusSearch<S>{grid, S(0.02)}).result == Status::invalid_argument);

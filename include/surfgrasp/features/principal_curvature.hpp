@@ -19,6 +19,7 @@
 /// isotropic neighbourhood; it reads the magnitude, not the sign).
 
 #include "surfgrasp/core/assert.hpp"
+#include "surfgrasp/core/image_grid.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"

@@ -20,6 +20,7 @@
 ///   the 1.1 / 0.9 correction factors. It is biased (r_min low, r_max high on a sphere).
 
 #include "surfgrasp/core/assert.hpp"
+#include "surfgrasp/core/image_grid.hpp"
 #include "surfgrasp/core/kdtree.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"

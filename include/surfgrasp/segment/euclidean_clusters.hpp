@@ -49,7 +49,9 @@ struct Clusters {
 /// its size; those a frame does not use wait in `spare`, keeping their capacity.
 template <class Scalar>
 struct ClusterWorkspace {
-  std::vector<Index> parent, slot, queue, members;
+  std::vector<Index> parent, slot, members;
+  std::vector<Index> queue;  ///< the kd-tree clustering's growing cluster
+  std::vector<Index> roots;  ///< the grid clustering's kept components, largest first
   std::vector<std::pair<Index, Index>> ranges;  ///< (offset into members, size) per kept cluster
   std::vector<std::uint8_t> seen;
   std::vector<Neighbor<Scalar>> neighbors;
@@ -210,7 +212,7 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   slot.assign(static_cast<std::size_t>(n), 0);
   for (Index i = 0; i < n; ++i)
     if (parent[static_cast<std::size_t>(i)] >= 0) ++slot[static_cast<std::size_t>(find(i))];
-  std::vector<Index>& roots = ws.queue;
+  std::vector<Index>& roots = ws.roots;
   roots.clear();
   for (Index r = 0; r < n; ++r) {
     if (parent[static_cast<std::size_t>(r)] != r) continue;

@@ -4,10 +4,9 @@
 
 // Template bodies of features/normals.hpp.
 
-#include <array>
-#include <optional>
-
 #include <Eigen/Eigenvalues>
+
+#include "surfgrasp/core/impl/visit_points.hpp"
 
 namespace surfgrasp {
 namespace detail {
@@ -119,34 +118,17 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
                              const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
-                "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
+                "neighbour source: Neighborhoods, KnnSearch, RadiusSearch or GridRadiusSearch");
   const Index n = static_cast<Index>(points.cols());
   SURFGRASP_ASSERT(normals.cols() == n && curvature.size() == n &&
                    static_cast<Index>(status.size()) == n);
-  BatchResult res;
-  detail::NeighborCursor<Source> cursor(source);
-  if (!cursor.valid_for(n)) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  const Index visits = cursor.order_size(n);
-  const int threads = detail::thread_count(exec, visits);
-  if (threads == 0) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+  const auto mark_invalid = [&] {
     normals.setConstant(constants::nan<Scalar>);
     curvature.setConstant(constants::nan<Scalar>);
     for (auto& st : status) st = PointStatus::invalid_point;
-  }
-  std::array<Index, Execution::kMaxThreads> valid{};
-  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
-    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
-    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
-    Index ok = 0;
-    for (Index k = begin; k < end; ++k) {
-      const Index i = cur.order_at(k);
+  };
+  return detail::visit_points(source, n, true, exec, mark_invalid, [&](detail::NeighborCursor<Source>& cur) {
+    return [&](Index i) {
       const Vector3<Scalar> p = points.col(i);
       Vector3<Scalar> nrm;
       Scalar c;
@@ -156,12 +138,9 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
       status[static_cast<std::size_t>(i)] = st;
       normals.col(i) = nrm;
       curvature(i) = c;
-      ok += st == PointStatus::ok ? 1 : 0;
-    }
-    valid[static_cast<std::size_t>(t)] = ok;
+      return st;
+    };
   });
-  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
-  return res;
 }
 
 template <class Scalar, class Source>

@@ -5,9 +5,10 @@
 // Template bodies of features/principal_curvature.hpp.
 
 #include <array>
-#include <optional>
 
 #include <Eigen/Eigenvalues>
+
+#include "surfgrasp/core/impl/visit_points.hpp"
 
 namespace surfgrasp {
 
@@ -87,24 +88,12 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
                                           const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
-                "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
+                "neighbour source: Neighborhoods, KnnSearch, RadiusSearch or GridRadiusSearch");
   const Index n = static_cast<Index>(points.cols());
   SURFGRASP_ASSERT(out.pc1.size() == n && out.pc2.size() == n && out.direction.cols() == n &&
                    out.k1.size() == n && out.k2.size() == n &&
                    static_cast<Index>(out.status.size()) == n);
-  BatchResult res;
-  detail::NeighborCursor<Source> cursor(source);
-  if (!cursor.valid_for(n) || normals.cols() != n) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  const Index visits = cursor.order_size(n);
-  const int threads = detail::thread_count(exec, visits);
-  if (threads == 0) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+  const auto mark_invalid = [&] {
     const Scalar nan = constants::nan<Scalar>;
     out.pc1.setConstant(nan);
     out.pc2.setConstant(nan);
@@ -112,32 +101,24 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
     out.k1.setConstant(nan);
     out.k2.setConstant(nan);
     for (auto& st : out.status) st = PointStatus::invalid_point;
-  }
-  std::array<Index, Execution::kMaxThreads> valid{};
-  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
-    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
-    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
-    PrincipalCurvature<Scalar> pc;
-    Index ok = 0;
-    for (Index k = begin; k < end; ++k) {
-      const Index i = cur.order_at(k);
-      const Vector3<Scalar> p = points.col(i);
-      const Span<const Neighbor<Scalar>> nbrs =
-          is_finite_point(p) ? cur.get(i, p) : Span<const Neighbor<Scalar>>();
-      const PointStatus st =
-          principal_curvature_at(p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, pc);
-      out.pc1(i) = pc.pc1;
-      out.pc2(i) = pc.pc2;
-      out.direction.col(i) = pc.direction;
-      out.k1(i) = pc.k1;
-      out.k2(i) = pc.k2;
-      out.status[static_cast<std::size_t>(i)] = st;
-      ok += st == PointStatus::ok ? 1 : 0;
-    }
-    valid[static_cast<std::size_t>(t)] = ok;
-  });
-  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
-  return res;
+  };
+  return detail::visit_points(source, n, normals.cols() == n, exec, mark_invalid,
+                              [&](detail::NeighborCursor<Source>& cur) {
+                                return [&, pc = PrincipalCurvature<Scalar>{}](Index i) mutable {
+                                  const Vector3<Scalar> p = points.col(i);
+                                  const Span<const Neighbor<Scalar>> nbrs =
+                                      is_finite_point(p) ? cur.get(i, p) : Span<const Neighbor<Scalar>>();
+                                  const PointStatus st = principal_curvature_at(
+                                      p, Vector3<Scalar>(normals.col(i)), points, normals, nbrs, pc);
+                                  out.pc1(i) = pc.pc1;
+                                  out.pc2(i) = pc.pc2;
+                                  out.direction.col(i) = pc.direction;
+                                  out.k1(i) = pc.k1;
+                                  out.k2(i) = pc.k2;
+                                  out.status[static_cast<std::size_t>(i)] = st;
+                                  return st;
+                                };
+                              });
 }
 
 template <class Scalar, class Source>

@@ -7,9 +7,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <optional>
 
 #include <Eigen/Eigenvalues>
+
+#include "surfgrasp/core/impl/visit_points.hpp"
 
 namespace surfgrasp {
 namespace detail {
@@ -212,35 +213,19 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
                          const Execution& exec) {
   detail::check_scalar<Scalar>();
   static_assert(detail::is_neighbor_source<Source>::value,
-                "neighbour source: Neighborhoods, KnnSearch or RadiusSearch");
+                "neighbour source: Neighborhoods, KnnSearch, RadiusSearch or GridRadiusSearch");
   const Index n = static_cast<Index>(points.cols());
   SURFGRASP_ASSERT(r_min.size() == n && r_max.size() == n && static_cast<Index>(status.size()) == n);
-  BatchResult res;
-  detail::NeighborCursor<Source> cursor(source);
-  if (!detail::valid_rsd_params(params) || !cursor.valid_for(n) || normals.cols() != n) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  const Index visits = cursor.order_size(n);
-  const int threads = detail::thread_count(exec, visits);
-  if (threads == 0) {
-    res.status = Status::invalid_argument;
-    return res;
-  }
-  if (visits < n) {  // the cursor skips non-finite points: mark everything first
+  const auto mark_invalid = [&] {
     r_min.setConstant(constants::nan<Scalar>);
     r_max.setConstant(constants::nan<Scalar>);
     for (auto& st : status) st = PointStatus::invalid_point;
-  }
-  std::array<Index, Execution::kMaxThreads> valid{};
-  detail::parallel_runs(threads, visits, [&](int t, Index begin, Index end) {
-    std::optional<detail::NeighborCursor<Source>> own;  // another thread's: its own list
-    detail::NeighborCursor<Source>& cur = t == 0 ? cursor : own.emplace(source, false);
+  };
+  const bool args_ok = detail::valid_rsd_params(params) && normals.cols() == n;
+  return detail::visit_points(source, n, args_ok, exec, mark_invalid, [&](detail::NeighborCursor<Source>& cur) {
     RsdWorkspace ws;
     if (params.method == RsdMethod::exact) ws.reserve(cur.max_count());
-    Index ok = 0;
-    for (Index k = begin; k < end; ++k) {
-      const Index i = cur.order_at(k);
+    return [&, ws = std::move(ws)](Index i) mutable {
       Scalar lo = constants::nan<Scalar>, hi = constants::nan<Scalar>;
       PointStatus st = PointStatus::invalid_point;
       const Vector3<Scalar> p = points.col(i);
@@ -253,12 +238,9 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
       r_min(i) = lo;
       r_max(i) = hi;
       status[static_cast<std::size_t>(i)] = st;
-      ok += st == PointStatus::ok ? 1 : 0;
-    }
-    valid[static_cast<std::size_t>(t)] = ok;
+      return st;
+    };
   });
-  for (int t = 0; t < threads; ++t) res.valid += valid[static_cast<std::size_t>(t)];
-  return res;
 }
 
 template <class Scalar, class Source>
