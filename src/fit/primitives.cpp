@@ -183,23 +183,14 @@ bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
   return true;
 }
 
-template <class Scalar>
-bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
-                         Eigen::Matrix3d& basis, Eigen::Vector3d* sums) {
-  if (in.size() < 3) return false;
-  // One pass: the sums and the outer products of the points relative to the first of them
-  // (a point of the cloud, so the differences are of the cloud's size: no cancellation).
-  const Eigen::Vector3d shift = pts.col(in.front()).template cast<double>();
-  Eigen::Vector3d S = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d SS = Eigen::Matrix3d::Zero();
-  for (const Index i : in) {
-    const Eigen::Vector3d q = pts.col(i).template cast<double>() - shift;
-    S += q;
-    SS.noalias() += q * q.transpose();
-  }
-  const double n = double(in.size());
-  centroid = shift + S / n;
-  const Eigen::Matrix3d C = SS - S * S.transpose() / n;
+bool plane_from_sums(const PlaneSums& ps, Plane& m, Eigen::Vector3d& centroid, Eigen::Matrix3d& basis,
+                     Eigen::Vector3d* scatter) {
+  if (!(ps.n >= 3.0)) return false;
+  const Eigen::Vector3d S(ps.s[0], ps.s[1], ps.s[2]);
+  Eigen::Matrix3d SS;
+  SS << ps.ss[0], ps.ss[1], ps.ss[2], ps.ss[1], ps.ss[3], ps.ss[4], ps.ss[2], ps.ss[4], ps.ss[5];
+  centroid = ps.shift + S / ps.n;
+  const Eigen::Matrix3d C = SS - S * S.transpose() / ps.n;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   if (es.info() != Eigen::Success || !(es.eigenvalues()(1) > 0.0)) return false;
   Eigen::Vector3d nrm = es.eigenvectors().col(0);
@@ -207,8 +198,19 @@ bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Pl
   m.normal = nrm;
   m.d = -nrm.dot(centroid);
   basis = es.eigenvectors();
-  if (sums) *sums = es.eigenvalues().cwiseMax(0.0);
+  if (scatter) *scatter = es.eigenvalues().cwiseMax(0.0);
   return true;
+}
+
+template <class Scalar>
+bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,
+                         Eigen::Matrix3d& basis, Eigen::Vector3d* sums) {
+  if (in.size() < 3) return false;
+  // One pass, relative to the first point (a point of the cloud: no cancellation).
+  PlaneSums ps;
+  ps.shift = pts.col(in.front()).template cast<double>();
+  for (const Index i : in) ps.add(pts.col(i).template cast<double>());
+  return plane_from_sums(ps, m, centroid, basis, sums);
 }
 
 template bool least_squares_plane<float>(PointSpan<float>, const std::vector<Index>&, Plane&, Eigen::Vector3d&,

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <cmath>
-#include <iterator>
+#include <cstdint>
 
 #include <Eigen/Geometry>
 
@@ -38,6 +38,41 @@ struct HorizontalPlane {
     return std::abs(m.normal.dot(pts.col(i).template cast<double>()) + m.d);
   }
 };
+
+// The least-squares sums of the points of `local` (relative to `shift`) within `threshold` of m.
+// Branch-free (the inliers are scattered through the subset) and in registers: a point is masked
+// to zeros, two lanes at a time (GCC/Clang vector extensions: SSE2, NEON), so that the eleven
+// sums fit the sixteen vector registers. The products are the scalar ones, lane for lane.
+fit_detail::PlaneSums subset_sums(const std::vector<Eigen::Vector3d>& local, const Eigen::Vector3d& shift,
+                                  const Plane& m, double threshold) {
+  typedef double v2 __attribute__((vector_size(16)));
+  typedef std::int64_t m2 __attribute__((vector_size(16)));
+  const double nx = m.normal.x(), ny = m.normal.y(), nz = m.normal.z();
+  const double d = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
+  const v2 t = {threshold, threshold};
+  v2 s_xy = {0.0, 0.0}, s_zn = {0.0, 0.0}, xx_xy = {0.0, 0.0}, xz_yz = {0.0, 0.0};
+  double yy = 0.0, zz = 0.0;
+  for (const Eigen::Vector3d& q : local) {
+    const double x = q.x(), y = q.y(), z = q.z();
+    const double r = std::abs(nx * x + ny * y + nz * z + d);
+    const v2 rr = {r, r}, xy = {x, y}, zn = {z, 1.0};
+    const m2 in = rr < t;  // all ones, or zeros
+    const v2 w_xy = (v2)((m2)xy & in), w_zn = (v2)((m2)zn & in);
+    const v2 wx = {w_xy[0], w_xy[0]}, zz2 = {z, z};
+    s_xy += w_xy;
+    s_zn += w_zn;
+    xx_xy += wx * xy;
+    xz_yz += w_xy * zz2;
+    yy += w_xy[1] * y;
+    zz += w_zn[0] * z;
+  }
+  fit_detail::PlaneSums out;
+  out.shift = shift;
+  out.n = s_zn[1];
+  out.s[0] = s_xy[0], out.s[1] = s_xy[1], out.s[2] = s_zn[0];
+  out.ss[0] = xx_xy[0], out.ss[1] = xx_xy[1], out.ss[2] = xz_yz[0], out.ss[3] = yy, out.ss[4] = xz_yz[1], out.ss[5] = zz;
+  return out;
+}
 
 bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
   if (hull.size() < 3) return false;
@@ -102,48 +137,56 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     }
     Plane m;
     if (msac(plugin, Span<const Index>(subset), rp, m, ws.strided).status != Status::ok) break;
-    if (ws.plane_inliers.size() == found) ws.plane_inliers.emplace_back();
-    struct Found {
-      Plane plane;
-      std::vector<Index>& inliers;
-      double rms;
-    } f{m, ws.plane_inliers[found], 0.0};
-    f.inliers.clear();
-    f.inliers.reserve(remaining.size());
-    Eigen::Vector3d centroid;
-    Eigen::Matrix3d basis;
     // Least squares over a band truncated at the threshold is pulled towards the hypothesis that
     // cut it: iterate until the inliers settle (at least refine_rounds, at most 4 times as many),
-    // on the subset; then once on every point.
+    // on the subset, gathered once into contiguous doubles about its first point; then once on
+    // every point.
+    std::vector<Eigen::Vector3d>& local = ws.local;
+    const Eigen::Vector3d shift = points.col(subset.front()).template cast<double>();
+    local.resize(subset.size());
+    for (std::size_t k = 0; k < subset.size(); ++k) local[k] = points.col(subset[k]).template cast<double>() - shift;
+    Eigen::Vector3d centroid;
+    Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
-    std::size_t before = 0;
+    double before = 0.0;
     for (int round = 0; round < max_rounds; ++round) {
-      f.inliers.clear();
-      for (const Index i : subset)
-        if (plugin.residual(f.plane, i) < rp.threshold) f.inliers.push_back(i);
-      const bool settled = round >= rp.refine_rounds && f.inliers.size() == before;
-      before = f.inliers.size();
-      if (settled || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
+      const fit_detail::PlaneSums sums = subset_sums(local, shift, m, rp.threshold);
+      const bool settled = round >= rp.refine_rounds && sums.n == before;
+      before = sums.n;
+      if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;
     }
-    for (int pass = 0; pass < 2; ++pass) {
-      f.inliers.clear();
-      for (const Index i : remaining)
-        if (plugin.residual(f.plane, i) < rp.threshold) f.inliers.push_back(i);
-      if (pass == 1 || !fit_detail::least_squares_plane(points, f.inliers, f.plane, centroid, basis)) break;
+    {  // once more on every remaining point
+      fit_detail::PlaneSums sums;
+      sums.shift = shift;
+      for (const Index i : remaining) {
+        const Eigen::Vector3d q = points.col(i).template cast<double>();
+        if (plugin.residual(m, i) < rp.threshold) sums.add(q);
+      }
+      (void)fit_detail::plane_from_sums(sums, m, centroid, basis);  // on failure, m stays
     }
-    if (static_cast<Index>(f.inliers.size()) < p.min_inliers) break;
-    double ss = 0.0;
-    for (const Index i : f.inliers) ss += std::pow(plugin.residual(f.plane, i), 2);
-    f.rms = std::sqrt(ss / double(f.inliers.size()));
-    // Remove the plane's inliers and go on to the next plane.
+    // The plane's inliers, and the rest (in one pass: both lists stay sorted).
+    if (ws.plane_inliers.size() == found) ws.plane_inliers.emplace_back();
+    std::vector<Index>& inliers = ws.plane_inliers[found];
     std::vector<Index>& rest = ws.rest;
+    inliers.clear();
+    inliers.reserve(remaining.size());
     rest.clear();
     rest.reserve(static_cast<std::size_t>(points.cols()));  // as remaining: they swap
-    std::set_difference(remaining.begin(), remaining.end(), f.inliers.begin(), f.inliers.end(), std::back_inserter(rest));
+    double ss = 0.0;
+    for (const Index i : remaining) {
+      const double r = plugin.residual(m, i);
+      if (r < rp.threshold) {
+        inliers.push_back(i);
+        ss += r * r;
+      } else {
+        rest.push_back(i);
+      }
+    }
+    if (static_cast<Index>(inliers.size()) < p.min_inliers) break;
     remaining.swap(rest);
-    if (f.plane.normal.dot(up) >= std::cos(p.max_tilt)) {
-      ws.planes.push_back(f.plane);
-      ws.plane_rms.push_back(f.rms);
+    if (m.normal.dot(up) >= std::cos(p.max_tilt)) {
+      ws.planes.push_back(m);
+      ws.plane_rms.push_back(std::sqrt(ss / double(inliers.size())));
       ++found;
     }
   }
@@ -176,53 +219,91 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     const auto cell = [&p](double x) { return static_cast<std::int32_t>(std::clamp(std::floor(x / p.extent_cell), -1e9, 1e9)); };
     return pack(cell(u), cell(v));
   };
-  // The cells as a sorted array (a hash map would allocate a node per cell every frame).
   std::vector<std::uint64_t>& keys = ws.keys;
   keys.resize(out.inliers.size());
+  std::int32_t u_lo = std::numeric_limits<std::int32_t>::max(), u_hi = std::numeric_limits<std::int32_t>::min();
+  std::int32_t v_lo = u_lo, v_hi = u_hi;
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
     keys[k] = cell_key(q.dot(e1), q.dot(e2));
+    const auto cu = static_cast<std::int32_t>(std::uint32_t(keys[k] >> 32));
+    const auto cv = static_cast<std::int32_t>(std::uint32_t(keys[k] & 0xffffffffULL));
+    u_lo = std::min(u_lo, cu), u_hi = std::max(u_hi, cu);
+    v_lo = std::min(v_lo, cv), v_hi = std::max(v_hi, cv);
   }
-  std::vector<std::uint64_t>& cells = ws.cells;
-  cells.assign(keys.begin(), keys.end());
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  const auto cell_index = [&cells](std::uint64_t key) -> std::ptrdiff_t {
-    const auto it = std::lower_bound(cells.begin(), cells.end(), key);
-    return it != cells.end() && *it == key ? it - cells.begin() : -1;
-  };
+  // The 8-connected components of the occupied cells. component[c] is -1 for an occupied cell
+  // not yet labelled, -2 for no cell, then the label.
   std::vector<std::int32_t>& component = ws.component;
-  component.assign(cells.size(), -1);
   std::vector<std::ptrdiff_t>& stack = ws.stack;
+  const auto flood_fill = [&component, &stack](auto&& neighbours) {
+    std::int32_t labels = 0;
+    for (std::size_t c0 = 0; c0 < component.size(); ++c0) {
+      if (component[c0] != -1) continue;
+      component[c0] = labels;
+      stack.assign(1, static_cast<std::ptrdiff_t>(c0));
+      while (!stack.empty()) {
+        const std::ptrdiff_t c = stack.back();
+        stack.pop_back();
+        neighbours(c, [&](std::ptrdiff_t j) {
+          if (component[static_cast<std::size_t>(j)] != -1) return;
+          component[static_cast<std::size_t>(j)] = labels;
+          stack.push_back(j);
+        });
+      }
+      ++labels;
+    }
+    return labels;
+  };
+  std::vector<std::int32_t>& of_inlier = ws.of_inlier;
+  of_inlier.resize(out.inliers.size());
   std::int32_t components = 0;
-  for (std::size_t c0 = 0; c0 < cells.size(); ++c0) {
-    if (component[c0] >= 0) continue;
-    component[c0] = components;
-    stack.assign(1, static_cast<std::ptrdiff_t>(c0));
-    while (!stack.empty()) {
-      const std::uint64_t c = cells[static_cast<std::size_t>(stack.back())];
-      stack.pop_back();
-      const auto cu = static_cast<std::int32_t>(std::uint32_t(c >> 32));
-      const auto cv = static_cast<std::int32_t>(std::uint32_t(c & 0xffffffffULL));
+  const std::uint64_t gw = std::uint64_t(std::int64_t(u_hi) - u_lo + 1), gh = std::uint64_t(std::int64_t(v_hi) - v_lo + 1);
+  if (gw * gh <= std::max<std::uint64_t>(1 << 16, 8 * std::uint64_t(out.inliers.size()))) {
+    // A dense grid over the cells' bounding box (the usual case: a table is a few hundred cells
+    // across).
+    const auto linear = [&](std::uint64_t key) {
+      const auto cu = static_cast<std::int32_t>(std::uint32_t(key >> 32));
+      const auto cv = static_cast<std::int32_t>(std::uint32_t(key & 0xffffffffULL));
+      return std::uint64_t(cu - u_lo) * gh + std::uint64_t(cv - v_lo);
+    };
+    component.assign(gw * gh, -2);
+    for (const std::uint64_t key : keys) component[linear(key)] = -1;
+    const auto h = static_cast<std::ptrdiff_t>(gh), w = static_cast<std::ptrdiff_t>(gw);
+    components = flood_fill([h, w](std::ptrdiff_t c, auto&& visit) {
+      const std::ptrdiff_t cu = c / h, cv = c % h;
+      for (std::ptrdiff_t u = std::max<std::ptrdiff_t>(cu - 1, 0); u <= std::min(cu + 1, w - 1); ++u)
+        for (std::ptrdiff_t v = std::max<std::ptrdiff_t>(cv - 1, 0); v <= std::min(cv + 1, h - 1); ++v)
+          visit(u * h + v);
+    });
+    for (std::size_t k = 0; k < keys.size(); ++k) of_inlier[k] = component[linear(keys[k])];
+  } else {
+    // A sparse one: the cells as a sorted array (a hash map would allocate a node per cell every
+    // frame).
+    std::vector<std::uint64_t>& cells = ws.cells;
+    cells.assign(keys.begin(), keys.end());
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    const auto cell_index = [&cells](std::uint64_t key) -> std::ptrdiff_t {
+      const auto it = std::lower_bound(cells.begin(), cells.end(), key);
+      return it != cells.end() && *it == key ? it - cells.begin() : -1;
+    };
+    component.assign(cells.size(), -1);
+    components = flood_fill([&](std::ptrdiff_t c, auto&& visit) {
+      const std::uint64_t key = cells[static_cast<std::size_t>(c)];
+      const auto cu = static_cast<std::int32_t>(std::uint32_t(key >> 32));
+      const auto cv = static_cast<std::int32_t>(std::uint32_t(key & 0xffffffffULL));
       for (int du = -1; du <= 1; ++du)
         for (int dv = -1; dv <= 1; ++dv) {
           const std::ptrdiff_t j = cell_index(pack(cu + du, cv + dv));
-          if (j >= 0 && component[static_cast<std::size_t>(j)] < 0) {
-            component[static_cast<std::size_t>(j)] = components;
-            stack.push_back(j);
-          }
+          if (j >= 0) visit(j);
         }
-    }
-    ++components;
+    });
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      of_inlier[k] = component[static_cast<std::size_t>(cell_index(keys[k]))];
   }
   std::vector<Index>& count = ws.count;
   count.assign(static_cast<std::size_t>(components), 0);
-  std::vector<std::int32_t>& of_inlier = ws.of_inlier;
-  of_inlier.resize(out.inliers.size());
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    of_inlier[k] = component[static_cast<std::size_t>(cell_index(keys[k]))];
-    ++count[static_cast<std::size_t>(of_inlier[k])];
-  }
+  for (const std::int32_t c : of_inlier) ++count[static_cast<std::size_t>(c)];
   const auto main_patch = static_cast<std::int32_t>(std::max_element(count.begin(), count.end()) - count.begin());
   // The hull of the patch from the extreme points of each row along e2 (1 mm rows, coarser only
   // for a patch over 8 m long: within a row's height of the hull of all its points, at a fraction

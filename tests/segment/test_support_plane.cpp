@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // The support plane: a simulated table above a larger floor and beside a wall, and PCL's mug scene.
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -20,11 +21,12 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
 }
 
-}  // namespace
+constexpr double kTableHeight = 0.75;
 
-TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall", "[segment][plane]", SURFGRASP_SCALARS) {
-  using S = TestType;
-  const double table_h = 0.75;
+// A table (top at kTableHeight) with a box and a sphere on it, above a larger floor, beside a
+// wall; shape ids 3 and 4 are the objects. T is the camera's pose.
+sim::DepthFrame table_floor_wall(Eigen::Isometry3d& T) {
+  const double table_h = kTableHeight;
   std::vector<sim::Shape> shapes = {
       sim::Shape::plane(6.0, 6.0),                                                                   // floor, z = 0
       sim::Shape::box(1.2, 0.8, 0.04, Eigen::Isometry3d(Eigen::Translation3d(0, 0, table_h - 0.02))),  // table top
@@ -32,8 +34,17 @@ TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall",
       sim::Shape::box(0.08, 0.08, 0.2, Eigen::Isometry3d(Eigen::Translation3d(0.1, 0.05, table_h + 0.1))),
       sim::Shape::sphere(0.05, Eigen::Isometry3d(Eigen::Translation3d(-0.2, -0.1, table_h + 0.05))),
   };
-  const Eigen::Isometry3d T = sim::look_at(Eigen::Vector3d(0.0, -1.4, 1.6), Eigen::Vector3d(0.0, 0.1, table_h));
-  const sim::DepthFrame f = sim::render_depth(shapes, sim::PinholeCamera{}, T, sim::KinectNoise{}, 5);
+  T = sim::look_at(Eigen::Vector3d(0.0, -1.4, 1.6), Eigen::Vector3d(0.0, 0.1, table_h));
+  return sim::render_depth(shapes, sim::PinholeCamera{}, T, sim::KinectNoise{}, 5);
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall", "[segment][plane]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  const double table_h = kTableHeight;
+  Eigen::Isometry3d T;
+  const sim::DepthFrame f = table_floor_wall(T);
   const Matrix3X<S> pts = f.points.cast<S>();
   SupportPlaneParams p;
   p.up = T.linear().transpose() * Eigen::Vector3d::UnitZ() + Eigen::Vector3d(0.1, 0.05, 0.0);  // a rough hint
@@ -52,6 +63,34 @@ TEMPLATE_TEST_CASE("support plane: a table above a larger floor, beside a wall",
   for (const Index i : sp.above) wrong += f.shape_id[static_cast<std::size_t>(i)] < 3;
   CHECK(double(sp.above.size()) >= 0.9 * double(objects));
   CHECK(wrong <= 0.01 * double(sp.above.size()) + 5);
+}
+
+TEST_CASE("support plane: a stray inlier 2 km away changes neither the extent nor the objects", "[segment][plane]") {
+  // The extent's cells sit on a dense grid over their bounding box; a far-off inlier makes that
+  // box millions of cells, and the cells go to a sorted list instead. The patch is the same.
+  Eigen::Isometry3d T;
+  const sim::DepthFrame f = table_floor_wall(T);
+  Matrix3Xf pts = f.points.cast<float>();
+  SupportPlaneParams p;
+  p.up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const SupportPlane near = find_support_plane(make_point_span(pts), p);
+  REQUIRE(near.status == Status::ok);
+  REQUIRE(near.inliers.size() > 1000);
+  // A point of the patch moved 2 km along the table (on the plane, to float precision).
+  const Index moved = near.inliers[near.inliers.size() / 2];
+  const Eigen::Vector3d along = near.plane.normal.unitOrthogonal();
+  pts.col(moved) = (pts.col(moved).cast<double>() + 2000.0 * along).cast<float>();
+  const SupportPlane far = find_support_plane(make_point_span(pts), p);
+  REQUIRE(far.status == Status::ok);
+  CHECK(angle_deg(far.plane.normal, near.plane.normal) < 1e-3);
+  CHECK(far.plane.d == Approx(near.plane.d).margin(1e-4));
+  CHECK(std::find(far.inliers.begin(), far.inliers.end(), moved) == far.inliers.end());  // its own patch
+  CHECK(double(far.inliers.size()) == Approx(double(near.inliers.size() - 1)).epsilon(1e-3));
+  CHECK(double(far.above.size()) == Approx(double(near.above.size())).epsilon(1e-3));
+  const std::set<Index> above_near(near.above.begin(), near.above.end());
+  Index common = 0;
+  for (const Index i : far.above) common += above_near.count(i) > 0;
+  CHECK(double(common) >= 0.999 * double(near.above.size()));
 }
 
 TEST_CASE("support plane: PCL's mug scene, the table within 2 deg and 1 cm of the tutorial", "[segment][plane][data]") {

@@ -141,6 +141,27 @@ void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals,
 namespace fit_detail {
 /// The plane through three points; false when they are (nearly) collinear.
 bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& out);
+/// Running sums for a least-squares plane: the count, and the points' sum and outer products
+/// relative to a fixed `shift` (a point near them, so that the differences carry no
+/// cancellation).
+struct PlaneSums {
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  double n = 0.0;
+  double s[3] = {0.0, 0.0, 0.0};                 ///< sum of q = p - shift
+  double ss[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};  ///< sum of q q^T: xx, xy, xz, yy, yz, zz
+  /// Add q = p - shift.
+  void add_shifted(const Eigen::Vector3d& q) {
+    const double x = q.x(), y = q.y(), z = q.z();
+    n += 1.0;
+    s[0] += x, s[1] += y, s[2] += z;
+    ss[0] += x * x, ss[1] += x * y, ss[2] += x * z, ss[3] += y * y, ss[4] += y * z, ss[5] += z * z;
+  }
+  void add(const Eigen::Vector3d& p) { add_shifted(p - shift); }
+};
+/// The least-squares plane of the summed points, as least_squares_plane (false for fewer than 3
+/// points or a collinear set).
+bool plane_from_sums(const PlaneSums& sums, Plane& m, Eigen::Vector3d& centroid, Eigen::Matrix3d& basis,
+                     Eigen::Vector3d* scatter = nullptr);
 /// The least-squares plane of points[indices] (PCA in double), keeping the side of `m.normal`;
 /// also its centroid and eigenvector basis (column 0 the normal) and, in `sums`, the sums of
 /// squared distances from the centroid along the basis (the scatter's eigenvalues, ascending).

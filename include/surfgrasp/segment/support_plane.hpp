@@ -63,6 +63,7 @@ struct SupportPlaneWorkspace {
   std::vector<Index> count;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
   std::vector<Eigen::Vector2d> flat, hull;
+  std::vector<Eigen::Vector3d> local;  ///< the scoring subset, relative to its first point
 };
 
 /// `out` as a default-constructed SupportPlane, keeping its lists' capacity.
