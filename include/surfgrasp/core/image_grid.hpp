@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "surfgrasp/core/kdtree.hpp"
@@ -55,40 +56,41 @@ inline Index floor_clamped(double x, Index lo, Index hi) {
   const Index t = static_cast<Index>(x);  // truncation, toward zero
   return double(t) > x ? t - 1 : t;
 }
+// A 16-byte lane mask (lanes all ones or all zeros) as two 64-bit halves: two extractions, not
+// one per lane.
+template <class Mask>
+std::uint64_t both_halves(Mask m) {
+  std::uint64_t h[2];
+  std::memcpy(h, &m, sizeof h);
+  return h[0] & h[1];
+}
+template <class Mask>
+std::uint64_t either_half(Mask m) {
+  std::uint64_t h[2];
+  std::memcpy(h, &m, sizeof h);
+  return h[0] | h[1];
+}
 // Four floats or two doubles at a time, through the GCC/Clang vector extensions (SSE2 on x86-64,
 // NEON on aarch64): the squared distances of a pack of cells, in the scalar expression's order.
 template <class Scalar>
-struct Pack;
-template <>
-struct Pack<float> {
-  typedef float type __attribute__((vector_size(16)));
-  typedef std::int32_t mask __attribute__((vector_size(16)));
-  static constexpr int size = 4;
-  static bool all(mask m) { return (m[0] & m[1] & m[2] & m[3]) != 0; }
-  static bool none(mask m) { return (m[0] | m[1] | m[2] | m[3]) == 0; }
-  static type load(const float* p) {
+struct Pack {
+  static constexpr int size = 16 / static_cast<int>(sizeof(Scalar));
+  typedef Scalar type __attribute__((vector_size(16)));
+  typedef std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t> lane;
+  typedef lane mask __attribute__((vector_size(16)));
+  static bool all(mask m) { return both_halves(m) == ~std::uint64_t(0); }
+  static bool none(mask m) { return either_half(m) == 0; }
+  static unsigned bits(mask m) {  // bit k: lane k set
+    unsigned b = 0;
+    for (int k = 0; k < size; ++k) b |= static_cast<unsigned>(m[k] & (lane(1) << k));
+    return b;
+  }
+  static type load(const Scalar* p) {
     type v;
     std::memcpy(&v, p, sizeof v);
     return v;
   }
-  static type sq_dist(const float* x, const float* y, const float* z, float q0, float q1, float q2) {
-    const type dx = q0 - load(x), dy = q1 - load(y), dz = q2 - load(z);
-    return dx * dx + dy * dy + dz * dz;
-  }
-};
-template <>
-struct Pack<double> {
-  typedef double type __attribute__((vector_size(16)));
-  typedef std::int64_t mask __attribute__((vector_size(16)));
-  static constexpr int size = 2;
-  static bool all(mask m) { return (m[0] & m[1]) != 0; }
-  static bool none(mask m) { return (m[0] | m[1]) == 0; }
-  static type load(const double* p) {
-    type v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  static type sq_dist(const double* x, const double* y, const double* z, double q0, double q1, double q2) {
+  static type sq_dist(const Scalar* x, const Scalar* y, const Scalar* z, Scalar q0, Scalar q1, Scalar q2) {
     const type dx = q0 - load(x), dy = q1 - load(y), dz = q2 - load(z);
     return dx * dx + dy * dy + dz * dz;
   }
@@ -279,7 +281,9 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
   }
   proj_ = projection;
   if (pixels.size() == 0) return Status::ok;
-  u0_ = umin, v0_ = vmin, bw_ = umax - umin + 1, bh_ = vmax - vmin + 1;
+  // The width a multiple of 4 (the columns beyond the subset's are NaN): a row's packs of cells
+  // then start at multiples of the pack size and none is short (moments()).
+  u0_ = umin, v0_ = vmin, bw_ = (umax - umin + 4) / 4 * 4, bh_ = vmax - vmin + 1;
   const std::size_t cells = static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_);
   x_.assign(cells, constants::nan<Scalar>);
   y_.assign(cells, constants::nan<Scalar>);
@@ -395,42 +399,48 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
     const std::array<double, 10>& lo = row[a];
     for (std::size_t k = 0; k < 10; ++k) sum[k] += hi[k] - lo[k];
   };
-  for (Index v = w.row_lo; v <= w.row_hi; ++v) {
-    Index lo, hi;
-    columns(w, v, lo, hi);
-    const std::array<double, 10>* row = prefix_.data() + static_cast<std::size_t>(v) * stride;
-    const std::size_t c0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
-    const Scalar* xs = x_.data() + c0;
-    const Scalar* ys = y_.data() + c0;
-    const Scalar* zs = z_.data() + c0;
-    // Runs of cells not farther than the radius. A cell outside the subset (NaN) has nothing in
-    // the prefix sums, so it may sit inside a run: only a point at d^2 >= r^2 ends one. A pack of
-    // cells in the current state (all far outside a run, none far inside one) changes nothing.
-    Index run = -1;
-    const auto step = [&](Index u, bool far) {
-      if (far == (run >= 0)) {  // a change: a run starts or ends here
-        if (far) {
-          add_run(row, run, u);
-          run = -1;
-        } else {
-          run = u;
+  using P = detail::Pack<Scalar>;
+  static_assert(4 % P::size == 0, "the box's width is a multiple of 4");
+  constexpr unsigned kLanes = (1u << P::size) - 1;
+  // The rows' column ranges a chunk at a time, ahead of the scans: their square roots then overlap
+  // instead of each stalling its row.
+  constexpr Index kChunk = 64;
+  Index lo_of[kChunk], hi_of[kChunk];
+  for (Index v0 = w.row_lo; v0 <= w.row_hi; v0 += kChunk) {
+    const Index v1 = std::min(w.row_hi, v0 + kChunk - 1);
+    for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
+    for (Index v = v0; v <= v1; ++v) {
+      // Whole packs: the cells added outside the ellipse are NaN or farther than the radius.
+      if (lo_of[v - v0] > hi_of[v - v0]) continue;
+      const Index lo = lo_of[v - v0] / P::size * P::size, hi = hi_of[v - v0];
+      const std::array<double, 10>* row = prefix_.data() + static_cast<std::size_t>(v) * stride;
+      const std::size_t c0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
+      const Scalar* xs = x_.data() + c0;
+      const Scalar* ys = y_.data() + c0;
+      const Scalar* zs = z_.data() + c0;
+      // Runs of cells not farther than the radius. A cell outside the subset (NaN) has nothing in
+      // the prefix sums, so it may sit inside a run: only a point at d^2 >= r^2 ends one. A pack
+      // of cells in the current state (all far outside a run, none far inside one) changes
+      // nothing; in another, the changes are the bits where a lane differs from the one before.
+      Index run = -1;
+      for (Index u = lo; u <= hi; u += P::size) {
+        const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
+        if (run < 0 ? P::all(far) : P::none(far)) continue;
+        const unsigned f = P::bits(far), in = ~f & kLanes;
+        const unsigned in_before = ((in << 1) | (run >= 0 ? 1u : 0u)) & kLanes;  // lane k - 1, or the state
+        const unsigned ends = f & in_before;
+        for (unsigned changes = ends | (in & ~in_before); changes != 0; changes &= changes - 1) {
+          const int k = __builtin_ctz(changes);
+          if ((ends >> k) & 1u) {
+            add_run(row, run, u + k);
+            run = -1;
+          } else {
+            run = u + k;
+          }
         }
       }
-    };
-    using P = detail::Pack<Scalar>;
-    Index u = lo;
-    for (; u + P::size - 1 <= hi; u += P::size) {
-      const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
-      if (run < 0 ? P::all(far) : P::none(far)) continue;
-      for (int k = 0; k < P::size; ++k) step(u + k, far[k] != 0);
+      if (run >= 0) add_run(row, run, (hi | (P::size - 1)) + 1);
     }
-    for (; u <= hi; ++u) {
-      const Scalar dx = q0 - xs[u];
-      const Scalar dy = q1 - ys[u];
-      const Scalar dz = q2 - zs[u];
-      step(u, dx * dx + dy * dy + dz * dz >= r2);
-    }
-    if (run >= 0) add_run(row, run, hi + 1);
   }
   out.n = static_cast<Index>(sum[0]);
   std::copy(sum.begin() + 1, sum.begin() + 4, out.s.begin());
