@@ -26,9 +26,11 @@ struct SimFrame {
   Index width = 0, height = 0;
 };
 
-SimFrame sim_frame(std::uint64_t seed) {
+SimFrame sim_frame(std::uint64_t seed, const sim::PinholeCamera& camera = {}) {
+  sim::TableSceneParams prm;
+  prm.camera = camera;
   sim::TableScene s;
-  REQUIRE(sim::make_table_scene(seed, {}, s) == Status::ok);
+  REQUIRE(sim::make_table_scene(seed, prm, s) == Status::ok);
   return {s.frame.points.cast<float>(), s.frame.width, s.frame.height};
 }
 
@@ -145,6 +147,30 @@ TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
   REQUIRE(p.process(make_point_span(a.points), a.width, a.height) == Status::ok);
   check_same(p.scene(), p.plan(), first, first_plan);
   CHECK(p.frames() == 3);
+}
+
+TEST_CASE("pipeline: the pinhole fit carries to the next frame; another camera is fitted afresh", "[pipeline][data]") {
+  // The simulated Kinect (fx 525), a simulated wider lens, PCL's stereo mug frame (fx 964) and
+  // its milk frame (fx 525, another principal point), through one Pipeline: each frame as a fresh
+  // Pipeline sees it.
+  sim::PinholeCamera wide;
+  wide.fx = wide.fy = 420.0;
+  wide.cx = 322.0;
+  std::vector<SimFrame> frames{sim_frame(5), sim_frame(5, wide)};
+  for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
+    io::Cloud c;
+    if (test::load_shared(name, c)) frames.push_back({c.xyz<float>(), Index(c.width), Index(c.height)});
+  }
+  frames.push_back(sim_frame(2));
+  Pipeline<float> carried(jaco2_arm());
+  for (const SimFrame& f : frames) {
+    Pipeline<float> fresh(jaco2_arm());
+    REQUIRE(carried.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    REQUIRE(fresh.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    CHECK(carried.scene().normals_on_grid);
+    CHECK(fresh.scene().normals_on_grid);
+    check_same(carried.scene(), carried.plan(), fresh.scene(), fresh.plan());
+  }
 }
 
 #if SURFGRASP_WITH_DOUBLE  // the firmware profile is float only

@@ -275,12 +275,19 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   }
   out.timing.clusters = ms_since(t0);
 
-  // The normals on the image grid when the frame is a pinhole grid (a check of every point).
+  // The normals on the image grid when the frame is a pinhole grid (a check of every point). A
+  // fixed sensor's fit carries from frame to frame: the last one's slack is measured on this
+  // frame (one pass), and the frame is fitted afresh (two) only when it no longer holds. Either
+  // way the windows hold every neighbour, so the neighbourhoods do not depend on which.
   t0 = Clock::now();
-  GridProjection projection;
+  GridProjection& projection = ws.projection;
   if (organized && prm.grid_normals && !clusters.clusters.empty()) {
-    projection = fit_grid_projection(points, width, height);
-    out.normals_on_grid = projection.status == Status::ok && projection.slack <= prm.grid_max_slack;
+    const auto holds = [&prm](const GridProjection& g) {
+      return g.status == Status::ok && g.slack <= prm.grid_max_slack;
+    };
+    if (projection.status == Status::ok) projection = measure_grid_projection(points, width, height, projection);
+    if (!holds(projection)) projection = fit_grid_projection(points, width, height);
+    out.normals_on_grid = holds(projection);
   }
   out.timing.features += ms_since(t0);
 

@@ -102,6 +102,43 @@ TEST_CASE("grid projection: a rendered frame gives back its camera", "[image_gri
   }
 }
 
+TEST_CASE("grid projection: an earlier fit re-measured on a frame", "[image_grid]") {
+  sim::PinholeCamera other;
+  other.fx = other.fy = 600.0;
+  other.cx = 330.0;
+  const GridFrame<double> f = sim_objects<double>(3), g = sim_objects<double>(3, other);
+  const auto fs = make_point_span(f.points), gs = make_point_span(g.points);
+  const GridProjection own = fit_grid_projection(fs, f.width, f.height);
+  REQUIRE(own.status == Status::ok);
+  // On its own frame: the fit's slack and points.
+  const GridProjection again = measure_grid_projection(fs, f.width, f.height, own);
+  REQUIRE(again.status == Status::ok);
+  CHECK(again.slack == own.slack);
+  CHECK(again.points == own.points);
+  CHECK(again.fx == own.fx);
+  CHECK(again.cy == own.cy);
+  // On another camera's frame: a slack of many pixels (the scene analysis then fits afresh).
+  const GridProjection off = measure_grid_projection(gs, g.width, g.height, own);
+  REQUIRE(off.status == Status::ok);
+  CHECK(off.slack > 5.0);
+  CHECK(fit_grid_projection(gs, g.width, g.height).slack < 1e-3);
+  // Bad input.
+  CHECK(measure_grid_projection(fs, f.width + 1, f.height, own).status == Status::invalid_argument);
+  CHECK(measure_grid_projection(fs, f.width, f.height, GridProjection{}).status == Status::invalid_argument);
+  GridProjection negative = own;
+  negative.fx = -own.fx;
+  CHECK(measure_grid_projection(fs, f.width, f.height, negative).status == Status::invalid_argument);
+  Matrix3Xd behind = f.points;
+  for (Index i = 0; i < behind.cols(); ++i)
+    if (behind.col(i).allFinite()) {
+      behind(2, i) = -behind(2, i);
+      break;
+    }
+  CHECK(measure_grid_projection(make_point_span(behind), f.width, f.height, own).status == Status::degenerate);
+  Matrix3Xd nan = Matrix3Xd::Constant(3, 12, constants::nan<double>);
+  CHECK(measure_grid_projection(make_point_span(nan), 4, 3, own).status == Status::empty_input);
+}
+
 TEST_CASE("grid projection: PCL's real organized frames are pinhole grids", "[image_grid]") {
   for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
     INFO(name);

@@ -47,6 +47,14 @@ struct GridProjection {
 template <class Scalar>
 GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index height);
 
+/// `intrinsics` (fx, fy, cx, cy of an earlier fit, of the same sensor say) with their slack and
+/// point count measured on this frame: one pass, for a fixed camera whose fit carries from frame
+/// to frame. Status as fit_grid_projection's; invalid_argument also when `intrinsics` is not an
+/// ok projection.
+template <class Scalar>
+GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
+                                       const GridProjection& intrinsics);
+
 namespace detail {
 // floor(x) and ceil(x) clamped to [lo, hi], clamped before the conversion (a far-off window edge
 // can exceed Index's range). Without -msse4.1, std::floor and std::ceil are library calls.
@@ -55,6 +63,12 @@ inline Index floor_clamped(double x, Index lo, Index hi) {
   if (x >= double(hi)) return hi;
   const Index t = static_cast<Index>(x);  // truncation, toward zero
   return double(t) > x ? t - 1 : t;
+}
+inline Index ceil_clamped(double x, Index lo, Index hi) {
+  if (!(x > double(lo))) return lo;
+  if (x >= double(hi)) return hi;
+  const Index t = static_cast<Index>(x);
+  return double(t) < x ? t + 1 : t;
 }
 // A 16-byte lane mask (lanes all ones or all zeros) as two 64-bit halves: two extractions, not
 // one per lane.
@@ -95,13 +109,6 @@ struct Pack {
     return dx * dx + dy * dy + dz * dz;
   }
 };
-
-inline Index ceil_clamped(double x, Index lo, Index hi) {
-  if (!(x > double(lo))) return lo;
-  if (x >= double(hi)) return hi;
-  const Index t = static_cast<Index>(x);
-  return double(t) < x ? t + 1 : t;
-}
 }  // namespace detail
 
 /// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
@@ -197,6 +204,7 @@ struct GridRadiusSearch {
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
   std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
+  const GridIndex<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -250,16 +258,39 @@ GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index h
     g.status = Status::degenerate;
     return g;
   }
+  g.status = Status::ok;
+  return measure_grid_projection(frame, width, height, g);
+}
+
+template <class Scalar>
+GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
+                                       const GridProjection& intrinsics) {
+  GridProjection g = intrinsics;
+  g.slack = 0.0;
+  g.points = 0;
+  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
+      intrinsics.status != Status::ok || !(intrinsics.fx > 0.0) || !(intrinsics.fy > 0.0) ||
+      !std::isfinite(intrinsics.fx + intrinsics.fy + intrinsics.cx + intrinsics.cy)) {
+    g.status = Status::invalid_argument;
+    return g;
+  }
   double slack = 0.0;
+  Index n = 0;
   for (Index i = 0; i < frame.cols(); ++i) {
     const auto p = frame.col(i);
     if (!is_finite_point(p)) continue;
+    if (!(p.z() > Scalar(0))) {
+      g.status = Status::degenerate;
+      return g;
+    }
     const double z = double(p.z());
     slack = std::max(slack, std::abs(double(i % width) - (g.fx * double(p.x()) / z + g.cx)));
     slack = std::max(slack, std::abs(double(i / width) - (g.fy * double(p.y()) / z + g.cy)));
+    ++n;
   }
+  g.points = n;
   g.slack = slack;
-  g.status = Status::ok;
+  g.status = n < 3 ? Status::empty_input : Status::ok;
   return g;
 }
 
@@ -376,13 +407,7 @@ Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Ind
       }
     }
   }
-  const Index n = static_cast<Index>(rs.size());
-  if (sorted) {
-    std::sort(out, out + n, detail::NeighborLess{});
-  } else {
-    detail::nearest_first(out, n);
-  }
-  return n;
+  return detail::finish_radius_list(out, static_cast<Index>(rs.size()), sorted);
 }
 
 template <class Scalar>
@@ -450,28 +475,9 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
 namespace detail {
 
 template <class Scalar>
-class NeighborCursor<GridRadiusSearch<Scalar>> {
+class NeighborCursor<GridRadiusSearch<Scalar>> : public RadiusCursor<GridRadiusSearch<Scalar>, Scalar> {
  public:
-  explicit NeighborCursor(const GridRadiusSearch<Scalar>& s, bool use_scratch = true)
-      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
-    buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
-  }
-  NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
-  NeighborCursor& operator=(const NeighborCursor&) = delete;
-  bool valid_for(Index n) const { return s_.grid.source_size() == n && s_.cap > 0 && s_.radius > 0; }
-  Index order_size(Index) const { return s_.grid.size(); }
-  Index order_at(Index k) const { return s_.grid.storage_order()[static_cast<std::size_t>(k)]; }
-  Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
-    const Index n = s_.grid.radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
-    return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
-  }
-  Index max_count() const { return s_.cap; }
-  const GridRadiusSearch<Scalar>& source() const { return s_; }
-
- private:
-  GridRadiusSearch<Scalar> s_;
-  std::vector<Neighbor<Scalar>> own_;
-  std::vector<Neighbor<Scalar>>& buf_;
+  using RadiusCursor<GridRadiusSearch<Scalar>, Scalar>::RadiusCursor;
 };
 
 template <class S>

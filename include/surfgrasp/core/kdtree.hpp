@@ -160,6 +160,8 @@ struct RadiusSearch {
   /// batch call. The calls that share one scratch list must not run at the same time (a parallel
   /// Execution is fine: its other threads use lists of their own).
   std::vector<Neighbor<Scalar>>* scratch = nullptr;
+  /// What is searched (the radius cursor's common interface with GridRadiusSearch).
+  const KdTree<Scalar>& index() const { return tree; }
 };
 
 /// A neighbour source that searches on demand: every point's `k` nearest neighbours.
@@ -197,31 +199,41 @@ class NeighborCursor<Neighborhoods<Scalar>> {
   const Neighborhoods<Scalar>& nb_;
 };
 
-template <class Scalar>
-class NeighborCursor<RadiusSearch<Scalar>> {
+// The on-demand radius sources (RadiusSearch over a kd-tree, GridRadiusSearch over an image
+// grid): their index() has radius(q, r, cap, out, sorted), source_size(), size() and
+// storage_order().
+template <class Source, class Scalar>
+class RadiusCursor {
  public:
   // use_scratch false: a list of its own (a second thread's cursor over the same source).
-  explicit NeighborCursor(const RadiusSearch<Scalar>& s, bool use_scratch = true)
+  explicit RadiusCursor(const Source& s, bool use_scratch = true)
       : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.cap, 0)));
   }
-  NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
-  NeighborCursor& operator=(const NeighborCursor&) = delete;
-  bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.cap > 0 && s_.radius > 0; }
-  // Visiting order: the finite points in the tree's storage order (the others are left to the
+  RadiusCursor(const RadiusCursor&) = delete;  // buf_ may refer to own_
+  RadiusCursor& operator=(const RadiusCursor&) = delete;
+  bool valid_for(Index n) const { return s_.index().source_size() == n && s_.cap > 0 && s_.radius > 0; }
+  // Visiting order: the finite points in the index's storage order (the others are left to the
   // caller's initial "invalid" fill).
-  Index order_size(Index) const { return s_.tree.size(); }
-  Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
+  Index order_size(Index) const { return s_.index().size(); }
+  Index order_at(Index k) const { return s_.index().storage_order()[static_cast<std::size_t>(k)]; }
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
-    const Index n = s_.tree.radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
+    const Index n = s_.index().radius(q, s_.radius, s_.cap, buf_.data(), s_.sorted);
     return Span<const Neighbor<Scalar>>(buf_.data(), static_cast<std::size_t>(n));
   }
   Index max_count() const { return s_.cap; }
+  const Source& source() const { return s_; }
 
  private:
-  RadiusSearch<Scalar> s_;
+  Source s_;
   std::vector<Neighbor<Scalar>> own_;
   std::vector<Neighbor<Scalar>>& buf_;
+};
+
+template <class Scalar>
+class NeighborCursor<RadiusSearch<Scalar>> : public RadiusCursor<RadiusSearch<Scalar>, Scalar> {
+ public:
+  using RadiusCursor<RadiusSearch<Scalar>, Scalar>::RadiusCursor;
 };
 
 template <class Scalar>

@@ -143,6 +143,7 @@ struct SceneWorkspace {
   ClusterDescriber<Scalar> describer;
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
   GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
+  GridProjection projection;           ///< the last organized frame's pinhole fit (re-measured on the next)
   FitWorkspace fit;
   BoxWorkspace box;
   SphereFit sphere;

@@ -66,6 +66,18 @@ inline void nearest_first(Neighbor<Scalar>* out, Index n) {
   if (best != 0) std::swap(out[0], out[best]);
 }
 
+// A radius list as the searches return it: sorted nearest first, or unsorted with the nearest
+// entry first. Returns n.
+template <class Scalar>
+inline Index finish_radius_list(Neighbor<Scalar>* out, Index n, bool sorted) {
+  if (sorted) {
+    std::sort(out, out + n, NeighborLess{});
+  } else {
+    nearest_first(out, n);
+  }
+  return n;
+}
+
 // Keeps the `cap` nearest points with d^2 < bound. While it is not full it accepts everything
 // under the bound; once full it is a max-heap on (distance, index) (worst on top), so each later
 // point costs O(log cap) and the search prunes with the current worst distance. The trees hand
@@ -315,13 +327,7 @@ Index KdTree<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index 
   if (original_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
   detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius, original_.data());
   search(rs, query.data());
-  const Index n = static_cast<Index>(rs.size());
-  if (sorted) {
-    std::sort(out, out + n, detail::NeighborLess{});
-  } else {
-    detail::nearest_first(out, n);
-  }
-  return n;
+  return detail::finish_radius_list(out, static_cast<Index>(rs.size()), sorted);
 }
 
 template <class Scalar>
