@@ -34,6 +34,8 @@
 
 #include "bench_common.hpp"
 #include "peers/pcl_bridge.hpp"
+#include "peers/peer_args.hpp"
+#include "peers/pcl_cylinder.hpp"
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
@@ -81,14 +83,7 @@ Matrix3Xf to_matrix(const PclNormals& n) {
 int main(int argc, char** argv) {
   int reps = 3;
   std::string data = SURFGRASP_SHARED_DATA_DIR;
-  for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--reps") && a + 1 < argc) reps = std::atoi(argv[++a]);
-    else if (!std::strcmp(argv[a], "--data") && a + 1 < argc) data = argv[++a];
-    else {
-      std::fprintf(stderr, "usage: fit_vs_pcl [--reps N] [--data DIR]\n");
-      return 2;
-    }
-  }
+  if (!peer::parse_reps_data(argc, argv, "fit_vs_pcl", reps, data)) return 2;
   std::vector<Row> rows;
   volatile double sink = 0;
 
@@ -218,17 +213,7 @@ int main(int argc, char** argv) {
     pcl::ModelCoefficients coef;
     pcl::PointIndices inl;
     const double pcl_ms = best_ms(reps, [&] {
-      pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
-      seg.setOptimizeCoefficients(true);
-      seg.setModelType(pcl::SACMODEL_CYLINDER);
-      seg.setMethodType(pcl::SAC_RANSAC);
-      seg.setNormalDistanceWeight(0.1);
-      seg.setMaxIterations(10000);
-      seg.setDistanceThreshold(0.005);
-      seg.setRadiusLimits(0, 0.1);
-      seg.setInputCloud(pc);
-      seg.setInputNormals(pn);
-      seg.segment(inl, coef);
+      peer::pcl_cylinder(pc, pn, 0.005, 0.0, 0.1, inl, coef);
       sink = sink + (coef.values.empty() ? 0.0 : coef.values[6]);
     });
     CylinderFit f;

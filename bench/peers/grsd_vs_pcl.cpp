@@ -27,6 +27,7 @@
 
 #include "bench_common.hpp"
 #include "peers/pcl_bridge.hpp"
+#include "peers/peer_args.hpp"
 #include "surfgrasp/classify/model_io.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/sim/shapes.hpp"
@@ -51,14 +52,7 @@ struct Cluster {
 int main(int argc, char** argv) {
   int reps = 5;
   std::string data = SURFGRASP_SHARED_DATA_DIR;
-  for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--reps") && a + 1 < argc) reps = std::atoi(argv[++a]);
-    else if (!std::strcmp(argv[a], "--data") && a + 1 < argc) data = argv[++a];
-    else {
-      std::fprintf(stderr, "usage: grsd_vs_pcl [--reps N] [--data DIR]\n");
-      return 2;
-    }
-  }
+  if (!peer::parse_reps_data(argc, argv, "grsd_vs_pcl", reps, data)) return 2;
   std::vector<Cluster> clusters;
   const Eigen::Isometry3d at = Eigen::Translation3d(0.05, 0.02, 1.1) * Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 0).normalized());
   for (const Index n : {1000, 5000, 20000}) {

@@ -41,6 +41,8 @@
 #include <vector>
 
 #include "peers/pcl_bridge.hpp"
+#include "peers/peer_args.hpp"
+#include "peers/pcl_cylinder.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/sim/scenes.hpp"
@@ -165,17 +167,7 @@ PclTimes run_pcl(const PclCloud::Ptr& cloud) {
       g_sink = g_sink + (coef.values.empty() ? 0.0 : coef.values[3]);
     }
     {
-      pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
-      seg.setOptimizeCoefficients(true);
-      seg.setModelType(pcl::SACMODEL_CYLINDER);
-      seg.setMethodType(pcl::SAC_RANSAC);
-      seg.setNormalDistanceWeight(0.1);
-      seg.setMaxIterations(10000);
-      seg.setDistanceThreshold(0.006);
-      seg.setRadiusLimits(0.01, 0.3);
-      seg.setInputCloud(pts);
-      seg.setInputNormals(normals);
-      seg.segment(inl, coef);
+      peer::pcl_cylinder(pts, normals, 0.006, 0.01, 0.3, inl, coef);
       g_sink = g_sink + (coef.values.empty() ? 0.0 : coef.values[6]);
     }
     t.fits += ms_since(t0);
@@ -205,16 +197,7 @@ OurTimes run_ours(Pipeline<float>& p, const Frame& f) {
 int main(int argc, char** argv) {
   int reps = 3;
   std::string data = SURFGRASP_SHARED_DATA_DIR;
-  for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--reps") && a + 1 < argc) {
-      reps = std::atoi(argv[++a]);
-    } else if (!std::strcmp(argv[a], "--data") && a + 1 < argc) {
-      data = argv[++a];
-    } else {
-      std::fprintf(stderr, "usage: pipeline_vs_pcl [--reps N] [--data DIR]\n");
-      return 2;
-    }
-  }
+  if (!peer::parse_reps_data(argc, argv, "pipeline_vs_pcl", reps, data)) return 2;
   if (reps < 1) reps = 1;
   std::vector<Frame> frames;
   for (const char* file : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
