@@ -305,3 +305,39 @@ TEST_CASE("grid index: bad input", "[image_grid]") {
   CHECK(grid.size() == 0);
   CHECK(grid.radius(f.points.col(f.pixels[0]), 0.02f, 16, out.data()) == 0);
 }
+
+// The moments' two scans (eight floats at a time where the CPU has AVX, four otherwise) give the
+// same sums, bit for bit, and every count is the radius list's. The wide scan is checked only where
+// the CPU has it; the four-lane scan always.
+TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the radius lists", "[image_grid]") {
+  const GridFrame<float> f = sim_objects<float>(2);
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  REQUIRE(g.status == Status::ok);
+  const bool wide = detail::grid_avx();
+  detail::grid_wide_scans = false;
+  GridIndex<float> narrow;
+  const Status built = narrow.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g);
+  detail::grid_wide_scans = true;
+  REQUIRE(built == Status::ok);
+  GridIndex<float> grid;
+  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  INFO("AVX scan " << wide);
+  std::vector<Neighbor<float>> out(8192);
+  Index mismatched = 0, miscounted = 0, checked = 0;
+  for (std::size_t k = 0; k < f.pixels.size(); k += 3) {
+    for (const float radius : {0.02f, 0.05f}) {
+      Vector3<float> q = f.points.col(f.pixels[k]);
+      if (!is_finite_point(q)) continue;
+      if (k % 2 == 1) q += Vector3<float>(0.003f, -0.002f, 0.004f);  // off the surface
+      GridMoments a, b;
+      narrow.moments(q, radius, a);
+      grid.moments(q, radius, b);
+      if (a.n != b.n || a.s != b.s || a.ss != b.ss) ++mismatched;
+      if (a.n != grid.radius(q, radius, 8192, out.data())) ++miscounted;
+      ++checked;
+    }
+  }
+  CHECK(checked > 1000);
+  CHECK(mismatched == 0);
+  CHECK(miscounted == 0);
+}

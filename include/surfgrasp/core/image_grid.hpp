@@ -27,6 +27,14 @@
 
 #include "surfgrasp/core/kdtree.hpp"
 
+// x86-64 scans cells with SSE2 masks and, where the CPU has it, AVX (GridIndex::moments).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SURFGRASP_GRID_X86 1
+#include <immintrin.h>
+#else
+#define SURFGRASP_GRID_X86 0
+#endif
+
 namespace surfgrasp {
 
 /// How the points of an organized frame sit on its pixels (camera frame, z forward).
@@ -70,34 +78,26 @@ inline Index ceil_clamped(double x, Index lo, Index hi) {
   const Index t = static_cast<Index>(x);
   return double(t) < x ? t + 1 : t;
 }
-// A 16-byte lane mask (lanes all ones or all zeros) as two 64-bit halves: two extractions, not
-// one per lane.
-template <class Mask>
-std::uint64_t both_halves(Mask m) {
-  std::uint64_t h[2];
-  std::memcpy(h, &m, sizeof h);
-  return h[0] & h[1];
-}
-template <class Mask>
-std::uint64_t either_half(Mask m) {
-  std::uint64_t h[2];
-  std::memcpy(h, &m, sizeof h);
-  return h[0] | h[1];
-}
 // Four floats or two doubles at a time, through the GCC/Clang vector extensions (SSE2 on x86-64,
 // NEON on aarch64): the squared distances of a pack of cells, in the scalar expression's order.
 template <class Scalar>
 struct Pack {
   static constexpr int size = 16 / static_cast<int>(sizeof(Scalar));
+  static constexpr unsigned lanes = (1u << size) - 1;
   typedef Scalar type __attribute__((vector_size(16)));
   typedef std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t> lane;
   typedef lane mask __attribute__((vector_size(16)));
-  static bool all(mask m) { return both_halves(m) == ~std::uint64_t(0); }
-  static bool none(mask m) { return either_half(m) == 0; }
   static unsigned bits(mask m) {  // bit k: lane k set
+#if SURFGRASP_GRID_X86
+    if constexpr (sizeof(Scalar) == 4)
+      return static_cast<unsigned>(_mm_movemask_ps((__m128)m));
+    else
+      return static_cast<unsigned>(_mm_movemask_pd((__m128d)m));
+#else
     unsigned b = 0;
     for (int k = 0; k < size; ++k) b |= static_cast<unsigned>(m[k] & (lane(1) << k));
     return b;
+#endif
   }
   static type load(const Scalar* p) {
     type v;
@@ -109,6 +109,83 @@ struct Pack {
     return dx * dx + dy * dy + dz * dz;
   }
 };
+
+// The moments of one row's runs of cells within the radius (GridIndex::moments), from the row's
+// prefix sums. A cell outside the subset (NaN) has nothing in the prefix sums, so it may sit inside
+// a run: only a point at d^2 >= r^2 ends one.
+struct RowRuns {
+  const std::array<double, 10>* row = nullptr;  // the row's prefix sums
+  Index run = -1;                               // the open run's first cell, or -1
+  std::array<double, 10> sum{};
+
+  void add(Index a, Index b) {  // cells [a, b)
+    const std::array<double, 10>& hi = row[b];
+    const std::array<double, 10>& lo = row[a];
+    for (std::size_t k = 0; k < 10; ++k) sum[k] += hi[k] - lo[k];
+  }
+  // A pack of cells from u whose bit k in `far` says cell u + k is at d^2 >= r^2 (NaN is not).
+  // A pack in the current state (all far outside a run, none far inside one) changes nothing; in
+  // another, the changes are the bits where a lane differs from the one before.
+  template <unsigned kLanes>
+  void pack(Index u, unsigned far) {
+    if (run < 0 ? far == kLanes : far == 0) return;
+    const unsigned in = ~far & kLanes;
+    const unsigned in_before = ((in << 1) | (run >= 0 ? 1u : 0u)) & kLanes;  // lane k - 1, or the state
+    const unsigned ends = far & in_before;
+    for (unsigned changes = ends | (in & ~in_before); changes != 0; changes &= changes - 1) {
+      const int k = __builtin_ctz(changes);
+      if ((ends >> k) & 1u) {
+        add(run, u + k);
+        run = -1;
+      } else {
+        run = u + k;
+      }
+    }
+  }
+};
+
+// Cells [u, end) of a row, a pack at a time (end - u a multiple of the pack size).
+template <class Scalar>
+inline void scan_packs(const Scalar* xs, const Scalar* ys, const Scalar* zs, Index u, Index end, Scalar q0,
+                       Scalar q1, Scalar q2, Scalar r2, RowRuns& runs) {
+  using P = Pack<Scalar>;
+  for (; u < end; u += P::size) {
+    const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
+    runs.pack<P::lanes>(u, P::bits(far));
+  }
+}
+
+#if SURFGRASP_GRID_X86
+// The same in packs of eight floats (AVX), while eight cells remain; returns the first cell not
+// scanned. The squared distances are the scalar expression's, so the runs are the same.
+__attribute__((target("avx"))) inline Index scan_packs_avx(const float* xs, const float* ys, const float* zs,
+                                                           Index u, Index end, float q0, float q1, float q2,
+                                                           float r2, RowRuns& runs) {
+  typedef float V __attribute__((vector_size(32)));
+  for (; u + 8 <= end; u += 8) {
+    V x, y, z;
+    std::memcpy(&x, xs + u, sizeof x);
+    std::memcpy(&y, ys + u, sizeof y);
+    std::memcpy(&z, zs + u, sizeof z);
+    const V dx = q0 - x, dy = q1 - y, dz = q2 - z;
+    const V d = dx * dx + dy * dy + dz * dz;
+    const unsigned far = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ)));
+    runs.pack<0xffu>(u, far);
+  }
+  return u;
+}
+#endif
+
+// Whether GridIndex scans float cells eight at a time: the CPU has AVX, and no test asked for the
+// four-lane scan (grid_wide_scans = false: a switch for tests and benchmarks, read by build()).
+inline bool grid_wide_scans = true;
+inline bool grid_avx() {
+#if SURFGRASP_GRID_X86
+  return grid_wide_scans && __builtin_cpu_supports("avx");
+#else
+  return false;
+#endif
+}
 }  // namespace detail
 
 /// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
@@ -194,6 +271,7 @@ class GridIndex {
   GridProjection proj_{};
   Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
   Index source_size_ = 0;
+  bool avx_ = false;  // scan float cells eight at a time (detail::grid_avx(), when built)
 };
 
 /// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
@@ -358,6 +436,7 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
     }
   }
   source_size_ = static_cast<Index>(pixels.size());
+  avx_ = detail::grid_avx();
   return Status::ok;
 }
 
@@ -418,15 +497,9 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
   const Scalar r2 = radius * radius;
   const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
   const std::size_t stride = static_cast<std::size_t>(bw_) + 1;
-  std::array<double, 10> sum{};
-  const auto add_run = [&sum](const std::array<double, 10>* row, Index a, Index b) {  // cells [a, b)
-    const std::array<double, 10>& hi = row[b];
-    const std::array<double, 10>& lo = row[a];
-    for (std::size_t k = 0; k < 10; ++k) sum[k] += hi[k] - lo[k];
-  };
-  using P = detail::Pack<Scalar>;
-  static_assert(4 % P::size == 0, "the box's width is a multiple of 4");
-  constexpr unsigned kLanes = (1u << P::size) - 1;
+  constexpr int kPack = detail::Pack<Scalar>::size;
+  static_assert(4 % kPack == 0, "the box's width is a multiple of 4");
+  detail::RowRuns runs;
   // The rows' column ranges a chunk at a time, ahead of the scans: their square roots then overlap
   // instead of each stalling its row.
   constexpr Index kChunk = 64;
@@ -435,41 +508,27 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
     const Index v1 = std::min(w.row_hi, v0 + kChunk - 1);
     for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
     for (Index v = v0; v <= v1; ++v) {
-      // Whole packs: the cells added outside the ellipse are NaN or farther than the radius.
+      // Whole packs of four: the cells added outside the ellipse are NaN or farther than the radius.
       if (lo_of[v - v0] > hi_of[v - v0]) continue;
-      const Index lo = lo_of[v - v0] / P::size * P::size, hi = hi_of[v - v0];
-      const std::array<double, 10>* row = prefix_.data() + static_cast<std::size_t>(v) * stride;
+      Index u = lo_of[v - v0] / 4 * 4;
+      const Index end = (hi_of[v - v0] | 3) + 1;
       const std::size_t c0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
       const Scalar* xs = x_.data() + c0;
       const Scalar* ys = y_.data() + c0;
       const Scalar* zs = z_.data() + c0;
-      // Runs of cells not farther than the radius. A cell outside the subset (NaN) has nothing in
-      // the prefix sums, so it may sit inside a run: only a point at d^2 >= r^2 ends one. A pack
-      // of cells in the current state (all far outside a run, none far inside one) changes
-      // nothing; in another, the changes are the bits where a lane differs from the one before.
-      Index run = -1;
-      for (Index u = lo; u <= hi; u += P::size) {
-        const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
-        if (run < 0 ? P::all(far) : P::none(far)) continue;
-        const unsigned f = P::bits(far), in = ~f & kLanes;
-        const unsigned in_before = ((in << 1) | (run >= 0 ? 1u : 0u)) & kLanes;  // lane k - 1, or the state
-        const unsigned ends = f & in_before;
-        for (unsigned changes = ends | (in & ~in_before); changes != 0; changes &= changes - 1) {
-          const int k = __builtin_ctz(changes);
-          if ((ends >> k) & 1u) {
-            add_run(row, run, u + k);
-            run = -1;
-          } else {
-            run = u + k;
-          }
-        }
-      }
-      if (run >= 0) add_run(row, run, (hi | (P::size - 1)) + 1);
+      runs.row = prefix_.data() + static_cast<std::size_t>(v) * stride;
+      runs.run = -1;
+#if SURFGRASP_GRID_X86
+      if constexpr (std::is_same<Scalar, float>::value)
+        if (avx_) u = detail::scan_packs_avx(xs, ys, zs, u, end, q0, q1, q2, r2, runs);
+#endif
+      detail::scan_packs(xs, ys, zs, u, end, q0, q1, q2, r2, runs);
+      if (runs.run >= 0) runs.add(runs.run, end);
     }
   }
-  out.n = static_cast<Index>(sum[0]);
-  std::copy(sum.begin() + 1, sum.begin() + 4, out.s.begin());
-  std::copy(sum.begin() + 4, sum.end(), out.ss.begin());
+  out.n = static_cast<Index>(runs.sum[0]);
+  std::copy(runs.sum.begin() + 1, runs.sum.begin() + 4, out.s.begin());
+  std::copy(runs.sum.begin() + 4, runs.sum.end(), out.ss.begin());
 }
 
 namespace detail {
