@@ -215,19 +215,24 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   const auto pack = [](std::int32_t cu, std::int32_t cv) {
     return (std::uint64_t(std::uint32_t(cu)) << 32) | std::uint64_t(std::uint32_t(cv));
   };
-  const auto cell_key = [&p, &pack](double u, double v) {
-    const auto cell = [&p](double x) { return static_cast<std::int32_t>(std::clamp(std::floor(x / p.extent_cell), -1e9, 1e9)); };
-    return pack(cell(u), cell(v));
+  // floor(x / cell) clamped to +-1e9, inline: without -msse4.1, std::floor is a library call.
+  const auto cell = [&p](double u) {
+    const double x = std::clamp(u / p.extent_cell, -1e9, 1e9);
+    const auto t = static_cast<std::int32_t>(x);              // toward zero
+    return double(t) > x ? t - 1 : t;
   };
+  // The inliers in the plane's coordinates (e1, e2), once: the cells, the patch and its rows use them.
+  std::vector<Eigen::Vector2d>& uv = ws.uv;
+  uv.resize(out.inliers.size());
   std::vector<std::uint64_t>& keys = ws.keys;
   keys.resize(out.inliers.size());
   std::int32_t u_lo = std::numeric_limits<std::int32_t>::max(), u_hi = std::numeric_limits<std::int32_t>::min();
   std::int32_t v_lo = u_lo, v_hi = u_hi;
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
-    keys[k] = cell_key(q.dot(e1), q.dot(e2));
-    const auto cu = static_cast<std::int32_t>(std::uint32_t(keys[k] >> 32));
-    const auto cv = static_cast<std::int32_t>(std::uint32_t(keys[k] & 0xffffffffULL));
+    uv[k] = Eigen::Vector2d(q.dot(e1), q.dot(e2));
+    const std::int32_t cu = cell(uv[k].x()), cv = cell(uv[k].y());
+    keys[k] = pack(cu, cv);
     u_lo = std::min(u_lo, cu), u_hi = std::max(u_hi, cu);
     v_lo = std::min(v_lo, cv), v_hi = std::max(v_hi, cv);
   }
@@ -312,10 +317,12 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   patch.clear();
   patch.reserve(static_cast<std::size_t>(count[static_cast<std::size_t>(main_patch)]));
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t kept = 0;  // the patch's coordinates move to the front of uv
   for (std::size_t k = 0; k < out.inliers.size(); ++k) {
     if (of_inlier[k] != main_patch) continue;
     patch.push_back(out.inliers[k]);
-    const double y = points.col(out.inliers[k]).template cast<double>().dot(e2);
+    uv[kept++] = uv[k];
+    const double y = uv[k].y();
     lo = std::min(lo, y);
     hi = std::max(hi, y);
   }
@@ -326,9 +333,8 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& rows = ws.rows;
   rows.assign(n_rows, {Eigen::Vector2d(inf, 0.0), Eigen::Vector2d(-inf, 0.0)});  // leftmost, rightmost
-  for (const Index i : patch) {
-    const Eigen::Vector3d q = points.col(i).template cast<double>();
-    const Eigen::Vector2d f2(q.dot(e1), q.dot(e2));
+  for (std::size_t k = 0; k < kept; ++k) {
+    const Eigen::Vector2d& f2 = uv[k];
     const std::size_t r = std::min(n_rows - 1, static_cast<std::size_t>((f2.y() - lo) / row_height));
     if (f2.x() < rows[r].first.x()) rows[r].first = f2;
     if (f2.x() > rows[r].second.x()) rows[r].second = f2;

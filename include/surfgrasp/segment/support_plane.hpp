@@ -62,7 +62,7 @@ struct SupportPlaneWorkspace {
   std::vector<std::ptrdiff_t> stack;
   std::vector<Index> count;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
-  std::vector<Eigen::Vector2d> flat, hull;
+  std::vector<Eigen::Vector2d> flat, hull, uv;
   std::vector<Eigen::Vector3d> local;  ///< the scoring subset, relative to its first point
 };
 
