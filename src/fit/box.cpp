@@ -14,8 +14,9 @@ namespace surfgrasp {
 
 namespace fit_detail {
 
-double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
-  const double c = std::cos(p[0]), s = std::sin(p[0]);
+namespace {
+// box_residual with c = cos(yaw), s = sin(yaw) given: a pass over the points takes them once.
+inline double box_residual_cs(const double* p, double c, double s, double u, double v, double z, double* J, int* face) {
   const double x = u * c + v * s, y = -u * s + v * c;
   const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
   const int k = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
@@ -27,6 +28,11 @@ double box_residual(const double* p, double u, double v, double z, double* J, in
   }
   if (face) *face = k;
   return r[static_cast<std::size_t>(k)];
+}
+}  // namespace
+
+double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
+  return box_residual_cs(p, std::cos(p[0]), std::sin(p[0]), u, v, z, J, face);
 }
 
 }  // namespace fit_detail
@@ -304,7 +310,7 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
                                                     Eigen::Vector2d(-s, c), Eigen::Vector2d(s, -c)};
     for (std::size_t k = 0; k < m; ++k) {
       int face = 0;
-      const double r = fit_detail::box_residual(b.p.data(), U[k], V[k], Z[k], nullptr, &face);
+      const double r = fit_detail::box_residual_cs(b.p.data(), c, s, U[k], V[k], Z[k], nullptr, &face);
       if (std::abs(r) >= prm.threshold) continue;
       inl.push_back(static_cast<Index>(k));
       if (face == 4) {
@@ -329,10 +335,17 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     }
     frozen[4] = top < prm.min_face_points;
   };
+  // The yaw's cosine and sine once per model, not per point (an LM pass evaluates one model).
+  double yaw_of_cs = std::numeric_limits<double>::quiet_NaN(), cos_yaw = 1.0, sin_yaw = 0.0;
   const auto residual = [&](const BoxParams& bp, Index k, double* J) {
     const auto kk = static_cast<std::size_t>(k);
+    if (!(bp.p(0) == yaw_of_cs)) {
+      yaw_of_cs = bp.p(0);
+      cos_yaw = std::cos(yaw_of_cs);
+      sin_yaw = std::sin(yaw_of_cs);
+    }
     int face = 0;
-    const double r = fit_detail::box_residual(bp.p.data(), U[kk], V[kk], Z[kk], J, &face);
+    const double r = fit_detail::box_residual_cs(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J, &face);
     for (int j = 0; j < 5; ++j)
       if (frozen[static_cast<std::size_t>(j)]) J[j + 1] = 0.0;
     if (frozen[static_cast<std::size_t>(face)]) J[0] = 0.0;
