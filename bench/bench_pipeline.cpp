@@ -59,8 +59,9 @@ const Frame& frame(int which) {
 
 const char* kNames[] = {"mug", "milk", "sim1", "sim2", "sim3"};
 
-void BM_pipeline_frame(benchmark::State& state) {
-  const int which = static_cast<int>(state.range(0));
+// One frame, again and again: `threads` for the features, the normals on the grid or not, and at
+// `stride` there (SceneParams::grid_normal_stride).
+void run_frame(benchmark::State& state, int which, int threads, bool grid, Index stride) {
   const Frame& f = frame(which);
   if (!f.ok) {
     state.SkipWithError("frame not available (../shared/data?)");
@@ -68,8 +69,9 @@ void BM_pipeline_frame(benchmark::State& state) {
   }
   state.SetLabel(kNames[which]);
   PipelineParams params;
-  params.scene.execution = Execution::parallel(static_cast<int>(state.range(1)));
-  params.scene.grid_normals = state.range(2) != 0;
+  params.scene.execution = Execution::parallel(threads);
+  params.scene.grid_normals = grid;
+  params.scene.grid_normal_stride = stride;
   Pipeline<float> p(jaco2_arm(), params);
   (void)p.process(make_point_span(f.points), f.width, f.height);  // the first frame sizes everything
   SceneTiming sum;
@@ -101,11 +103,26 @@ void BM_pipeline_frame(benchmark::State& state) {
   getrusage(RUSAGE_SELF, &u);
   state.counters["peak_rss_MB"] = static_cast<double>(u.ru_maxrss) / 1024.0;
 }
+
+void BM_pipeline_frame(benchmark::State& state) {
+  run_frame(state, static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), state.range(2) != 0, 1);
+}
+
+// The grid's normals at a stride (an approximation, docs/features.md), serial.
+void BM_pipeline_frame_strided(benchmark::State& state) {
+  run_frame(state, static_cast<int>(state.range(0)), 1, true, static_cast<Index>(state.range(1)));
+}
 // Args: the frame; the features' threads (1: serial, as issue 7's targets are stated; 2: the
 // opt-in parallelism on this 2-core machine); the normals on the image grid (1, the default) or
 // from a kd-tree (0). Wall time.
 BENCHMARK(BM_pipeline_frame)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {1, 2}, {1, 0}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+// Args: the frame; the stride.
+BENCHMARK(BM_pipeline_frame_strided)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {2, 3}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);

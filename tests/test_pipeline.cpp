@@ -302,3 +302,40 @@ TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
     }
   }
 }
+
+TEST_CASE("pipeline: the grid's normals at a stride of 2, the same classes; no allocation", "[pipeline][alloc]") {
+  // The approximation keeps every cluster and, on these frames, every class; the poses move by
+  // at most a few millimetres. Its frames allocate nothing in steady state either.
+  std::vector<SimFrame> frames{sim_frame(1), sim_frame(2), sim_frame(3)};
+  PipelineParams strided;
+  strided.scene.grid_normal_stride = 2;
+  Pipeline<float> exact(jaco2_arm()), fast(jaco2_arm(), strided);
+  for (const SimFrame& f : frames) {
+    REQUIRE(exact.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    REQUIRE(fast.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    CHECK(fast.scene().normals_on_grid);
+    REQUIRE(exact.scene().objects.size() == fast.scene().objects.size());
+    REQUIRE_FALSE(exact.scene().objects.empty());
+    for (std::size_t k = 0; k < exact.scene().objects.size(); ++k) {
+      const SceneObject &x = exact.scene().objects[k], &y = fast.scene().objects[k];
+      CHECK(x.indices == y.indices);
+      CHECK(x.cls == y.cls);
+      CHECK((x.pose.center - y.pose.center).norm() < 0.003);
+    }
+  }
+  for (const SimFrame& f : frames) {
+    std::size_t count = 0;
+    {
+      test::AllocGuard guard;
+      const Status s = fast.process(make_point_span(f.points), f.width, f.height);
+      count = guard.count();
+      REQUIRE(s == Status::ok);
+    }
+    CHECK(count == 0);
+  }
+  // Stride 0 is refused.
+  PipelineParams bad;
+  bad.scene.grid_normal_stride = 0;
+  Pipeline<float> refused(jaco2_arm(), bad);
+  CHECK(refused.process(make_point_span(frames[0].points), frames[0].width, frames[0].height) == Status::invalid_argument);
+}

@@ -94,6 +94,7 @@ struct SceneOptions {
   double tolerance = 0.02;           ///< cluster tolerance (m)
   std::string clusters = "grid";     ///< grid | kdtree (organized clouds; unorganized ones use the kd-tree)
   int grid_window = 2;
+  int normal_stride = 1;
 };
 
 /// Options of `surfgrasp fit`.

@@ -119,6 +119,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"grid", "kdtree"}));
   scene->add_option("--grid-window", so.grid_window, "grid clusters: neighbours up to this many pixels away (default 2)")
       ->check(CLI::Range(1, 32));
+  scene->add_option("--normal-stride", so.normal_stride,
+                    "normals on the grid: every Nth pixel's neighbourhood only, the others take the nearest one's "
+                    "(faster, approximate; default 1: exact)")
+      ->check(CLI::Range(1, 8));
 
   IntentOptions io_;
   auto* intent = app.add_subcommand("intent", "shared control: which grasp the operator is heading for, per pose");

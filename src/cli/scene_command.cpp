@@ -84,6 +84,7 @@ SceneRun compute_scene(const SceneOptions& o) {
   prm.cluster_tolerance = o.tolerance;
   prm.use_grid = o.clusters == "grid";
   prm.grid_window = o.grid_window;
+  prm.grid_normal_stride = o.normal_stride;
   MlpModel model;
   if (!o.model.empty()) {
     if (const ModelResult m = load_model(o.model, model); !m) throw CommandError{m.message};

@@ -229,7 +229,8 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   out.normals_on_grid = false;
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
-      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0)) {
+      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0) ||
+      prm.grid_normal_stride < 1) {
     reset(out, ws.spare_objects, Status::invalid_argument);  // as the value-returning form gave
     return;
   }
@@ -294,6 +295,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   ClusterDescriber<Scalar>& describer = ws.describer;
   describer.set_tree_params(tree_params);
   describer.set_execution(prm.execution);
+  describer.set_grid_stride(prm.grid_normal_stride);
   std::vector<Vector3<Scalar>>& local = ws.local;
   const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
   detail::resize_recycling(out.objects, clusters.clusters.size(), ws.spare_objects);

@@ -252,6 +252,13 @@ with tempfile.TemporaryDirectory() as tmp:
         check(rc != 0 and "--camera-pose" in err, "scene: a zero quaternion")
         rc, out, err = run("scene", struth[0]["file"], "--camera-pose", "0,0,1")
         check(rc != 0 and "--camera-pose" in err, "scene: a short camera pose")
+        # The strided normals: the same objects and classes on this frame; a stride of 0 refused.
+        rc, out, err = run("scene", struth[0]["file"])
+        rc2, out2, err2 = run("scene", struth[0]["file"], "--normal-stride", "2")
+        check(rc == 0 and rc2 == 0 and [o["class"] for o in json.loads(out)["objects"]] ==
+              [o["class"] for o in json.loads(out2)["objects"]], f"scene --normal-stride 2 ({err2})")
+        rc, out, err = run("scene", struth[0]["file"], "--normal-stride", "0")
+        check(rc != 0 and "--normal-stride" in err, "scene: a stride of 0")
     # intent: a trajectory that heads for the selected grasp ends on it, one line per row.
     if struth:
         rc, out, err = run("scene", struth[0]["file"])

@@ -341,3 +341,82 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
   CHECK(mismatched == 0);
   CHECK(miscounted == 0);
 }
+
+// At a stride, a point's normal is its anchor's exact one (turned towards the viewpoint from the
+// point itself) and its curvature the anchor's; a point without an anchor keeps its own. Threads
+// change nothing. The approximation stays close: the median angle to the exact normals is small.
+TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on threads", "[image_grid]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  const GridFrame<S> f = sim_objects<S>(3);
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  const Matrix3X<S> pts = subset(f);
+  GridIndex<S> grid;
+  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  NormalParams<S> np;  // viewpoint: the camera
+  const Normals<S> exact = estimate_normals(make_point_span(pts), GridRadiusSearch<S>{grid, S(0.02)}, np);
+  REQUIRE(exact.result == Status::ok);
+  for (const Index stride : {Index(2), Index(3)}) {
+    INFO("stride " << stride);
+    GridRadiusSearch<S> src{grid, S(0.02)};
+    src.stride = stride;
+    const Normals<S> a = estimate_normals(make_point_span(pts), src, np);
+    REQUIRE(a.result == Status::ok);
+    Index anchored = 0, own = 0, wrong = 0, differ = 0;
+    std::vector<double> angle;
+    for (Index i = 0; i < pts.cols(); ++i) {
+      std::array<Index, 2> px;
+      const Index k = grid.anchor(i, stride, px);
+      const auto st = static_cast<std::size_t>(i), sk = static_cast<std::size_t>(k);
+      if (!is_finite_point(pts.col(i))) continue;
+      if (k == i) {
+        ++own;
+        if (a.status[st] != exact.status[st] || (exact.status[st] == PointStatus::ok && a.normals.col(i) != exact.normals.col(i)))
+          ++wrong;
+        continue;
+      }
+      ++anchored;
+      CHECK(px[0] % stride == 0);
+      CHECK(px[1] % stride == 0);
+      if (a.status[st] != exact.status[sk]) {
+        ++wrong;
+        continue;
+      }
+      if (exact.status[sk] != PointStatus::ok) continue;
+      const Vector3<S> n = exact.normals.col(k);
+      const Vector3<S> to_view = np.viewpoint - pts.col(i);
+      const Vector3<S> expected = to_view.dot(n) < S(0) ? Vector3<S>(-n) : n;
+      if (a.normals.col(i) != expected || a.curvature(i) != exact.curvature(k)) ++wrong;
+      if (a.normals.col(i) != exact.normals.col(i)) ++differ;
+      angle.push_back(std::acos(std::min(1.0, std::abs(double(exact.normals.col(i).dot(a.normals.col(i)))))));
+    }
+    CHECK(wrong == 0);
+    CHECK(anchored > pts.cols() / 2);
+    CHECK(own > 0);  // the objects' edges: anchor pixels off the subset
+    CHECK(differ > anchored / 2);  // an approximation, not the exact normals again
+    REQUIRE_FALSE(angle.empty());
+    std::nth_element(angle.begin(), angle.begin() + static_cast<std::ptrdiff_t>(angle.size() / 2), angle.end());
+    CHECK(angle[angle.size() / 2] < 0.1);  // 5.7 degrees: about 3 here, for points between anchors
+    // Two threads: the same normals, bit for bit.
+    Matrix3X<S> tn(3, pts.cols());
+    VectorX<S> tc(pts.cols());
+    std::vector<PointStatus> ts(static_cast<std::size_t>(pts.cols()));
+    const BatchResult t = estimate_normals(make_point_span(pts), src, np, make_mutable_point_span(tn),
+                                           Eigen::Ref<VectorX<S>>(tc), Span<PointStatus>(ts), Execution::parallel(2));
+    REQUIRE(t.status == Status::ok);
+    CHECK(t.valid == a.valid);
+    Index mismatched = 0;
+    for (Index i = 0; i < pts.cols(); ++i)
+      if (a.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+          (tn.col(i) != a.normals.col(i) || tc(i) != a.curvature(i)))
+        ++mismatched;
+    CHECK(mismatched == 0);
+  }
+  // Stride 1 is the exact estimate; stride 0 is refused.
+  GridRadiusSearch<S> one{grid, S(0.02)};
+  one.stride = 1;
+  const Normals<S> e1 = estimate_normals(make_point_span(pts), one, np);
+  CHECK(e1.normals.isApprox(exact.normals, S(0)));
+  GridRadiusSearch<S> zero{grid, S(0.02)};
+  zero.stride = 0;
+  CHECK(estimate_normals(make_point_span(pts), zero, np).result == Status::invalid_argument);
+}

@@ -237,6 +237,31 @@ class GridIndex {
   /// The point the moments are taken about: the subset's mean.
   const Eigen::Vector3d& origin() const { return origin_; }
 
+  /// The anchor of subset point k at stride s >= 1: the subset point at the pixel nearest k's
+  /// among those whose column and row (in the image) are multiples of s, rounding halves up:
+  /// (u + s/2) / s * s. k itself when that pixel is outside the subset or not finite, or when k
+  /// is not finite. `pixel` gets the anchor pixel's image column and row (k's own when k is its
+  /// own anchor for want of one).
+  Index anchor(Index k, Index stride, std::array<Index, 2>& pixel) const {
+    const Index c = k >= 0 && k < source_size_ ? cell_of_[static_cast<std::size_t>(k)] : -1;
+    if (c < 0) {
+      pixel = {-1, -1};
+      return k;
+    }
+    const Index u = u0_ + c % bw_, v = v0_ + c / bw_;
+    pixel = {u, v};
+    if (stride <= 1) return k;
+    const Index au = (u + stride / 2) / stride * stride - u0_, av = (v + stride / 2) / stride * stride - v0_;
+    if (au < 0 || av < 0 || au >= bw_ || av >= bh_) return k;  // the pixel is outside the box
+    const Index a = local_[static_cast<std::size_t>(av) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(au)];
+    if (a < 0 || cell_of_[static_cast<std::size_t>(a)] < 0) return k;
+    pixel = {u0_ + au, v0_ + av};
+    return a;
+  }
+  /// The box's first column and its width, in pixels.
+  Index box_u0() const { return u0_; }
+  Index box_width() const { return bw_; }
+
  private:
   struct Window {  // the box's rows, and the ellipse that bounds each row's columns
     bool bounded = false;
@@ -263,6 +288,7 @@ class GridIndex {
   std::vector<Scalar> x_, y_, z_;
   std::vector<Index> local_;   // box cell -> subset index, -1 outside
   std::vector<Index> order_;   // finite subset points in raster order
+  std::vector<Index> cell_of_; // subset index -> box cell, -1 for a point that is not finite
   // Per row, prefix sums of the point count, (p - origin_) and its outer products' six entries
   // (bw_ + 1 per row): a run of cells within the radius costs one subtraction, not one sum per
   // cell.
@@ -282,6 +308,15 @@ struct GridRadiusSearch {
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
   std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
+  /// Normals only (estimate_normals), an approximation for frame rate: with stride s > 1, the
+  /// neighbourhoods are those of the anchors, the subset's points on every s-th pixel of every
+  /// s-th row of the image (see GridIndex::anchor). Each point takes its anchor's covariance (so
+  /// its anchor's normal and curvature), turned towards the viewpoint from its own position; s^2
+  /// fewer neighbourhoods. 1: every point's own, exact. docs/features.md measures the difference.
+  Index stride = 1;
+  /// The anchors' moments of the current image row, kept by the first thread's cursor: with it,
+  /// a strided estimate allocates nothing once it has grown (as `scratch`).
+  std::vector<GridMoments>* moment_scratch = nullptr;
   const GridIndex<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
 };
 
@@ -398,6 +433,7 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
   y_.assign(cells, constants::nan<Scalar>);
   z_.assign(cells, constants::nan<Scalar>);
   local_.assign(cells, Index(-1));
+  cell_of_.assign(pixels.size(), Index(-1));
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const Index px = pixels[k];
     const std::size_t c =
@@ -410,6 +446,7 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
     const auto p = frame.col(px);
     if (!is_finite_point(p)) continue;  // stays NaN: never within any radius
     x_[c] = p.x(), y_[c] = p.y(), z_[c] = p.z();
+    cell_of_[k] = static_cast<Index>(c);
   }
   origin_.setZero();
   for (std::size_t c = 0; c < cells; ++c)
@@ -535,8 +572,42 @@ namespace detail {
 
 template <class Scalar>
 class NeighborCursor<GridRadiusSearch<Scalar>> : public RadiusCursor<GridRadiusSearch<Scalar>, Scalar> {
+  using Base = RadiusCursor<GridRadiusSearch<Scalar>, Scalar>;
+
  public:
-  using RadiusCursor<GridRadiusSearch<Scalar>, Scalar>::RadiusCursor;
+  explicit NeighborCursor(const GridRadiusSearch<Scalar>& s, bool use_scratch = true)
+      : Base(s, use_scratch), row_(s.moment_scratch && use_scratch ? *s.moment_scratch : own_row_) {}
+  bool valid_for(Index n) const { return Base::valid_for(n) && this->source().stride >= 1; }
+
+  /// The moments of the neighbourhood of subset point i's anchor (i's own at stride 1) into m,
+  /// and the anchor. Points are visited in raster order, so the rows sharing an anchor row come
+  /// one after another: the anchors' moments are kept for the current anchor row.
+  Index anchor_moments(PointSpan<Scalar> points, Index i, GridMoments& m) {
+    const GridRadiusSearch<Scalar>& s = this->source();
+    if (s.stride <= 1) {
+      s.grid.moments(points.col(i), s.radius, m);
+      return i;
+    }
+    std::array<Index, 2> px;
+    const Index a = s.grid.anchor(i, s.stride, px);
+    if (a == i && (px[0] % s.stride != 0 || px[1] % s.stride != 0)) {  // no anchor: its own
+      s.grid.moments(points.col(i), s.radius, m);
+      return i;
+    }
+    if (px[1] != row_key_) {
+      row_key_ = px[1];
+      row_.assign(static_cast<std::size_t>(s.grid.box_width() / s.stride + 2), GridMoments{-1});
+    }
+    GridMoments& slot = row_[static_cast<std::size_t>(px[0] / s.stride - s.grid.box_u0() / s.stride)];
+    if (slot.n < 0) s.grid.moments(points.col(a), s.radius, slot);
+    m = slot;
+    return a;
+  }
+
+ private:
+  std::vector<GridMoments> own_row_;
+  std::vector<GridMoments>& row_;
+  Index row_key_ = -1;
 };
 
 template <class S>

@@ -90,6 +90,9 @@ class ClusterDescriber {
   void set_tree_params(const KdTreeParams& tree) { tree_params_ = tree; }
   /// How the normals are computed: serial by default, threads give identical results.
   void set_execution(const Execution& exec) { exec_ = exec; }
+  /// Over the image grid, the normals' stride (GridRadiusSearch::stride): 1, exact, by default.
+  void set_grid_stride(Index stride) { grid_stride_ = stride; }
+  Index grid_stride() const { return grid_stride_; }
   const Execution& execution() const { return exec_; }
 
  private:
@@ -129,6 +132,8 @@ class ClusterDescriber {
     if (grid != nullptr) {
       GridRadiusSearch<Scalar> src{*grid, radius};
       src.scratch = &list_;
+      src.stride = grid_stride_;
+      src.moment_scratch = &anchor_row_;
       r = estimate_normals(points, src, np, nrm, curv, Span<PointStatus>(status_), exec_);
     } else {
       RadiusSearch<Scalar> src{tree_, radius};
@@ -140,6 +145,8 @@ class ClusterDescriber {
 
   KdTreeParams tree_params_;
   Execution exec_{};
+  Index grid_stride_ = 1;
+  std::vector<GridMoments> anchor_row_;
   KdTree<Scalar> tree_;
   std::vector<Vector3<Scalar>> normals_;
   std::vector<Scalar> curvature_;

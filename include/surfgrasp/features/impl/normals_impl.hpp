@@ -78,7 +78,8 @@ PointStatus normal_from(NeighborCursor<Source>& cur, PointSpan<Scalar> points, I
 // moments about the cluster's mean from per-row prefix sums, and cov = ss/N - m m^T. The
 // neighbourhood is the one RadiusSearch finds; only the form of the sums differs (~1e-12
 // relative, docs/features.md). A neighbourhood over the cap takes the list's way (its `cap`
-// nearest), as RadiusSearch does.
+// nearest), as RadiusSearch does. With a stride, the neighbourhood is the point's anchor's
+// (GridRadiusSearch::stride), the orientation the point's own.
 template <class Scalar>
 PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan<Scalar> points, Index i,
                         const Vector3<Scalar>& at, const NormalParams<Scalar>& params, Vector3<Scalar>& normal,
@@ -88,8 +89,8 @@ PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan
   if (!is_finite_point(at)) return PointStatus::invalid_point;
   const GridRadiusSearch<Scalar>& src = cur.source();
   GridMoments m;
-  src.grid.moments(at, src.radius, m);
-  if (m.n > src.cap) return normal_at(points, cur.get(i, at), at, params, normal, curvature);
+  const Index a = cur.anchor_moments(points, i, m);
+  if (m.n > src.cap) return normal_at(points, cur.get(a, points.col(a)), at, params, normal, curvature);
   if (m.n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
   const Eigen::Matrix3d cov = m.covariance();
   const Index n = m.n;
