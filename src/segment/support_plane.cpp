@@ -74,16 +74,31 @@ fit_detail::PlaneSums subset_sums(const std::vector<Eigen::Vector3d>& local, con
   return out;
 }
 
-bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
-  if (hull.size() < 3) return false;
-  for (std::size_t i = 0, j = hull.size() - 1; i < hull.size(); j = i++) {
-    const Eigen::Vector2d e = hull[i] - hull[j];
-    const Eigen::Vector2d w = q - hull[j];
-    if (e.x() * w.y() - e.y() * w.x() < 0.0) return false;
-  }
-  return true;
-}
+// A convex polygon (counter-clockwise) as its edges j -> i: the start (x, y) and the direction
+// (dx, dy) = hull[i] - hull[j], one array each, so that the test of a point runs over all edges
+// without a branch (vectorized), with the cross products of the edge-by-edge test.
+struct ConvexEdges {
+  std::vector<double>& x;
+  std::vector<double>& y;
+  std::vector<double>& dx;
+  std::vector<double>& dy;
 
+  void set(const std::vector<Eigen::Vector2d>& hull) {
+    const std::size_t n = hull.size() < 3 ? 0 : hull.size();
+    x.resize(n), y.resize(n), dx.resize(n), dy.resize(n);
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+      const Eigen::Vector2d e = hull[i] - hull[j];
+      x[i] = hull[j].x(), y[i] = hull[j].y(), dx[i] = e.x(), dy[i] = e.y();
+    }
+  }
+  // Inside or on the boundary: no edge has the point on its right. False for fewer than 3.
+  bool inside(double qx, double qy) const {
+    if (x.empty()) return false;
+    bool right = false;
+    for (std::size_t k = 0; k < x.size(); ++k) right |= dx[k] * (qy - y[k]) - dy[k] * (qx - x[k]) < 0.0;
+    return !right;
+  }
+};
 }  // namespace
 
 template <class Scalar>
@@ -349,12 +364,13 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     flat.push_back(r.second);
   }
   geometry_internal::convex_hull(flat, ws.hull);
-  const std::vector<Eigen::Vector2d>& hull = ws.hull;
+  ConvexEdges hull{ws.edge_x, ws.edge_y, ws.edge_dx, ws.edge_dy};
+  hull.set(ws.hull);
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;
     const Eigen::Vector3d q = points.col(i).template cast<double>();
     const double h = n.dot(q) + out.plane.d;
-    if (h > p.min_height && h < p.max_height && inside_convex(hull, Eigen::Vector2d(q.dot(e1), q.dot(e2))))
+    if (h > p.min_height && h < p.max_height && hull.inside(q.dot(e1), q.dot(e2)))
       out.above.push_back(i);
   }
 }
