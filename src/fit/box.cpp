@@ -339,7 +339,7 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
   double yaw_of_cs = std::numeric_limits<double>::quiet_NaN(), cos_yaw = 1.0, sin_yaw = 0.0;
   const auto residual = [&](const BoxParams& bp, Index k, double* J) {
     const auto kk = static_cast<std::size_t>(k);
-    if (!(bp.p(0) == yaw_of_cs)) {
+    if (!(bp.p(0) == yaw_of_cs) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs)) {  // -0 too
       yaw_of_cs = bp.p(0);
       cos_yaw = std::cos(yaw_of_cs);
       sin_yaw = std::sin(yaw_of_cs);

@@ -321,7 +321,7 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
   REQUIRE(built == Status::ok);
   GridIndex<float> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
-  INFO("AVX scan " << wide);
+  if (!wide) WARN("this CPU or build has no AVX scan: both indexes scan four lanes");
   std::vector<Neighbor<float>> out(8192);
   Index mismatched = 0, miscounted = 0, checked = 0;
   for (std::size_t k = 0; k < f.pixels.size(); k += 3) {
@@ -361,7 +361,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
     src.stride = stride;
     const Normals<S> a = estimate_normals(make_point_span(pts), src, np);
     REQUIRE(a.result == Status::ok);
-    Index anchored = 0, own = 0, wrong = 0, differ = 0;
+    Index anchored = 0, own = 0, unanchored = 0, wrong = 0, differ = 0;
     std::vector<double> angle;
     for (Index i = 0; i < pts.cols(); ++i) {
       std::array<Index, 2> px;
@@ -370,6 +370,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
       if (!is_finite_point(pts.col(i))) continue;
       if (k == i) {
         ++own;
+        if (px[0] % stride != 0 || px[1] % stride != 0) ++unanchored;
         if (a.status[st] != exact.status[st] || (exact.status[st] == PointStatus::ok && a.normals.col(i) != exact.normals.col(i)))
           ++wrong;
         continue;
@@ -391,7 +392,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
     }
     CHECK(wrong == 0);
     CHECK(anchored > pts.cols() / 2);
-    CHECK(own > 0);  // the objects' edges: anchor pixels off the subset
+    CHECK(unanchored > 0);  // off the lattice, with the anchor pixel off the subset: the objects' edges
     CHECK(differ > anchored / 2);  // an approximation, not the exact normals again
     REQUIRE_FALSE(angle.empty());
     std::nth_element(angle.begin(), angle.begin() + static_cast<std::ptrdiff_t>(angle.size() / 2), angle.end());
@@ -415,7 +416,13 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
   GridRadiusSearch<S> one{grid, S(0.02)};
   one.stride = 1;
   const Normals<S> e1 = estimate_normals(make_point_span(pts), one, np);
-  CHECK(e1.normals.isApprox(exact.normals, S(0)));
+  REQUIRE(e1.status == exact.status);
+  Index unequal = 0;
+  for (Index i = 0; i < pts.cols(); ++i)
+    if (exact.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+        (e1.normals.col(i) != exact.normals.col(i) || e1.curvature(i) != exact.curvature(i)))
+      ++unequal;
+  CHECK(unequal == 0);
   GridRadiusSearch<S> zero{grid, S(0.02)};
   zero.stride = 0;
   CHECK(estimate_normals(make_point_span(pts), zero, np).result == Status::invalid_argument);

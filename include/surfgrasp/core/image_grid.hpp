@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -178,10 +179,10 @@ __attribute__((target("avx"))) inline Index scan_packs_avx(const float* xs, cons
 
 // Whether GridIndex scans float cells eight at a time: the CPU has AVX, and no test asked for the
 // four-lane scan (grid_wide_scans = false: a switch for tests and benchmarks, read by build()).
-inline bool grid_wide_scans = true;
+inline std::atomic<bool> grid_wide_scans{true};
 inline bool grid_avx() {
 #if SURFGRASP_GRID_X86
-  return grid_wide_scans && __builtin_cpu_supports("avx");
+  return grid_wide_scans.load(std::memory_order_relaxed) && __builtin_cpu_supports("avx");
 #else
   return false;
 #endif
@@ -239,9 +240,10 @@ class GridIndex {
 
   /// The anchor of subset point k at stride s >= 1: the subset point at the pixel nearest k's
   /// among those whose column and row (in the image) are multiples of s, rounding halves up:
-  /// (u + s/2) / s * s. k itself when that pixel is outside the subset or not finite, or when k
-  /// is not finite. `pixel` gets the anchor pixel's image column and row (k's own when k is its
-  /// own anchor for want of one).
+  /// (u + s/2) / s * s; that one pixel only. k itself when that pixel is outside the subset or
+  /// its point is not finite (then `pixel` gets k's own pixel), and when k is not finite or not
+  /// a subset index (then `pixel` gets {-1, -1}). Otherwise `pixel` gets the anchor's image
+  /// column and row.
   Index anchor(Index k, Index stride, std::array<Index, 2>& pixel) const {
     const Index c = k >= 0 && k < source_size_ ? cell_of_[static_cast<std::size_t>(k)] : -1;
     if (c < 0) {
@@ -311,11 +313,14 @@ struct GridRadiusSearch {
   /// Normals only (estimate_normals), an approximation for frame rate: with stride s > 1, the
   /// neighbourhoods are those of the anchors, the subset's points on every s-th pixel of every
   /// s-th row of the image (see GridIndex::anchor). Each point takes its anchor's covariance (so
-  /// its anchor's normal and curvature), turned towards the viewpoint from its own position; s^2
-  /// fewer neighbourhoods. 1: every point's own, exact. docs/features.md measures the difference.
+  /// its anchor's normal and curvature), turned towards the viewpoint from its own position; a
+  /// point without an anchor takes its own. About s^2 fewer neighbourhoods, except that one over
+  /// `cap` is listed again for every point it serves. 1: every point's own, exact.
+  /// docs/features.md measures the difference.
   Index stride = 1;
   /// The anchors' moments of the current image row, kept by the first thread's cursor: with it,
-  /// a strided estimate allocates nothing once it has grown (as `scratch`).
+  /// a serial strided estimate allocates nothing once it has grown (as `scratch`; the other
+  /// threads' cursors allocate their own, as they do their lists).
   std::vector<GridMoments>* moment_scratch = nullptr;
   const GridIndex<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
 };
@@ -615,3 +620,5 @@ struct is_neighbor_source<GridRadiusSearch<S>> : std::true_type {};
 
 }  // namespace detail
 }  // namespace surfgrasp
+
+#undef SURFGRASP_GRID_X86

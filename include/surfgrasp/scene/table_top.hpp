@@ -60,8 +60,9 @@ struct SceneParams {
   double grid_max_slack = 1.0;  ///< px; a larger slack only widens the windows, it stays exact
   /// With the grid's normals, their stride (GridRadiusSearch::stride): 1, every point's own
   /// neighbourhood, exact; s > 1, the neighbourhoods of every s-th pixel of every s-th row only,
-  /// each point taking its nearest one's normal: about s^2 fewer, an approximation for frame
-  /// rate that docs/features.md measures against the exact normals.
+  /// each point taking the normal of the nearest such pixel (its own when that pixel is not in
+  /// the cluster): about s^2 fewer, an approximation for frame rate that docs/features.md
+  /// measures against the exact normals.
   Index grid_normal_stride = 1;
 };
 
