@@ -343,9 +343,9 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
 }
 
 // At a stride, a point's normal is its anchor's exact one (turned towards the viewpoint from the
-// point itself) and its curvature the anchor's; a point without an anchor keeps its own. Threads
-// change nothing. The approximation stays close: the median angle to the exact normals is small.
-TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on threads", "[image_grid]", SURFGRASP_SCALARS) {
+// point itself) and its curvature the anchor's; a point without an anchor keeps its own. The
+// approximation stays close: the median angle to the exact normals is small.
+TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_grid]", SURFGRASP_SCALARS) {
   using S = TestType;
   const GridFrame<S> f = sim_objects<S>(3);
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
@@ -397,20 +397,6 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
     REQUIRE_FALSE(angle.empty());
     std::nth_element(angle.begin(), angle.begin() + static_cast<std::ptrdiff_t>(angle.size() / 2), angle.end());
     CHECK(angle[angle.size() / 2] < 0.1);  // 5.7 degrees: about 3 here, for points between anchors
-    // Two threads: the same normals, bit for bit.
-    Matrix3X<S> tn(3, pts.cols());
-    VectorX<S> tc(pts.cols());
-    std::vector<PointStatus> ts(static_cast<std::size_t>(pts.cols()));
-    const BatchResult t = estimate_normals(make_point_span(pts), src, np, make_mutable_point_span(tn),
-                                           Eigen::Ref<VectorX<S>>(tc), Span<PointStatus>(ts), Execution::parallel(2));
-    REQUIRE(t.status == Status::ok);
-    CHECK(t.valid == a.valid);
-    Index mismatched = 0;
-    for (Index i = 0; i < pts.cols(); ++i)
-      if (a.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
-          (tn.col(i) != a.normals.col(i) || tc(i) != a.curvature(i)))
-        ++mismatched;
-    CHECK(mismatched == 0);
   }
   // Stride 1 is the exact estimate; stride 0 is refused.
   GridRadiusSearch<S> one{grid, S(0.02)};
@@ -426,4 +412,36 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals, the same on 
   GridRadiusSearch<S> zero{grid, S(0.02)};
   zero.stride = 0;
   CHECK(estimate_normals(make_point_span(pts), zero, np).result == Status::invalid_argument);
+}
+
+// Threads (each with its own anchor-row cache) give the serial strided normals, bit for bit.
+TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid][threads]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  const GridFrame<S> f = sim_objects<S>(3);
+  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+  const Matrix3X<S> pts = subset(f);
+  GridIndex<S> grid;
+  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  for (const Index stride : {Index(2), Index(3)}) {
+    INFO("stride " << stride);
+    GridRadiusSearch<S> src{grid, S(0.02)};
+    src.stride = stride;
+    const Normals<S> a = estimate_normals(make_point_span(pts), src);
+    REQUIRE(a.result == Status::ok);
+    Matrix3X<S> tn(3, pts.cols());
+    VectorX<S> tc(pts.cols());
+    std::vector<PointStatus> ts(static_cast<std::size_t>(pts.cols()));
+    const BatchResult t = estimate_normals(make_point_span(pts), src, NormalParams<S>{}, make_mutable_point_span(tn),
+                                           Eigen::Ref<VectorX<S>>(tc), Span<PointStatus>(ts), Execution::parallel(2));
+    REQUIRE(t.status == Status::ok);
+    CHECK(t.valid == a.valid);
+    CHECK(t.valid > pts.cols() / 2);
+    Index mismatched = 0;
+    for (Index i = 0; i < pts.cols(); ++i)
+      if (ts[static_cast<std::size_t>(i)] != a.status[static_cast<std::size_t>(i)] ||
+          (a.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+           (tn.col(i) != a.normals.col(i) || tc(i) != a.curvature(i))))
+        ++mismatched;
+    CHECK(mismatched == 0);
+  }
 }
