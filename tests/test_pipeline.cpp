@@ -52,6 +52,15 @@ void check_same(const SceneResult& a, const GraspPlan& pa, const SceneResult& b,
   }
 }
 
+// The heap allocations of one frame through p (which must succeed).
+std::size_t frame_allocations(Pipeline<float>& p, const Matrix3Xf& points, Index width, Index height) {
+  test::AllocGuard guard;
+  const Status s = p.process(make_point_span(points), width, height);
+  const std::size_t count = guard.count();
+  REQUIRE(s == Status::ok);
+  return count;
+}
+
 }  // namespace
 
 TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
@@ -288,18 +297,9 @@ TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
   CHECK(first > 100);  // the first pass does allocate: what the workspaces hold
   for (std::size_t k = frames.size(); k-- > 0;) {  // the other way round
     const Frame& f = frames[k];
-    {
-      INFO(f.name << ", second pass");
-      std::size_t count = 0;
-      {
-        test::AllocGuard guard;
-        const Status s = p.process(make_point_span(f.points), f.width, f.height);
-        count = guard.count();
-        REQUIRE(s == Status::ok);
-      }
-      CHECK(count == 0);
-      CHECK_FALSE(p.scene().objects.empty());
-    }
+    INFO(f.name << ", second pass");
+    CHECK(frame_allocations(p, f.points, f.width, f.height) == 0);
+    CHECK_FALSE(p.scene().objects.empty());
   }
 }
 
@@ -324,14 +324,7 @@ TEST_CASE("pipeline: the grid's normals at a stride of 2, the same classes; no a
   }
   for (std::size_t k = frames.size(); k-- > 0;) {  // the other way round
     const SimFrame& f = frames[k];
-    std::size_t count = 0;
-    {
-      test::AllocGuard guard;
-      const Status s = fast.process(make_point_span(f.points), f.width, f.height);
-      count = guard.count();
-      REQUIRE(s == Status::ok);
-    }
-    CHECK(count == 0);
+    CHECK(frame_allocations(fast, f.points, f.width, f.height) == 0);
   }
   // Stride 0 is refused.
   PipelineParams bad;

@@ -342,16 +342,26 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
   CHECK(miscounted == 0);
 }
 
+// The objects of simulated scene `seed` as one subset on the image grid.
+template <class S>
+struct ObjectsGrid {
+  GridFrame<S> f;
+  Matrix3X<S> pts;
+  GridIndex<S> grid;
+  explicit ObjectsGrid(std::uint64_t seed) : f(sim_objects<S>(seed)), pts(subset(f)) {
+    const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
+    REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  }
+};
+
 // At a stride, a point's normal is its anchor's exact one (turned towards the viewpoint from the
 // point itself) and its curvature the anchor's; a point without an anchor keeps its own. The
 // approximation stays close: the median angle to the exact normals is small.
 TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_grid]", SURFGRASP_SCALARS) {
   using S = TestType;
-  const GridFrame<S> f = sim_objects<S>(3);
-  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
-  const Matrix3X<S> pts = subset(f);
-  GridIndex<S> grid;
-  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  const ObjectsGrid<S> og(3);
+  const Matrix3X<S>& pts = og.pts;
+  const GridIndex<S>& grid = og.grid;
   NormalParams<S> np;  // viewpoint: the camera
   const Normals<S> exact = estimate_normals(make_point_span(pts), GridRadiusSearch<S>{grid, S(0.02)}, np);
   REQUIRE(exact.result == Status::ok);
@@ -417,11 +427,9 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
 // Threads (each with its own anchor-row cache) give the serial strided normals, bit for bit.
 TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid][threads]", SURFGRASP_SCALARS) {
   using S = TestType;
-  const GridFrame<S> f = sim_objects<S>(3);
-  const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
-  const Matrix3X<S> pts = subset(f);
-  GridIndex<S> grid;
-  REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
+  const ObjectsGrid<S> og(3);
+  const Matrix3X<S>& pts = og.pts;
+  const GridIndex<S>& grid = og.grid;
   for (const Index stride : {Index(2), Index(3)}) {
     INFO("stride " << stride);
     GridRadiusSearch<S> src{grid, S(0.02)};
