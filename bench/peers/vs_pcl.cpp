@@ -7,7 +7,9 @@
 //   vs_pcl [--sizes 10000,30000,100000,300000] [--reps 3] [--data DIR] [--no-real] [--json FILE]
 //          [--stage TEXT]   (only the stages whose name contains TEXT: for profiling)
 //
-// Stages (each library in its ordinary configuration for the stage; see the notes column):
+// Stages (each library in its ordinary configuration for the stage; see the notes column). The
+// surfgrasp side runs twice: on the default kd-tree (nanoflann) and on the cell grid
+// (KdTreeBackend::cells, 1 cm cells), the same queries in the same order.
 // - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs KdTree::build.
 // - kNN k=30: every point's 30 nearest, one list at a time (both).
 // - radius r=0.02: every point's neighbours within 2 cm, one list at a time, sorted and unsorted.
@@ -68,6 +70,14 @@ constexpr Index kCap = 4096;         // surfgrasp's radius cap (never reached on
 constexpr float kPlaneRadius = 0.2f;
 constexpr Index kSubdivisions = 5;
 constexpr float kSceneMaxZ = 1.5f;  // the mug scene: PCL's tutorial crop
+constexpr double kCell = 0.01;      // the cell grid's edge: half the radius
+
+KdTreeParams cell_params() {
+  KdTreeParams p;
+  p.backend = KdTreeBackend::cells;
+  p.cell_size = kCell;
+  return p;
+}
 
 struct Input {
   std::string name;
@@ -79,7 +89,8 @@ struct Row {
   std::string cloud;
   Index points;
   double pcl_ms;
-  double sg_ms;
+  double sg_ms;     // the default kd-tree (nanoflann)
+  double cells_ms;  // the cell grid (KdTreeBackend::cells)
   std::string note;
 };
 
@@ -123,9 +134,9 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
   const Index n = static_cast<Index>(in.pts.cols());
   const auto span = make_point_span(in.pts);
   const PclCloud::Ptr cloud = to_pcl(in.pts);
-  const auto row = [&](const char* stage, double p, double s, std::string note) {
-    rows.push_back(Row{stage, in.name, n, p, s, std::move(note)});
-    std::fprintf(stderr, "  %-22s %10.2f ms %10.2f ms\n", stage, p, s);
+  const auto row = [&](const char* stage, double p, double s, double c, std::string note) {
+    rows.push_back(Row{stage, in.name, n, p, s, c, std::move(note)});
+    std::fprintf(stderr, "  %-22s %10.2f ms %10.2f ms %10.2f ms\n", stage, p, s, c);
   };
   std::fprintf(stderr, "%s (%d points)\n", in.name.c_str(), static_cast<int>(n));
 
@@ -140,18 +151,27 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       KdTree<float> t;
       g_sink = g_sink + static_cast<double>(t.build(span) == Status::ok);
     });
-    row("kd-tree build", p, s, "FLANN leaf 15 vs nanoflann leaf 24");
+    const double c = best_ms(reps, [&] {
+      KdTree<float> t;
+      g_sink = g_sink + static_cast<double>(t.build(span, cell_params()) == Status::ok);
+    });
+    row("kd-tree build", p, s, c, "FLANN leaf 15 vs nanoflann leaf 24; cells: a grid, not a tree");
   }
 
   PclTree::Ptr sorted_tree(new PclTree(true));
   sorted_tree->setInputCloud(cloud);
   PclTree::Ptr unsorted_tree(new PclTree(false));
   unsorted_tree->setInputCloud(cloud);
-  KdTree<float> tree;
-  if (tree.build(span) != Status::ok) {
+  KdTree<float> tree, cells;
+  if (tree.build(span) != Status::ok || cells.build(span, cell_params()) != Status::ok) {
     std::fprintf(stderr, "vs_pcl: kd-tree build failed on %s\n", in.name.c_str());
     return;
   }
+  // The surfgrasp side of a stage, timed on the default tree and on the cell grid.
+  const auto both = [&](auto&& body) {
+    return std::pair<double, double>{best_ms(reps, [&] { body(tree); }),
+                                     best_ms(reps, [&] { body(cells); })};
+  };
 
   // --- neighbour searches, one list at a time ----------------------------------------------------
   pcl::Indices idx;
@@ -164,13 +184,13 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       for (Index i = 0; i < n; ++i)
         pt += static_cast<std::size_t>(sorted_tree->nearestKSearch(i, kK, idx, d2));
     });
-    const double s = best_ms(reps, [&] {
+    const auto [s, c] = both([&](const KdTree<float>& t) {
       st = 0;
       for (Index i = 0; i < n; ++i)
-        st += static_cast<std::size_t>(tree.knn(Vector3<float>(span.col(i)), kK, buf.data()));
+        st += static_cast<std::size_t>(t.knn(Vector3<float>(span.col(i)), kK, buf.data()));
     });
     g_sink = g_sink + static_cast<double>(pt + st);
-    row("kNN k=30", p, s, pt == st ? "same neighbour count" : "NEIGHBOUR COUNTS DIFFER");
+    row("kNN k=30", p, s, c, pt == st ? "same neighbour count" : "NEIGHBOUR COUNTS DIFFER");
   }
   for (const bool sorted : {true, false}) {
     if (!wanted(sorted ? "radius r=0.02 sorted" : "radius r=0.02 unsorted")) continue;
@@ -181,17 +201,17 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       for (Index i = 0; i < n; ++i)
         pt += static_cast<std::size_t>(t.radiusSearch(i, static_cast<double>(kRadius), idx, d2));
     });
-    const double s = best_ms(reps, [&] {
+    const auto [s, c] = both([&](const KdTree<float>& t) {
       st = 0;
       for (Index i = 0; i < n; ++i)
         st += static_cast<std::size_t>(
-            tree.radius(Vector3<float>(span.col(i)), kRadius, kCap, buf.data(), sorted));
+            t.radius(Vector3<float>(span.col(i)), kRadius, kCap, buf.data(), sorted));
     });
     g_sink = g_sink + static_cast<double>(pt + st);
     const std::string note =
         fmt("%.0f neighbours/point", static_cast<double>(st) / std::max<Index>(n, 1)) +
         (pt == st ? ", same count" : ", COUNTS DIFFER");
-    row(sorted ? "radius r=0.02 sorted" : "radius r=0.02 unsorted", p, s, note);
+    row(sorted ? "radius r=0.02 sorted" : "radius r=0.02 unsorted", p, s, c, note);
   }
 
   // --- normals (k = 30, search included) ---------------------------------------------------------
@@ -211,13 +231,13 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     });
     BatchResult res;
     if (timed) {
-      const double s = best_ms(reps, [&] {
-        res = estimate_normals(span, KnnSearch<float>{tree, kK}, NormalParams<float>{},
+      const auto [s, c] = both([&](const KdTree<float>& t) {
+        res = estimate_normals(span, KnnSearch<float>{t, kK}, NormalParams<float>{},
                                make_mutable_point_span(normals), curvature,
                                Span<PointStatus>(status));
       });
       g_sink = g_sink + res.valid;
-      row("normals k=30", p, s, "search included, tree built beforehand");
+      row("normals k=30", p, s, c, "search included, tree built beforehand");
     }
   }
   // The same normals for both from here on: PCL's, copied.
@@ -245,13 +265,14 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     params.radius = kRadius;
     params.plane_radius = kPlaneRadius;
     params.subdivisions = kSubdivisions;
-    const RadiusSearch<float> search{tree, kRadius, kCap, false};
     for (const RsdMethod m : {RsdMethod::pcl, RsdMethod::exact}) {
       if (!wanted(m == RsdMethod::pcl ? "RSD pcl r=0.02" : "RSD exact r=0.02")) continue;
       params.method = m;
       BatchResult res;
-      const double s = best_ms(reps, [&] {
-        res = estimate_rsd(span, nspan, search, params, rmin, rmax, Span<PointStatus>(status));
+      // The cell grid last: the PCL comparison below reads its radii.
+      const auto [s, c] = both([&](const KdTree<float>& t) {
+        res = estimate_rsd(span, nspan, RadiusSearch<float>{t, kRadius, kCap, false}, params, rmin,
+                           rmax, Span<PointStatus>(status));
       });
       g_sink = g_sink + res.valid;
       std::string note = "same normals";
@@ -267,7 +288,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       } else {
         note += "; PCL column = RSDEstimation (PCL has no exact RSD)";
       }
-      row(m == RsdMethod::pcl ? "RSD pcl r=0.02" : "RSD exact r=0.02", p, s, note);
+      row(m == RsdMethod::pcl ? "RSD pcl r=0.02" : "RSD exact r=0.02", p, s, c, note);
     }
   }
 
@@ -285,14 +306,14 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     VectorX<float> pc1(n), pc2(n), k1(n), k2(n);
     Matrix3Xf dir(3, n);
     BatchResult res;
-    const double s = best_ms(reps, [&] {
+    const auto [s, c] = both([&](const KdTree<float>& t) {
       res = estimate_principal_curvatures(
-          span, nspan, RadiusSearch<float>{tree, kRadius, kCap, false},
+          span, nspan, RadiusSearch<float>{t, kRadius, kCap, false},
           PrincipalCurvatureOut<float>{pc1, pc2, make_mutable_point_span(dir), k1, k2,
                                        Span<PointStatus>(status)});
     });
     g_sink = g_sink + res.valid;
-    row("curvatures r=0.02", p, s, "same normals; unsorted search in both");
+    row("curvatures r=0.02", p, s, c, "same normals; unsorted search in both");
   }
 
   // --- Euclidean clusters (tolerance 0.01, tree build included)
@@ -309,20 +330,23 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       pcl_clusters.clear();
       ec.extract(pcl_clusters);
     });
-    Clusters sg;
-    const double s = best_ms(reps, [&] {
+    Clusters sg, sg_cells;
+    const auto clusters_on = [&](const KdTreeParams& tp, Clusters& out) {
       KdTree<float> t;
-      if (t.build(span) != Status::ok) return;
+      if (t.build(span, tp) != Status::ok) return;
       ClusterParams<float> cp;
       cp.tolerance = kTolerance;
       cp.min_size = 1;
-      sg = euclidean_clusters(span, t, cp);
-    });
+      out = euclidean_clusters(span, t, cp);
+    };
+    const double s = best_ms(reps, [&] { clusters_on(KdTreeParams{}, sg); });
+    const double c = best_ms(reps, [&] { clusters_on(cell_params(), sg_cells); });
     const std::string note =
         std::to_string(sg.clusters.size()) + " clusters" +
         (sg.clusters.size() == pcl_clusters.size() ? " in both" : ", PCL COUNT DIFFERS") +
+        (sg_cells.clusters.size() == sg.clusters.size() ? "" : ", CELLS COUNT DIFFERS") +
         "; tree build included";
-    row("clusters tol=0.01", p, s, note);
+    row("clusters tol=0.01", p, s, c, note);
   }
 }
 
@@ -401,11 +425,14 @@ int main(int argc, char** argv) {
       "each library and stage. CPU: %s; compiler: g++ %s; no -march (generic x86-64, as "
       "Debian's PCL). The mug scene is its finite points with z < 1.5 m.\n\n",
       reps, cpu.c_str(), __VERSION__);
-  std::printf("| stage | cloud | points | PCL ms | surfgrasp ms | PCL / surfgrasp | notes |\n");
-  std::printf("| --- | --- | ---: | ---: | ---: | ---: | --- |\n");
+  std::printf(
+      "| stage | cloud | points | PCL ms | surfgrasp kd-tree ms | PCL / kd-tree | surfgrasp cells ms "
+      "| PCL / cells | notes |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n");
   for (const Row& r : rows)
-    std::printf("| %s | %s | %d | %.2f | %.2f | %.2f | %s |\n", r.stage.c_str(), r.cloud.c_str(),
-                static_cast<int>(r.points), r.pcl_ms, r.sg_ms, r.pcl_ms / r.sg_ms, r.note.c_str());
+    std::printf("| %s | %s | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %s |\n", r.stage.c_str(),
+                r.cloud.c_str(), static_cast<int>(r.points), r.pcl_ms, r.sg_ms, r.pcl_ms / r.sg_ms,
+                r.cells_ms, r.pcl_ms / r.cells_ms, r.note.c_str());
 
   if (!json.empty()) {
     std::ofstream f(json);
@@ -418,6 +445,7 @@ int main(int argc, char** argv) {
       f << "    {\"stage\": \"" << json_escape(r.stage) << "\", \"cloud\": \""
         << json_escape(r.cloud) << "\", \"points\": " << r.points << ", \"pcl_ms\": " << r.pcl_ms
         << ", \"surfgrasp_ms\": " << r.sg_ms << ", \"ratio\": " << r.pcl_ms / r.sg_ms
+        << ", \"surfgrasp_cells_ms\": " << r.cells_ms << ", \"cells_ratio\": " << r.pcl_ms / r.cells_ms
         << ", \"notes\": \"" << json_escape(r.note) << "\"}" << (i + 1 < rows.size() ? "," : "")
         << "\n";
     }

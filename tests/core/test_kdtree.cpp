@@ -18,19 +18,25 @@ Matrix3X<Scalar> random_cloud(Index n, std::uint64_t seed, double offset = 0.0) 
   return m;
 }
 
-// Every test runs on each backend this build has: the two trees must agree with brute force.
+// Every test runs on each backend this build has: the trees and the cell grid must agree with
+// brute force.
 std::vector<KdTreeBackend> backends() {
 #if SURFGRASP_FIRMWARE
-  return {KdTreeBackend::native};
+  return {KdTreeBackend::native, KdTreeBackend::cells};
 #else
-  return {KdTreeBackend::nanoflann, KdTreeBackend::native};
+  return {KdTreeBackend::nanoflann, KdTreeBackend::native, KdTreeBackend::cells};
 #endif
 }
-const char* name(KdTreeBackend b) { return b == KdTreeBackend::native ? "native" : "nanoflann"; }
-KdTreeParams on(KdTreeBackend b, Index leaf = 24) {
+const char* name(KdTreeBackend b) {
+  return b == KdTreeBackend::native ? "native" : b == KdTreeBackend::cells ? "cells" : "nanoflann";
+}
+// The cell edge is a tenth of the random clouds' 2 m box: searches of 0.25 m span several cells,
+// k = 10 nearest fit in one.
+KdTreeParams on(KdTreeBackend b, Index leaf = 24, double cell = 0.2) {
   KdTreeParams p;
   p.leaf_size = leaf;
   p.backend = b;
+  p.cell_size = cell;
   return p;
 }
 }  // namespace
@@ -268,7 +274,7 @@ TEMPLATE_TEST_CASE("kd-tree backends: the same neighbour sets on a real cloud", 
   for (const KdTreeBackend be : backends()) {
     INFO("backend " << name(be));
     KdTree<S> tree;
-    REQUIRE(tree.build(make_point_span(cloud), on(be)) == Status::ok);
+    REQUIRE(tree.build(make_point_span(cloud), on(be, 24, 0.01)) == Status::ok);
     std::vector<Neighbor<S>> buf(4096);
     std::vector<Index> got;
     std::size_t checked = 0;
@@ -290,4 +296,58 @@ TEMPLATE_TEST_CASE("kd-tree backends: the same neighbour sets on a real cloud", 
     }
     CHECK(checked > 100);
   }
+}
+
+TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  const Matrix3X<S> pts = random_cloud<S>(1500, 41);
+  std::vector<Neighbor<S>> buf(1600);
+  // 4 mm: 500 cells a side, more rows than the table may hold (the edge grows); 0.25: the
+  // lattice of coordinates a quarter apart lies on cell faces; 5 m: one cell.
+  for (const double edge : {0.004, 0.25, 0.3, 5.0}) {
+    INFO("edge " << edge);
+    KdTree<S> tree;
+    REQUIRE(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, edge)) == Status::ok);
+    CHECK(tree.cell_edge() >= S(edge) * S(0.999));
+    if (edge == 0.004) CHECK(tree.cell_edge() > S(0.005));  // 250k rows > max(4N, 65536)
+    sim::Rng rng(5);
+    for (int q = 0; q < 120; ++q) {
+      // Inside the box, on a lattice of quarters (exactly on cell faces for 0.25), and outside.
+      Vector3<S> query(S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)), S(rng.uniform(-1, 1)));
+      if (q % 3 == 1) query = (query * S(4)).array().round().matrix() / S(4);
+      if (q % 3 == 2) query *= S(3);
+      const auto all = test::brute_radius<S>(make_point_span(pts), query, std::numeric_limits<S>::infinity());
+      for (const Index k : {1, 12, 1500, 1600}) {
+        const Index got = tree.knn(query, k, buf.data());
+        REQUIRE(got == std::min<Index>(k, 1500));
+        for (Index i = 0; i < got; ++i) {
+          REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
+          REQUIRE(buf[i].sq_dist == all[static_cast<std::size_t>(i)].sq_dist);
+        }
+      }
+      for (const S r : {S(0.05), S(0.25), S(1.5)}) {
+        const auto truth = test::brute_radius<S>(make_point_span(pts), query, r);
+        const Index got = tree.radius(query, r, 1600, buf.data());
+        REQUIRE(got == static_cast<Index>(truth.size()));
+        for (Index i = 0; i < got; ++i) REQUIRE(buf[i].index == truth[static_cast<std::size_t>(i)].index);
+      }
+    }
+  }
+  // A far outlier makes a box of 10 km: the grid coarsens to fit its table, the answers stay.
+  Matrix3X<S> far = pts;
+  far.col(0) = Vector3<S>(S(1e4), S(-1e4), S(1e4));
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(far), on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  CHECK(tree.cell_edge() > S(10));
+  for (Index q = 1; q < 1500; q += 50) {
+    const Vector3<S> query = far.col(q);
+    const auto all = test::brute_radius<S>(make_point_span(far), query, std::numeric_limits<S>::infinity());
+    REQUIRE(tree.knn(query, 20, buf.data()) == 20);
+    for (Index i = 0; i < 20; ++i) REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
+  }
+  // The edge must be positive and finite.
+  for (const double bad : {0.0, -0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+    CHECK(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, bad)) == Status::invalid_argument);
+  CHECK(tree.size() == 0);
+  CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
 }

@@ -3,8 +3,9 @@
 #pragma once
 
 /// @file
-/// KdTree: exact k-nearest and radius neighbour search over a PointSpan (nanoflann inside, or
-/// surfgrasp's own tree: always in the firmware profile).
+/// KdTree: exact k-nearest and radius neighbour search over a PointSpan: nanoflann inside,
+/// surfgrasp's own tree (always in the firmware profile), or a grid of cells for the per-point
+/// stages' many small searches.
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "surfgrasp/core/impl/cell_index.hpp"
 #include "surfgrasp/core/impl/native_kdtree.hpp"
 #include "surfgrasp/core/neighbors.hpp"
 #include "surfgrasp/core/point_span.hpp"
@@ -24,11 +26,17 @@
 
 namespace surfgrasp {
 
-/// Which tree answers a KdTree's queries. Both are exact and find the same neighbour sets (the
-/// parity tests hold them against each other); unsorted lists may come in another order.
+/// What answers a KdTree's queries. All are exact and find the same neighbour sets (the parity
+/// tests hold them against each other and against brute force); unsorted lists may come in
+/// another order.
 enum class KdTreeBackend : std::uint8_t {
   nanoflann,  ///< nanoflann's KDTreeSingleIndexAdaptor (not in the firmware profile)
   native,     ///< surfgrasp's own tree (core/impl/native_kdtree.hpp): never throws
+  /// Not a tree: a uniform grid of cubic cells of edge KdTreeParams::cell_size
+  /// (core/impl/cell_index.hpp): an O(N) build and the fastest searches for radii of a few cell
+  /// edges and k nearest on surfaces of even density; any query stays exact, but a search far
+  /// wider than the cells, or in empty space, visits many cells. Never throws.
+  cells,
 };
 
 /// The backend a KdTree uses unless told otherwise: nanoflann, or native in the firmware profile.
@@ -44,6 +52,10 @@ struct KdTreeParams {
   /// in the per-point drivers, cache-friendly for clouds in any input order (O(N) radix sort at
   /// build). The native backend always stores them in its leaves' order, spatially coherent too.
   bool spatial_order = true;
+  /// cells backend: the cell edge (m), > 0. 1 cm suits the 2 cm radius and k = 30 searches on
+  /// Kinect-density clouds (about 25 points per cell face). The grid's row table is bounded by
+  /// max(4N, 65536) rows: the edge grows until the cloud's box fits (cell_edge() tells).
+  double cell_size = 0.01;
   /// The tree. Asking for nanoflann in the firmware profile is invalid_argument.
   KdTreeBackend backend = kDefaultKdTreeBackend;
 };
@@ -79,7 +91,8 @@ class KdTree {
 
   /// Build over the finite points of `points`. Replaces any previous tree.
   /// @return Status::ok; Status::empty_input when no point is finite (the tree is then empty and
-  /// every query finds nothing); Status::invalid_argument for leaf_size < 1;
+  /// every query finds nothing); Status::invalid_argument for leaf_size < 1, or a cell_size that
+  /// is not positive and finite (cells backend);
   /// Status::capacity_exceeded if memory runs out (nanoflann backend; the firmware profile
   /// aborts on exhausted memory, as any build without exceptions).
   [[nodiscard]] Status build(PointSpan<Scalar> points, const KdTreeParams& params = {});
@@ -90,6 +103,8 @@ class KdTree {
   Index source_size() const { return source_size_; }
   /// The backend of the last successful build.
   KdTreeBackend backend() const { return backend_; }
+  /// cells backend: the edge of the cells built (KdTreeParams::cell_size, or larger); else 0.
+  Scalar cell_edge() const { return cells_.empty() ? Scalar(0) : cells_.cell_edge(); }
   /// Source indices of the finite points in the tree's storage order (spatially coherent when
   /// built with spatial_order): the order in which the per-point drivers visit them.
   Span<const Index> storage_order() const {
@@ -133,6 +148,7 @@ class KdTree {
   std::unique_ptr<detail::NanoflannIndex<Scalar>> index_;
 #endif
   detail::NativeKdIndex<Scalar> native_;
+  detail::CellIndex<Scalar> cells_;
   KdTreeBackend backend_ = kDefaultKdTreeBackend;
   Index source_size_ = 0;
   friend struct detail::NanoflannIndex<Scalar>;
@@ -248,16 +264,20 @@ class NeighborCursor<KnnSearch<Scalar>> {
   bool valid_for(Index n) const { return s_.tree.source_size() == n && s_.k > 0; }
   Index order_size(Index) const { return s_.tree.size(); }
   Index order_at(Index k) const { return s_.tree.storage_order()[static_cast<std::size_t>(k)]; }
-  // Consecutive queries in storage order are close: by the triangle inequality the k nearest of
-  // this query lie within (previous k-th distance + step) of it, which bounds the search from
-  // the start. If the bound admits fewer than k points (it cannot, but for rounding), search
-  // again unbounded: the result is always the exact k nearest.
+  // A search bounded by b that finds k points has found the exact k nearest (every other point
+  // is at b or beyond). Consecutive queries in storage order are close and see about the same
+  // density, so the first bound is the previous k-th distance and a quarter. If it admits fewer
+  // than k points, the next is the triangle inequality's (previous k-th distance + step), which
+  // holds the k nearest but for rounding; then none: the result is always the exact k nearest.
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
     const Index want = std::min(s_.k, s_.tree.size());
     Index n = 0;
     if (have_prev_) {
+      const Scalar guess = prev_kth_sq_ * Scalar(1.5625);
+      n = s_.tree.knn(q, s_.k, buf_.data(), guess);
       const Scalar reach = std::sqrt(prev_kth_sq_) + (q - prev_q_).norm();
-      n = s_.tree.knn(q, s_.k, buf_.data(), reach * reach * Scalar(1.0001));
+      const Scalar wide = reach * reach * Scalar(1.0001);
+      if (n < want && wide > guess) n = s_.tree.knn(q, s_.k, buf_.data(), wide);
     }
     if (n < want) n = s_.tree.knn(q, s_.k, buf_.data());
     have_prev_ = n == s_.k && std::isfinite(buf_[static_cast<std::size_t>(n - 1)].sq_dist);

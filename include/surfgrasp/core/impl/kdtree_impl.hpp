@@ -10,6 +10,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <new>
 
@@ -47,6 +50,21 @@ template <class Scalar>
 inline bool neighbor_less(const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) {
   return a.sq_dist < b.sq_dist || (a.sq_dist == b.sq_dist && a.index < b.index);
 }
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+// The same order for float in one compare: a Neighbor<float> read as a little-endian uint64 is
+// (distance bits << 32 | index), and the bits of non-negative floats (+0 to +inf: squared
+// distances) rise with their value. Sorting and selection then run without branches on ties.
+static_assert(sizeof(Neighbor<float>) == 8 && offsetof(Neighbor<float>, sq_dist) == 4,
+              "Neighbor<float> is {int32 index, float sq_dist}");
+template <>
+inline bool neighbor_less<float>(const Neighbor<float>& a, const Neighbor<float>& b) {
+  std::uint64_t ka, kb;
+  std::memcpy(&ka, &a, sizeof ka);
+  std::memcpy(&kb, &b, sizeof kb);
+  return ka < kb;
+}
+#endif
 
 // A comparator object (a function pointer would not be inlined by std::sort and the heap).
 struct NeighborLess {
@@ -92,6 +110,38 @@ class CappedResultSet {
 
   std::size_t size() const { return count_; }
   bool full() const { return count_ == cap_; }
+  // Forget every point (the cell grid's unbounded search widens its reach and starts again).
+  void clear() {
+    count_ = 0;
+    worst_ = bound_;
+    descending_ = false;
+  }
+  // Offers m points at once, each with d^2 < worstDist() (compact indices in `batch`, which this
+  // may reorder and overwrite): the same set as m addPoint calls. Into an empty set that they
+  // overfill, one selection (nth_element) keeps the `cap` best instead of a heap update per point.
+  void add_batch(Neighbor<Scalar>* batch, std::uint32_t m) {
+    if (count_ + m < cap_) {  // still not full after them: no heap yet
+      for (std::uint32_t j = 0; j < m; ++j)
+        out_[count_ + j] = Neighbor<Scalar>{original_[batch[j].index], batch[j].sq_dist};
+      count_ += m;
+      return;
+    }
+    if (count_ == 0 && m > cap_) {
+      for (std::uint32_t j = 0; j < m; ++j) batch[j].index = original_[batch[j].index];
+      std::nth_element(batch, batch + (cap_ - 1), batch + m, NeighborLess{});
+      // Worst first: an array sorted from the worst down is a max-heap too, and sorted() reverses it.
+      std::sort(batch, batch + cap_, [](const Neighbor<Scalar>& a, const Neighbor<Scalar>& b) {
+        return neighbor_less(b, a);
+      });
+      std::copy(batch, batch + cap_, out_);
+      count_ = cap_;
+      descending_ = true;
+      worst_ = above(out_[0].sq_dist);
+      return;
+    }
+    for (std::uint32_t j = 0; j < m; ++j)
+      if (batch[j].sq_dist < worst_) addPoint(batch[j].sq_dist, static_cast<std::uint32_t>(batch[j].index));
+  }
   // The trees offer a point only when d^2 < worstDist() (nanoflann's leaf test). Once full, a
   // point at exactly the worst distance can still win its tie by index, so the bound is the next
   // value above the worst distance; before, it is the strict radius bound itself.
@@ -109,12 +159,23 @@ class CappedResultSet {
     }
     const Neighbor<Scalar> cand{original_[index], dist};
     if (neighbor_less(cand, out_[0])) {
+      descending_ = false;
       std::pop_heap(out_, out_ + cap_, NeighborLess{});
       out_[cap_ - 1] = cand;
       std::push_heap(out_, out_ + cap_, NeighborLess{});
       worst_ = above(out_[0].sq_dist);
     }
     return true;
+  }
+
+ // The points found, nearest first (ties by index); returns their count.
+  std::size_t sort() {
+    if (descending_)
+      std::reverse(out_, out_ + count_);
+    else
+      std::sort(out_, out_ + count_, NeighborLess{});
+    descending_ = false;
+    return count_;
   }
 
  private:
@@ -126,6 +187,7 @@ class CappedResultSet {
   std::uint32_t count_ = 0;
   Scalar bound_;
   Scalar worst_ = bound_;
+  bool descending_ = false;  // out_ is sorted from the worst down (after one add_batch)
 };
 
 // Appends every point with d^2 < bound to a vector (source indices).
@@ -137,6 +199,11 @@ class UnboundedResultSet {
       : out_(out), original_(original), bound_(bound) {}
   std::size_t size() const { return out_.size(); }
   bool full() const { return true; }
+  void clear() { out_.clear(); }
+  void add_batch(const Neighbor<Scalar>* batch, std::uint32_t m) {
+    for (std::uint32_t j = 0; j < m; ++j)
+      if (batch[j].sq_dist < bound_) out_.push_back(Neighbor<Scalar>{original_[batch[j].index], batch[j].sq_dist});
+  }
   Scalar worstDist() const { return bound_; }  // NOLINT
   bool addPoint(Scalar dist, std::uint32_t index) {  // NOLINT
     if (dist < bound_) out_.push_back(Neighbor<Scalar>{original_[index], dist});
@@ -252,6 +319,10 @@ void KdTree<Scalar>::search(ResultSet& rs, const Scalar* query) const {
     return;
   }
 #endif
+  if (backend_ == KdTreeBackend::cells) {
+    cells_.search(rs, points_.data(), query);
+    return;
+  }
   native_.search(rs, points_.data(), query);
 }
 
@@ -262,14 +333,17 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
   index_.reset();
 #endif
   native_.clear();
+  cells_.clear();
   points_.clear();
   original_.clear();
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
+  const bool cells = params.backend == KdTreeBackend::cells;
+  if (cells && !(params.cell_size > 0.0 && std::isfinite(params.cell_size))) return Status::invalid_argument;
 #if SURFGRASP_FIRMWARE
-  if (params.backend != KdTreeBackend::native) return Status::invalid_argument;
+  if (params.backend != KdTreeBackend::native && !cells) return Status::invalid_argument;
 #else
-  if (params.backend != KdTreeBackend::native && params.backend != KdTreeBackend::nanoflann)
+  if (params.backend != KdTreeBackend::native && params.backend != KdTreeBackend::nanoflann && !cells)
     return Status::invalid_argument;
 #endif
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
@@ -287,7 +361,9 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
     }
     if (original_.empty()) return Status::empty_input;
     backend_ = params.backend;
-    if (params.backend == KdTreeBackend::native) {
+    if (cells) {
+      cells_.build(points_, original_, static_cast<Scalar>(params.cell_size));
+    } else if (params.backend == KdTreeBackend::native) {
       native_.build(points_, original_, params.leaf_size);
     } else {
 #if !SURFGRASP_FIRMWARE
@@ -302,6 +378,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
     index_.reset();
 #endif
     native_.clear();
+    cells_.clear();
     points_.clear();
     original_.clear();
     return Status::capacity_exceeded;
@@ -316,9 +393,7 @@ Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar
   if (original_.empty() || k <= 0 || !is_finite_point(query)) return 0;
   detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k), bound_sq, original_.data());
   search(rs, query.data());
-  const Index n = static_cast<Index>(rs.size());
-  std::sort(out, out + n, detail::NeighborLess{});
-  return n;
+  return static_cast<Index>(rs.sort());
 }
 
 template <class Scalar>

@@ -1,0 +1,280 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+// A uniform grid of cubic cells behind KdTree (KdTreeBackend::cells): exact, like the trees, and
+// built for the workload of the per-point stages, where every point asks for its neighbours
+// within a few centimetres. No exceptions, no allocation after the build, no recursion.
+//
+// Layout: cell (i, j, k) = floor((p - lo) / edge) per axis over the points' bounding box. The
+// points are sorted by row (j, k), then by i, so that the cells i0..i1 of one row are one
+// contiguous run of points. A dense table over the rows gives each row's first occupied cell;
+// each occupied cell keeps its i and its first point. The table holds at most
+// max(4n, 2^16) rows: a finer grid would be enlarged until it fits.
+//
+// Search: the rows (j, k) within the current bound of the query, and in each row the cells
+// i0..i1 within it, every point of them offered to the result set with d^2 < worstDist(). Rows
+// and cells are re-bounded with the result set's current worst distance as it shrinks (k-nearest).
+// Distances are ((dx*dx + dy*dy) + dz*dz) in Scalar, as nanoflann's L2_Simple and the native tree
+// sum them, so all three find the same points for the same bound. Cell ranges are computed in
+// double with a slack of a few ulps, so no point within the bound can fall outside them.
+// An unbounded search (k nearest without a bound) starts at one cell edge and doubles the
+// bound until the k nearest are inside it.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "surfgrasp/core/neighbors.hpp"
+#include "surfgrasp/core/types.hpp"
+
+namespace surfgrasp {
+namespace detail {
+
+// Hands m gathered points (compact indices) to a result set: all at once when it can take a
+// batch (CappedResultSet, UnboundedResultSet: kdtree_impl.hpp), else one by one.
+template <class ResultSet, class Scalar>
+auto offer_batch(ResultSet& rs, Neighbor<Scalar>* batch, std::uint32_t m, int)
+    -> decltype(rs.add_batch(batch, m), void()) {
+  rs.add_batch(batch, m);
+}
+template <class ResultSet, class Scalar>
+void offer_batch(ResultSet& rs, Neighbor<Scalar>* batch, std::uint32_t m, long) {
+  for (std::uint32_t j = 0; j < m; ++j)
+    if (batch[j].sq_dist < rs.worstDist()) rs.addPoint(batch[j].sq_dist, static_cast<std::uint32_t>(batch[j].index));
+}
+template <class ResultSet, class Scalar>
+void offer_batch(ResultSet& rs, Neighbor<Scalar>* batch, std::uint32_t m) {
+  if (m > 0) offer_batch(rs, batch, m, 0);
+}
+
+template <class Scalar>
+class CellIndex {
+ public:
+  bool empty() const { return cell_start_.empty(); }
+  void clear() {
+    cell_start_.clear();
+    cell_x_.clear();
+    row_first_.clear();
+  }
+  // The edge of the cells: the requested one, or larger when the row table would not fit.
+  Scalar cell_edge() const { return static_cast<Scalar>(edge_); }
+
+  // Buckets the n = original.size() points of `xyz` into cells of edge `edge` (> 0, finite) and
+  // permutes both into cell order. Keeps the buffers' capacity: rebuilding over as many points
+  // allocates nothing.
+  void build(std::vector<Scalar>& xyz, std::vector<Index>& original, Scalar edge) {
+    clear();
+    const std::size_t n = original.size();
+    if (n == 0) return;
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) lo[a] = hi[a] = static_cast<double>(xyz[static_cast<std::size_t>(a)]);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const double v = static_cast<double>(xyz[3 * i + static_cast<std::size_t>(a)]);
+        lo[a] = std::min(lo[a], v);
+        hi[a] = std::max(hi[a], v);
+      }
+    const double budget = std::max(4.0 * static_cast<double>(n), 65536.0);
+    edge_ = static_cast<double>(edge);
+    double dims[3];
+    for (;;) {
+      for (int a = 0; a < 3; ++a) dims[a] = std::floor((hi[a] - lo[a]) / edge_) + 1.0;
+      const double rows = dims[1] * dims[2];
+      if (rows <= budget && dims[0] <= budget) break;
+      edge_ *= std::max(1.25, std::sqrt(rows / budget));
+    }
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = lo[a];
+      dims_[a] = static_cast<std::uint32_t>(dims[a]);
+    }
+    inv_ = 1.0 / edge_;
+    const std::size_t rows = static_cast<std::size_t>(dims_[1]) * dims_[2];
+
+    // Two stable counting sorts: by i, then by row; each point's (row, i) is kept in key_.
+    key_.resize(n);
+    for (std::size_t p = 0; p < n; ++p) {
+      std::uint32_t c[3];
+      for (int a = 0; a < 3; ++a) c[a] = coord(static_cast<double>(xyz[3 * p + static_cast<std::size_t>(a)]), a);
+      key_[p] = (static_cast<std::uint64_t>(c[2] * dims_[1] + c[1]) << 32) | c[0];
+    }
+    perm_.resize(n);
+    tmp_.resize(n);
+    counting_sort(dims_[0], [&](std::uint32_t p) { return static_cast<std::uint32_t>(key_[p]); }, true);
+    counting_sort(static_cast<std::uint32_t>(rows), [&](std::uint32_t p) { return static_cast<std::uint32_t>(key_[p] >> 32); }, false);
+
+    // Cells and rows in the sorted order; then the points themselves.
+    row_first_.assign(rows + 1, 0);
+    std::uint64_t prev = ~std::uint64_t(0);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::uint64_t k = key_[perm_[j]];
+      if (k != prev) {
+        cell_x_.push_back(static_cast<std::uint32_t>(k));
+        cell_start_.push_back(static_cast<std::uint32_t>(j));
+        ++row_first_[static_cast<std::size_t>(k >> 32) + 1];
+        prev = k;
+      }
+    }
+    cell_start_.push_back(static_cast<std::uint32_t>(n));
+    for (std::size_t r = 0; r < rows; ++r) row_first_[r + 1] += row_first_[r];
+    scratch_xyz_.resize(xyz.size());
+    scratch_index_.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = perm_[j];
+      for (std::size_t a = 0; a < 3; ++a) scratch_xyz_[3 * j + a] = xyz[3 * i + a];
+      scratch_index_[j] = original[i];
+    }
+    xyz.swap(scratch_xyz_);
+    original.swap(scratch_index_);
+  }
+
+  // Offers every point that can beat the result set's worstDist() to rs.addPoint(d2, compact
+  // index), the interface of nanoflann's result sets; `xyz` is the compact copy build() ordered.
+  // A result set whose worstDist() is infinite (k nearest, no bound) must have clear().
+  template <class ResultSet>
+  void search(ResultSet& rs, const Scalar* xyz, const Scalar* q) const {
+    if (empty()) return;
+    if (std::isfinite(rs.worstDist())) {
+      scan(rs, xyz, q, std::numeric_limits<double>::infinity());
+      return;
+    }
+    // No bound yet: search within r, doubling r until the set is full with its worst inside r,
+    // or r covers the whole grid (then every point was offered).
+    double span2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = std::max(std::abs(static_cast<double>(q[a]) - lo_[a]),
+                                std::abs(static_cast<double>(q[a]) - (lo_[a] + dims_[a] * edge_)));
+      span2 += d * d;
+    }
+    for (double r = edge_;; r *= 2.0) {
+      const bool last = r * r >= span2;
+      const Scalar limit = scan(rs, xyz, q, last ? std::numeric_limits<double>::infinity() : r * r);
+      // Full, with its worst (the next value above the k-th distance) within the limit: every
+      // point not offered was at the limit or beyond, so none could have entered.
+      if (last || (rs.full() && rs.worstDist() <= limit)) return;
+      rs.clear();
+    }
+  }
+
+ private:
+  std::uint32_t coord(double v, int a) const {
+    const double c = std::floor((v - lo_[a]) * inv_);
+    if (!(c > 0.0)) return 0;
+    const double top = static_cast<double>(dims_[a] - 1);
+    return static_cast<std::uint32_t>(std::min(c, top));
+  }
+
+  // Stable counting sort of perm_ by key(p) < buckets; `first`: perm_ starts as the identity.
+  template <class Key>
+  void counting_sort(std::uint32_t buckets, Key&& key, bool first) {
+    const std::size_t n = perm_.size();
+    count_.assign(static_cast<std::size_t>(buckets) + 1, 0);
+    if (first)
+      for (std::size_t p = 0; p < n; ++p) tmp_[p] = static_cast<std::uint32_t>(p);
+    else
+      tmp_.swap(perm_);
+    for (std::size_t j = 0; j < n; ++j) ++count_[static_cast<std::size_t>(key(tmp_[j])) + 1];
+    for (std::size_t b = 0; b < buckets; ++b) count_[b + 1] += count_[b];
+    for (std::size_t j = 0; j < n; ++j) perm_[count_[key(tmp_[j])]++] = tmp_[j];
+  }
+
+  // The cell range [c0, c1] on axis a that can hold a point within r of q (false: none).
+  bool range(double q, double r, int a, std::uint32_t& c0, std::uint32_t& c1) const {
+    const double f0 = std::floor((q - r - lo_[a]) * inv_);
+    const double f1 = std::floor((q + r - lo_[a]) * inv_);
+    const double top = static_cast<double>(dims_[a] - 1);
+    if (f1 < 0.0 || f0 > top) return false;
+    c0 = f0 > 0.0 ? static_cast<std::uint32_t>(f0) : 0;
+    c1 = static_cast<std::uint32_t>(std::min(f1, top));
+    return true;
+  }
+  // Distance from q to the slab of cell c on axis a (0 inside).
+  double gap(double q, std::uint32_t c, int a) const {
+    const double c_lo = lo_[a] + c * edge_;
+    return std::max({c_lo - q, q - (c_lo + edge_), 0.0});
+  }
+
+  // Offers the points of the cells within the bound: the result set's worst distance, and only
+  // those with d^2 < limit2 (a squared distance). Returns that limit in Scalar.
+  template <class ResultSet>
+  Scalar scan(ResultSet& rs, const Scalar* xyz, const Scalar* q, double limit2) const {
+    const double qd[3] = {static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2])};
+    // Slack on every bound: d^2 in Scalar may round below the bound for a point slightly
+    // outside it, and the cell coordinates round too.
+    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    const double slack = ulp * (std::abs(qd[0]) + std::abs(qd[1]) + std::abs(qd[2]) + std::abs(lo_[0]) +
+                                std::abs(lo_[1]) + std::abs(lo_[2]) + 3.0 * edge_);
+    const auto reach = [&](Scalar worst) {
+      return std::sqrt(std::min(static_cast<double>(worst), limit2)) * (1.0 + ulp) + slack;
+    };
+    // Within limit2 only: a point beyond it cannot matter (a wider pass comes if it would).
+    const Scalar limit = limit2 < static_cast<double>(std::numeric_limits<Scalar>::max())
+                             ? static_cast<Scalar>(limit2)
+                             : std::numeric_limits<Scalar>::infinity();
+    Scalar worst = std::min(rs.worstDist(), limit);
+    double r = reach(worst);
+    // The points within the bound are gathered here (compact indices) and handed over in batches.
+    Neighbor<Scalar> batch[kBatch];
+    std::uint32_t m = 0;
+    std::uint32_t z0, z1, y0, y1;
+    if (!range(qd[2], r, 2, z0, z1) || !range(qd[1], r, 1, y0, y1)) return limit;
+    for (std::uint32_t cz = z0; cz <= z1; ++cz) {
+      const double gz = std::max(gap(qd[2], cz, 2) - slack, 0.0);
+      for (std::uint32_t cy = y0; cy <= y1; ++cy) {
+        const double gy = std::max(gap(qd[1], cy, 1) - slack, 0.0);
+        if (gy * gy + gz * gz > r * r) continue;
+        std::uint32_t x0, x1;
+        if (!range(qd[0], std::sqrt(r * r - (gy * gy + gz * gz)) + slack, 0, x0, x1)) continue;
+        const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
+        const std::uint32_t* first = cell_x_.data() + row_first_[row];
+        const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
+        const std::uint32_t* c = std::lower_bound(first, last, x0);
+        const std::uint32_t* e = c;
+        while (e != last && *e <= x1) ++e;
+        if (c == e) continue;
+        const std::uint32_t begin = cell_start_[static_cast<std::size_t>(c - cell_x_.data())];
+        const std::uint32_t end = cell_start_[static_cast<std::size_t>(e - cell_x_.data())];
+        // Branch-free: every point is written, the count moves on for those within the bound.
+        for (std::uint32_t i = begin; i < end;) {
+          const std::uint32_t stop = std::min<std::uint32_t>(end, i + (kBatch - m));
+          for (; i < stop; ++i) {
+            const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
+            const Scalar dx = q[0] - v[0];
+            const Scalar dy = q[1] - v[1];
+            const Scalar dz = q[2] - v[2];
+            const Scalar d = dx * dx + dy * dy + dz * dz;
+            batch[m] = Neighbor<Scalar>{static_cast<Index>(i), d};
+            m += d < worst ? 1u : 0u;
+          }
+          if (m == kBatch) {
+            offer_batch(rs, batch, m);
+            m = 0;
+            worst = std::min(rs.worstDist(), limit);
+          }
+        }
+        r = reach(worst);
+      }
+    }
+    offer_batch(rs, batch, m);
+    return limit;
+  }
+
+  static constexpr std::uint32_t kBatch = 1024;
+
+  double lo_[3] = {0.0, 0.0, 0.0};
+  double edge_ = 0.0;
+  double inv_ = 0.0;
+  std::uint32_t dims_[3] = {0, 0, 0};
+  std::vector<std::uint32_t> row_first_;   // per row (j + k * dims_y), its first cell; rows + 1
+  std::vector<std::uint32_t> cell_x_;      // per occupied cell, its i
+  std::vector<std::uint32_t> cell_start_;  // per occupied cell, its first point; cells + 1
+  std::vector<std::uint64_t> key_;         // build scratch: per point (row << 32 | i)
+  std::vector<std::uint32_t> perm_, tmp_, count_;
+  std::vector<Scalar> scratch_xyz_;
+  std::vector<Index> scratch_index_;
+};
+
+}  // namespace detail
+}  // namespace surfgrasp
