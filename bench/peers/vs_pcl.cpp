@@ -11,8 +11,9 @@
 // surfgrasp side runs twice: on the default kd-tree (nanoflann) and on the cell grid
 // (KdTreeBackend::cells, 1 cm cells), the same queries in the same order.
 // - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs KdTree::build.
-// - kNN k=30: every point's 30 nearest, one list at a time (both).
-// - radius r=0.02: every point's neighbours within 2 cm, one list at a time, sorted and unsorted.
+// - kNN k=30: every point's 30 nearest, one list at a time: PCL's nearestKSearch point by point in
+//   input order; surfgrasp's for_each_neighborhood (its storage order, as its estimators visit).
+// - radius r=0.02: every point's neighbours within 2 cm, sorted and unsorted, the same way.
 // - normals k=30: NormalEstimation vs estimate_normals + KnnSearch (search included, tree not).
 // - RSD pcl r=0.02: RSDEstimation (sorted tree: it needs the nearest first) vs
 //   estimate_rsd(RsdMethod::pcl) + RadiusSearch (unsorted, nearest first).
@@ -186,8 +187,9 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     });
     const auto [s, c] = both([&](const KdTree<float>& t) {
       st = 0;
-      for (Index i = 0; i < n; ++i)
-        st += static_cast<std::size_t>(t.knn(Vector3<float>(span.col(i)), kK, buf.data()));
+      const Status ok = for_each_neighborhood(span, KnnSearch<float>{t, kK, &buf},
+                                              [&](Index, Span<const Neighbor<float>> l) { st += l.size(); });
+      g_sink = g_sink + static_cast<double>(ok == Status::ok);
     });
     g_sink = g_sink + static_cast<double>(pt + st);
     row("kNN k=30", p, s, c, pt == st ? "same neighbour count" : "NEIGHBOUR COUNTS DIFFER");
@@ -203,9 +205,9 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     });
     const auto [s, c] = both([&](const KdTree<float>& t) {
       st = 0;
-      for (Index i = 0; i < n; ++i)
-        st += static_cast<std::size_t>(
-            t.radius(Vector3<float>(span.col(i)), kRadius, kCap, buf.data(), sorted));
+      const Status ok = for_each_neighborhood(span, RadiusSearch<float>{t, kRadius, kCap, sorted, &buf},
+                                              [&](Index, Span<const Neighbor<float>> l) { st += l.size(); });
+      g_sink = g_sink + static_cast<double>(ok == Status::ok);
     });
     g_sink = g_sink + static_cast<double>(pt + st);
     const std::string note =

@@ -351,3 +351,59 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
   CHECK(tree.size() == 0);
   CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
 }
+
+TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "[kdtree]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  // A box and a sphere at Kinect density (dense: the block of cells answers), plus a sparse
+  // sprinkle in the volume around them (there it cannot: the grid is searched).
+  const auto box = test::sample<S>(sim::Shape::box(0.2, 0.15, 0.1), 9000, 0.0005, 3);
+  const auto ball = test::sample<S>(sim::Shape::sphere(0.06), 3000, 0.0005, 4);
+  const Matrix3X<S> sprinkle = random_cloud<S>(300, 8).array() * S(0.3);
+  Matrix3X<S> pts(3, box.points.cols() + ball.points.cols() + sprinkle.cols());
+  pts << box.points, (ball.points.colwise() + Vector3<S>(S(0.25), 0, 0)), sprinkle;
+  const auto span = make_point_span(pts);
+  KdTree<S> cells, tree;
+  REQUIRE(cells.build(span, on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  REQUIRE(tree.build(span) == Status::ok);
+  std::vector<Neighbor<S>> one(4096);
+  // One assertion per list (a few million entries in all).
+  const auto same = [&](Span<const Neighbor<S>> got, Index n) {
+    bool equal = static_cast<Index>(got.size()) == n;
+    for (Index j = 0; equal && j < n; ++j) equal = got[j].index == one[j].index && got[j].sq_dist == one[j].sq_dist;
+    REQUIRE(equal);
+  };
+  for (const Index k : {1, 10, 30, 200}) {
+    INFO("k " << k);
+    Index visits = 0;
+    REQUIRE(for_each_neighborhood(span, KnnSearch<S>{cells, k}, [&](Index i, Span<const Neighbor<S>> l) {
+              ++visits;
+              same(l, tree.knn(Vector3<S>(pts.col(i)), k, one.data()));
+            }) == Status::ok);
+    CHECK(visits == pts.cols());
+  }
+  // 5 and 20 mm: blocks of one and two cells around; 35 mm: past kMaxBlockReach, the grid.
+  // A cap of 12 cuts most lists, 4096 none.
+  for (const S r : {S(0.005), S(0.02), S(0.035)})
+    for (const Index cap : {12, 4096})
+      for (const bool sorted : {true, false}) {
+        INFO("r " << r << " cap " << cap << " sorted " << sorted);
+        REQUIRE(for_each_neighborhood(span, RadiusSearch<S>{cells, r, cap, sorted},
+                                      [&](Index i, Span<const Neighbor<S>> l) {
+                                        const Index n = tree.radius(Vector3<S>(pts.col(i)), r, cap, one.data(), true);
+                                        if (sorted) return same(l, n);
+                                        REQUIRE(static_cast<Index>(l.size()) == n);
+                                        REQUIRE(l[0].index == one[0].index);  // the nearest first
+                                        std::vector<Neighbor<S>> got(l.begin(), l.end());
+                                        std::sort(got.begin(), got.end(), [](const auto& a, const auto& b) {
+                                          return a.sq_dist < b.sq_dist || (a.sq_dist == b.sq_dist && a.index < b.index);
+                                        });
+                                        same(Span<const Neighbor<S>>(got.data(), got.size()), n);
+                                      }) == Status::ok);
+      }
+  // A source that does not fit the span is refused.
+  const Matrix3X<S> fewer = pts.leftCols(100);
+  CHECK(for_each_neighborhood(make_point_span(fewer), KnnSearch<S>{cells, 5}, [](Index, Span<const Neighbor<S>>) {}) ==
+        Status::invalid_argument);
+  CHECK(for_each_neighborhood(span, RadiusSearch<S>{cells, S(0), 8}, [](Index, Span<const Neighbor<S>>) {}) ==
+        Status::invalid_argument);
+}

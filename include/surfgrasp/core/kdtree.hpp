@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "surfgrasp/core/impl/cell_index.hpp"
@@ -105,6 +106,13 @@ class KdTree {
   KdTreeBackend backend() const { return backend_; }
   /// cells backend: the edge of the cells built (KdTreeParams::cell_size, or larger); else 0.
   Scalar cell_edge() const { return cells_.empty() ? Scalar(0) : cells_.cell_edge(); }
+  /// Internal, for the per-point cursors: the cell grid (nullptr unless the cells backend built
+  /// one) and the compact points in storage order (xyz triples; storage_order() has their
+  /// source indices).
+  const detail::CellIndex<Scalar>* cell_index() const {
+    return backend_ == KdTreeBackend::cells && !cells_.empty() ? &cells_ : nullptr;
+  }
+  const Scalar* compact_points() const { return points_.data(); }
   /// Source indices of the finite points in the tree's storage order (spatially coherent when
   /// built with spatial_order): the order in which the per-point drivers visit them.
   Span<const Index> storage_order() const {
@@ -160,6 +168,7 @@ using KdTreed = KdTree<double>;
 }  // namespace surfgrasp
 
 #include "surfgrasp/core/impl/kdtree_impl.hpp"
+#include "surfgrasp/core/impl/cell_block.hpp"
 
 namespace surfgrasp {
 
@@ -240,23 +249,55 @@ class RadiusCursor {
   Index max_count() const { return s_.cap; }
   const Source& source() const { return s_; }
 
+ protected:
+  Neighbor<Scalar>* list() { return buf_.data(); }
+
  private:
   Source s_;
   std::vector<Neighbor<Scalar>> own_;
   std::vector<Neighbor<Scalar>>& buf_;
 };
 
+// Over the cell grid, a radius of at most kMaxBlockReach cell edges is answered from the block
+// of cells around the query's (CellBlock: the same lists), copied once per cell.
+inline constexpr double kMaxBlockReach = 3.0;
+
 template <class Scalar>
 class NeighborCursor<RadiusSearch<Scalar>> : public RadiusCursor<RadiusSearch<Scalar>, Scalar> {
+  using Base = RadiusCursor<RadiusSearch<Scalar>, Scalar>;
+
  public:
-  using RadiusCursor<RadiusSearch<Scalar>, Scalar>::RadiusCursor;
+  explicit NeighborCursor(const RadiusSearch<Scalar>& s, bool use_scratch = true) : Base(s, use_scratch) {
+    const CellIndex<Scalar>* cells = s.tree.cell_index();
+    if (cells && s.radius > Scalar(0) && s.cap > 0) {
+      const double h = std::ceil(static_cast<double>(s.radius) / static_cast<double>(cells->cell_edge()));
+      if (h <= kMaxBlockReach) {
+        cells_ = cells;
+        reach_ = static_cast<std::uint32_t>(std::max(h, 1.0));
+      }
+    }
+  }
+  Span<const Neighbor<Scalar>> get(Index i, const Vector3<Scalar>& q) {
+    if (cells_) {
+      const RadiusSearch<Scalar>& s = this->source();
+      block_.load(*cells_, s.tree.compact_points(), s.tree.storage_order().data(), q.data(), reach_);
+      const Index n = block_.radius(q.data(), s.radius, s.cap, this->list(), s.sorted);
+      if (n >= 0) return Span<const Neighbor<Scalar>>(this->list(), static_cast<std::size_t>(n));
+    }
+    return Base::get(i, q);
+  }
+
+ private:
+  const CellIndex<Scalar>* cells_ = nullptr;
+  std::uint32_t reach_ = 1;
+  CellBlock<Scalar> block_;
 };
 
 template <class Scalar>
 class NeighborCursor<KnnSearch<Scalar>> {
  public:
   explicit NeighborCursor(const KnnSearch<Scalar>& s, bool use_scratch = true)
-      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_) {
+      : s_(s), buf_(s.scratch && use_scratch ? *s.scratch : own_), cells_(s.tree.cell_index()) {
     buf_.resize(static_cast<std::size_t>(std::max<Index>(s.k, 0)));
   }
   NeighborCursor(const NeighborCursor&) = delete;  // buf_ may refer to own_
@@ -272,7 +313,11 @@ class NeighborCursor<KnnSearch<Scalar>> {
   Span<const Neighbor<Scalar>> get(Index, const Vector3<Scalar>& q) {
     const Index want = std::min(s_.k, s_.tree.size());
     Index n = 0;
-    if (have_prev_) {
+    if (cells_) {  // the block of cells around the query's: exact when it holds the k nearest
+      block_.load(*cells_, s_.tree.compact_points(), s_.tree.storage_order().data(), q.data(), 1);
+      n = block_.knn(q.data(), s_.k, have_prev_ ? prev_kth_sq_ * Scalar(1.5625) : Scalar(0), buf_.data());
+    }
+    if (n < want && have_prev_) {
       const Scalar guess = prev_kth_sq_ * Scalar(1.5625);
       n = s_.tree.knn(q, s_.k, buf_.data(), guess);
       const Scalar reach = std::sqrt(prev_kth_sq_) + (q - prev_q_).norm();
@@ -296,6 +341,8 @@ class NeighborCursor<KnnSearch<Scalar>> {
   bool have_prev_ = false;
   Scalar prev_kth_sq_ = 0;
   Vector3<Scalar> prev_q_ = Vector3<Scalar>::Zero();
+  const CellIndex<Scalar>* cells_;
+  CellBlock<Scalar> block_;
 };
 
 template <class T>
@@ -308,4 +355,28 @@ template <class S>
 struct is_neighbor_source<KnnSearch<S>> : std::true_type {};
 
 }  // namespace detail
+
+/// Every point's neighbours, one list at a time: `visit(i, list)` for each finite point i of
+/// `points`, the span the source's tree was built from, in the tree's storage order (the order
+/// the per-point estimators use). The lists are what the source's single queries return (k
+/// nearest, or radius with its cap and sort), from the same one buffer, valid until the next
+/// call. Over the cell grid (KdTreeBackend::cells) consecutive points share their block of cells.
+/// Allocates only the cursor's buffers, once per call (none per point with `scratch`).
+/// @return ok; invalid_argument when the source does not fit `points` (another size, k or cap
+/// not positive, radius not positive).
+template <class Source, class Scalar, class Visit>
+Status for_each_neighborhood(PointSpan<Scalar> points, const Source& source, Visit&& visit) {
+  static_assert(std::is_same_v<Source, KnnSearch<Scalar>> || std::is_same_v<Source, RadiusSearch<Scalar>>,
+                "for_each_neighborhood: a KnnSearch or RadiusSearch over the same scalar");
+  detail::NeighborCursor<Source> cursor(source);
+  const Index n = static_cast<Index>(points.cols());
+  if (!cursor.valid_for(n)) return Status::invalid_argument;
+  const Index visits = cursor.order_size(n);
+  for (Index k = 0; k < visits; ++k) {
+    const Index i = cursor.order_at(k);
+    visit(i, cursor.get(i, points.col(i)));
+  }
+  return Status::ok;
+}
+
 }  // namespace surfgrasp

@@ -130,6 +130,44 @@ class CellIndex {
     original.swap(scratch_index_);
   }
 
+  // --- for CellBlock (cell_block.hpp) ----------------------------------------------------------
+  // The cell of p, as build() assigns points.
+  void cell_of(const Scalar* p, std::uint32_t c[3]) const {
+    for (int a = 0; a < 3; ++a) c[a] = coord(static_cast<double>(p[a]), a);
+  }
+  // Calls f(begin, end) for the point run of every row of the block of cells within h of cell c
+  // (clipped to the grid), and sets the block's box: lo/hi per axis, infinite on a side where
+  // the block reaches the grid's end (no point lies beyond it).
+  template <class F>
+  void block(const std::uint32_t c[3], std::uint32_t h, double lo[3], double hi[3], F&& f) const {
+    std::uint32_t b0[3], b1[3];
+    for (int a = 0; a < 3; ++a) {
+      b0[a] = c[a] > h ? c[a] - h : 0;
+      b1[a] = std::min(c[a] + h, dims_[a] - 1);
+      lo[a] = b0[a] == 0 ? -std::numeric_limits<double>::infinity() : lo_[a] + b0[a] * edge_;
+      hi[a] = b1[a] == dims_[a] - 1 ? std::numeric_limits<double>::infinity() : lo_[a] + (b1[a] + 1) * edge_;
+    }
+    for (std::uint32_t cz = b0[2]; cz <= b1[2]; ++cz)
+      for (std::uint32_t cy = b0[1]; cy <= b1[1]; ++cy) {
+        const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
+        const std::uint32_t* first = cell_x_.data() + row_first_[row];
+        const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
+        const std::uint32_t* x = std::lower_bound(first, last, b0[0]);
+        const std::uint32_t* e = x;
+        while (e != last && *e <= b1[0]) ++e;
+        if (x != e)
+          f(cell_start_[static_cast<std::size_t>(x - cell_x_.data())],
+            cell_start_[static_cast<std::size_t>(e - cell_x_.data())]);
+      }
+  }
+  // The slack of the bounds near p (see scan()).
+  double slack(const Scalar* p) const {
+    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    return ulp * (std::abs(static_cast<double>(p[0])) + std::abs(static_cast<double>(p[1])) +
+                  std::abs(static_cast<double>(p[2])) + std::abs(lo_[0]) + std::abs(lo_[1]) +
+                  std::abs(lo_[2]) + 3.0 * edge_);
+  }
+
   // Offers every point that can beat the result set's worstDist() to rs.addPoint(d2, compact
   // index), the interface of nanoflann's result sets; `xyz` is the compact copy build() ordered.
   // A result set whose worstDist() is infinite (k nearest, no bound) must have clear().
@@ -204,8 +242,7 @@ class CellIndex {
     // Slack on every bound: d^2 in Scalar may round below the bound for a point slightly
     // outside it, and the cell coordinates round too.
     const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
-    const double slack = ulp * (std::abs(qd[0]) + std::abs(qd[1]) + std::abs(qd[2]) + std::abs(lo_[0]) +
-                                std::abs(lo_[1]) + std::abs(lo_[2]) + 3.0 * edge_);
+    const double slack = this->slack(q);
     const auto reach = [&](Scalar worst) {
       return std::sqrt(std::min(static_cast<double>(worst), limit2)) * (1.0 + ulp) + slack;
     };
