@@ -9,7 +9,7 @@
 //
 // Stages (each library in its ordinary configuration for the stage; see the notes column). The
 // surfgrasp side runs twice: on the default kd-tree (nanoflann) and on the cell grid
-// (KdTreeBackend::cells, 1 cm cells), the same queries in the same order.
+// (KdTreeBackend::cells, its automatic cell edge), the same queries in the same order.
 // - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs KdTree::build.
 // - kNN k=30: every point's 30 nearest, one list at a time: PCL's nearestKSearch point by point in
 //   input order; surfgrasp's for_each_neighborhood (its storage order, as its estimators visit).
@@ -71,7 +71,7 @@ constexpr Index kCap = 4096;         // surfgrasp's radius cap (never reached on
 constexpr float kPlaneRadius = 0.2f;
 constexpr Index kSubdivisions = 5;
 constexpr float kSceneMaxZ = 1.5f;  // the mug scene: PCL's tutorial crop
-constexpr double kCell = 0.01;      // the cell grid's edge: half the radius
+constexpr double kCell = 0.0;       // the cell grid's edge: automatic
 
 KdTreeParams cell_params() {
   KdTreeParams p;

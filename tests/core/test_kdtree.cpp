@@ -346,7 +346,7 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
     for (Index i = 0; i < 20; ++i) REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
   }
   // The edge must be positive and finite.
-  for (const double bad : {0.0, -0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+  for (const double bad : {-0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
     CHECK(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, bad)) == Status::invalid_argument);
   CHECK(tree.size() == 0);
   CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
@@ -362,9 +362,18 @@ TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "
   Matrix3X<S> pts(3, box.points.cols() + ball.points.cols() + sprinkle.cols());
   pts << box.points, (ball.points.colwise() + Vector3<S>(S(0.25), 0, 0)), sprinkle;
   const auto span = make_point_span(pts);
-  KdTree<S> cells, tree;
-  REQUIRE(cells.build(span, on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  KdTree<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
+  // 1 cm cells, and the automatic edge: ~16 points in a point's cell at about 7e4 points per
+  // square metre on the faces, so about 1.5 cm.
+  const double edge = GENERATE(0.01, 0.0);
+  INFO("cell size " << edge);
+  KdTree<S> cells;
+  REQUIRE(cells.build(span, on(KdTreeBackend::cells, 24, edge)) == Status::ok);
+  if (edge == 0.0) {
+    CHECK(cells.cell_edge() > S(0.01));
+    CHECK(cells.cell_edge() < S(0.02));
+  }
   std::vector<Neighbor<S>> one(4096);
   // One assertion per list (a few million entries in all).
   const auto same = [&](Span<const Neighbor<S>> got, Index n) {
@@ -381,11 +390,13 @@ TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "
             }) == Status::ok);
     CHECK(visits == pts.cols());
   }
-  // 5 and 20 mm: blocks of one and two cells around; 35 mm: past kMaxBlockReach, the grid.
+  // 5 and 20 mm: blocks of one and two or more cells around; 70 mm: past kMaxBlockReach at 1 cm,
+  // the grid.
   // A cap of 12 cuts most lists, 4096 none.
-  for (const S r : {S(0.005), S(0.02), S(0.035)})
+  for (const S r : {S(0.005), S(0.02), S(0.07)})
     for (const Index cap : {12, 4096})
       for (const bool sorted : {true, false}) {
+        if (r > S(0.05) && cap > 12) continue;  // lists of ~1000: the grid's path is checked capped
         INFO("r " << r << " cap " << cap << " sorted " << sorted);
         REQUIRE(for_each_neighborhood(span, RadiusSearch<S>{cells, r, cap, sorted},
                                       [&](Index i, Span<const Neighbor<S>> l) {

@@ -53,10 +53,12 @@ struct KdTreeParams {
   /// in the per-point drivers, cache-friendly for clouds in any input order (O(N) radix sort at
   /// build). The native backend always stores them in its leaves' order, spatially coherent too.
   bool spatial_order = true;
-  /// cells backend: the cell edge (m), > 0. 1 cm suits the 2 cm radius and k = 30 searches on
-  /// Kinect-density clouds (about 25 points per cell face). The grid's row table is bounded by
-  /// max(4N, 65536) rows: the edge grows until the cloud's box fits (cell_edge() tells).
-  double cell_size = 0.01;
+  /// cells backend: the cell edge (m), > 0, or 0 for an automatic one: the edge at which an
+  /// occupied cell holds about 16 points, from a count of the cells of a 2 cm grid (one hashing
+  /// pass), within [2 mm, 8 cm]; about 8 mm on Kinect-density clouds at 1 m. The grid's row
+  /// table is bounded by max(4N, 65536) rows: the edge grows until the cloud's box fits
+  /// (cell_edge() tells). Any edge gives the same answers; it changes only the speed.
+  double cell_size = 0.0;
   /// The tree. Asking for nanoflann in the firmware profile is invalid_argument.
   KdTreeBackend backend = kDefaultKdTreeBackend;
 };
@@ -104,7 +106,8 @@ class KdTree {
   Index source_size() const { return source_size_; }
   /// The backend of the last successful build.
   KdTreeBackend backend() const { return backend_; }
-  /// cells backend: the edge of the cells built (KdTreeParams::cell_size, or larger); else 0.
+  /// cells backend: the edge of the cells built (KdTreeParams::cell_size or the automatic one,
+  /// or larger: see there); else 0.
   Scalar cell_edge() const { return cells_.empty() ? Scalar(0) : cells_.cell_edge(); }
   /// Internal, for the per-point cursors: the cell grid (nullptr unless the cells backend built
   /// one) and the compact points in storage order (xyz triples; storage_order() has their
@@ -259,8 +262,9 @@ class RadiusCursor {
 };
 
 // Over the cell grid, a radius of at most kMaxBlockReach cell edges is answered from the block
-// of cells around the query's (CellBlock: the same lists), copied once per cell.
-inline constexpr double kMaxBlockReach = 3.0;
+// of cells around the query's (CellBlock: the same lists), copied once per cell; the k nearest
+// from the 3 x 3 x 3 cells around, when the k-th is within (almost) an edge.
+inline constexpr double kMaxBlockReach = 6.0;
 
 template <class Scalar>
 class NeighborCursor<RadiusSearch<Scalar>> : public RadiusCursor<RadiusSearch<Scalar>, Scalar> {
@@ -269,12 +273,10 @@ class NeighborCursor<RadiusSearch<Scalar>> : public RadiusCursor<RadiusSearch<Sc
  public:
   explicit NeighborCursor(const RadiusSearch<Scalar>& s, bool use_scratch = true) : Base(s, use_scratch) {
     const CellIndex<Scalar>* cells = s.tree.cell_index();
-    if (cells && s.radius > Scalar(0) && s.cap > 0) {
-      const double h = std::ceil(static_cast<double>(s.radius) / static_cast<double>(cells->cell_edge()));
-      if (h <= kMaxBlockReach) {
-        cells_ = cells;
-        reach_ = static_cast<std::uint32_t>(std::max(h, 1.0));
-      }
+    if (cells && s.radius > Scalar(0) && s.cap > 0 &&
+        static_cast<double>(s.radius) <= kMaxBlockReach * static_cast<double>(cells->cell_edge())) {
+      cells_ = cells;
+      reach_ = static_cast<double>(s.radius) * (1.0 + 1e-5);  // r^2 in Scalar stays within it
     }
   }
   Span<const Neighbor<Scalar>> get(Index i, const Vector3<Scalar>& q) {
@@ -289,7 +291,7 @@ class NeighborCursor<RadiusSearch<Scalar>> : public RadiusCursor<RadiusSearch<Sc
 
  private:
   const CellIndex<Scalar>* cells_ = nullptr;
-  std::uint32_t reach_ = 1;
+  double reach_ = 0.0;
   CellBlock<Scalar> block_;
 };
 
@@ -314,7 +316,8 @@ class NeighborCursor<KnnSearch<Scalar>> {
     const Index want = std::min(s_.k, s_.tree.size());
     Index n = 0;
     if (cells_) {  // the block of cells around the query's: exact when it holds the k nearest
-      block_.load(*cells_, s_.tree.compact_points(), s_.tree.storage_order().data(), q.data(), 1);
+      block_.load(*cells_, s_.tree.compact_points(), s_.tree.storage_order().data(), q.data(),
+                  0.999 * static_cast<double>(cells_->cell_edge()));  // the 3 x 3 x 3 cells
       n = block_.knn(q.data(), s_.k, have_prev_ ? prev_kth_sq_ * Scalar(1.5625) : Scalar(0), buf_.data());
     }
     if (n < want && have_prev_) {

@@ -4,15 +4,15 @@
 
 // The per-point cursors' shortcut over the cell grid (KdTreeBackend::cells). The drivers visit
 // the points in the grid's storage order, cell after cell, so consecutive queries share a cell.
-// CellBlock copies the points of the cells within h of the current cell once (coordinates as
-// three arrays, source indices beside them) and answers every query of that cell from the copy:
+// CellBlock copies the points of the cells within a reach of the current cell once (coordinates
+// as three arrays, source indices beside them) and answers every query of that cell from the copy:
 // the squared distances to all of them in one loop the compiler vectorises, then the ones within
 // the bound, kept without branches, then a selection.
 //
-// The answers are the exact ones, the same as KdTree's: a point outside the block is farther
-// from the query than the block's nearest face (inside2()), so a k-th distance or a radius
-// within that is all inside the copy. When it is not (a sparse region, a query near the grid's
-// cells' faces at a radius that reaches past the block), the cursor searches the grid instead.
+// The answers are the exact ones, the same as KdTree's: a point outside the block is at the
+// reach or farther from every point of the cell, so a k-th distance or a radius within the reach
+// is all inside the copy. When the k-th distance is not (a sparse region), or the radius is more
+// than a few cells, the cursor searches the grid instead.
 
 #include <algorithm>
 #include <cmath>
@@ -29,21 +29,26 @@ namespace detail {
 template <class Scalar>
 class CellBlock {
  public:
-  // Makes the block of the cells within h of p's cell current (copied unless it already is).
-  // `xyz` and `original` are the tree's compact points and their source indices.
+  // Makes the block of p's cell with reach `reach` current (copied unless it already is): it
+  // holds every point within `reach` of any point of that cell. `xyz` and `original` are the
+  // tree's compact points and their source indices.
   void load(const CellIndex<Scalar>& index, const Scalar* xyz, const Index* original, const Scalar* p,
-            std::uint32_t h) {
+            double reach) {
     std::uint32_t c[3];
     index.cell_of(p, c);
-    if (index_ == &index && h == h_ && c[0] == cell_[0] && c[1] == cell_[1] && c[2] == cell_[2]) return;
+    if (index_ == &index && reach == reach_ && c[0] == cell_[0] && c[1] == cell_[1] && c[2] == cell_[2]) return;
     index_ = &index;
-    h_ = h;
+    reach_ = reach;
     std::copy(c, c + 3, cell_);
+    // Every point not copied is at reach or beyond from a query in the cell; its d^2, rounded
+    // in Scalar, is at least inside_ (reach^2 rounded down).
+    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    inside_ = static_cast<Scalar>(reach * reach * (1.0 - ulp));
     x_.clear();
     y_.clear();
     z_.clear();
     idx_.clear();
-    index.block(c, h, lo_, hi_, [&](std::uint32_t begin, std::uint32_t end) {
+    index.block(c, reach, [&](std::uint32_t begin, std::uint32_t end) {
       for (std::uint32_t i = begin; i < end; ++i) {
         const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
         x_.push_back(v[0]);
@@ -105,20 +110,8 @@ class CellBlock {
   }
 
  private:
-  // The squared distance below which every point near q is in the block, rounded down; 0 when q
-  // is at a face. Computed in double with the grid's slack.
-  Scalar inside2(const Scalar* q) const {
-    double m = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) {
-      const double v = static_cast<double>(q[a]);
-      m = std::min({m, v - lo_[a], hi_[a] - v});
-    }
-    if (m == std::numeric_limits<double>::infinity()) return std::numeric_limits<Scalar>::infinity();
-    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
-    m = (m - index_->slack(q)) * (1.0 - ulp);
-    if (!(m > 0.0)) return Scalar(0);
-    return static_cast<Scalar>(m * m * (1.0 - ulp));
-  }
+  // The squared distance below which every point near a query of the block's cell is in it.
+  Scalar inside2(const Scalar*) const { return inside_; }
   // d_[j]: the squared distance from q to block point j, summed as the trees sum it.
   void distances(const Scalar* q) {
     const Scalar qx = q[0], qy = q[1], qz = q[2];
@@ -175,9 +168,8 @@ class CellBlock {
 
   const CellIndex<Scalar>* index_ = nullptr;
   std::uint32_t cell_[3] = {0, 0, 0};
-  std::uint32_t h_ = 0;
-  double lo_[3] = {0.0, 0.0, 0.0};
-  double hi_[3] = {0.0, 0.0, 0.0};
+  double reach_ = 0.0;
+  Scalar inside_ = Scalar(0);
   std::vector<Scalar> x_, y_, z_, d_;
   std::vector<Index> idx_;
   std::vector<Neighbor<Scalar>> list_, sorted_;

@@ -62,8 +62,8 @@ class CellIndex {
   // The edge of the cells: the requested one, or larger when the row table would not fit.
   Scalar cell_edge() const { return static_cast<Scalar>(edge_); }
 
-  // Buckets the n = original.size() points of `xyz` into cells of edge `edge` (> 0, finite) and
-  // permutes both into cell order. Keeps the buffers' capacity: rebuilding over as many points
+  // Buckets the n = original.size() points of `xyz` into cells of edge `edge` (> 0, finite; 0:
+  // automatic, see auto_edge()) and permutes both into cell order. Keeps the buffers' capacity: rebuilding over as many points
   // allocates nothing.
   void build(std::vector<Scalar>& xyz, std::vector<Index>& original, Scalar edge) {
     clear();
@@ -78,7 +78,7 @@ class CellIndex {
         hi[a] = std::max(hi[a], v);
       }
     const double budget = std::max(4.0 * static_cast<double>(n), 65536.0);
-    edge_ = static_cast<double>(edge);
+    edge_ = edge > Scalar(0) ? static_cast<double>(edge) : auto_edge(xyz, n, lo);
     double dims[3];
     for (;;) {
       for (int a = 0; a < 3; ++a) dims[a] = std::floor((hi[a] - lo[a]) / edge_) + 1.0;
@@ -130,35 +130,60 @@ class CellIndex {
     original.swap(scratch_index_);
   }
 
+  // Points per occupied cell that the automatic edge aims at: a block of 3 x 3 cells of a
+  // surface then holds about 150, five times the k = 30 nearest.
+  static constexpr double kAutoPointsPerCell = 16.0;
+
   // --- for CellBlock (cell_block.hpp) ----------------------------------------------------------
   // The cell of p, as build() assigns points.
   void cell_of(const Scalar* p, std::uint32_t c[3]) const {
     for (int a = 0; a < 3; ++a) c[a] = coord(static_cast<double>(p[a]), a);
   }
-  // Calls f(begin, end) for the point run of every row of the block of cells within h of cell c
-  // (clipped to the grid), and sets the block's box: lo/hi per axis, infinite on a side where
-  // the block reaches the grid's end (no point lies beyond it).
+  // Calls f(begin, end) for the point runs of the block of cell c and reach `reach`: every cell
+  // that a point within `reach` of any point of cell c can lie in (the cells whose gap to c is
+  // at most reach, with the slack of the bounds), row by row.
   template <class F>
-  void block(const std::uint32_t c[3], std::uint32_t h, double lo[3], double hi[3], F&& f) const {
+  void block(const std::uint32_t c[3], double reach, F&& f) const {
+    const double far = reach + slack_at(c);
+    const auto h = static_cast<std::uint32_t>(std::min(std::ceil(far * inv_), 4.0e9));
     std::uint32_t b0[3], b1[3];
     for (int a = 0; a < 3; ++a) {
       b0[a] = c[a] > h ? c[a] - h : 0;
-      b1[a] = std::min(c[a] + h, dims_[a] - 1);
-      lo[a] = b0[a] == 0 ? -std::numeric_limits<double>::infinity() : lo_[a] + b0[a] * edge_;
-      hi[a] = b1[a] == dims_[a] - 1 ? std::numeric_limits<double>::infinity() : lo_[a] + (b1[a] + 1) * edge_;
+      b1[a] = static_cast<std::uint32_t>(std::min<std::uint64_t>(std::uint64_t(c[a]) + h, dims_[a] - 1));
     }
-    for (std::uint32_t cz = b0[2]; cz <= b1[2]; ++cz)
+    // The gap between two cells d apart on an axis: (|d| - 1) edges.
+    const auto gap = [this](std::uint32_t x, std::uint32_t y) {
+      const std::uint32_t d = x > y ? x - y : y - x;
+      return d > 1 ? static_cast<double>(d - 1) * edge_ : 0.0;
+    };
+    for (std::uint32_t cz = b0[2]; cz <= b1[2]; ++cz) {
+      const double gz = gap(cz, c[2]);
       for (std::uint32_t cy = b0[1]; cy <= b1[1]; ++cy) {
+        const double gy = gap(cy, c[1]);
+        const double left = far * far - gy * gy - gz * gz;
+        if (left < 0.0) continue;
+        const auto hx = static_cast<std::uint32_t>(std::min(std::ceil(std::sqrt(left) * inv_), 4.0e9));
+        const std::uint32_t x0 = c[0] > hx ? c[0] - hx : 0;
+        const auto x1 = static_cast<std::uint32_t>(std::min<std::uint64_t>(std::uint64_t(c[0]) + hx, dims_[0] - 1));
         const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
         const std::uint32_t* first = cell_x_.data() + row_first_[row];
         const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
-        const std::uint32_t* x = std::lower_bound(first, last, b0[0]);
+        const std::uint32_t* x = std::lower_bound(first, last, x0);
         const std::uint32_t* e = x;
-        while (e != last && *e <= b1[0]) ++e;
+        while (e != last && *e <= x1) ++e;
         if (x != e)
           f(cell_start_[static_cast<std::size_t>(x - cell_x_.data())],
             cell_start_[static_cast<std::size_t>(e - cell_x_.data())]);
       }
+    }
+  }
+  // The slack of the bounds at cell c's corner.
+  double slack_at(const std::uint32_t c[3]) const {
+    double p[3];
+    for (int a = 0; a < 3; ++a) p[a] = lo_[a] + (c[a] + 1.0) * edge_;
+    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    return ulp * (std::abs(p[0]) + std::abs(p[1]) + std::abs(p[2]) + std::abs(lo_[0]) + std::abs(lo_[1]) +
+                  std::abs(lo_[2]) + 3.0 * edge_);
   }
   // The slack of the bounds near p (see scan()).
   double slack(const Scalar* p) const {
@@ -197,6 +222,34 @@ class CellIndex {
   }
 
  private:
+  // The automatic edge: count the points in each cell of a 2 cm grid (a hash table of their
+  // keys), then scale the edge so that a point's cell holds about kAutoPointsPerCell points, as
+  // on a surface, where the count grows as the edge squared. Clamped to [2 mm, 8 cm].
+  double auto_edge(const std::vector<Scalar>& xyz, std::size_t n, const double lo[3]) {
+    constexpr double kProbe = 0.02;
+    std::size_t size = 16;
+    while (size < 2 * n) size *= 2;
+    hash_.assign(size, ~std::uint64_t(0));
+    hits_.assign(size, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+      std::uint64_t key = 0;
+      for (std::size_t a = 0; a < 3; ++a) {
+        const double c = std::floor((static_cast<double>(xyz[3 * p + a]) - lo[a]) / kProbe);
+        key = key * 0x100000ull + static_cast<std::uint64_t>(std::min(c, 1048575.0));
+      }
+      std::size_t slot = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & (size - 1);
+      while (hash_[slot] != key && hash_[slot] != ~std::uint64_t(0)) slot = (slot + 1) & (size - 1);
+      hash_[slot] = key;
+      ++hits_[slot];
+    }
+    // The occupancy a point sees (the mean over points, not over cells: a sprinkle of lone
+    // outliers does not pull it down).
+    double sum_sq = 0.0;
+    for (const std::uint32_t h : hits_) sum_sq += static_cast<double>(h) * static_cast<double>(h);
+    const double per_cell = std::max(sum_sq / static_cast<double>(n), 1.0);
+    return std::min(std::max(kProbe * std::sqrt(kAutoPointsPerCell / per_cell), 0.002), 0.08);
+  }
+
   std::uint32_t coord(double v, int a) const {
     const double c = std::floor((v - lo_[a]) * inv_);
     if (!(c > 0.0)) return 0;
@@ -308,6 +361,8 @@ class CellIndex {
   std::vector<std::uint32_t> cell_x_;      // per occupied cell, its i
   std::vector<std::uint32_t> cell_start_;  // per occupied cell, its first point; cells + 1
   std::vector<std::uint64_t> key_;         // build scratch: per point (row << 32 | i)
+  std::vector<std::uint64_t> hash_;        // build scratch: the automatic edge's cell set
+  std::vector<std::uint32_t> hits_;        // and the points in each
   std::vector<std::uint32_t> perm_, tmp_, count_;
   std::vector<Scalar> scratch_xyz_;
   std::vector<Index> scratch_index_;

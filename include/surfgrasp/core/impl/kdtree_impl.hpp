@@ -339,7 +339,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
   const bool cells = params.backend == KdTreeBackend::cells;
-  if (cells && !(params.cell_size > 0.0 && std::isfinite(params.cell_size))) return Status::invalid_argument;
+  if (cells && !(params.cell_size >= 0.0 && std::isfinite(params.cell_size))) return Status::invalid_argument;
 #if SURFGRASP_FIRMWARE
   if (params.backend != KdTreeBackend::native && !cells) return Status::invalid_argument;
 #else
