@@ -223,15 +223,19 @@ class CellIndex {
 
  private:
   // The automatic edge: count the points in each cell of a 2 cm grid (a hash table of their
-  // keys), then scale the edge so that a point's cell holds about kAutoPointsPerCell points, as
+  // keys; every 8th point of large clouds), then scale the edge so that a point's cell holds about kAutoPointsPerCell points, as
   // on a surface, where the count grows as the edge squared. Clamped to [2 mm, 8 cm].
   double auto_edge(const std::vector<Scalar>& xyz, std::size_t n, const double lo[3]) {
     constexpr double kProbe = 0.02;
+    // Every step-th point: a table that stays in cache. Each sampled point then sees about
+    // 1 + (m - 1) / step sampled points in its cell of m, which is undone below.
+    const std::size_t step = n >= 8192 ? 8 : 1;
+    const std::size_t samples = (n + step - 1) / step;
     std::size_t size = 16;
-    while (size < 2 * n) size *= 2;
+    while (size < 2 * samples) size *= 2;
     hash_.assign(size, ~std::uint64_t(0));
     hits_.assign(size, 0);
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t p = 0; p < n; p += step) {
       std::uint64_t key = 0;
       for (std::size_t a = 0; a < 3; ++a) {
         const double c = std::floor((static_cast<double>(xyz[3 * p + a]) - lo[a]) / kProbe);
@@ -246,7 +250,8 @@ class CellIndex {
     // outliers does not pull it down).
     double sum_sq = 0.0;
     for (const std::uint32_t h : hits_) sum_sq += static_cast<double>(h) * static_cast<double>(h);
-    const double per_cell = std::max(sum_sq / static_cast<double>(n), 1.0);
+    const double seen = sum_sq / static_cast<double>(samples);
+    const double per_cell = std::max(1.0 + (seen - 1.0) * static_cast<double>(step), 1.0);
     return std::min(std::max(kProbe * std::sqrt(kAutoPointsPerCell / per_cell), 0.002), 0.08);
   }
 
