@@ -22,6 +22,7 @@ struct Fixture {
   Matrix3Xf pts;
   KdTree<float> tree;
   KdTree<float> native;  // the same points in surfgrasp's own tree
+  KdTree<float> cells;   // and in the cell grid (automatic edge)
   Neighborhoods<float> knn, ball;
   Normals<float> normals;
   explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
@@ -29,6 +30,8 @@ struct Fixture {
     KdTreeParams p;
     p.backend = KdTreeBackend::native;
     (void)native.build(make_point_span(pts), p);
+    p.backend = KdTreeBackend::cells;
+    (void)cells.build(make_point_span(pts), p);
     (void)tree.knn_all(make_point_span(pts), kNormalK, knn);
     (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball, false);
     normals = estimate_normals(make_point_span(pts), knn);
@@ -38,7 +41,7 @@ struct Fixture {
 Fixture& fixture(Index n) { return bench::cached_fixture<Fixture>(n); }
 
 const KdTree<float>& tree_of(Fixture& f, KdTreeBackend b) {
-  return b == KdTreeBackend::native ? f.native : f.tree;
+  return b == KdTreeBackend::native ? f.native : b == KdTreeBackend::cells ? f.cells : f.tree;
 }
 
 void BM_kdtree_build(benchmark::State& st, KdTreeBackend b) {
@@ -65,6 +68,29 @@ void BM_radius_all(benchmark::State& st, KdTreeBackend b) {
   for (auto _ : st)
     benchmark::DoNotOptimize(tree_of(f, b).radius_all(make_point_span(f.pts), kRadius, 4096, nb, false));
   st.counters["neighbours/pt"] = static_cast<double>(nb.total()) / static_cast<double>(st.range(0));
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+// Every point's lists through for_each_neighborhood (storage order; the per-point estimators'
+// way), counted, not stored.
+void BM_each_knn(benchmark::State& st, KdTreeBackend b) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  std::size_t total = 0;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(for_each_neighborhood(make_point_span(f.pts), KnnSearch<float>{tree_of(f, b), kNormalK},
+                                                   [&](Index, Span<const Neighbor<float>> l) { total += l.size(); }));
+  benchmark::DoNotOptimize(total);
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_each_radius(benchmark::State& st, KdTreeBackend b) {
+  auto& f = fixture(static_cast<Index>(st.range(0)));
+  std::size_t total = 0;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(
+        for_each_neighborhood(make_point_span(f.pts), RadiusSearch<float>{tree_of(f, b), kRadius, 4096},
+                              [&](Index, Span<const Neighbor<float>> l) { total += l.size(); }));
+  benchmark::DoNotOptimize(total);
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
@@ -140,10 +166,17 @@ void BM_rsd_exact_threads(benchmark::State& st) {
 #define SURFGRASP_SIZES ->Arg(10000)->Arg(30000)->Arg(100000)->Arg(300000)->Unit(benchmark::kMillisecond)
 BENCHMARK_CAPTURE(BM_kdtree_build, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_kdtree_build, native, KdTreeBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_kdtree_build, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_knn_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_knn_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_radius_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_radius_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_knn, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_knn, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_radius, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_radius, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
 BENCHMARK(BM_normals) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;
