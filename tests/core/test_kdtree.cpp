@@ -300,7 +300,8 @@ TEMPLATE_TEST_CASE("kd-tree backends: the same neighbour sets on a real cloud", 
 
 TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  const Matrix3X<S> pts = random_cloud<S>(1500, 41);
+  Matrix3X<S> pts = random_cloud<S>(1500, 41);
+  pts.col(0).setConstant(S(-1));  // the box starts at -1: with 0.25 cells, the quarters are faces
   std::vector<Neighbor<S>> buf(1600);
   // 4 mm: 500 cells a side, more rows than the table may hold (the edge grows); 0.25: the
   // lattice of coordinates a quarter apart lies on cell faces; 5 m: one cell.
@@ -346,7 +347,8 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
     for (Index i = 0; i < 20; ++i) REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
   }
   // The edge must be positive and finite.
-  for (const double bad : {-0.01, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+  for (const double bad : {-0.01, 1e-9, 1e4, std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()})
     CHECK(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, bad)) == Status::invalid_argument);
   CHECK(tree.size() == 0);
   CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
@@ -359,8 +361,9 @@ TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "
   const auto box = test::sample<S>(sim::Shape::box(0.2, 0.15, 0.1), 9000, 0.0005, 3);
   const auto ball = test::sample<S>(sim::Shape::sphere(0.06), 3000, 0.0005, 4);
   const Matrix3X<S> sprinkle = random_cloud<S>(300, 8).array() * S(0.3);
-  Matrix3X<S> pts(3, box.points.cols() + ball.points.cols() + sprinkle.cols());
-  pts << box.points, (ball.points.colwise() + Vector3<S>(S(0.25), 0, 0)), sprinkle;
+  // And 300 copies of box points: ties at equal distances, resolved by index.
+  Matrix3X<S> pts(3, box.points.cols() + ball.points.cols() + sprinkle.cols() + 300);
+  pts << box.points, (ball.points.colwise() + Vector3<S>(S(0.25), 0, 0)), sprinkle, box.points.leftCols(300);
   const auto span = make_point_span(pts);
   KdTree<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
@@ -389,9 +392,12 @@ TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "
               same(l, tree.knn(Vector3<S>(pts.col(i)), k, one.data()));
             }) == Status::ok);
     CHECK(visits == pts.cols());
+    // A bound of zero or less admits nothing.
+    CHECK(cells.knn(Vector3<S>(pts.col(0)), k, one.data(), S(0)) == 0);
+    CHECK(cells.knn(Vector3<S>(pts.col(0)), k, one.data(), std::numeric_limits<S>::quiet_NaN()) == 0);
   }
-  // 5 and 20 mm: blocks of one and two or more cells around; 70 mm: past kMaxBlockReach at 1 cm,
-  // the grid.
+  // 5 and 20 mm: blocks of one and two or more cells around; 70 mm: past kMaxBlockReach at 1 cm
+  // (the grid's single queries), a block of five edges at the automatic one.
   // A cap of 12 cuts most lists, 4096 none.
   for (const S r : {S(0.005), S(0.02), S(0.07)})
     for (const Index cap : {12, 4096})

@@ -94,8 +94,8 @@ class KdTree {
 
   /// Build over the finite points of `points`. Replaces any previous tree.
   /// @return Status::ok; Status::empty_input when no point is finite (the tree is then empty and
-  /// every query finds nothing); Status::invalid_argument for leaf_size < 1, or a cell_size that
-  /// is not positive and finite (cells backend);
+  /// every query finds nothing); Status::invalid_argument for leaf_size < 1, or (cells backend)
+  /// a cell_size neither 0 nor within [1e-6, 1e3] m, or a box wider than double can measure;
   /// Status::capacity_exceeded if memory runs out (nanoflann backend; the firmware profile
   /// aborts on exhausted memory, as any build without exceptions).
   [[nodiscard]] Status build(PointSpan<Scalar> points, const KdTreeParams& params = {});
@@ -204,7 +204,8 @@ namespace detail {
 
 // One interface over the three neighbour sources for the per-point drivers: `get(i, q)` returns
 // point i's list. The on-demand cursors hold one list: the source's scratch, or their own,
-// allocated when the cursor is made (once per batch call), never per point.
+// allocated when the cursor is made (once per batch call), never per point. Over the cell grid
+// the cursors also keep a CellBlock, whose copies grow within a call up to its largest block.
 template <class Source>
 class NeighborCursor;
 
@@ -364,7 +365,9 @@ struct is_neighbor_source<KnnSearch<S>> : std::true_type {};
 /// the per-point estimators use). The lists are what the source's single queries return (k
 /// nearest, or radius with its cap and sort), from the same one buffer, valid until the next
 /// call. Over the cell grid (KdTreeBackend::cells) consecutive points share their block of cells.
-/// Allocates only the cursor's buffers, once per call (none per point with `scratch`).
+/// Allocates only the cursor's buffers: the one list (none with `scratch`) and, over the cell
+/// grid, the block's copies, which grow within the call up to the largest block (amortised, not
+/// per point).
 /// @return ok; invalid_argument when the source does not fit `points` (another size, k or cap
 /// not positive, radius not positive).
 template <class Source, class Scalar, class Visit>

@@ -65,10 +65,11 @@ class CellIndex {
   // Buckets the n = original.size() points of `xyz` into cells of edge `edge` (> 0, finite; 0:
   // automatic, see auto_edge()) and permutes both into cell order. Keeps the buffers' capacity: rebuilding over as many points
   // allocates nothing.
-  void build(std::vector<Scalar>& xyz, std::vector<Index>& original, Scalar edge) {
+  // Returns false (and builds nothing) when the box's extent is not finite in double.
+  bool build(std::vector<Scalar>& xyz, std::vector<Index>& original, Scalar edge) {
     clear();
     const std::size_t n = original.size();
-    if (n == 0) return;
+    if (n == 0) return true;
     double lo[3], hi[3];
     for (int a = 0; a < 3; ++a) lo[a] = hi[a] = static_cast<double>(xyz[static_cast<std::size_t>(a)]);
     for (std::size_t i = 0; i < n; ++i)
@@ -77,7 +78,10 @@ class CellIndex {
         lo[a] = std::min(lo[a], v);
         hi[a] = std::max(hi[a], v);
       }
-    const double budget = std::max(4.0 * static_cast<double>(n), 65536.0);
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite(hi[a] - lo[a])) return false;
+    // At most 2^31 rows or cells along a row: their indices stay 32-bit.
+    const double budget = std::min(std::max(4.0 * static_cast<double>(n), 65536.0), 2147483648.0);
     edge_ = edge > Scalar(0) ? static_cast<double>(edge) : auto_edge(xyz, n, lo);
     double dims[3];
     for (;;) {
@@ -128,6 +132,7 @@ class CellIndex {
     }
     xyz.swap(scratch_xyz_);
     original.swap(scratch_index_);
+    return true;
   }
 
   // Points per occupied cell that the automatic edge aims at: a block of 3 x 3 cells of a

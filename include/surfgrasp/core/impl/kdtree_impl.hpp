@@ -339,7 +339,9 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
   const bool cells = params.backend == KdTreeBackend::cells;
-  if (cells && !(params.cell_size >= 0.0 && std::isfinite(params.cell_size))) return Status::invalid_argument;
+  // 0 (automatic) or within [1 um, 1 km]: an edge the Scalar holds, far from its limits.
+  if (cells && !(params.cell_size == 0.0 || (params.cell_size >= 1e-6 && params.cell_size <= 1e3)))
+    return Status::invalid_argument;
 #if SURFGRASP_FIRMWARE
   if (params.backend != KdTreeBackend::native && !cells) return Status::invalid_argument;
 #else
@@ -362,7 +364,11 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
     if (original_.empty()) return Status::empty_input;
     backend_ = params.backend;
     if (cells) {
-      cells_.build(points_, original_, static_cast<Scalar>(params.cell_size));
+      if (!cells_.build(points_, original_, static_cast<Scalar>(params.cell_size))) {
+        points_.clear();
+        original_.clear();
+        return Status::invalid_argument;  // a box wider than double can measure
+      }
     } else if (params.backend == KdTreeBackend::native) {
       native_.build(points_, original_, params.leaf_size);
     } else {
@@ -390,7 +396,8 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
 template <class Scalar>
 Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
                           Scalar bound_sq) const {
-  if (original_.empty() || k <= 0 || !is_finite_point(query)) return 0;
+  // A bound of 0 or less (or NaN) admits no point (d^2 < bound).
+  if (original_.empty() || k <= 0 || !is_finite_point(query) || !(bound_sq > Scalar(0))) return 0;
   detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(k), bound_sq, original_.data());
   search(rs, query.data());
   return static_cast<Index>(rs.sort());
