@@ -170,15 +170,8 @@ class CellIndex {
         const auto hx = static_cast<std::uint32_t>(std::min(std::ceil(std::sqrt(left) * inv_), 4.0e9));
         const std::uint32_t x0 = c[0] > hx ? c[0] - hx : 0;
         const auto x1 = static_cast<std::uint32_t>(std::min<std::uint64_t>(std::uint64_t(c[0]) + hx, dims_[0] - 1));
-        const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
-        const std::uint32_t* first = cell_x_.data() + row_first_[row];
-        const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
-        const std::uint32_t* x = std::lower_bound(first, last, x0);
-        const std::uint32_t* e = x;
-        while (e != last && *e <= x1) ++e;
-        if (x != e)
-          f(cell_start_[static_cast<std::size_t>(x - cell_x_.data())],
-            cell_start_[static_cast<std::size_t>(e - cell_x_.data())]);
+        std::uint32_t begin, end;
+        if (row_run(cy, cz, x0, x1, begin, end)) f(begin, end);
       }
     }
   }
@@ -260,6 +253,20 @@ class CellIndex {
     return std::min(std::max(kProbe * std::sqrt(kAutoPointsPerCell / per_cell), 0.002), 0.08);
   }
 
+  // The points [begin, end) of row (cy, cz)'s occupied cells i0..i1; false when there are none.
+  bool row_run(std::uint32_t cy, std::uint32_t cz, std::uint32_t x0, std::uint32_t x1, std::uint32_t& begin,
+               std::uint32_t& end) const {
+    const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
+    const std::uint32_t* first = cell_x_.data() + row_first_[row];
+    const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
+    const std::uint32_t* c = std::lower_bound(first, last, x0);
+    const std::uint32_t* e = c;
+    while (e != last && *e <= x1) ++e;
+    begin = cell_start_[static_cast<std::size_t>(c - cell_x_.data())];
+    end = cell_start_[static_cast<std::size_t>(e - cell_x_.data())];
+    return c != e;
+  }
+
   std::uint32_t coord(double v, int a) const {
     const double c = std::floor((v - lo_[a]) * inv_);
     if (!(c > 0.0)) return 0;
@@ -327,15 +334,8 @@ class CellIndex {
         if (gy * gy + gz * gz > r * r) continue;
         std::uint32_t x0, x1;
         if (!range(qd[0], std::sqrt(r * r - (gy * gy + gz * gz)) + slack, 0, x0, x1)) continue;
-        const std::size_t row = static_cast<std::size_t>(cz) * dims_[1] + cy;
-        const std::uint32_t* first = cell_x_.data() + row_first_[row];
-        const std::uint32_t* last = cell_x_.data() + row_first_[row + 1];
-        const std::uint32_t* c = std::lower_bound(first, last, x0);
-        const std::uint32_t* e = c;
-        while (e != last && *e <= x1) ++e;
-        if (c == e) continue;
-        const std::uint32_t begin = cell_start_[static_cast<std::size_t>(c - cell_x_.data())];
-        const std::uint32_t end = cell_start_[static_cast<std::size_t>(e - cell_x_.data())];
+        std::uint32_t begin, end;
+        if (!row_run(cy, cz, x0, x1, begin, end)) continue;
         // Branch-free: every point is written, the count moves on for those within the bound.
         for (std::uint32_t i = begin; i < end;) {
           const std::uint32_t stop = std::min<std::uint32_t>(end, i + (kBatch - m));
