@@ -50,10 +50,12 @@ struct PrincipalCurvatures {
 /// Minimum neighbourhood size (query included) for principal curvatures.
 inline constexpr Index kMinCurvatureNeighbors = 3;
 
-/// Principal curvatures at one query with reference normal `nq` over the neighbour list.
+/// Principal curvatures at one query with reference normal `nq` over the neighbour list. The
+/// tangent plane is the one orthogonal to `nq`'s direction (its length does not matter).
 /// Neighbours with a non-finite point or normal are left out (PCL returns NaN for the whole
 /// point when one neighbour normal is NaN).
-/// @return ok; invalid_point for a non-finite query or normal; too_few_neighbors for fewer than
+/// @return ok; invalid_point for a non-finite query or a non-finite or zero normal;
+/// too_few_neighbors for fewer than
 /// 3 neighbours with finite normals; degenerate when the neighbours' tangent offsets have no
 /// spread (coincident points: k1, k2 undefined; pc1, pc2 and direction are still written).
 template <class Scalar>

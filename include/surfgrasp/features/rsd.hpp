@@ -60,19 +60,13 @@ struct Rsd {
   Status result = Status::ok;       ///< call-level status (invalid parameters)
 };
 
-namespace detail {
-/// One equation of the chord-relation fit, y = x . (a11, a12, a22) (see rsd_impl.hpp).
-struct ChordRow {
-  double x[3];
-  double y;
-};
-}  // namespace detail
-
-/// Scratch of the `exact` estimator: one row per neighbour. Reserve it once for the largest
-/// neighbourhood and no estimate allocates.
+/// Scratch of the `exact` estimator: one row of the chord-relation fit y = x . (a11, a12, a22)
+/// per neighbour, kept as four columns x0 | x1 | x2 | y of one buffer (see rsd_impl.hpp).
+/// Reserve it once for the largest neighbourhood and no estimate allocates.
 struct RsdWorkspace {
-  std::vector<detail::ChordRow> rows;
-  void reserve(Index max_neighbors) { rows.reserve(static_cast<std::size_t>(max_neighbors)); }
+  std::vector<double> columns;
+  /// + 1 row: a zero row pads odd counts.
+  void reserve(Index max_neighbors) { columns.reserve(4 * (static_cast<std::size_t>(max_neighbors) + 1)); }
 };
 
 /// The `exact` estimator at one query.

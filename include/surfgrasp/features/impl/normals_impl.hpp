@@ -4,6 +4,9 @@
 
 // Template bodies of features/normals.hpp.
 
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 #include "surfgrasp/core/impl/visit_points.hpp"
@@ -11,30 +14,69 @@
 namespace surfgrasp {
 namespace detail {
 
-// Mean and 1/N covariance of the finite neighbours, in double, two passes centred on the mean
-// (one-pass float sums lose everything for clouds a few metres from the origin). Returns the
-// number of finite neighbours used.
+// Neighbours are gathered this many at a time into double arrays on the stack.
+inline constexpr std::size_t kNormalChunk = 128;
+
+// 1/N covariance of the finite neighbours, in double, in one pass over the offsets from the
+// first finite neighbour (or from `at` when there is none), two neighbours a step (SSE2 / NEON
+// lanes). The offsets are within the neighbourhood's extent, so the sums lose ~1e-16 of its
+// square wherever the cloud is (one-pass sums of the raw coordinates would lose everything a few
+// metres from the origin). Returns the number of finite neighbours used.
 template <class Scalar>
 Index neighborhood_covariance(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
-                              Eigen::Vector3d& mean, Eigen::Matrix3d& cov) {
-  mean.setZero();
-  Index n = 0;
+                              const Vector3<Scalar>& at, Eigen::Matrix3d& cov) {
+  using Lanes = Eigen::Array2d;
+  using Load = Eigen::Map<const Lanes, Eigen::Aligned16>;
+  Eigen::Vector3d o = at.template cast<double>();
   for (const auto& nb : nbrs) {
     const auto p = points.col(nb.index);
-    if (!is_finite_point(p)) continue;
-    mean += p.template cast<double>();
-    ++n;
+    if (is_finite_point(p)) {
+      o = p.template cast<double>();
+      break;
+    }
+  }
+  Lanes s0 = Lanes::Zero(), s1 = Lanes::Zero(), s2 = Lanes::Zero();  // sum of d
+  Lanes c00 = Lanes::Zero(), c01 = Lanes::Zero(), c02 = Lanes::Zero();  // sum of d d^T (upper)
+  Lanes c11 = Lanes::Zero(), c12 = Lanes::Zero(), c22 = Lanes::Zero();
+  alignas(16) double dx[kNormalChunk + 2], dy[kNormalChunk + 2], dz[kNormalChunk + 2];
+  Index n = 0;
+  for (std::size_t begin = 0; begin < nbrs.size(); begin += kNormalChunk) {
+    const std::size_t end = std::min(nbrs.size(), begin + kNormalChunk);
+    std::size_t m = 0;  // every neighbour is written, kept only when finite
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto p = points.col(nbrs[k].index);
+      dx[m] = double(p(0)) - o(0);
+      dy[m] = double(p(1)) - o(1);
+      dz[m] = double(p(2)) - o(2);
+      m += std::isfinite(dx[m] + dy[m] + dz[m]) ? 1 : 0;
+    }
+    n += static_cast<Index>(m);
+    if (m % 2 != 0) {  // a zero offset adds nothing
+      dx[m] = dy[m] = dz[m] = 0.0;
+      ++m;
+    }
+    for (std::size_t k = 0; k < m; k += 2) {
+      const Lanes x = Load(dx + k), y = Load(dy + k), z = Load(dz + k);
+      s0 += x;
+      s1 += y;
+      s2 += z;
+      c00 += x * x;
+      c01 += x * y;
+      c02 += x * z;
+      c11 += y * y;
+      c12 += y * z;
+      c22 += z * z;
+    }
   }
   cov.setZero();
   if (n == 0) return 0;
-  mean /= static_cast<double>(n);
-  for (const auto& nb : nbrs) {
-    const auto p = points.col(nb.index);
-    if (!is_finite_point(p)) continue;
-    const Eigen::Vector3d d = p.template cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= static_cast<double>(n);
+  const double inv_n = 1.0 / static_cast<double>(n);
+  const Eigen::Vector3d mean = Eigen::Vector3d(s0.sum(), s1.sum(), s2.sum()) * inv_n;
+  cov << c00.sum(), c01.sum(), c02.sum(),  //
+      c01.sum(), c11.sum(), c12.sum(),     //
+      c02.sum(), c12.sum(), c22.sum();
+  cov *= inv_n;
+  cov.noalias() -= mean * mean.transpose();
   return n;
 }
 
@@ -106,9 +148,8 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
   normal.setConstant(constants::nan<Scalar>);
   curvature = constants::nan<Scalar>;
   if (!is_finite_point(at)) return PointStatus::invalid_point;
-  Eigen::Vector3d mean;
   Eigen::Matrix3d cov;
-  const Index n = detail::neighborhood_covariance(points, nbrs, mean, cov);
+  const Index n = detail::neighborhood_covariance(points, nbrs, at, cov);
   return detail::normal_from_covariance(n, cov, at, params, normal, curvature);
 }
 

@@ -4,13 +4,46 @@
 
 // Template bodies of features/principal_curvature.hpp.
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "surfgrasp/core/impl/visit_points.hpp"
 
 namespace surfgrasp {
+
+namespace detail {
+
+// Neighbours are gathered this many at a time into double arrays on the stack (the per-point
+// math then runs on contiguous, aligned lanes; no workspace, no heap).
+inline constexpr std::size_t kCurvatureChunk = 128;
+
+// The two eigenvalues (descending) of the symmetric 2x2 [[a, b], [b, c]] and the unit eigenvector
+// (x, y) of the larger, without trigonometry. An isotropic matrix gives (1, 0).
+inline void symmetric_eigen_2x2(double a, double b, double c, double& hi, double& lo, double& x, double& y) {
+  const double half = 0.5 * (a + c);
+  const double disc = std::hypot(0.5 * (a - c), b);
+  hi = half + disc;
+  lo = half - disc;
+  // (b, hi - a) and (hi - c, b) both solve (M - hi I) v = 0; take the longer (the stabler).
+  double u = b, v = hi - a;
+  if (std::abs(hi - c) > std::abs(v)) {
+    u = hi - c;
+    v = b;
+  }
+  const double len = std::hypot(u, v);
+  if (!(len > 0.0)) {
+    x = 1.0;
+    y = 0.0;
+    return;
+  }
+  x = u / len;
+  y = v / len;
+}
+
+}  // namespace detail
 
 template <class Scalar>
 PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Scalar>& nq_in,
@@ -21,61 +54,99 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
   out.pc1 = out.pc2 = out.k1 = out.k2 = nan;
   out.direction.setConstant(nan);
   if (!is_finite_point(q_in) || !is_finite_point(nq_in)) return PointStatus::invalid_point;
-  const Eigen::Vector3d nq = nq_in.template cast<double>();
   const Eigen::Vector3d q = q_in.template cast<double>();
+  const double nq_len = nq_in.template cast<double>().norm();
+  if (!(nq_len > 0.0)) return PointStatus::invalid_point;
+  const Eigen::Vector3d nq = nq_in.template cast<double>() / nq_len;
+  // The tangent plane's basis: the projection I - n n^T is E E^T with E = [e1 e2].
+  const Eigen::Vector3d e1 = nq.unitOrthogonal();
+  const Eigen::Vector3d e2 = nq.cross(e1);
 
-  // One pass in double. The projected normals p_j = n_j - (n_q . n_j) n_q have norm <= 1 and the
-  // tangent offsets t_j are relative to the query (|t_j| <= the search radius), so the sums of
-  // squares lose at most ~1e-16 absolute: no need for a second, centred pass.
-  double ps0 = 0, ps1 = 0, ps2 = 0;                            // sum of p
-  double p00 = 0, p01 = 0, p02 = 0, p11 = 0, p12 = 0, p22 = 0;  // sum of p p^T (upper)
-  double ts0 = 0, ts1 = 0, ts2 = 0, tt = 0;                    // sum of t, sum of |t|^2
-  const double n0 = nq(0), n1 = nq(1), n2 = nq(2);
+  // The projection is the same for every neighbour, so the sums run over the raw normals a_j and
+  // offsets d_j = p_j - q and are projected once at the end:
+  //   Cov(E^T a_j) = E^T Cov(a_j) E,   sum E^T d_j = E^T sum d_j,
+  //   sum |E^T d_j|^2 = sum |d_j|^2 - sum (n . d_j)^2.
+  // The normals enter as b_j = a_j - n (the covariance does not see the shift), so the sums stay
+  // small where the surface is flat; the offsets are within the search radius. All in double, two
+  // neighbours a step (SSE2 / NEON lanes): ~1e-16 absolute.
+  using Lanes = Eigen::Array2d;
+  using Load = Eigen::Map<const Lanes, Eigen::Aligned16>;
+  Lanes sb0 = Lanes::Zero(), sb1 = Lanes::Zero(), sb2 = Lanes::Zero();  // sum of b
+  Lanes b00 = Lanes::Zero(), b01 = Lanes::Zero(), b02 = Lanes::Zero();  // sum of b b^T (upper)
+  Lanes b11 = Lanes::Zero(), b12 = Lanes::Zero(), b22 = Lanes::Zero();
+  Lanes sd0 = Lanes::Zero(), sd1 = Lanes::Zero(), sd2 = Lanes::Zero();  // sum of d
+  Lanes dd = Lanes::Zero(), dn2 = Lanes::Zero();                        // sum |d|^2, sum (n.d)^2
+  const Lanes n0 = Lanes::Constant(nq(0)), n1 = Lanes::Constant(nq(1)), n2 = Lanes::Constant(nq(2));
+  constexpr std::size_t kChunk = detail::kCurvatureChunk;
+  alignas(16) double bx[kChunk + 2], by[kChunk + 2], bz[kChunk + 2];
+  alignas(16) double dx[kChunk + 2], dy[kChunk + 2], dz[kChunk + 2];
   Index n = 0;
-  for (const auto& nb : nbrs) {
-    const auto nj = normals.col(nb.index);
-    const auto pj = points.col(nb.index);
-    if (!is_finite_point(nj) || !is_finite_point(pj)) continue;
-    const double a0 = nj(0), a1 = nj(1), a2 = nj(2);
-    const double an = a0 * n0 + a1 * n1 + a2 * n2;
-    const double x = a0 - an * n0, y = a1 - an * n1, z = a2 - an * n2;
-    ps0 += x;
-    ps1 += y;
-    ps2 += z;
-    p00 += x * x;
-    p01 += x * y;
-    p02 += x * z;
-    p11 += y * y;
-    p12 += y * z;
-    p22 += z * z;
-    const double d0 = double(pj(0)) - q(0), d1 = double(pj(1)) - q(1), d2 = double(pj(2)) - q(2);
-    const double dn = d0 * n0 + d1 * n1 + d2 * n2;
-    const double u = d0 - dn * n0, v = d1 - dn * n1, w = d2 - dn * n2;
-    ts0 += u;
-    ts1 += v;
-    ts2 += w;
-    tt += u * u + v * v + w * w;
-    ++n;
+  for (std::size_t begin = 0; begin < nbrs.size(); begin += kChunk) {
+    const std::size_t end = std::min(nbrs.size(), begin + kChunk);
+    // Gather: every neighbour is written, and kept (m advances) only when its point and normal
+    // are finite.
+    std::size_t m = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Index j = nbrs[k].index;
+      const auto nj = normals.col(j);
+      const auto pj = points.col(j);
+      bx[m] = double(nj(0)) - nq(0);
+      by[m] = double(nj(1)) - nq(1);
+      bz[m] = double(nj(2)) - nq(2);
+      dx[m] = double(pj(0)) - q(0);
+      dy[m] = double(pj(1)) - q(1);
+      dz[m] = double(pj(2)) - q(2);
+      m += std::isfinite(bx[m] + by[m] + bz[m] + dx[m] + dy[m] + dz[m]) ? 1 : 0;
+    }
+    n += static_cast<Index>(m);
+    if (m % 2 != 0) {  // a zero neighbour adds nothing to any sum
+      bx[m] = by[m] = bz[m] = dx[m] = dy[m] = dz[m] = 0.0;
+      ++m;
+    }
+    for (std::size_t k = 0; k < m; k += 2) {
+      const Lanes x = Load(bx + k), y = Load(by + k), z = Load(bz + k);
+      sb0 += x;
+      sb1 += y;
+      sb2 += z;
+      b00 += x * x;
+      b01 += x * y;
+      b02 += x * z;
+      b11 += y * y;
+      b12 += y * z;
+      b22 += z * z;
+    }
+    for (std::size_t k = 0; k < m; k += 2) {
+      const Lanes x = Load(dx + k), y = Load(dy + k), z = Load(dz + k);
+      sd0 += x;
+      sd1 += y;
+      sd2 += z;
+      dd += x * x + y * y + z * z;
+      const Lanes dn = x * n0 + y * n1 + z * n2;
+      dn2 += dn * dn;
+    }
   }
   if (n < kMinCurvatureNeighbors) return PointStatus::too_few_neighbors;
   const double inv_n = 1.0 / static_cast<double>(n);
-  Eigen::Matrix3d cov;
-  cov << p00 - ps0 * ps0 * inv_n, p01 - ps0 * ps1 * inv_n, p02 - ps0 * ps2 * inv_n,  //
-      0.0, p11 - ps1 * ps1 * inv_n, p12 - ps1 * ps2 * inv_n,                          //
-      0.0, 0.0, p22 - ps2 * ps2 * inv_n;
-  cov(1, 0) = cov(0, 1);
-  cov(2, 0) = cov(0, 2);
-  cov(2, 1) = cov(1, 2);
-  const Eigen::Vector3d t_sum(ts0, ts1, ts2);
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(cov);
-  const double pc1 = std::max(0.0, es.eigenvalues()(2)) * inv_n;
-  const double pc2 = std::max(0.0, es.eigenvalues()(1)) * inv_n;
+  const Eigen::Vector3d b_sum(sb0.sum(), sb1.sum(), sb2.sum());
+  Eigen::Matrix3d cov_b;
+  cov_b << b00.sum(), b01.sum(), b02.sum(),  //
+      b01.sum(), b11.sum(), b12.sum(),       //
+      b02.sum(), b12.sum(), b22.sum();
+  cov_b.noalias() -= (b_sum * inv_n) * b_sum.transpose();
+  // The projected normals' covariance in the tangent basis: eigenvalues pc1 >= pc2 (the third,
+  // along n, is zero) and the direction of pc1.
+  const Eigen::Vector3d c1 = cov_b * e1, c2 = cov_b * e2;
+  double hi, lo, x, y;
+  detail::symmetric_eigen_2x2(e1.dot(c1), e1.dot(c2), e2.dot(c2), hi, lo, x, y);
+  const double pc1 = std::max(0.0, hi) * inv_n;
+  const double pc2 = std::max(0.0, lo) * inv_n;
   out.pc1 = static_cast<Scalar>(pc1);
   out.pc2 = static_cast<Scalar>(pc2);
-  out.direction = es.eigenvectors().col(2).normalized().template cast<Scalar>();
+  out.direction = (x * e1 + y * e2).template cast<Scalar>();
   // Mean per-axis variance of the tangent offsets (two tangent axes).
-  const double sigma2 = 0.5 * (tt * inv_n - (t_sum * inv_n).squaredNorm());
+  const Eigen::Vector3d d_mean = Eigen::Vector3d(sd0.sum(), sd1.sum(), sd2.sum()) * inv_n;
+  const double t1 = e1.dot(d_mean), t2 = e2.dot(d_mean);
+  const double sigma2 = 0.5 * ((dd.sum() - dn2.sum()) * inv_n - (t1 * t1 + t2 * t2));
   if (!(sigma2 > 0.0)) return PointStatus::degenerate;
   out.k1 = static_cast<Scalar>(std::sqrt(pc1 / sigma2));
   out.k2 = static_cast<Scalar>(std::sqrt(pc2 / sigma2));

@@ -34,33 +34,111 @@ inline constexpr double kMadToSigma = 1.2533141373155003;
 // skipped when its tangential part is below this fraction of its distance.
 inline constexpr double kMinTangentialFraction = 1e-6;
 
-// The row of neighbour j, or false when it carries no information (no finite normal, or an
-// offset along the normal).
-template <class Scalar>
-bool chord_row(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const Eigen::Vector3d& e1,
-               const Eigen::Vector3d& e2, PointSpan<Scalar> points, PointSpan<Scalar> normals,
-               Index j, ChordRow& row) {
-  const auto pj = points.col(j);
-  const auto nj = normals.col(j);
-  if (!is_finite_point(pj) || !is_finite_point(nj)) return false;
-  const Eigen::Vector3d delta = pj.template cast<double>() - q;
-  const double d2 = delta.squaredNorm();
-  const double u = delta.dot(e1);
-  const double v = delta.dot(e2);
-  const double s2 = u * u + v * v;
-  if (!(s2 > kMinTangentialFraction * kMinTangentialFraction * d2) || !(d2 > 0.0)) return false;
-  // The normal lines, not their orientation: fold alpha into [0, pi/2] as PCL does.
-  const double c = std::min(1.0, std::abs(nq.dot(nj.template cast<double>())));
-  row.y = 2.0 * (1.0 - c);
-  const double scale = d2 / s2;
-  row.x[0] = u * u * scale;
-  row.x[1] = 2.0 * u * v * scale;
-  row.x[2] = v * v * scale;
-  return true;
+// The four columns of a workspace's buffer.
+struct RsdColumns {
+  double *x0, *x1, *x2, *y;
+};
+inline RsdColumns rsd_columns(RsdWorkspace& ws) {
+  double* base = ws.columns.data();
+  const std::size_t stride = ws.columns.size() / 4;
+  return {base, base + stride, base + 2 * stride, base + 3 * stride};
 }
 
-inline double row_residual(const ChordRow& r, const Eigen::Vector3d& a) {
-  return r.y - (r.x[0] * a(0) + r.x[1] * a(1) + r.x[2] * a(2));
+// The rows of the neighbours that carry information (a finite point and normal, and an offset
+// not along the normal) into ws, padded with a zero row to an even count. Returns the count
+// before padding.
+template <class Scalar>
+std::size_t chord_rows(const Eigen::Vector3d& q, const Eigen::Vector3d& nq, const Eigen::Vector3d& e1,
+                       const Eigen::Vector3d& e2, PointSpan<Scalar> points, PointSpan<Scalar> normals,
+                       Span<const Neighbor<Scalar>> nbrs, RsdWorkspace& ws) {
+  const std::size_t cap = nbrs.size() + 1;  // + 1: the zero row
+  if (ws.columns.size() < 4 * cap) ws.columns.resize(4 * cap);
+  const RsdColumns col = rsd_columns(ws);
+  double* x0 = col.x0;
+  double* x1 = col.x1;
+  double* x2 = col.x2;
+  double* y = col.y;
+  constexpr double kMinS2 = kMinTangentialFraction * kMinTangentialFraction;
+  // Every neighbour's row is written; m advances past it only when it is kept.
+  std::size_t m = 0;
+  for (const auto& nb : nbrs) {
+    const auto pj = points.col(nb.index);
+    const auto nj = normals.col(nb.index);
+    const double d0 = double(pj(0)) - q(0), d1 = double(pj(1)) - q(1), d2 = double(pj(2)) - q(2);
+    const double a0 = nj(0), a1 = nj(1), a2 = nj(2);
+    const double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
+    const double u = d0 * e1(0) + d1 * e1(1) + d2 * e1(2);
+    const double v = d0 * e2(0) + d1 * e2(1) + d2 * e2(2);
+    const double s2 = u * u + v * v;
+    // The normal lines, not their orientation: fold alpha into [0, pi/2] as PCL does.
+    const double c = std::min(1.0, std::abs(a0 * nq(0) + a1 * nq(1) + a2 * nq(2)));
+    const double scale = dist2 / s2;
+    x0[m] = u * u * scale;
+    x1[m] = 2.0 * u * v * scale;
+    x2[m] = v * v * scale;
+    y[m] = 2.0 * (1.0 - c);
+    const bool keep = std::isfinite(d0 + d1 + d2 + a0 + a1 + a2) && s2 > kMinS2 * dist2 && dist2 > 0.0;
+    m += keep ? 1 : 0;
+  }
+  const std::size_t rows = m;
+  if (m % 2 != 0) {  // a zero row adds nothing to any sum
+    x0[m] = x1[m] = x2[m] = y[m] = 0.0;
+  }
+  return rows;
+}
+
+// Two rows a step (SSE2 / NEON lanes) over the columns of ws.
+using RsdLanes = Eigen::Array2d;
+using RsdLoad = Eigen::Map<const RsdLanes>;
+
+// Sum of |residual| over the (padded) rows for the coefficients a.
+inline double rsd_abs_residuals(const RsdColumns& ws, std::size_t padded, const Eigen::Vector3d& a) {
+  const RsdLanes a0 = RsdLanes::Constant(a(0)), a1 = RsdLanes::Constant(a(1)), a2 = RsdLanes::Constant(a(2));
+  RsdLanes sum = RsdLanes::Zero();
+  for (std::size_t r = 0; r < padded; r += 2) {
+    const RsdLanes e = RsdLoad(ws.y + r) -
+                       (RsdLoad(ws.x0 + r) * a0 + RsdLoad(ws.x1 + r) * a1 +
+                        RsdLoad(ws.x2 + r) * a2);
+    sum += e.abs();
+  }
+  return sum.sum();
+}
+
+// The normal equations sum w x x^T (6 distinct entries) and sum w x y, with Cauchy weights
+// w = 1 / (1 + (residual * inv_cs)^2) when inv_cs > 0, else w = 1.
+template <bool kWeighted>
+void rsd_normal_equations(const RsdColumns& ws, std::size_t padded, const Eigen::Vector3d& a, double inv_cs,
+                          Eigen::Matrix3d& ata, Eigen::Vector3d& atb) {
+  RsdLanes m00 = RsdLanes::Zero(), m01 = RsdLanes::Zero(), m02 = RsdLanes::Zero();
+  RsdLanes m11 = RsdLanes::Zero(), m12 = RsdLanes::Zero(), m22 = RsdLanes::Zero();
+  RsdLanes b0 = RsdLanes::Zero(), b1 = RsdLanes::Zero(), b2 = RsdLanes::Zero();
+  const RsdLanes a0 = RsdLanes::Constant(a(0)), a1 = RsdLanes::Constant(a(1)), a2 = RsdLanes::Constant(a(2));
+  const RsdLanes ics = RsdLanes::Constant(inv_cs);
+  for (std::size_t r = 0; r < padded; r += 2) {
+    const RsdLanes x0 = RsdLoad(ws.x0 + r), x1 = RsdLoad(ws.x1 + r);
+    const RsdLanes x2 = RsdLoad(ws.x2 + r), y = RsdLoad(ws.y + r);
+    RsdLanes wx0 = x0, wx1 = x1, wx2 = x2;
+    if constexpr (kWeighted) {
+      const RsdLanes e = (y - (x0 * a0 + x1 * a1 + x2 * a2)) * ics;
+      const RsdLanes w = (e * e + 1.0).inverse();
+      wx0 = w * x0;
+      wx1 = w * x1;
+      wx2 = w * x2;
+    }
+    m00 += wx0 * x0;
+    m01 += wx0 * x1;
+    m02 += wx0 * x2;
+    m11 += wx1 * x1;
+    m12 += wx1 * x2;
+    m22 += wx2 * x2;
+    b0 += wx0 * y;
+    b1 += wx1 * y;
+    b2 += wx2 * y;
+  }
+  ata << m00.sum(), m01.sum(), m02.sum(),  //
+      m01.sum(), m11.sum(), m12.sum(),     //
+      m02.sum(), m12.sum(), m22.sum();
+  atb << b0.sum(), b1.sum(), b2.sum();
 }
 
 }  // namespace detail
@@ -79,48 +157,27 @@ PointStatus rsd_exact_at(const Vector3<Scalar>& q_in, const Vector3<Scalar>& nq_
   const Eigen::Vector3d e2 = nq.cross(e1);
 
   // Rows once (the neighbour gather is the expensive part), then the reweighted solves.
-  if (ws.rows.size() < nbrs.size()) ws.rows.resize(nbrs.size());
-  std::size_t rows = 0;
-  for (const auto& nb : nbrs)
-    if (detail::chord_row(q, nq, e1, e2, points, normals, nb.index, ws.rows[rows])) ++rows;
+  const std::size_t rows = detail::chord_rows(q, nq, e1, e2, points, normals, nbrs, ws);
   if (rows < 3) return PointStatus::too_few_neighbors;
+  const std::size_t padded = rows + rows % 2;
+  const detail::RsdColumns col = detail::rsd_columns(ws);
 
   Eigen::Vector3d a = Eigen::Vector3d::Zero();
   double scale = 0.0;  // robust residual scale of the previous pass (0: plain least squares)
   for (int pass = 0; pass <= detail::kRsdIrlsPasses; ++pass) {
-    // Normal equations: 6 distinct entries of the symmetric 3x3 plus the right-hand side.
-    double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, b0 = 0, b1 = 0, b2 = 0;
-    const double inv_cs = scale > 0.0 ? 1.0 / (detail::kCauchyC * scale) : 0.0;
-    for (std::size_t r = 0; r < rows; ++r) {
-      const detail::ChordRow& row = ws.rows[r];
-      double w = 1.0;
-      if (inv_cs > 0.0) {
-        const double e = detail::row_residual(row, a) * inv_cs;
-        w = 1.0 / (1.0 + e * e);
-      }
-      const double wx0 = w * row.x[0], wx1 = w * row.x[1], wx2 = w * row.x[2];
-      m00 += wx0 * row.x[0];
-      m01 += wx0 * row.x[1];
-      m02 += wx0 * row.x[2];
-      m11 += wx1 * row.x[1];
-      m12 += wx1 * row.x[2];
-      m22 += wx2 * row.x[2];
-      b0 += wx0 * row.y;
-      b1 += wx1 * row.y;
-      b2 += wx2 * row.y;
-    }
     Eigen::Matrix3d ata;
-    ata << m00, m01, m02, m01, m11, m12, m02, m12, m22;
+    Eigen::Vector3d atb;
+    if (scale > 0.0)
+      detail::rsd_normal_equations<true>(col, padded, a, 1.0 / (detail::kCauchyC * scale), ata, atb);
+    else
+      detail::rsd_normal_equations<false>(col, padded, a, 0.0, ata, atb);
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
     es.computeDirect(ata);
     const Eigen::Vector3d ev = es.eigenvalues();
     if (!(ev(2) > 0.0) || ev(0) <= Tolerance<double>::rank * ev(2)) return PointStatus::degenerate;
-    a = es.eigenvectors() *
-        ((es.eigenvectors().transpose() * Eigen::Vector3d(b0, b1, b2)).cwiseQuotient(ev));
+    a = es.eigenvectors() * ((es.eigenvectors().transpose() * atb).cwiseQuotient(ev));
     // Residual scale for the next pass: mean absolute residual -> sigma.
-    double abs_sum = 0.0;
-    for (std::size_t r = 0; r < rows; ++r) abs_sum += std::abs(detail::row_residual(ws.rows[r], a));
-    scale = detail::kMadToSigma * abs_sum / static_cast<double>(rows);
+    scale = detail::kMadToSigma * detail::rsd_abs_residuals(col, padded, a) / static_cast<double>(rows);
     if (!(scale > 0.0)) break;  // exact fit: nothing to reweight
   }
   // A = [[a11, a12], [a12, a22]] = S^2: its eigenvalues are kappa^2.
