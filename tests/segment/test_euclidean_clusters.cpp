@@ -121,3 +121,91 @@ TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[
   Matrix3X<S> nan = Matrix3X<S>::Constant(3, 12, std::numeric_limits<S>::quiet_NaN());
   CHECK(grid_clusters(make_point_span(nan), 4, 3, Span<const Index>(), p).status == Status::empty_input);
 }
+
+namespace {
+// The clusters by definition: union-find over every pair closer than t (d^2 < t^2 in S), kept
+// within the size limits, largest first (ties: smallest first index), indices ascending.
+template <class S>
+std::vector<std::vector<Index>> brute_clusters(const Matrix3X<S>& pts, const ClusterParams<S>& p) {
+  const Index n = pts.cols();
+  std::vector<Index> up(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) up[i] = i;
+  const auto root = [&](Index i) {
+    while (up[i] != i) i = up[i];
+    return i;
+  };
+  const S t2 = p.tolerance * p.tolerance;
+  for (Index i = 0; i < n; ++i)
+    for (Index j = i + 1; j < n; ++j) {
+      if (!is_finite_point(pts.col(i)) || !is_finite_point(pts.col(j))) continue;
+      const S dx = pts(0, i) - pts(0, j), dy = pts(1, i) - pts(1, j), dz = pts(2, i) - pts(2, j);
+      if (dx * dx + dy * dy + dz * dz < t2) {
+        const Index a = root(i), b = root(j);
+        up[std::max(a, b)] = std::min(a, b);
+      }
+    }
+  std::vector<std::vector<Index>> by_root(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i)
+    if (is_finite_point(pts.col(i))) by_root[root(i)].push_back(i);
+  std::vector<std::vector<Index>> out;
+  for (auto& c : by_root) {
+    const auto size = static_cast<Index>(c.size());
+    if (size > 0 && size >= p.min_size && size <= p.max_size) out.push_back(c);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return out;
+}
+
+template <class S>
+void check_against_brute(const Matrix3X<S>& pts, const ClusterParams<S>& p, bool expect_grid) {
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  ClusterWorkspace<S> ws;
+  Clusters got;
+  euclidean_clusters(make_point_span(pts), tree, p, ws, got);
+  REQUIRE(got.status == Status::ok);
+  // The grid's cells are narrow enough to be used, or (a far outlier) they are not.
+  CHECK(detail::cluster_cells_narrow(ws.grid.cell_edge(), p.tolerance) == expect_grid);
+  const auto want = brute_clusters(pts, p);
+  REQUIRE(got.clusters.size() == want.size());
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < want.size(); ++k) same += got.clusters[k].indices == want[k] ? 1 : 0;
+  CHECK(same == want.size());
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE("Euclidean clusters are the components of 'closer than the tolerance', on the grid and off it",
+                   "[clusters]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  // Points in a 10 cm cube near the percolation density: clusters of every size, many ties.
+  sim::Rng rng(7);
+  Matrix3X<S> pts(3, 1500);
+  for (Index i = 0; i < pts.cols(); ++i)
+    for (int a = 0; a < 3; ++a) pts(a, i) = static_cast<S>(0.5 + 0.1 * rng.uniform());
+  for (Index i = 0; i < 40; ++i) pts.col(1000 + i) = pts.col(i);  // duplicates
+  pts.col(77).setConstant(std::numeric_limits<S>::quiet_NaN());
+  ClusterParams<S> p;
+  p.tolerance = S(0.0075);
+  const bool far = GENERATE(false, true);
+  if (far) pts.col(1499) << S(1e5), S(-1e5), S(1e5);  // the row table cannot hold 2.6 mm cells
+  check_against_brute(pts, p, !far);
+  p.min_size = 3;
+  p.max_size = 60;
+  check_against_brute(pts, p, !far);
+}
+
+TEMPLATE_TEST_CASE("Euclidean clusters: a step of exactly the tolerance does not join", "[clusters]", SURFGRASP_SCALARS) {
+  using S = TestType;
+  // A 6 x 6 x 6 lattice of step 0.25 (exact in binary): d^2 = 0.0625 exactly between neighbours.
+  Matrix3X<S> pts(3, 216);
+  for (Index i = 0; i < 216; ++i) pts.col(i) << S(0.25) * S(i % 6), S(0.25) * S((i / 6) % 6), S(0.25) * S(i / 36);
+  KdTree<S> tree;
+  REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
+  ClusterParams<S> p;
+  p.tolerance = S(0.25);
+  CHECK(euclidean_clusters(make_point_span(pts), tree, p).clusters.size() == 216);
+  p.tolerance = S(0.25) * (S(1) + std::numeric_limits<S>::epsilon() * 4);
+  const Clusters one = euclidean_clusters(make_point_span(pts), tree, p);
+  REQUIRE(one.clusters.size() == 1);
+  CHECK(one.clusters[0].indices.size() == 216);
+}

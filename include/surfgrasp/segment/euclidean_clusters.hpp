@@ -56,9 +56,21 @@ struct ClusterWorkspace {
   std::vector<std::uint8_t> seen;
   std::vector<Neighbor<Scalar>> neighbors;
   std::vector<Cluster> spare;
+  detail::CellIndex<Scalar> grid;  ///< the kd-tree clustering's cells (see euclidean_clusters)
+  std::vector<Scalar> grid_xyz;    ///< the finite points in the cells' order
+  std::vector<Index> grid_index;   ///< and their indices
+  std::vector<Index> size;         ///< points per component root
 };
 
 /// Cluster the finite points of `points` with the tree built over the same span.
+///
+/// The clusters are the connected components of "closer than the tolerance" (d^2 < t^2 in
+/// Scalar, as the tree's radius search decides), whatever the tree's backend. They are found on
+/// a grid of cubic cells of edge 0.999 t / sqrt(3) (in `ws`): the points of one cell are all
+/// within t of each other, so each cell starts as one set, and two sets join when a pair of
+/// their points across neighbouring cells is closer than t (union-find). When that grid cannot be
+/// made (a cloud too wide for its row table at that edge), the clusters are grown breadth first
+/// with the tree's radius search instead, with the same result.
 /// @note Non-finite points belong to no cluster.
 template <class Scalar>
 Clusters euclidean_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree,
@@ -75,23 +87,116 @@ inline void resize_clusters(std::vector<Cluster>& v, std::size_t n, std::vector<
   for (Cluster& c : v) c.indices.clear();
 }
 
+// Path-halving find over ws.parent.
+inline Index cluster_root(std::vector<Index>& parent, Index i) {
+  while (parent[static_cast<std::size_t>(i)] != i) {
+    const Index up = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    parent[static_cast<std::size_t>(i)] = up;
+    i = up;
+  }
+  return i;
+}
+
+// Whether cells of edge e hold only points closer than t to each other (diagonal <= 0.9995 t).
 template <class Scalar>
-void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
-                             ClusterWorkspace<Scalar>& ws, Clusters& out) {
-  out.status = Status::ok;
-  const auto fail = [&](Status s) {
-    resize_clusters(out.clusters, 0, ws.spare);
-    out.status = s;
-  };
-  if (!(params.tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size)
-    return fail(Status::invalid_argument);
+bool cluster_cells_narrow(Scalar e, Scalar t) {
+  return std::sqrt(3.0) * static_cast<double>(e) <= 0.9995 * static_cast<double>(t);
+}
+
+// The grid's components (see euclidean_clusters): ws.slot[i] = the root of point i's component
+// (a position in the grid's order), or -1 for a non-finite point; ws.size[root] = its points.
+// Returns false, and decides nothing, when the cells cannot be made narrow enough.
+template <class Scalar>
+bool grid_components(PointSpan<Scalar> points, Scalar tolerance, ClusterWorkspace<Scalar>& ws) {
   const Index n = static_cast<Index>(points.cols());
-  if (tree.source_size() != n) return fail(Status::invalid_argument);
-  if (tree.size() == 0) return fail(Status::empty_input);
-  // The kept clusters' indices go to ws.members one after the other (ws.ranges says where), then
-  // into out.clusters largest first.
-  ws.members.clear();
-  ws.ranges.clear();
+  ws.grid_xyz.clear();
+  ws.grid_index.clear();
+  for (Index i = 0; i < n; ++i) {
+    const auto p = points.col(i);
+    if (!is_finite_point(p)) continue;
+    ws.grid_xyz.insert(ws.grid_xyz.end(), {p(0), p(1), p(2)});
+    ws.grid_index.push_back(i);
+  }
+  // A cell's diagonal is edge sqrt(3) = 0.999 t: 0.2 % below t in d^2, far more than rounding.
+  const double t = static_cast<double>(tolerance);
+  const auto edge = static_cast<Scalar>(0.999 * t / std::sqrt(3.0));
+  if (!(edge > Scalar(0)) || !ws.grid.build(ws.grid_xyz, ws.grid_index, edge)) return false;
+  if (!cluster_cells_narrow(ws.grid.cell_edge(), tolerance)) return false;  // the row table widened them
+  const auto m = static_cast<Index>(ws.grid_index.size());
+  std::vector<Index>& parent = ws.parent;
+  parent.resize(static_cast<std::size_t>(m));
+  ws.grid.for_each_cell([&](const std::uint32_t*, std::uint32_t begin, std::uint32_t end) {
+    for (std::uint32_t s = begin; s < end; ++s) parent[s] = begin;
+  });
+  const Scalar t2 = tolerance * tolerance;
+  const Scalar* xyz = ws.grid_xyz.data();
+  const auto close = [&](std::uint32_t a, std::uint32_t b) {
+    const Scalar dx = xyz[3 * std::size_t(a)] - xyz[3 * std::size_t(b)];
+    const Scalar dy = xyz[3 * std::size_t(a) + 1] - xyz[3 * std::size_t(b) + 1];
+    const Scalar dz = xyz[3 * std::size_t(a) + 2] - xyz[3 * std::size_t(b) + 2];
+    return dx * dx + dy * dy + dz * dz < t2;
+  };
+  ws.grid.for_each_cell([&](const std::uint32_t* c, std::uint32_t a0, std::uint32_t a1) {
+    ws.grid.block(c, t, [&](std::uint32_t b0, std::uint32_t b1) {
+      for (std::uint32_t q = b0; q < b1; ++q) {
+        if (q >= a0 && q < a1) continue;
+        const Index ra = cluster_root(parent, a0);
+        const Index rq = cluster_root(parent, q);
+        if (ra == rq) continue;
+        for (std::uint32_t p = a0; p < a1; ++p)
+          if (close(p, q)) {
+            parent[static_cast<std::size_t>(std::max(ra, rq))] = std::min(ra, rq);
+            break;
+          }
+      }
+    });
+  });
+  ws.size.assign(static_cast<std::size_t>(m), 0);
+  ws.slot.assign(static_cast<std::size_t>(n), -1);
+  for (Index s = 0; s < m; ++s) {
+    const Index r = cluster_root(parent, s);
+    ++ws.size[static_cast<std::size_t>(r)];
+    ws.slot[static_cast<std::size_t>(ws.grid_index[static_cast<std::size_t>(s)])] = r;
+  }
+  return true;
+}
+
+// The kept components of grid_components() into ws.ranges / ws.members, each cluster's indices
+// ascending, in the order of their smallest index (the breadth-first seeds' order).
+template <class Scalar>
+void gather_components(Index n, const ClusterParams<Scalar>& params, ClusterWorkspace<Scalar>& ws) {
+  // ws.parent is reused: per root, its cluster's range (-1: not seen yet, -2: dropped).
+  std::vector<Index>& at = ws.parent;
+  std::fill(at.begin(), at.end(), Index(-1));
+  Index total = 0;
+  for (Index i = 0; i < n; ++i) {
+    const Index r = ws.slot[static_cast<std::size_t>(i)];
+    if (r < 0 || at[static_cast<std::size_t>(r)] != -1) continue;
+    const Index size = ws.size[static_cast<std::size_t>(r)];
+    if (size < params.min_size || size > params.max_size) {
+      at[static_cast<std::size_t>(r)] = -2;
+      continue;
+    }
+    at[static_cast<std::size_t>(r)] = static_cast<Index>(ws.ranges.size());
+    ws.ranges.emplace_back(total, size);
+    total += size;
+  }
+  ws.members.resize(static_cast<std::size_t>(total));
+  // ws.size is reused: per range, the next free place.
+  for (std::size_t k = 0; k < ws.ranges.size(); ++k) ws.size[k] = ws.ranges[k].first;
+  for (Index i = 0; i < n; ++i) {
+    const Index r = ws.slot[static_cast<std::size_t>(i)];
+    if (r < 0) continue;
+    const Index k = at[static_cast<std::size_t>(r)];
+    if (k >= 0) ws.members[static_cast<std::size_t>(ws.size[static_cast<std::size_t>(k)]++)] = i;
+  }
+}
+
+// Breadth-first growth with the tree's radius search (PCL's way), into ws.ranges / ws.members.
+template <class Scalar>
+void grow_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+                   ClusterWorkspace<Scalar>& ws) {
+  const Index n = static_cast<Index>(points.cols());
   std::vector<std::uint8_t>& seen = ws.seen;
   seen.assign(static_cast<std::size_t>(n), 0);
   std::vector<Index>& queue = ws.queue;
@@ -114,6 +219,30 @@ void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tre
     ws.ranges.emplace_back(static_cast<Index>(ws.members.size()), size);
     ws.members.insert(ws.members.end(), queue.begin(), queue.end());
   }
+}
+
+template <class Scalar>
+void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+                             ClusterWorkspace<Scalar>& ws, Clusters& out) {
+  out.status = Status::ok;
+  const auto fail = [&](Status s) {
+    resize_clusters(out.clusters, 0, ws.spare);
+    out.status = s;
+  };
+  if (!(params.tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size)
+    return fail(Status::invalid_argument);
+  const Index n = static_cast<Index>(points.cols());
+  if (tree.source_size() != n) return fail(Status::invalid_argument);
+  if (tree.size() == 0) return fail(Status::empty_input);
+  // The kept clusters' indices go to ws.members one after the other (ws.ranges says where), then
+  // into out.clusters largest first.
+  ws.members.clear();
+  ws.ranges.clear();
+  const bool on_grid = grid_components(points, params.tolerance, ws);
+  if (on_grid)
+    gather_components(n, params, ws);
+  else
+    grow_clusters(points, tree, params, ws);
   // Largest first; of equal sizes, the earlier seed (the smaller first index) first.
   std::sort(ws.ranges.begin(), ws.ranges.end(), [](const std::pair<Index, Index>& a, const std::pair<Index, Index>& b) {
     return a.second != b.second ? a.second > b.second : a.first < b.first;
@@ -123,9 +252,10 @@ void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tre
     const auto first = ws.members.begin() + ws.ranges[k].first;
     std::vector<Index>& c = out.clusters[k].indices;
     c.assign(first, first + ws.ranges[k].second);
-    std::sort(c.begin(), c.end());
+    if (!on_grid) std::sort(c.begin(), c.end());  // the grid's are gathered in index order
   }
 }
+
 }  // namespace detail
 
 template <class Scalar>

@@ -139,6 +139,20 @@ class CellIndex {
   // surface then holds about 150, five times the k = 30 nearest.
   static constexpr double kAutoPointsPerCell = 16.0;
 
+  // Calls f(c, begin, end) for every occupied cell, in storage order: its coordinates and its
+  // points' run [begin, end).
+  template <class F>
+  void for_each_cell(F&& f) const {
+    if (row_first_.empty()) return;
+    const std::size_t rows = row_first_.size() - 1;
+    for (std::size_t r = 0; r < rows; ++r)
+      for (std::uint32_t k = row_first_[r]; k < row_first_[r + 1]; ++k) {
+        const std::uint32_t c[3] = {cell_x_[k], static_cast<std::uint32_t>(r % dims_[1]),
+                                    static_cast<std::uint32_t>(r / dims_[1])};
+        f(c, cell_start_[k], cell_start_[k + 1]);
+      }
+  }
+
   // --- for CellBlock (cell_block.hpp) ----------------------------------------------------------
   // The cell of p, as build() assigns points.
   void cell_of(const Scalar* p, std::uint32_t c[3]) const {
