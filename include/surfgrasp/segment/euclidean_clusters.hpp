@@ -3,9 +3,9 @@
 #pragma once
 
 /// @file
-/// Euclidean clustering with PCL's semantics (EuclideanClusterExtraction): fixed-radius region
-/// growing over the kd-tree; two points are in one cluster when a chain of points joins them
-/// with every step shorter than the tolerance. Clusters outside [min_size, max_size] are
+/// Euclidean clustering with PCL's semantics (EuclideanClusterExtraction, its fixed-radius region
+/// growing): two points are in one cluster when a chain of points joins them with every step
+/// shorter than the tolerance (found on a grid of cells, see euclidean_clusters()). Clusters outside [min_size, max_size] are
 /// dropped; the rest are returned largest first (ties: smallest first index first), each with
 /// its indices ascending.
 ///
