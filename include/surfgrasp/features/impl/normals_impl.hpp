@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "surfgrasp/core/impl/visit_points.hpp"
+#include "surfgrasp/features/impl/lane_moments.hpp"
 
 namespace surfgrasp {
 namespace detail {
@@ -18,15 +19,13 @@ namespace detail {
 inline constexpr std::size_t kNormalChunk = 128;
 
 // 1/N covariance of the finite neighbours, in double, in one pass over the offsets from the
-// first finite neighbour (or from `at` when there is none), two neighbours a step (SSE2 / NEON
-// lanes). The offsets are within the neighbourhood's extent, so the sums lose ~1e-16 of its
-// square wherever the cloud is (one-pass sums of the raw coordinates would lose everything a few
-// metres from the origin). Returns the number of finite neighbours used.
+// first finite neighbour (or from `at` when there is none), two neighbours a step (LaneMoments).
+// The offsets are within the neighbourhood's extent, so the sums lose ~1e-16 of its square
+// wherever the cloud is (one-pass sums of the raw coordinates would lose everything a few metres
+// from the origin). Returns the number of finite neighbours used.
 template <class Scalar>
 Index neighborhood_covariance(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
                               const Vector3<Scalar>& at, Eigen::Matrix3d& cov) {
-  using Lanes = Eigen::Array2d;
-  using Load = Eigen::Map<const Lanes, Eigen::Aligned16>;
   Eigen::Vector3d o = at.template cast<double>();
   for (const auto& nb : nbrs) {
     const auto p = points.col(nb.index);
@@ -35,9 +34,7 @@ Index neighborhood_covariance(PointSpan<Scalar> points, Span<const Neighbor<Scal
       break;
     }
   }
-  Lanes s0 = Lanes::Zero(), s1 = Lanes::Zero(), s2 = Lanes::Zero();  // sum of d
-  Lanes c00 = Lanes::Zero(), c01 = Lanes::Zero(), c02 = Lanes::Zero();  // sum of d d^T (upper)
-  Lanes c11 = Lanes::Zero(), c12 = Lanes::Zero(), c22 = Lanes::Zero();
+  LaneMoments sums;  // of d and of d d^T
   alignas(16) double dx[kNormalChunk + 2], dy[kNormalChunk + 2], dz[kNormalChunk + 2];
   Index n = 0;
   for (std::size_t begin = 0; begin < nbrs.size(); begin += kNormalChunk) {
@@ -55,27 +52,13 @@ Index neighborhood_covariance(PointSpan<Scalar> points, Span<const Neighbor<Scal
       dx[m] = dy[m] = dz[m] = 0.0;
       ++m;
     }
-    for (std::size_t k = 0; k < m; k += 2) {
-      const Lanes x = Load(dx + k), y = Load(dy + k), z = Load(dz + k);
-      s0 += x;
-      s1 += y;
-      s2 += z;
-      c00 += x * x;
-      c01 += x * y;
-      c02 += x * z;
-      c11 += y * y;
-      c12 += y * z;
-      c22 += z * z;
-    }
+    sums.add(dx, dy, dz, m);
   }
   cov.setZero();
   if (n == 0) return 0;
   const double inv_n = 1.0 / static_cast<double>(n);
-  const Eigen::Vector3d mean = Eigen::Vector3d(s0.sum(), s1.sum(), s2.sum()) * inv_n;
-  cov << c00.sum(), c01.sum(), c02.sum(),  //
-      c01.sum(), c11.sum(), c12.sum(),     //
-      c02.sum(), c12.sum(), c22.sum();
-  cov *= inv_n;
+  const Eigen::Vector3d mean = sums.sum() * inv_n;
+  cov = sums.products() * inv_n;
   cov.noalias() -= mean * mean.transpose();
   return n;
 }

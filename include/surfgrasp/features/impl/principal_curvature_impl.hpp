@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "surfgrasp/core/impl/visit_points.hpp"
+#include "surfgrasp/features/impl/lane_moments.hpp"
 
 namespace surfgrasp {
 
@@ -71,9 +72,7 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
   // neighbours a step (SSE2 / NEON lanes): ~1e-16 absolute.
   using Lanes = Eigen::Array2d;
   using Load = Eigen::Map<const Lanes, Eigen::Aligned16>;
-  Lanes sb0 = Lanes::Zero(), sb1 = Lanes::Zero(), sb2 = Lanes::Zero();  // sum of b
-  Lanes b00 = Lanes::Zero(), b01 = Lanes::Zero(), b02 = Lanes::Zero();  // sum of b b^T (upper)
-  Lanes b11 = Lanes::Zero(), b12 = Lanes::Zero(), b22 = Lanes::Zero();
+  detail::LaneMoments normal_sums;  // of b and of b b^T
   Lanes sd0 = Lanes::Zero(), sd1 = Lanes::Zero(), sd2 = Lanes::Zero();  // sum of d
   Lanes dd = Lanes::Zero(), dn2 = Lanes::Zero();                        // sum |d|^2, sum (n.d)^2
   const Lanes n0 = Lanes::Constant(nq(0)), n1 = Lanes::Constant(nq(1)), n2 = Lanes::Constant(nq(2));
@@ -103,18 +102,7 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
       bx[m] = by[m] = bz[m] = dx[m] = dy[m] = dz[m] = 0.0;
       ++m;
     }
-    for (std::size_t k = 0; k < m; k += 2) {
-      const Lanes x = Load(bx + k), y = Load(by + k), z = Load(bz + k);
-      sb0 += x;
-      sb1 += y;
-      sb2 += z;
-      b00 += x * x;
-      b01 += x * y;
-      b02 += x * z;
-      b11 += y * y;
-      b12 += y * z;
-      b22 += z * z;
-    }
+    normal_sums.add(bx, by, bz, m);
     for (std::size_t k = 0; k < m; k += 2) {
       const Lanes x = Load(dx + k), y = Load(dy + k), z = Load(dz + k);
       sd0 += x;
@@ -127,11 +115,8 @@ PointStatus principal_curvature_at(const Vector3<Scalar>& q_in, const Vector3<Sc
   }
   if (n < kMinCurvatureNeighbors) return PointStatus::too_few_neighbors;
   const double inv_n = 1.0 / static_cast<double>(n);
-  const Eigen::Vector3d b_sum(sb0.sum(), sb1.sum(), sb2.sum());
-  Eigen::Matrix3d cov_b;
-  cov_b << b00.sum(), b01.sum(), b02.sum(),  //
-      b01.sum(), b11.sum(), b12.sum(),       //
-      b02.sum(), b12.sum(), b22.sum();
+  const Eigen::Vector3d b_sum = normal_sums.sum();
+  Eigen::Matrix3d cov_b = normal_sums.products();
   cov_b.noalias() -= (b_sum * inv_n) * b_sum.transpose();
   // The projected normals' covariance in the tangent basis: eigenvalues pc1 >= pc2 (the third,
   // along n, is zero) and the direction of pc1.
