@@ -5,9 +5,9 @@
 /// @file
 /// Euclidean clustering with PCL's semantics (EuclideanClusterExtraction, its fixed-radius region
 /// growing): two points are in one cluster when a chain of points joins them with every step
-/// shorter than the tolerance (found on a grid of cells, see euclidean_clusters()). Clusters outside [min_size, max_size] are
-/// dropped; the rest are returned largest first (ties: smallest first index first), each with
-/// its indices ascending.
+/// shorter than the tolerance (found on a grid of cells, see euclidean_clusters()). Clusters
+/// outside [min_size, max_size] are dropped; the rest are returned largest first (ties: smallest
+/// first index first), each with its indices ascending.
 ///
 /// grid_clusters() does the same on an organized cloud with the image grid for neighbours: two
 /// points are linked when they are at most `window` pixels apart (in x and in y) and closer than
@@ -307,14 +307,7 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   else
     for (const Index i : subset) take(i);
   if (eligible == 0) return fail(Status::empty_input);
-  const auto find = [&parent](Index i) {
-    while (parent[static_cast<std::size_t>(i)] != i) {
-      const Index up = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-      parent[static_cast<std::size_t>(i)] = up;  // path halving
-      i = up;
-    }
-    return i;
-  };
+  const auto find = [&parent](Index i) { return detail::cluster_root(parent, i); };
   const Scalar t2 = params.tolerance * params.tolerance;
   for (Index y = 0; y < height; ++y) {
     for (Index x = 0; x < width; ++x) {
