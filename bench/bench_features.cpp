@@ -94,6 +94,48 @@ void BM_each_radius(benchmark::State& st, KdTreeBackend b) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+// Clouds a cell grid finds hard: bench_cloud(100000) with outliers. Arg 0: 1000 points (1 %)
+// scattered through a box 0.5 m wider than the cloud on every side, whose k nearest lie far off
+// (flying pixels); arg 1: one point 10 km away, which stretches the box. Every point's k = 30
+// nearest through for_each_neighborhood, counted.
+const Matrix3Xf& outlier_cloud(int which) {
+  static const Matrix3Xf clouds[2] = {[] {
+                                        const Matrix3Xf base = bench::bench_cloud(100000);
+                                        Matrix3Xf m(3, base.cols() + 1000);
+                                        m.leftCols(base.cols()) = base;
+                                        const Eigen::Vector3f lo = base.rowwise().minCoeff().array() - 0.5f;
+                                        const Eigen::Vector3f hi = base.rowwise().maxCoeff().array() + 0.5f;
+                                        sim::Rng rng(11);
+                                        for (Index i = base.cols(); i < m.cols(); ++i)
+                                          for (int a = 0; a < 3; ++a)
+                                            m(a, i) = static_cast<float>(rng.uniform(lo[a], hi[a]));
+                                        return m;
+                                      }(),
+                                      [] {
+                                        const Matrix3Xf base = bench::bench_cloud(100000);
+                                        Matrix3Xf m(3, base.cols() + 1);
+                                        m.leftCols(base.cols()) = base;
+                                        m.col(base.cols()) = Eigen::Vector3f(1e4f, -1e4f, 1e4f);
+                                        return m;
+                                      }()};
+  return clouds[which];
+}
+
+void BM_knn_outliers(benchmark::State& st, KdTreeBackend b) {
+  const Matrix3Xf& pts = outlier_cloud(static_cast<int>(st.range(0)));
+  KdTree<float> tree;
+  KdTreeParams p;
+  p.backend = b;
+  (void)tree.build(make_point_span(pts), p);
+  std::size_t total = 0;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(for_each_neighborhood(make_point_span(pts), KnnSearch<float>{tree, kNormalK},
+                                                   [&](Index, Span<const Neighbor<float>> l) { total += l.size(); }));
+  benchmark::DoNotOptimize(total);
+  st.counters["cell_edge_mm"] = 1000.0 * static_cast<double>(tree.cell_edge());
+  st.SetItemsProcessed(st.iterations() * pts.cols());
+}
+
 void BM_normals(benchmark::State& st) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Matrix3Xf n(3, f.pts.cols());
@@ -177,6 +219,8 @@ BENCHMARK_CAPTURE(BM_each_knn, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SI
 BENCHMARK_CAPTURE(BM_each_knn, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_each_radius, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
 BENCHMARK_CAPTURE(BM_each_radius, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_outliers, nanoflann, KdTreeBackend::nanoflann)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_knn_outliers, cells, KdTreeBackend::cells)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_normals) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;

@@ -334,18 +334,42 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
       }
     }
   }
-  // A far outlier makes a box of 10 km: the grid coarsens to fit its table, the answers stay.
+  // Far outliers make a box of 10 km: the grid keeps about its edge over the bulk of the points
+  // (its box would need too many rows), the outliers sit in face cells that reach to infinity, and
+  // the answers stay brute force's, near the outliers, beyond them and in the bulk.
   Matrix3X<S> far = pts;
   far.col(0) = Vector3<S>(S(1e4), S(-1e4), S(1e4));
+  far.col(1) = Vector3<S>(S(1e4), S(-1e4), S(1e4) + S(0.5));
+  far.col(2) = Vector3<S>(S(-3e3), S(0.3), S(0.2));
   KdTree<S> tree;
   REQUIRE(tree.build(make_point_span(far), on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
-  CHECK(tree.cell_edge() > S(10));
-  for (Index q = 1; q < 1500; q += 50) {
-    const Vector3<S> query = far.col(q);
+  REQUIRE(tree.cell_index() != nullptr);
+  CHECK(tree.cell_index()->open());
+  CHECK(tree.cell_edge() < S(0.05));
+  std::vector<Vector3<S>> queries;
+  for (Index q = 0; q < 1500; q += 37) queries.push_back(far.col(q));
+  for (const Vector3<S>& o : {Vector3<S>(S(1e4), S(-1e4), S(1e4) + S(0.2)), Vector3<S>(S(2e4), S(0), S(0)),
+                              Vector3<S>(S(-3e3), S(0.3), S(0.25)), Vector3<S>(S(0.9), S(-4), S(1.2))})
+    queries.push_back(o);
+  for (const Vector3<S>& query : queries) {
     const auto all = test::brute_radius<S>(make_point_span(far), query, std::numeric_limits<S>::infinity());
-    REQUIRE(tree.knn(query, 20, buf.data()) == 20);
-    for (Index i = 0; i < 20; ++i) REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
+    for (const Index k : {1, 2, 20}) {
+      REQUIRE(tree.knn(query, k, buf.data()) == k);
+      for (Index i = 0; i < k; ++i) {
+        REQUIRE(buf[i].index == all[static_cast<std::size_t>(i)].index);
+        REQUIRE(buf[i].sq_dist == all[static_cast<std::size_t>(i)].sq_dist);
+      }
+    }
+    for (const S r : {S(0.05), S(0.6), S(3)}) {
+      const auto truth = test::brute_radius<S>(make_point_span(far), query, r);
+      const Index got = tree.radius(query, r, 1600, buf.data(), true);
+      REQUIRE(got == static_cast<Index>(truth.size()));
+      for (Index i = 0; i < got; ++i) REQUIRE(buf[i].index == truth[static_cast<std::size_t>(i)].index);
+    }
   }
+  // Without outliers the grid spans the points' own box.
+  REQUIRE(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  CHECK_FALSE(tree.cell_index()->open());
   // The edge must be positive and finite.
   for (const double bad : {-0.01, 1e-9, 1e4, std::numeric_limits<double>::infinity(),
                            std::numeric_limits<double>::quiet_NaN()})

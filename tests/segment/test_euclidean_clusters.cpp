@@ -164,8 +164,9 @@ void check_against_brute(const Matrix3X<S>& pts, const ClusterParams<S>& p, bool
   Clusters got;
   euclidean_clusters(make_point_span(pts), tree, p, ws, got);
   REQUIRE(got.status == Status::ok);
-  // The grid's cells are narrow enough to be used, or (a far outlier) they are not.
-  CHECK(detail::cluster_cells_narrow(ws.grid.cell_edge(), p.tolerance) == expect_grid);
+  // The grid was used: narrow cells, every point inside the grid's box; or (a far outlier beyond
+  // its faces) the breadth-first search was.
+  CHECK((detail::cluster_cells_narrow(ws.grid.cell_edge(), p.tolerance) && !ws.grid.open()) == expect_grid);
   const auto want = brute_clusters(pts, p);
   REQUIRE(got.clusters.size() == want.size());
   std::size_t same = 0;
@@ -187,7 +188,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters are the components of 'closer than the to
   ClusterParams<S> p;
   p.tolerance = S(0.0075);
   const bool far = GENERATE(false, true);
-  if (far) pts.col(1499) << S(1e5), S(-1e5), S(1e5);  // the row table cannot hold 2.6 mm cells
+  if (far) pts.col(1499) << S(1e5), S(-1e5), S(1e5);  // beyond the faces of the bulk's grid
   check_against_brute(pts, p, !far);
   p.min_size = 3;
   p.max_size = 60;

@@ -121,7 +121,9 @@ bool grid_components(PointSpan<Scalar> points, Scalar tolerance, ClusterWorkspac
   const double t = static_cast<double>(tolerance);
   const auto edge = static_cast<Scalar>(0.999 * t / std::sqrt(3.0));
   if (!(edge > Scalar(0)) || !ws.grid.build(ws.grid_xyz, ws.grid_index, edge)) return false;
-  if (!cluster_cells_narrow(ws.grid.cell_edge(), tolerance)) return false;  // the row table widened them
+  // The row table widened the cells, or some points lie beyond the grid's faces (in face cells that
+  // reach to infinity): a cell is then not sure to be one component.
+  if (!cluster_cells_narrow(ws.grid.cell_edge(), tolerance) || ws.grid.open()) return false;
   const auto m = static_cast<Index>(ws.grid_index.size());
   std::vector<Index>& parent = ws.parent;
   parent.resize(static_cast<std::size_t>(m));

@@ -10,7 +10,10 @@
 // points are sorted by row (j, k), then by i, so that the cells i0..i1 of one row are one
 // contiguous run of points. A dense table over the rows gives each row's first occupied cell;
 // each occupied cell keeps its i and its first point. The table holds at most
-// max(4n, 2^16) rows: a finer grid would be enlarged until it fits.
+// max(4n, 2^16) rows. When the points' box needs more rows than that at the edge asked for (a few
+// far outliers, say), the grid spans the box of the bulk of the points instead, and the cells on
+// its faces reach out to infinity: a point beyond the grid is in the face cell it projects onto.
+// Only when even the bulk's box does not fit is the edge enlarged until it does.
 //
 // Search: the rows (j, k) within the current bound of the query, and in each row the cells
 // i0..i1 within it, every point of them offered to the result set with d^2 < worstDist(). Rows
@@ -19,7 +22,9 @@
 // sum them, so all three find the same points for the same bound. Cell ranges are computed in
 // double with a slack of a few ulps, so no point within the bound can fall outside them.
 // An unbounded search (k nearest without a bound) starts at one cell edge and doubles the
-// bound until the k nearest are inside it.
+// bound until the k nearest are inside it. A query far from every point (an outlier) would visit
+// ever more empty rows: once a bound's rows outnumber the occupied ones, the search walks the
+// list of occupied rows and cells instead, skipping those beyond the current worst distance.
 
 #include <algorithm>
 #include <cmath>
@@ -58,9 +63,18 @@ class CellIndex {
     cell_start_.clear();
     cell_x_.clear();
     row_first_.clear();
+    occupied_.clear();
+    for (int a = 0; a < 3; ++a) open_lo_[a] = open_hi_[a] = false;
   }
   // The edge of the cells: the requested one, or larger when the row table would not fit.
   Scalar cell_edge() const { return static_cast<Scalar>(edge_); }
+  // Whether some points lie beyond the grid's box, in the face cells that reach to infinity
+  // (see build()): a cell then need not be a cube of edge cell_edge().
+  bool open() const {
+    for (int a = 0; a < 3; ++a)
+      if (open_lo_[a] || open_hi_[a]) return true;
+    return false;
+  }
 
   // Buckets the n = original.size() points of `xyz` into cells of edge `edge` (> 0, finite; 0:
   // automatic, see auto_edge()) and permutes both into cell order. Keeps the buffers' capacity: rebuilding over as many points
@@ -80,16 +94,20 @@ class CellIndex {
       }
     for (int a = 0; a < 3; ++a)
       if (!std::isfinite(hi[a] - lo[a])) return false;
+    for (int a = 0; a < 3; ++a) span_lo_[a] = lo[a], span_hi_[a] = hi[a];
     // At most 2^31 rows or cells along a row: their indices stay 32-bit.
     const double budget = std::min(std::max(4.0 * static_cast<double>(n), 65536.0), 2147483648.0);
     edge_ = edge > Scalar(0) ? static_cast<double>(edge) : auto_edge(xyz, n, lo);
     double dims[3];
-    for (;;) {
-      for (int a = 0; a < 3; ++a) dims[a] = std::floor((hi[a] - lo[a]) / edge_) + 1.0;
-      const double rows = dims[1] * dims[2];
-      if (rows <= budget && dims[0] <= budget) break;
-      edge_ *= std::max(1.25, std::sqrt(rows / budget));
+    const auto fits = [&](const double* b0, const double* b1) {
+      for (int a = 0; a < 3; ++a) dims[a] = std::floor((b1[a] - b0[a]) / edge_) + 1.0;
+      return dims[1] * dims[2] <= budget && dims[0] <= budget;
+    };
+    if (!fits(lo, hi)) {  // narrow [lo, hi] to the bulk of the points: the rest is beyond a face
+      bulk_box(xyz, n, lo, hi);
+      for (int a = 0; a < 3; ++a) open_lo_[a] = lo[a] > span_lo_[a], open_hi_[a] = hi[a] < span_hi_[a];
     }
+    while (!fits(lo, hi)) edge_ *= std::max(1.25, std::sqrt(std::max(dims[1] * dims[2], dims[0]) / budget));
     for (int a = 0; a < 3; ++a) {
       lo_[a] = lo[a];
       dims_[a] = static_cast<std::uint32_t>(dims[a]);
@@ -115,13 +133,17 @@ class CellIndex {
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint64_t k = key_[perm_[j]];
       if (k != prev) {
+        const auto row = static_cast<std::uint32_t>(k >> 32);
+        if (prev == ~std::uint64_t(0) || row != static_cast<std::uint32_t>(prev >> 32))
+          occupied_.push_back(OccupiedRow{row % dims_[1], row / dims_[1], static_cast<std::uint32_t>(cell_x_.size())});
         cell_x_.push_back(static_cast<std::uint32_t>(k));
         cell_start_.push_back(static_cast<std::uint32_t>(j));
-        ++row_first_[static_cast<std::size_t>(k >> 32) + 1];
+        ++row_first_[static_cast<std::size_t>(row) + 1];
         prev = k;
       }
     }
     cell_start_.push_back(static_cast<std::uint32_t>(n));
+    occupied_.push_back(OccupiedRow{0, 0, static_cast<std::uint32_t>(cell_x_.size())});  // the end
     for (std::size_t r = 0; r < rows; ++r) row_first_[r + 1] += row_first_[r];
     scratch_xyz_.resize(xyz.size());
     scratch_index_.resize(n);
@@ -219,12 +241,18 @@ class CellIndex {
     // or r covers the whole grid (then every point was offered).
     double span2 = 0.0;
     for (int a = 0; a < 3; ++a) {
-      const double d = std::max(std::abs(static_cast<double>(q[a]) - lo_[a]),
-                                std::abs(static_cast<double>(q[a]) - (lo_[a] + dims_[a] * edge_)));
+      const double d = std::max(std::abs(static_cast<double>(q[a]) - span_lo_[a]),
+                                std::abs(static_cast<double>(q[a]) - span_hi_[a]));
       span2 += d * d;
     }
+    const double occupied_rows = static_cast<double>(occupied_.size() - 1);
     for (double r = edge_;; r *= 2.0) {
       const bool last = r * r >= span2;
+      const double side = 2.0 * r * inv_ + 2.0;  // rows a side of the bound's square
+      if (side * side > occupied_rows) {
+        scan_occupied(rs, xyz, q);
+        return;
+      }
       const Scalar limit = scan(rs, xyz, q, last ? std::numeric_limits<double>::infinity() : r * r);
       // Full, with its worst (the next value above the k-th distance) within the limit: every
       // point not offered was at the limit or beyond, so none could have entered.
@@ -302,20 +330,110 @@ class CellIndex {
     for (std::size_t j = 0; j < n; ++j) perm_[count_[key(tmp_[j])]++] = tmp_[j];
   }
 
-  // The cell range [c0, c1] on axis a that can hold a point within r of q (false: none).
+  // The cell range [c0, c1] on axis a that can hold a point within r of q (false: none). An open
+  // face's cell holds everything beyond it.
   bool range(double q, double r, int a, std::uint32_t& c0, std::uint32_t& c1) const {
-    const double f0 = std::floor((q - r - lo_[a]) * inv_);
-    const double f1 = std::floor((q + r - lo_[a]) * inv_);
+    double f0 = std::floor((q - r - lo_[a]) * inv_);
+    double f1 = std::floor((q + r - lo_[a]) * inv_);
     const double top = static_cast<double>(dims_[a] - 1);
-    if (f1 < 0.0 || f0 > top) return false;
+    if (f1 < 0.0) {
+      if (!open_lo_[a]) return false;
+      f1 = 0.0;
+    }
+    if (f0 > top) {
+      if (!open_hi_[a]) return false;
+      f0 = top;
+    }
     c0 = f0 > 0.0 ? static_cast<std::uint32_t>(f0) : 0;
     c1 = static_cast<std::uint32_t>(std::min(f1, top));
     return true;
   }
-  // Distance from q to the slab of cell c on axis a (0 inside).
+  // Distance from q to the slab of cell c on axis a (0 inside); an open face's slab is unbounded
+  // outward.
   double gap(double q, std::uint32_t c, int a) const {
     const double c_lo = lo_[a] + c * edge_;
-    return std::max({c_lo - q, q - (c_lo + edge_), 0.0});
+    const double below = c == 0 && open_lo_[a] ? 0.0 : c_lo - q;
+    const double above = c + 1 == dims_[a] && open_hi_[a] ? 0.0 : q - (c_lo + edge_);
+    return std::max({below, above, 0.0});
+  }
+
+  // The bulk of the points' box, for a grid whose whole box would not fit its row table: on each
+  // axis the 0.5 % and 99.5 % quantiles of (a sample of) the coordinates, widened on each side by
+  // half their spread and by two cells, within [lo, hi].
+  void bulk_box(const std::vector<Scalar>& xyz, std::size_t n, double lo[3], double hi[3]) {
+    const std::size_t step = std::max<std::size_t>(1, n / 4096);
+    for (int a = 0; a < 3; ++a) {
+      sample_.clear();
+      for (std::size_t p = 0; p < n; p += step) sample_.push_back(static_cast<double>(xyz[3 * p + static_cast<std::size_t>(a)]));
+      const std::size_t m = sample_.size();
+      const auto at = [&](std::size_t k) {
+        std::nth_element(sample_.begin(), sample_.begin() + static_cast<std::ptrdiff_t>(k), sample_.end());
+        return sample_[k];
+      };
+      const double q0 = at(m / 200), q1 = at(m - 1 - m / 200);
+      const double wide = 0.5 * (q1 - q0) + 2.0 * edge_;
+      lo[a] = std::max(lo[a], q0 - wide);
+      hi[a] = std::min(hi[a], q1 + wide);
+    }
+  }
+
+  // An unbounded search (the k nearest) over the occupied rows and cells, nearest rows in storage
+  // order first, each skipped when its gap to q is beyond the result set's current worst distance.
+  template <class ResultSet>
+  void scan_occupied(ResultSet& rs, const Scalar* xyz, const Scalar* q) const {
+    const double qd[3] = {static_cast<double>(q[0]), static_cast<double>(q[1]), static_cast<double>(q[2])};
+    const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
+    const double slack = this->slack(q);
+    Scalar worst = rs.worstDist();
+    const auto reach2 = [&](Scalar w) {
+      if (!std::isfinite(w)) return std::numeric_limits<double>::infinity();
+      const double r = std::sqrt(static_cast<double>(w)) * (1.0 + ulp) + slack;
+      return r * r;
+    };
+    double r2 = reach2(worst);
+    Neighbor<Scalar> batch[kBatch];
+    std::uint32_t m = 0;
+    const auto flush = [&] {
+      offer_batch(rs, batch, m);
+      m = 0;
+      worst = rs.worstDist();
+      r2 = reach2(worst);
+    };
+    const auto visit = [&](std::size_t o) {
+      const OccupiedRow& row = occupied_[o];
+      const double gy = std::max(gap(qd[1], row.y, 1) - slack, 0.0);
+      const double gz = std::max(gap(qd[2], row.z, 2) - slack, 0.0);
+      const double g2 = gy * gy + gz * gz;
+      if (g2 > r2) return;
+      for (std::uint32_t c = row.first; c < occupied_[o + 1].first; ++c) {
+        const double gx = std::max(gap(qd[0], cell_x_[c], 0) - slack, 0.0);
+        if (g2 + gx * gx > r2) continue;
+        for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
+          const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
+          const Scalar dx = q[0] - v[0];
+          const Scalar dy = q[1] - v[1];
+          const Scalar dz = q[2] - v[2];
+          const Scalar d = dx * dx + dy * dy + dz * dz;
+          batch[m] = Neighbor<Scalar>{static_cast<Index>(i), d};
+          m += d < worst ? 1u : 0u;
+          if (m == kBatch) flush();
+        }
+        if (!rs.full() && m > 0) flush();  // a first bound as early as possible
+      }
+      if (m > 0) flush();
+    };
+    // Outward from q's row in storage order (z, then y): near rows first give a tight bound soon.
+    const std::uint64_t key = static_cast<std::uint64_t>(coord(qd[2], 2)) * dims_[1] + coord(qd[1], 1);
+    const std::size_t rows = occupied_.size() - 1;
+    const auto at = std::lower_bound(occupied_.begin(), occupied_.begin() + static_cast<std::ptrdiff_t>(rows), key,
+                                     [this](const OccupiedRow& r, std::uint64_t k) {
+                                       return static_cast<std::uint64_t>(r.z) * dims_[1] + r.y < k;
+                                     });
+    std::size_t up = static_cast<std::size_t>(at - occupied_.begin()), down = up;
+    while (up < rows || down > 0) {
+      if (up < rows) visit(up++);
+      if (down > 0) visit(--down);
+    }
   }
 
   // Offers the points of the cells within the bound: the result set's worst distance, and only
@@ -377,13 +495,24 @@ class CellIndex {
 
   static constexpr std::uint32_t kBatch = 1024;
 
+  // An occupied row: its cell coordinates y, z and its first cell; a last entry holds the end.
+  struct OccupiedRow {
+    std::uint32_t y, z, first;
+  };
+
   double lo_[3] = {0.0, 0.0, 0.0};
+  double span_lo_[3] = {0.0, 0.0, 0.0};    // the points' own box (the grid's may be narrower)
+  double span_hi_[3] = {0.0, 0.0, 0.0};
+  bool open_lo_[3] = {false, false, false};  // points lie below the grid's first cell on axis a
+  bool open_hi_[3] = {false, false, false};  // or beyond its last
   double edge_ = 0.0;
   double inv_ = 0.0;
   std::uint32_t dims_[3] = {0, 0, 0};
   std::vector<std::uint32_t> row_first_;   // per row (j + k * dims_y), its first cell; rows + 1
   std::vector<std::uint32_t> cell_x_;      // per occupied cell, its i
   std::vector<std::uint32_t> cell_start_;  // per occupied cell, its first point; cells + 1
+  std::vector<OccupiedRow> occupied_;      // the occupied rows in storage order; + 1
+  std::vector<double> sample_;             // build scratch: bulk_box()'s coordinates
   std::vector<std::uint64_t> key_;         // build scratch: per point (row << 32 | i)
   std::vector<std::uint64_t> hash_;        // build scratch: the automatic edge's cell set
   std::vector<std::uint32_t> hits_;        // and the points in each
