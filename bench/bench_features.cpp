@@ -26,8 +26,9 @@ struct Fixture {
   Neighborhoods<float> knn, ball;
   Normals<float> normals;
   explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
-    (void)tree.build(make_point_span(pts));
     KdTreeParams p;
+    p.backend = KdTreeBackend::nanoflann;  // named: the default index is the cell grid
+    (void)tree.build(make_point_span(pts), p);
     p.backend = KdTreeBackend::native;
     (void)native.build(make_point_span(pts), p);
     p.backend = KdTreeBackend::cells;

@@ -88,7 +88,7 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   CHECK(t.grasps > 0.0);
 }
 
-#if !SURFGRASP_FIRMWARE  // the firmware profile has the native tree alone
+#if !SURFGRASP_FIRMWARE  // the firmware profile has no nanoflann
 TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pipeline]") {
   // The trees find the same neighbours in another order: the normals differ in their last bits,
   // the clusters, classes and grasps not at all, the poses by far less than the noise.

@@ -8,8 +8,8 @@
 //          [--stage TEXT]   (only the stages whose name contains TEXT: for profiling)
 //
 // Stages (each library in its ordinary configuration for the stage; see the notes column). The
-// surfgrasp side runs twice: on the default kd-tree (nanoflann) and on the cell grid
-// (KdTreeBackend::cells, its automatic cell edge), the same queries in the same order.
+// surfgrasp side runs twice: on nanoflann's kd-tree and on the cell grid (KdTreeBackend::cells,
+// the default index, its automatic cell edge), the same queries in the same order.
 // - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs KdTree::build.
 // - kNN k=30: every point's 30 nearest, one list at a time: PCL's nearestKSearch point by point in
 //   input order; surfgrasp's for_each_neighborhood (its storage order, as its estimators visit).
@@ -73,6 +73,13 @@ constexpr Index kSubdivisions = 5;
 constexpr float kSceneMaxZ = 1.5f;  // the mug scene: PCL's tutorial crop
 constexpr double kCell = 0.0;       // the cell grid's edge: automatic
 
+// The tree side: nanoflann, named (the default index is the cell grid).
+KdTreeParams tree_params() {
+  KdTreeParams p;
+  p.backend = KdTreeBackend::nanoflann;
+  return p;
+}
+
 KdTreeParams cell_params() {
   KdTreeParams p;
   p.backend = KdTreeBackend::cells;
@@ -90,7 +97,7 @@ struct Row {
   std::string cloud;
   Index points;
   double pcl_ms;
-  double sg_ms;     // the default kd-tree (nanoflann)
+  double sg_ms;     // nanoflann's kd-tree
   double cells_ms;  // the cell grid (KdTreeBackend::cells)
   std::string note;
 };
@@ -150,7 +157,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     });
     const double s = best_ms(reps, [&] {
       KdTree<float> t;
-      g_sink = g_sink + static_cast<double>(t.build(span) == Status::ok);
+      g_sink = g_sink + static_cast<double>(t.build(span, tree_params()) == Status::ok);
     });
     const double c = best_ms(reps, [&] {
       KdTree<float> t;
@@ -164,7 +171,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
   PclTree::Ptr unsorted_tree(new PclTree(false));
   unsorted_tree->setInputCloud(cloud);
   KdTree<float> tree, cells;
-  if (tree.build(span) != Status::ok || cells.build(span, cell_params()) != Status::ok) {
+  if (tree.build(span, tree_params()) != Status::ok || cells.build(span, cell_params()) != Status::ok) {
     std::fprintf(stderr, "vs_pcl: kd-tree build failed on %s\n", in.name.c_str());
     return;
   }
@@ -341,7 +348,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       cp.min_size = 1;
       out = euclidean_clusters(span, t, cp);
     };
-    const double s = best_ms(reps, [&] { clusters_on(KdTreeParams{}, sg); });
+    const double s = best_ms(reps, [&] { clusters_on(tree_params(), sg); });
     const double c = best_ms(reps, [&] { clusters_on(cell_params(), sg_cells); });
     const std::string note =
         std::to_string(sg.clusters.size()) + " clusters" +
@@ -428,7 +435,7 @@ int main(int argc, char** argv) {
       "Debian's PCL). The mug scene is its finite points with z < 1.5 m.\n\n",
       reps, cpu.c_str(), __VERSION__);
   std::printf(
-      "| stage | cloud | points | PCL ms | surfgrasp kd-tree ms | PCL / kd-tree | surfgrasp cells ms "
+      "| stage | cloud | points | PCL ms | surfgrasp nanoflann ms | PCL / nanoflann | surfgrasp cells (default) ms "
       "| PCL / cells | notes |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n");
   for (const Row& r : rows)

@@ -18,9 +18,10 @@
 
 namespace surfgrasp {
 
-/// The Pipeline's kd-trees are surfgrasp's own (KdTreeBackend::native): nanoflann 1.4.3 frees and
-/// reallocates its node pool on every build. Setting nanoflann back is allowed (the normals then
-/// match the built-in models' training bit for bit) at the cost of a few allocations per cluster.
+/// The Pipeline's kd-trees are surfgrasp's own (KdTreeBackend::native), not the default cell grid:
+/// a search over the grid reserves its block of cells per call (three allocations), and nanoflann
+/// 1.4.3 frees and reallocates its node pool on every build. Either may be set, at the cost of a
+/// few allocations per cluster.
 struct PipelineParams {
   PipelineParams() { scene.tree = grasps.tree = KdTreeBackend::native; }
   SceneParams scene{};

@@ -48,7 +48,7 @@ std::size_t allocations_for(Index n_points) {
     after_pcl_rsd = guard.count();
     rp.method = RsdMethod::exact;
     (void)estimate_rsd(span, make_point_span(normals), nb, rp, lo, hi, Span<PointStatus>(st));
-    // On-demand searches: one list buffer per call.
+    // On-demand searches: a fixed number per call (below).
     (void)estimate_rsd(span, make_point_span(normals), RadiusSearch<S>{tree, S(0.015)}, rp, lo, hi,
                        Span<PointStatus>(st));
     (void)estimate_normals(span, KnnSearch<S>{tree, 20}, NormalParams<S>{},
@@ -75,5 +75,7 @@ TEMPLATE_TEST_CASE("per-point estimators allocate nothing per point", "[alloc]",
   const std::size_t large = allocations_for<S>(8000);
   INFO("allocations: " << small << " for 2000 points, " << large << " for 8000");
   CHECK(small == large);
-  CHECK(small <= 6);
+  // The exact RSD's workspace; per on-demand search its list and, over the cell grid (the
+  // default index), the block of cells' three buffers, reserved once for the largest block.
+  CHECK(small <= 12);
 }

@@ -3,9 +3,9 @@
 #pragma once
 
 /// @file
-/// KdTree: exact k-nearest and radius neighbour search over a PointSpan: nanoflann inside,
-/// surfgrasp's own tree (always in the firmware profile), or a grid of cells for the per-point
-/// stages' many small searches.
+/// KdTree: exact k-nearest and radius neighbour search over a PointSpan: by default a grid of
+/// cells, built for the per-point stages' many small searches; or nanoflann's kd-tree, or
+/// surfgrasp's own kd-tree.
 
 #include <algorithm>
 #include <cmath>
@@ -35,14 +35,17 @@ enum class KdTreeBackend : std::uint8_t {
   native,     ///< surfgrasp's own tree (core/impl/native_kdtree.hpp): never throws
   /// Not a tree: a uniform grid of cubic cells of edge KdTreeParams::cell_size
   /// (core/impl/cell_index.hpp): an O(N) build and the fastest searches for radii of a few cell
-  /// edges and k nearest on surfaces of even density; any query stays exact, but a search far
-  /// wider than the cells, or in empty space, visits many cells. Never throws.
+  /// edges and k nearest on surfaces of even density. Any query stays exact. A radius far wider
+  /// than the cells visits many of them; the k nearest of an isolated point cost about a pass
+  /// over the occupied rows of cells (a tree's cost there is logarithmic); far outliers sit in
+  /// the grid's face cells and change nothing else. Never throws. The default.
   cells,
 };
 
-/// The backend a KdTree uses unless told otherwise: nanoflann, or native in the firmware profile.
-inline constexpr KdTreeBackend kDefaultKdTreeBackend =
-    SURFGRASP_FIRMWARE ? KdTreeBackend::native : KdTreeBackend::nanoflann;
+/// The backend a KdTree uses unless told otherwise: the cell grid, in every profile. Its lists
+/// are the trees' (unsorted ones may come in another order, so sums over them may differ in the
+/// last bits).
+inline constexpr KdTreeBackend kDefaultKdTreeBackend = KdTreeBackend::cells;
 
 /// Parameters of a KdTree build.
 struct KdTreeParams {
@@ -56,8 +59,10 @@ struct KdTreeParams {
   /// cells backend: the cell edge (m), > 0, or 0 for an automatic one: the edge at which an
   /// occupied cell holds about 16 points, from a count of the cells of a 2 cm grid (one hashing
   /// pass), within [2 mm, 8 cm]; about 8 mm on Kinect-density clouds at 1 m. The grid's row
-  /// table is bounded by max(4N, 65536) rows: the edge grows until the cloud's box fits
-  /// (cell_edge() tells). Any edge gives the same answers; it changes only the speed.
+  /// table is bounded by max(4N, 65536) rows: when the cloud's box does not fit, the grid spans
+  /// the box of the bulk of the points (the outliers beyond it go to its face cells), and only
+  /// when that does not fit either does the edge grow (cell_edge() tells). Any edge gives the
+  /// same answers; it changes only the speed.
   double cell_size = 0.0;
   /// The tree. Asking for nanoflann in the firmware profile is invalid_argument.
   KdTreeBackend backend = kDefaultKdTreeBackend;

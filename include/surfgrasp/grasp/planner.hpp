@@ -28,8 +28,8 @@ struct GraspPlanParams {
   /// The sensor's pose in the arm's base frame (T_base_camera); empty: the default mounting.
   std::optional<Eigen::Isometry3d> camera_pose{};
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor in the cloud's frame
-  /// The collision test's kd-tree (over the points standing on the table). Both backends give the
-  /// same answers here; the native one is rebuilt without allocating.
+  /// The collision test's kd-tree (over the points standing on the table). Every backend gives the
+  /// same answers here; the native one is rebuilt and searched without allocating.
   KdTreeBackend tree = kDefaultKdTreeBackend;
 };
 

@@ -46,10 +46,11 @@ struct SceneParams {
   double upright_max_angle = 0.2;   ///< rad: a cylinder this close to the plane normal stands; this close to the plane, lies
   std::uint64_t seed = 1;           ///< RANSAC seeds derive from it
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor, for the normals
-  /// The kd-trees (the normals', the clusters' of an unorganized frame). nanoflann's (the default
-  /// outside the firmware profile) is what the built-in models were trained with; the native tree
-  /// finds the same neighbours, in another order (so normals differ in their last bits), and
-  /// allocates nothing when rebuilt: the Pipeline's choice.
+  /// The kd-trees (the normals', the clusters' of an unorganized frame): the cell grid by default.
+  /// Every backend finds the same neighbours, unsorted lists in another order (so normals differ
+  /// in their last bits); the built-in models reproduce byte for byte on the grid's normals and
+  /// were first trained on nanoflann's. The native tree rebuilds and searches without allocating:
+  /// the Pipeline's choice.
   KdTreeBackend tree = kDefaultKdTreeBackend;
   /// The clusters' normals, serial by default; with threads, the same results (core/parallel.hpp).
   Execution execution{};

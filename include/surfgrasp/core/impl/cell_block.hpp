@@ -13,6 +13,10 @@
 // reach or farther from every point of the cell, so a k-th distance or a radius within the reach
 // is all inside the copy. When the k-th distance is not (a sparse region), or the radius is more
 // than a few cells, the cursor searches the grid instead.
+//
+// Storage: three buffers (coordinates and distances; lists; indices and counts), each in
+// segments of one capacity. A cursor reserves them once, for the largest block the grid can
+// have at its reach (block_bound()), so a pass over the points allocates nothing more.
 
 #include <algorithm>
 #include <cmath>
@@ -44,21 +48,28 @@ class CellBlock {
     // in Scalar, is at least inside_ (reach^2 rounded down).
     const double ulp = 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
     inside_ = static_cast<Scalar>(reach * reach * (1.0 - ulp));
-    x_.clear();
-    y_.clear();
-    z_.clear();
-    idx_.clear();
-    index.block(c, reach, [&](std::uint32_t begin, std::uint32_t end) {
-      for (std::uint32_t i = begin; i < end; ++i) {
-        const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
-        x_.push_back(v[0]);
-        y_.push_back(v[1]);
-        z_.push_back(v[2]);
-        idx_.push_back(original[i]);
+    if (capacity_ == 0) reserve(index.block_bound(reach));
+    for (;;) {
+      std::size_t m = 0;
+      index.block(c, reach, [&](std::uint32_t begin, std::uint32_t end) {
+        const std::size_t take = std::min<std::size_t>(end - begin, capacity_ - std::min(m, capacity_));
+        Scalar* x = column(0) + m;
+        Scalar* y = column(1) + m;
+        Scalar* z = column(2) + m;
+        Index* idx = indices() + m;
+        for (std::size_t j = 0; j < take; ++j) {
+          const Scalar* v = xyz + 3 * (static_cast<std::size_t>(begin) + j);
+          x[j] = v[0], y[j] = v[1], z[j] = v[2];
+          idx[j] = original[begin + j];
+        }
+        m += end - begin;  // counted in full: more than the capacity means a larger one is needed
+      });
+      if (m <= capacity_) {
+        size_ = m;
+        return;
       }
-    });
-    d_.resize(x_.size());
-    list_.resize(x_.size());
+      reserve(2 * m);  // beyond block_bound() (not expected): grow and copy again
+    }
   }
   // Forget the block (the tree was rebuilt).
   void reset() { index_ = nullptr; }
@@ -69,7 +80,7 @@ class CellBlock {
   Index knn(const Scalar* q, Index k, Scalar guess, Neighbor<Scalar>* out) {
     const Scalar inside = inside2(q);
     const auto want = static_cast<std::size_t>(k);
-    if (!(inside > Scalar(0)) || x_.size() < want) return 0;
+    if (!(inside > Scalar(0)) || size_ < want) return 0;
     distances(q);
     Scalar bound = guess > Scalar(0) && guess < inside ? guess : inside;
     std::size_t n = keep(bound);
@@ -80,10 +91,10 @@ class CellBlock {
       std::copy(sorted, sorted + k, out);
       return k;
     }
-    std::nth_element(list_.begin(), list_.begin() + (k - 1), list_.begin() + static_cast<std::ptrdiff_t>(n),
-                     NeighborLess{});
-    std::sort(list_.begin(), list_.begin() + k, NeighborLess{});
-    std::copy(list_.begin(), list_.begin() + k, out);
+    Neighbor<Scalar>* list = lists();
+    std::nth_element(list, list + (k - 1), list + n, NeighborLess{});
+    std::sort(list, list + k, NeighborLess{});
+    std::copy(list, list + k, out);
     return k;
   }
 
@@ -100,12 +111,12 @@ class CellBlock {
       std::copy(list, list + n, out);
       return static_cast<Index>(n);
     }
+    Neighbor<Scalar>* list = lists();
     if (n > limit) {
-      std::nth_element(list_.begin(), list_.begin() + (cap - 1), list_.begin() + static_cast<std::ptrdiff_t>(n),
-                       NeighborLess{});
+      std::nth_element(list, list + (cap - 1), list + n, NeighborLess{});
       n = limit;
     }
-    std::copy(list_.begin(), list_.begin() + static_cast<std::ptrdiff_t>(n), out);
+    std::copy(list, list + n, out);
     return finish_radius_list(out, static_cast<Index>(n), sorted);
   }
 
@@ -115,11 +126,11 @@ class CellBlock {
   // d_[j]: the squared distance from q to block point j, summed as the trees sum it.
   void distances(const Scalar* q) {
     const Scalar qx = q[0], qy = q[1], qz = q[2];
-    const Scalar* x = x_.data();
-    const Scalar* y = y_.data();
-    const Scalar* z = z_.data();
-    Scalar* d = d_.data();
-    const std::size_t m = x_.size();
+    const Scalar* x = column(0);
+    const Scalar* y = column(1);
+    const Scalar* z = column(2);
+    Scalar* d = column(3);
+    const std::size_t m = size_;
     for (std::size_t j = 0; j < m; ++j) {
       const Scalar dx = qx - x[j];
       const Scalar dy = qy - y[j];
@@ -131,10 +142,13 @@ class CellBlock {
   // moved on for those inside).
   std::size_t keep(Scalar bound) {
     std::size_t n = 0;
-    const std::size_t m = x_.size();
+    const std::size_t m = size_;
+    const Scalar* d = column(3);
+    const Index* idx = indices();
+    Neighbor<Scalar>* list = lists();
     for (std::size_t j = 0; j < m; ++j) {
-      list_[n] = Neighbor<Scalar>{idx_[j], d_[j]};
-      n += d_[j] < bound ? 1 : 0;
+      list[n] = Neighbor<Scalar>{idx[j], d[j]};
+      n += d[j] < bound ? 1 : 0;
     }
     return n;
   }
@@ -146,34 +160,50 @@ class CellBlock {
   // the mending, and with few mispredicted branches (std::sort mispredicts about every other
   // comparison on these lists).
   const Neighbor<Scalar>* sort_kept(std::size_t n, Scalar bound) {
-    sorted_.resize(std::max(sorted_.size(), n));
-    bucket_.resize(std::max(bucket_.size(), n));
-    count_.assign(n + 1, 0);
+    const Neighbor<Scalar>* list = lists();
+    Neighbor<Scalar>* sorted = list_buf_.data() + capacity_;
+    Index* bucket = indices() + capacity_;
+    Index* count = indices() + 2 * capacity_;  // n + 1 <= capacity_ + 1 entries
+    std::fill(count, count + n + 1, Index(0));
     const double scale = static_cast<double>(n) / static_cast<double>(bound);
     for (std::size_t j = 0; j < n; ++j) {
-      const auto b = std::min(static_cast<std::size_t>(static_cast<double>(list_[j].sq_dist) * scale), n - 1);
-      bucket_[j] = static_cast<std::uint32_t>(b);
-      ++count_[b + 1];
+      const auto b = std::min(static_cast<std::size_t>(static_cast<double>(list[j].sq_dist) * scale), n - 1);
+      bucket[j] = static_cast<Index>(b);
+      ++count[b + 1];
     }
-    for (std::size_t b = 0; b < n; ++b) count_[b + 1] += count_[b];
-    for (std::size_t j = 0; j < n; ++j) sorted_[count_[bucket_[j]]++] = list_[j];
+    for (std::size_t b = 0; b < n; ++b) count[b + 1] += count[b];
+    for (std::size_t j = 0; j < n; ++j) sorted[count[bucket[j]]++] = list[j];
     for (std::size_t j = 1; j < n; ++j) {
-      const Neighbor<Scalar> v = sorted_[j];
+      const Neighbor<Scalar> v = sorted[j];
       std::size_t i = j;
-      for (; i > 0 && neighbor_less(v, sorted_[i - 1]); --i) sorted_[i] = sorted_[i - 1];
-      sorted_[i] = v;
+      for (; i > 0 && neighbor_less(v, sorted[i - 1]); --i) sorted[i] = sorted[i - 1];
+      sorted[i] = v;
     }
-    return sorted_.data();
+    return sorted;
   }
+
+  // Room for blocks of m points: three allocations.
+  void reserve(std::size_t m) {
+    m = std::max<std::size_t>(m, 64);
+    capacity_ = m;
+    size_ = 0;
+    columns_.assign(4 * m, Scalar(0));                 // x | y | z | d^2
+    list_buf_.assign(2 * m, Neighbor<Scalar>{0, 0});  // kept | sorted
+    index_buf_.assign(3 * m + 1, 0);                   // source index | bucket | bucket counts
+  }
+  Scalar* column(int k) { return columns_.data() + static_cast<std::size_t>(k) * capacity_; }
+  Index* indices() { return index_buf_.data(); }
+  Neighbor<Scalar>* lists() { return list_buf_.data(); }
 
   const CellIndex<Scalar>* index_ = nullptr;
   std::uint32_t cell_[3] = {0, 0, 0};
   double reach_ = 0.0;
   Scalar inside_ = Scalar(0);
-  std::vector<Scalar> x_, y_, z_, d_;
-  std::vector<Index> idx_;
-  std::vector<Neighbor<Scalar>> list_, sorted_;
-  std::vector<std::uint32_t> bucket_, count_;
+  std::size_t size_ = 0;      // points in the current block
+  std::size_t capacity_ = 0;  // the segments' length
+  std::vector<Scalar> columns_;
+  std::vector<Neighbor<Scalar>> list_buf_;
+  std::vector<Index> index_buf_;
 };
 
 }  // namespace detail

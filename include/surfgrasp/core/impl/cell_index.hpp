@@ -143,6 +143,9 @@ class CellIndex {
       }
     }
     cell_start_.push_back(static_cast<std::uint32_t>(n));
+    max_cell_ = 0;
+    for (std::size_t k = 0; k + 1 < cell_start_.size(); ++k)
+      max_cell_ = std::max(max_cell_, cell_start_[k + 1] - cell_start_[k]);
     occupied_.push_back(OccupiedRow{0, 0, static_cast<std::uint32_t>(cell_x_.size())});  // the end
     for (std::size_t r = 0; r < rows; ++r) row_first_[r + 1] += row_first_[r];
     scratch_xyz_.resize(xyz.size());
@@ -211,6 +214,22 @@ class CellIndex {
       }
     }
   }
+  // At least as many points as any block(c, reach) visits: the most in one cell times the cells
+  // of a block, and never more than all of them.
+  std::size_t block_bound(double reach) const {
+    if (empty()) return 0;
+    // block()'s slack at any cell (its largest coordinates are at a corner of the grid's box).
+    double far = 0.0;
+    for (int a = 0; a < 3; ++a)
+      far += std::max(std::abs(lo_[a]), std::abs(lo_[a] + (dims_[a] + 1.0) * edge_)) + std::abs(lo_[a]) + edge_;
+    const double h = std::ceil((reach + 16.0 * static_cast<double>(std::numeric_limits<Scalar>::epsilon()) * far) * inv_);
+    const double side = 2.0 * std::min(h, 4096.0) + 1.0;
+    const double cells = std::min(side, static_cast<double>(dims_[0])) * std::min(side, static_cast<double>(dims_[1])) *
+                         std::min(side, static_cast<double>(dims_[2]));
+    return static_cast<std::size_t>(std::min(cells * static_cast<double>(max_cell_), static_cast<double>(size())));
+  }
+  std::size_t size() const { return cell_start_.empty() ? 0 : cell_start_.back(); }
+
   // The slack of the bounds at cell c's corner.
   double slack_at(const std::uint32_t c[3]) const {
     double p[3];
@@ -512,6 +531,7 @@ class CellIndex {
   std::vector<std::uint32_t> cell_x_;      // per occupied cell, its i
   std::vector<std::uint32_t> cell_start_;  // per occupied cell, its first point; cells + 1
   std::vector<OccupiedRow> occupied_;      // the occupied rows in storage order; + 1
+  std::uint32_t max_cell_ = 0;             // the most points in one cell
   std::vector<double> sample_;             // build scratch: bulk_box()'s coordinates
   std::vector<std::uint64_t> key_;         // build scratch: per point (row << 32 | i)
   std::vector<std::uint64_t> hash_;        // build scratch: the automatic edge's cell set
