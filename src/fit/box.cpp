@@ -358,9 +358,11 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     const Status st = start_from(yaw0);
     if (st != Status::ok) return st;
     select();
+    // The rounds on a strided subset of the inliers; the polish below on all of them.
     for (int round = 0; round <= prm.refine_rounds; ++round) {
       if (inl.size() < 6) break;
-      ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+      ss = fit_internal::levenberg_marquardt<6>(
+          b, fit_internal::strided_subset(inl, fit_internal::kRoundPoints, ws.subset), residual, apply, JtJ);
       select();
     }
     if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0))

@@ -13,6 +13,20 @@
 
 namespace surfgrasp::fit_internal {
 
+// The refinement rounds fit on an evenly strided subset of at most this many inliers (a sphere
+// or a cylinder has 4-5 parameters, a box 6: a thousand points pin them to well under the
+// noise), and the final fit runs on every inlier.
+inline constexpr std::size_t kRoundPoints = 1000;
+
+inline const std::vector<Index>& strided_subset(const std::vector<Index>& in, std::size_t max,
+                                                std::vector<Index>& buf) {
+  if (in.size() <= max) return in;
+  buf.clear();
+  const double step = double(in.size()) / double(max);
+  for (std::size_t k = 0; k < max; ++k) buf.push_back(in[static_cast<std::size_t>(double(k) * step)]);
+  return buf;
+}
+
 // --- Levenberg-Marquardt over a residual functor ----------------------------------------------
 // f(i, params, J) returns residual i and writes its Jacobian row; `apply` moves the model by a
 // step of the minimal parameters (and enforces constraints). Returns the final sum of squares.

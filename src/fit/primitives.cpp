@@ -148,18 +148,8 @@ inline double sphere_residual_inline(const Sphere& s, const Eigen::Vector3d& p, 
   return len - s.radius;
 }
 
-// The refinement rounds fit on an evenly strided subset of at most this many inliers (a sphere
-// or a cylinder has 4-5 parameters: a thousand points pin them to well under the noise), and
-// the final fit runs on every inlier.
-constexpr std::size_t kRoundPoints = 1000;
-
-const std::vector<Index>& strided_subset(const std::vector<Index>& in, std::size_t max, std::vector<Index>& buf) {
-  if (in.size() <= max) return in;
-  buf.clear();
-  const double step = double(in.size()) / double(max);
-  for (std::size_t k = 0; k < max; ++k) buf.push_back(in[static_cast<std::size_t>(double(k) * step)]);
-  return buf;
-}
+using fit_internal::kRoundPoints;
+using fit_internal::strided_subset;
 
 template <class Plugin>
 void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std::vector<Index>& cand, double t,
@@ -431,10 +421,13 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   double ss = 0.0;
   select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   const auto lm = [&](const std::vector<Index>& on) {
-    // A few restarts re-centre the basis on the current axis (the linearisation is local).
+    // A few restarts re-centre the basis on the current axis (the linearisation is local), while
+    // a run still tilts the axis: by under 1e-5 rad, the basis was as good as re-centred.
     for (int k = 0; k < 3; ++k) {
       basis(out.model);
+      const Eigen::Vector3d before = out.model.axis;
       ss = levenberg_marquardt<5>(out.model, on, f, apply, JtJ);
+      if (std::abs(out.model.axis.dot(before)) > 1.0 - 5e-11) break;
     }
   };
   for (int round = 0; round <= params.refine_rounds; ++round) {
@@ -448,7 +441,9 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     out.status = Status::degenerate;
     return;
   }
-  lm(out.inliers);
+  // The polish on every inlier starts where the rounds settled: one run, the basis re-centred.
+  basis(out.model);
+  ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
   std::vector<double>& along = ws.along;

@@ -79,7 +79,7 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane&
 /// Scratch memory of the box fit (see FitWorkspace): reused call after call, the fit allocates
 /// nothing once it has grown to the largest cluster. Its contents are of no use to the caller.
 struct BoxWorkspace {
-  std::vector<Index> finite, inliers, kept;               ///< positions among the finite points
+  std::vector<Index> finite, inliers, kept, subset;       ///< positions among the finite points
   std::vector<double> u, v, z, nu, nv, x, y, xd, yd, zd;  ///< the points in the plane's frame
   std::vector<std::uint8_t> side, dense;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_keys;
