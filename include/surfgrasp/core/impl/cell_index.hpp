@@ -427,14 +427,10 @@ class CellIndex {
       for (std::uint32_t c = row.first; c < occupied_[o + 1].first; ++c) {
         const double gx = std::max(gap(qd[0], cell_x_[c], 0) - slack, 0.0);
         if (g2 + gx * gx > r2) continue;
-        for (std::uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) {
-          const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
-          const Scalar dx = q[0] - v[0];
-          const Scalar dy = q[1] - v[1];
-          const Scalar dz = q[2] - v[2];
-          const Scalar d = dx * dx + dy * dy + dz * dz;
-          batch[m] = Neighbor<Scalar>{static_cast<Index>(i), d};
-          m += d < worst ? 1u : 0u;
+        for (std::uint32_t i = cell_start_[c], end = cell_start_[c + 1]; i < end;) {
+          const std::uint32_t stop = std::min<std::uint32_t>(end, i + (kBatch - m));
+          gather(xyz, q, i, stop, worst, batch, m);
+          i = stop;
           if (m == kBatch) flush();
         }
         if (!rs.full() && m > 0) flush();  // a first bound as early as possible
@@ -487,18 +483,10 @@ class CellIndex {
         if (!range(qd[0], std::sqrt(r * r - (gy * gy + gz * gz)) + slack, 0, x0, x1)) continue;
         std::uint32_t begin, end;
         if (!row_run(cy, cz, x0, x1, begin, end)) continue;
-        // Branch-free: every point is written, the count moves on for those within the bound.
         for (std::uint32_t i = begin; i < end;) {
           const std::uint32_t stop = std::min<std::uint32_t>(end, i + (kBatch - m));
-          for (; i < stop; ++i) {
-            const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
-            const Scalar dx = q[0] - v[0];
-            const Scalar dy = q[1] - v[1];
-            const Scalar dz = q[2] - v[2];
-            const Scalar d = dx * dx + dy * dy + dz * dz;
-            batch[m] = Neighbor<Scalar>{static_cast<Index>(i), d};
-            m += d < worst ? 1u : 0u;
-          }
+          gather(xyz, q, i, stop, worst, batch, m);
+          i = stop;
           if (m == kBatch) {
             offer_batch(rs, batch, m);
             m = 0;
@@ -513,6 +501,21 @@ class CellIndex {
   }
 
   static constexpr std::uint32_t kBatch = 1024;
+
+  // Points [i, stop) (stop - i <= kBatch - m) into batch[m..): branch-free, every point is
+  // written and the count m moves on for those with d^2 < worst.
+  static void gather(const Scalar* xyz, const Scalar* q, std::uint32_t i, std::uint32_t stop, Scalar worst,
+                     Neighbor<Scalar>* batch, std::uint32_t& m) {
+    for (; i < stop; ++i) {
+      const Scalar* v = xyz + 3 * static_cast<std::size_t>(i);
+      const Scalar dx = q[0] - v[0];
+      const Scalar dy = q[1] - v[1];
+      const Scalar dz = q[2] - v[2];
+      const Scalar d = dx * dx + dy * dy + dz * dz;
+      batch[m] = Neighbor<Scalar>{static_cast<Index>(i), d};
+      m += d < worst ? 1u : 0u;
+    }
+  }
 
   // An occupied row: its cell coordinates y, z and its first cell; a last entry holds the end.
   struct OccupiedRow {
