@@ -115,65 +115,91 @@ struct Pack {
 // prefix sums. A cell outside the subset (NaN) has nothing in the prefix sums, so it may sit inside
 // a run: only a point at d^2 >= r^2 ends one.
 struct RowRuns {
-  const std::array<double, 10>* row = nullptr;  // the row's prefix sums
-  Index run = -1;                               // the open run's first cell, or -1
-  std::array<double, 10> sum{};
+  typedef double D2 __attribute__((vector_size(16)));  // SSE2 / NEON: the sums in five registers
+  const std::array<double, 10>* row = nullptr;         // the row's prefix sums
+  Index run = -1;                                      // the open run's first cell, or -1
+  D2 sum[5] = {};                                      // count, s, ss, as in GridMoments
 
-  void add(Index a, Index b) {  // cells [a, b)
-    const std::array<double, 10>& hi = row[b];
-    const std::array<double, 10>& lo = row[a];
-    for (std::size_t k = 0; k < 10; ++k) sum[k] += hi[k] - lo[k];
+  static D2 load(const double* p) {
+    D2 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
   }
-  // A pack of cells from u whose bit k in `far` says cell u + k is at d^2 >= r^2 (NaN is not).
-  // A pack in the current state (all far outside a run, none far inside one) changes nothing; in
-  // another, the changes are the bits where a lane differs from the one before.
-  template <unsigned kLanes>
-  void pack(Index u, unsigned far) {
-    if (run < 0 ? far == kLanes : far == 0) return;
-    const unsigned in = ~far & kLanes;
-    const unsigned in_before = ((in << 1) | (run >= 0 ? 1u : 0u)) & kLanes;  // lane k - 1, or the state
-    const unsigned ends = far & in_before;
-    for (unsigned changes = ends | (in & ~in_before); changes != 0; changes &= changes - 1) {
-      const int k = __builtin_ctz(changes);
-      if ((ends >> k) & 1u) {
-        add(run, u + k);
-        run = -1;
+  void add(Index a, Index b) {  // cells [a, b)
+    const double* hi = row[b].data();
+    const double* lo = row[a].data();
+    sum[0] += load(hi) - load(lo);
+    sum[1] += load(hi + 2) - load(lo + 2);
+    sum[2] += load(hi + 4) - load(lo + 4);
+    sum[3] += load(hi + 6) - load(lo + 6);
+    sum[4] += load(hi + 8) - load(lo + 8);
+  }
+  std::array<double, 10> sums() const {
+    std::array<double, 10> out;
+    std::memcpy(out.data(), sum, sizeof out);
+    return out;
+  }
+  // Cells [u, u + n), n <= 64, whose bit k in `far` says cell u + k is at d^2 >= r^2 (NaN is
+  // not). A run starts or ends where a cell's state differs from the one before it (from the open
+  // run's state, for the first): one step per change, in order, so starts and ends alternate. A
+  // row has one run or two as a rule, so the steps' branches are predictable, where a test per
+  // pack of cells was not.
+  void chunk(Index u, int n, std::uint64_t far) {
+    const std::uint64_t all = n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1;
+    const std::uint64_t in = ~far & all;
+    const std::uint64_t before = ((in << 1) | (run >= 0 ? 1u : 0u)) & all;
+    for (std::uint64_t changes = in ^ before; changes != 0; changes &= changes - 1) {
+      const Index k = u + __builtin_ctzll(changes);
+      if (run < 0) {
+        run = k;
       } else {
-        run = u + k;
+        add(run, k);
+        run = -1;
       }
     }
   }
 };
 
-// Cells [u, end) of a row, a pack at a time (end - u a multiple of the pack size).
+// Bit k: cell u + k of a row is at d^2 >= r^2 from the query (NaN is not), for n cells, n <= 64 a
+// multiple of 4, a pack at a time.
 template <class Scalar>
-inline void scan_packs(const Scalar* xs, const Scalar* ys, const Scalar* zs, Index u, Index end, Scalar q0,
-                       Scalar q1, Scalar q2, Scalar r2, RowRuns& runs) {
+inline std::uint64_t far_bits(const Scalar* xs, const Scalar* ys, const Scalar* zs, Index u, int n, Scalar q0,
+                              Scalar q1, Scalar q2, Scalar r2) {
   using P = Pack<Scalar>;
-  for (; u < end; u += P::size) {
-    const typename P::mask far = P::sq_dist(xs + u, ys + u, zs + u, q0, q1, q2) >= r2;
-    runs.pack<P::lanes>(u, P::bits(far));
+  std::uint64_t far = 0;
+  for (int k = 0; k < n; k += P::size) {
+    const typename P::mask m = P::sq_dist(xs + u + k, ys + u + k, zs + u + k, q0, q1, q2) >= r2;
+    far |= std::uint64_t(P::bits(m)) << k;
   }
+  return far;
 }
 
 #if SURFGRASP_GRID_X86
-// The same in packs of eight floats (AVX), while eight cells remain; returns the first cell not
-// scanned. The squared distances are the scalar expression's, so the runs are the same.
-__attribute__((target("avx"))) inline Index scan_packs_avx(const float* xs, const float* ys, const float* zs,
-                                                           Index u, Index end, float q0, float q1, float q2,
-                                                           float r2, RowRuns& runs) {
+// The same eight floats at a time (AVX), the last four (when n is not a multiple of 8) as above.
+// The squared distances are the scalar expression's (AVX has no fused multiply-add to contract
+// them into), so the bits are the same.
+__attribute__((target("avx"))) inline std::uint64_t far_bits_avx(const float* xs, const float* ys, const float* zs,
+                                                                 Index u, int n, float q0, float q1, float q2,
+                                                                 float r2) {
   typedef float V __attribute__((vector_size(32)));
-  for (; u + 8 <= end; u += 8) {
+  std::uint64_t far = 0;
+  int k = 0;
+  for (; k + 8 <= n; k += 8) {
     V x, y, z;
-    std::memcpy(&x, xs + u, sizeof x);
-    std::memcpy(&y, ys + u, sizeof y);
-    std::memcpy(&z, zs + u, sizeof z);
+    std::memcpy(&x, xs + u + k, sizeof x);
+    std::memcpy(&y, ys + u + k, sizeof y);
+    std::memcpy(&z, zs + u + k, sizeof z);
     const V dx = q0 - x, dy = q1 - y, dz = q2 - z;
     const V d = dx * dx + dy * dy + dz * dz;
-    const unsigned far = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ)));
-    runs.pack<0xffu>(u, far);
+    far |= std::uint64_t(static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ))))
+           << k;
   }
-  return u;
+  if (k < n) {
+    using P = Pack<float>;
+    const P::mask m = P::sq_dist(xs + u + k, ys + u + k, zs + u + k, q0, q1, q2) >= r2;
+    far |= std::uint64_t(P::bits(m)) << k;
+  }
+  return far;
 }
 #endif
 
@@ -272,6 +298,17 @@ class GridIndex {
     Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
   };
   Window window(const Vector3<Scalar>& query, Scalar radius) const;
+  // The sums of the window's runs of cells within the radius (moments()): the row loop, inlined
+  // into a plain function and, for float cells on a CPU with AVX, into one compiled for AVX, so
+  // that the eight-lane scan inlines too and the sums stay in registers across rows.
+  template <bool kWide>
+  __attribute__((always_inline)) inline void moment_rows(const Window& w, const Vector3<Scalar>& query, Scalar r2,
+                                                         std::array<double, 10>& sum) const;
+  void moment_rows_narrow(const Window& w, const Vector3<Scalar>& query, Scalar r2, std::array<double, 10>& sum) const;
+#if SURFGRASP_GRID_X86
+  __attribute__((target("avx"))) void moment_rows_wide(const Window& w, const Vector3<Scalar>& query, Scalar r2,
+                                                       std::array<double, 10>& sum) const;
+#endif
   // Row v's columns inside the ellipse, [lo, hi] (empty when lo > hi). Called once per row of
   // every query: defined here, to be inlined.
   void columns(const Window& w, Index v, Index& lo, Index& hi) const {
@@ -532,16 +569,12 @@ Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Ind
 }
 
 template <class Scalar>
-void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
-  out = GridMoments{};
-  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
-  const Window w = window(query, radius);
-  const Scalar r2 = radius * radius;
+template <bool kWide>
+inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar>& query, Scalar r2,
+                                           std::array<double, 10>& sum) const {
   const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
   const std::size_t stride = static_cast<std::size_t>(bw_) + 1;
-  constexpr int kPack = detail::Pack<Scalar>::size;
-  static_assert(4 % kPack == 0, "the box's width is a multiple of 4");
-  detail::RowRuns runs;
+  detail::RowRuns runs;  // a local: the compiler keeps its sums in registers
   // The rows' column ranges a chunk at a time, ahead of the scans: their square roots then overlap
   // instead of each stalling its row.
   constexpr Index kChunk = 64;
@@ -560,17 +593,52 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
       const Scalar* zs = z_.data() + c0;
       runs.row = prefix_.data() + static_cast<std::size_t>(v) * stride;
       runs.run = -1;
+      for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
+        const int n = static_cast<int>(std::min<Index>(64, end - u));
+        std::uint64_t far;
 #if SURFGRASP_GRID_X86
-      if constexpr (std::is_same<Scalar, float>::value)
-        if (avx_) u = detail::scan_packs_avx(xs, ys, zs, u, end, q0, q1, q2, r2, runs);
+        if constexpr (kWide && std::is_same<Scalar, float>::value)
+          far = detail::far_bits_avx(xs, ys, zs, u, n, q0, q1, q2, r2);
+        else
 #endif
-      detail::scan_packs(xs, ys, zs, u, end, q0, q1, q2, r2, runs);
+          far = detail::far_bits(xs, ys, zs, u, n, q0, q1, q2, r2);
+        runs.chunk(u, n, far);
+      }
       if (runs.run >= 0) runs.add(runs.run, end);
     }
   }
-  out.n = static_cast<Index>(runs.sum[0]);
-  std::copy(runs.sum.begin() + 1, runs.sum.begin() + 4, out.s.begin());
-  std::copy(runs.sum.begin() + 4, runs.sum.end(), out.ss.begin());
+  sum = runs.sums();
+}
+
+template <class Scalar>
+void GridIndex<Scalar>::moment_rows_narrow(const Window& w, const Vector3<Scalar>& query, Scalar r2,
+                                           std::array<double, 10>& sum) const {
+  moment_rows<false>(w, query, r2, sum);
+}
+
+#if SURFGRASP_GRID_X86
+template <class Scalar>
+__attribute__((target("avx"))) void GridIndex<Scalar>::moment_rows_wide(const Window& w, const Vector3<Scalar>& query,
+                                                                        Scalar r2, std::array<double, 10>& sum) const {
+  moment_rows<true>(w, query, r2, sum);
+}
+#endif
+
+template <class Scalar>
+void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
+  out = GridMoments{};
+  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
+  const Window w = window(query, radius);
+  std::array<double, 10> sum;
+#if SURFGRASP_GRID_X86
+  if (std::is_same<Scalar, float>::value && avx_)
+    moment_rows_wide(w, query, radius * radius, sum);
+  else
+#endif
+    moment_rows_narrow(w, query, radius * radius, sum);
+  out.n = static_cast<Index>(sum[0]);
+  std::copy(sum.begin() + 1, sum.begin() + 4, out.s.begin());
+  std::copy(sum.begin() + 4, sum.end(), out.ss.begin());
 }
 
 namespace detail {
