@@ -40,13 +40,16 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     Jtr.setZero();
     double ss = 0.0;
     double J[N];
+    // The upper triangle only (the same products, in the same order), mirrored at the end.
     for (const Index i : in) {
       const double r = f(mm, i, J);
-      const Eigen::Map<const Vec> j(J);
-      JtJ.noalias() += j * j.transpose();
-      Jtr.noalias() += j * r;
+      for (int b = 0; b < N; ++b) {
+        for (int a = 0; a <= b; ++a) JtJ(a, b) += J[a] * J[b];
+        Jtr(b) += J[b] * r;
+      }
       ss += r * r;
     }
+    JtJ.template triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
     return ss;
   };
   Mat JtJ;

@@ -134,6 +134,25 @@ struct CylinderPlugin {
   }
 };
 
+// The distance to the axis minus the radius, and its derivatives (fit_detail::cylinder_residual;
+// inlined into the LM loop).
+inline double cylinder_residual_inline(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                       const Eigen::Vector3d& p, double* J) {
+  const Eigen::Vector3d q = p - c.point;
+  const double qd = q.dot(c.axis);
+  const Eigen::Vector3d w = q - qd * c.axis;
+  const double rho = w.norm();
+  if (J) {
+    const Eigen::Vector3d u = rho > 0.0 ? Eigen::Vector3d(w / rho) : Eigen::Vector3d::Zero();
+    J[0] = -u.dot(e1);       // point + u e1
+    J[1] = -u.dot(e2);       // point + v e2
+    J[2] = -qd * u.dot(e1);  // axis + alpha e1: dw = -(q.e1) axis - (q.axis) e1
+    J[3] = -qd * u.dot(e2);
+    J[4] = -1.0;
+  }
+  return rho - c.radius;
+}
+
 // |p - c| - r and its derivatives (fit_detail::sphere_residual; inlined into the LM loop).
 inline double sphere_residual_inline(const Sphere& s, const Eigen::Vector3d& p, double* J) {
   const Eigen::Vector3d q = p - s.center;
@@ -245,19 +264,7 @@ double sphere_residual(const Sphere& s, const Eigen::Vector3d& p, double* J) { r
 
 double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                          const Eigen::Vector3d& p, double* J) {
-  const Eigen::Vector3d q = p - c.point;
-  const double qd = q.dot(c.axis);
-  const Eigen::Vector3d w = q - qd * c.axis;
-  const double rho = w.norm();
-  if (J) {
-    const Eigen::Vector3d u = rho > 0.0 ? Eigen::Vector3d(w / rho) : Eigen::Vector3d::Zero();
-    J[0] = -u.dot(e1);       // point + u e1
-    J[1] = -u.dot(e2);       // point + v e2
-    J[2] = -qd * u.dot(e1);  // axis + alpha e1: dw = -(q.e1) axis - (q.axis) e1
-    J[3] = -qd * u.dot(e2);
-    J[4] = -1.0;
-  }
-  return rho - c.radius;
+  return cylinder_residual_inline(c, e1, e2, p, J);
 }
 
 }  // namespace fit_detail
@@ -408,7 +415,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   };
   // The basis is fixed during one LM run (the step is a perturbation around the start).
   const auto f = [&points, &e1, &e2, fixed_axis](const Cylinder& c, Index i, double* J) {
-    const double r = fit_detail::cylinder_residual(c, e1, e2, points.col(i).template cast<double>(), J);
+    const double r = cylinder_residual_inline(c, e1, e2, points.col(i).template cast<double>(), J);
     if (fixed_axis) J[2] = J[3] = 0.0;  // no tilt: the step leaves the axis alone
     return r;
   };
