@@ -233,6 +233,17 @@ struct GridMoments {
   }
 };
 
+/// An anchor of the strided normals (GridRadiusSearch::stride) as the points it serves share it:
+/// its moments and, once the first of them has solved them, the normal (as the eigensolver gives
+/// it, before each point turns it towards the viewpoint), the curvature and the status.
+struct GridAnchor {
+  GridMoments moments{-1};  ///< n = -1: not yet taken
+  bool solved = false;
+  PointStatus status = PointStatus::ok;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double curvature = 0.0;
+};
+
 /// A subset of an organized frame's points (one object cluster, say) on the image grid, for
 /// radius searches: the subset's bounding box of pixels, its points copied in raster order with
 /// NaN where a pixel is not in the subset. Rebuilt per subset, it keeps its buffers' capacity.
@@ -355,10 +366,10 @@ struct GridRadiusSearch {
   /// `cap` is listed again for every point it serves. 1: every point's own, exact.
   /// docs/features.md measures the difference.
   Index stride = 1;
-  /// The anchors' moments of the current image row, kept by the first thread's cursor: with it,
-  /// a serial strided estimate allocates nothing once it has grown (as `scratch`; the other
-  /// threads' cursors allocate their own, as they do their lists).
-  std::vector<GridMoments>* moment_scratch = nullptr;
+  /// The anchors of the current image row (their moments and normals), kept by the first thread's
+  /// cursor: with it, a serial strided estimate allocates nothing once it has grown (as
+  /// `scratch`; the other threads' cursors allocate their own, as they do their lists).
+  std::vector<GridAnchor>* moment_scratch = nullptr;
   const GridIndex<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
 };
 
@@ -652,34 +663,29 @@ class NeighborCursor<GridRadiusSearch<Scalar>> : public RadiusCursor<GridRadiusS
       : Base(s, use_scratch), row_(s.moment_scratch && use_scratch ? *s.moment_scratch : own_row_) {}
   bool valid_for(Index n) const { return Base::valid_for(n) && this->source().stride >= 1; }
 
-  /// The moments of the neighbourhood of subset point i's anchor (i's own at stride 1) into m,
-  /// and the anchor. Points are visited in raster order, so the rows sharing an anchor row come
-  /// one after another: the anchors' moments are kept for the current anchor row.
-  Index anchor_moments(PointSpan<Scalar> points, Index i, GridMoments& m) {
+  /// Subset point i's anchor (GridIndex::anchor) at the source's stride, its moments taken: the
+  /// slot kept for it in the current anchor row, which the points it serves share. nullptr at
+  /// stride 1, and for a point without an anchor: it takes its own neighbourhood. Points are
+  /// visited in raster order, so the rows sharing an anchor row come one after another.
+  GridAnchor* anchor(PointSpan<Scalar> points, Index i, Index& a) {
     const GridRadiusSearch<Scalar>& s = this->source();
-    if (s.stride <= 1) {
-      s.grid.moments(points.col(i), s.radius, m);
-      return i;
-    }
+    a = i;
+    if (s.stride <= 1) return nullptr;
     std::array<Index, 2> px;
-    const Index a = s.grid.anchor(i, s.stride, px);
-    if (a == i && (px[0] % s.stride != 0 || px[1] % s.stride != 0)) {  // no anchor: its own
-      s.grid.moments(points.col(i), s.radius, m);
-      return i;
-    }
+    a = s.grid.anchor(i, s.stride, px);
+    if (a == i && (px[0] % s.stride != 0 || px[1] % s.stride != 0)) return nullptr;  // no anchor
     if (px[1] != row_key_) {
       row_key_ = px[1];
-      row_.assign(static_cast<std::size_t>(s.grid.box_width() / s.stride + 2), GridMoments{-1});
+      row_.assign(static_cast<std::size_t>(s.grid.box_width() / s.stride + 2), GridAnchor{});
     }
-    GridMoments& slot = row_[static_cast<std::size_t>(px[0] / s.stride - s.grid.box_u0() / s.stride)];
-    if (slot.n < 0) s.grid.moments(points.col(a), s.radius, slot);
-    m = slot;
-    return a;
+    GridAnchor& slot = row_[static_cast<std::size_t>(px[0] / s.stride - s.grid.box_u0() / s.stride)];
+    if (slot.moments.n < 0) s.grid.moments(points.col(a), s.radius, slot.moments);
+    return &slot;
   }
 
  private:
-  std::vector<GridMoments> own_row_;
-  std::vector<GridMoments>& row_;
+  std::vector<GridAnchor> own_row_;
+  std::vector<GridAnchor>& row_;
   Index row_key_ = -1;
 };
 

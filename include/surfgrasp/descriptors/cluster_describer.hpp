@@ -146,7 +146,7 @@ class ClusterDescriber {
   KdTreeParams tree_params_;
   Execution exec_{};
   Index grid_stride_ = 1;
-  std::vector<GridMoments> anchor_row_;
+  std::vector<GridAnchor> anchor_row_;
   KdTree<Scalar> tree_;
   std::vector<Vector3<Scalar>> normals_;
   std::vector<Scalar> curvature_;

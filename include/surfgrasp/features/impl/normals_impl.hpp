@@ -74,22 +74,40 @@ inline constexpr double kCollinearRatio = 1e-7;
 
 namespace detail {
 
-// The normal and curvature of a neighbourhood of n finite points with 1/N covariance `cov`.
-template <class Scalar>
-PointStatus normal_from_covariance(Index n, const Eigen::Matrix3d& cov, const Vector3<Scalar>& at,
-                                   const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+// The normal of a neighbourhood of n finite points with 1/N covariance `cov`, as the eigensolver
+// gives it (not yet turned towards the viewpoint), and its curvature.
+inline PointStatus covariance_normal(Index n, const Eigen::Matrix3d& cov, Eigen::Vector3d& normal, double& curvature) {
   if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
   const double sum = ev.sum();
   if (!(sum > 0.0) || ev(1) <= kCollinearRatio * ev(2)) return PointStatus::degenerate;
-  Eigen::Vector3d nrm = es.eigenvectors().col(0).normalized();
+  normal = es.eigenvectors().col(0).normalized();
+  curvature = std::max(ev(0), 0.0) / sum;
+  return PointStatus::ok;
+}
+
+// A point's normal and curvature from covariance_normal's: the normal turned towards the viewpoint
+// from the point.
+template <class Scalar>
+void orient_normal(Eigen::Vector3d nrm, double curv, const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+                   Vector3<Scalar>& normal, Scalar& curvature) {
   const Eigen::Vector3d to_view = (params.viewpoint - at).template cast<double>();
   if (to_view.dot(nrm) < 0.0) nrm = -nrm;
   normal = nrm.cast<Scalar>();
-  curvature = static_cast<Scalar>(std::max(ev(0), 0.0) / sum);
-  return PointStatus::ok;
+  curvature = static_cast<Scalar>(curv);
+}
+
+// The normal and curvature of a neighbourhood of n finite points with 1/N covariance `cov`.
+template <class Scalar>
+PointStatus normal_from_covariance(Index n, const Eigen::Matrix3d& cov, const Vector3<Scalar>& at,
+                                   const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+  Eigen::Vector3d nrm;
+  double curv;
+  const PointStatus st = covariance_normal(n, cov, nrm, curv);
+  if (st == PointStatus::ok) orient_normal(nrm, curv, at, params, normal, curvature);
+  return st;
 }
 
 // One point's normal from a driver's cursor: the cursor's list, through normal_at().
@@ -113,13 +131,21 @@ PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan
   curvature = constants::nan<Scalar>;
   if (!is_finite_point(at)) return PointStatus::invalid_point;
   const GridRadiusSearch<Scalar>& src = cur.source();
-  GridMoments m;
-  const Index a = cur.anchor_moments(points, i, m);
+  Index a;
+  GridAnchor* anchor = cur.anchor(points, i, a);
+  GridMoments own;
+  if (anchor == nullptr) src.grid.moments(at, src.radius, own);
+  const GridMoments& m = anchor ? anchor->moments : own;
   if (m.n > src.cap) return normal_at(points, cur.get(a, points.col(a)), at, params, normal, curvature);
   if (m.n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
-  const Eigen::Matrix3d cov = m.covariance();
-  const Index n = m.n;
-  return normal_from_covariance(n, cov, at, params, normal, curvature);
+  if (anchor == nullptr) return normal_from_covariance(m.n, m.covariance(), at, params, normal, curvature);
+  // The anchor's eigenvector once for all the points it serves; each turns it to the viewpoint.
+  if (!anchor->solved) {
+    anchor->status = covariance_normal(m.n, m.covariance(), anchor->normal, anchor->curvature);
+    anchor->solved = true;
+  }
+  if (anchor->status == PointStatus::ok) orient_normal(anchor->normal, anchor->curvature, at, params, normal, curvature);
+  return anchor->status;
 }
 
 }  // namespace detail
