@@ -80,6 +80,34 @@ double dense_extreme(const std::vector<double>& v, bool upper, std::size_t suppo
   return v[n / 2];
 }
 
+// The inner of dense_extreme(v, upper, support, gap) and the trim quantile at that end (1 - trim
+// or trim), as over v sorted, sorting only the end of v they read: a partition (nth_element)
+// brings the `need` most extreme values to that end, in order once sorted; when the scan for a
+// dense value runs past them, all of v is sorted. The values read are those of the sorted v, so
+// the answer is the full sort's. Reorders v.
+double robust_extreme(std::vector<double>& v, bool upper, std::size_t support, double gap, double trim) {
+  const std::size_t n = v.size();
+  const std::size_t k = quantile_rank(n, upper ? 1.0 - trim : trim);
+  const std::size_t need = (upper ? n - k : k + 1) + support + 64;
+  if (n > 4 * need) {
+    const auto at = static_cast<std::ptrdiff_t>(upper ? n - need : need);
+    std::nth_element(v.begin(), v.begin() + at, v.end());
+    if (upper) {
+      std::sort(v.begin() + at, v.end());
+      for (std::size_t i = n - 1; i >= n - need + support; --i)
+        if (v[i] - v[i - support] < gap) return std::min(v[i], v[k]);
+    } else {
+      std::sort(v.begin(), v.begin() + at);
+      for (std::size_t i = 0; i + support < need; ++i)
+        if (v[i + support] - v[i] < gap) return std::max(v[i], v[k]);
+    }
+  }
+  std::sort(v.begin(), v.end());
+  const double e = dense_extreme(v, upper, support, gap);
+  const double q = sorted_quantile(v, upper ? 1.0 - trim : trim);
+  return upper ? std::min(e, q) : std::max(e, q);
+}
+
 // Yaws of the smallest rectangles around 2D points, one per edge of their convex hull (the
 // minimum-area rectangle has a side on one), smallest area first: at most `count` of them, each
 // more than 2 deg (modulo 90 deg) from those before it.
@@ -271,17 +299,11 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
         Zd.push_back(Z[k]);
       }
     if (Xd.size() < 10) return Status::too_few_points;
-    const auto edge = [&prm](std::vector<double>& v, bool upper) {
-      return dense_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap);
-    };
     // An extreme is the inner one of two robust ones: the last value with edge_support more
     // within edge_gap of it (stray points are sparse), and the trim quantile (the sensor's mixed
     // pixels along a silhouette are a dense sheet, but few).
     const auto extreme = [&](std::vector<double>& v, bool upper) {
-      std::sort(v.begin(), v.end());
-      const double e = edge(v, upper);
-      const double q = sorted_quantile(v, upper ? 1.0 - prm.trim : prm.trim);
-      return upper ? std::min(e, q) : std::max(e, q);
+      return robust_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap, prm.trim);
     };
     b.p << yaw0, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
     if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) return Status::degenerate;
