@@ -80,13 +80,15 @@ double dense_extreme(const std::vector<double>& v, bool upper, std::size_t suppo
   return v[n / 2];
 }
 
-// The inner of dense_extreme(v, upper, support, gap) and the trim quantile at that end (1 - trim
-// or trim), as over v sorted, sorting only the end of v they read: a partition (nth_element)
-// brings the `need` most extreme values to that end, in order once sorted; when the scan for a
-// dense value runs past them, all of v is sorted. The values read are those of the sorted v, so
-// the answer is the full sort's. Reorders v.
+}  // namespace
+
+namespace fit_detail {
+// A partition (nth_element) brings the `need` most extreme values to the end read, in order once
+// sorted; when the scan for a dense value runs past them, all of v is sorted. The values read are
+// those of the sorted v, so the answer is the full sort's.
 double robust_extreme(std::vector<double>& v, bool upper, std::size_t support, double gap, double trim) {
   const std::size_t n = v.size();
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
   const std::size_t k = quantile_rank(n, upper ? 1.0 - trim : trim);
   const std::size_t need = (upper ? n - k : k + 1) + support + 64;
   if (n > 4 * need) {
@@ -107,6 +109,9 @@ double robust_extreme(std::vector<double>& v, bool upper, std::size_t support, d
   const double q = sorted_quantile(v, upper ? 1.0 - trim : trim);
   return upper ? std::min(e, q) : std::max(e, q);
 }
+}  // namespace fit_detail
+
+namespace {
 
 // Yaws of the smallest rectangles around 2D points, one per edge of their convex hull (the
 // minimum-area rectangle has a side on one), smallest area first: at most `count` of them, each
@@ -303,7 +308,7 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     // within edge_gap of it (stray points are sparse), and the trim quantile (the sensor's mixed
     // pixels along a silhouette are a dense sheet, but few).
     const auto extreme = [&](std::vector<double>& v, bool upper) {
-      return robust_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap, prm.trim);
+      return fit_detail::robust_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap, prm.trim);
     };
     b.p << yaw0, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
     if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) return Status::degenerate;

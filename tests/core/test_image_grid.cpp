@@ -322,10 +322,13 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
   GridIndex<float> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
   if (!wide) WARN("this CPU or build has no AVX scan: both indexes scan four lanes");
-  std::vector<Neighbor<float>> out(8192);
-  Index mismatched = 0, miscounted = 0, checked = 0;
+  // 12 cm: windows over 64 cells wide, whose rows take more than one 64-cell mask.
+  const Index cap = 1 << 17;
+  std::vector<Neighbor<float>> out(static_cast<std::size_t>(cap));
+  Index mismatched = 0, miscounted = 0, checked = 0, wide_windows = 0;
   for (std::size_t k = 0; k < f.pixels.size(); k += 3) {
-    for (const float radius : {0.02f, 0.05f}) {
+    for (const float radius : {0.02f, 0.05f, 0.12f}) {
+      if (radius > 0.1f && k % 9 != 0) continue;
       Vector3<float> q = f.points.col(f.pixels[k]);
       if (!is_finite_point(q)) continue;
       if (k % 2 == 1) q += Vector3<float>(0.003f, -0.002f, 0.004f);  // off the surface
@@ -333,11 +336,13 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
       narrow.moments(q, radius, a);
       grid.moments(q, radius, b);
       if (a.n != b.n || a.s != b.s || a.ss != b.ss) ++mismatched;
-      if (a.n != grid.radius(q, radius, 8192, out.data())) ++miscounted;
+      if (a.n != grid.radius(q, radius, cap, out.data())) ++miscounted;
+      if (2.0 * double(radius) * g.fx / double(q.z()) > 70.0) ++wide_windows;
       ++checked;
     }
   }
   CHECK(checked > 1000);
+  CHECK(wide_windows > 100);
   CHECK(mismatched == 0);
   CHECK(miscounted == 0);
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "support/catch.hpp"
 #include "surfgrasp/fit/box.hpp"
@@ -166,6 +167,65 @@ TEST_CASE("box residual Jacobian agrees with finite differences", "[fit][box]") 
       CHECK(std::abs((r2 - r) / h - J[j]) < 1e-5);
     }
   }
+}
+
+// The robust extreme against its definition over the fully sorted values: the partial sort must
+// read the same values. Clean extents (the dense value found among the last few), sparse tails of
+// stray points longer than the part sorted first (the full sort's path), ties, small inputs, both
+// ends.
+TEST_CASE("box robust extreme: the partial sort reads the full sort's values", "[fit][box]") {
+  const auto reference = [](std::vector<double> v, bool upper, std::size_t support, double gap, double trim) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    double e = v[n / 2];
+    if (n <= support) {
+      e = upper ? v.back() : v.front();
+    } else if (upper) {
+      for (std::size_t i = n - 1; i >= support; --i)
+        if (v[i] - v[i - support] < gap) {
+          e = v[i];
+          break;
+        }
+    } else {
+      for (std::size_t i = 0; i + support < n; ++i)
+        if (v[i + support] - v[i] < gap) {
+          e = v[i];
+          break;
+        }
+    }
+    const double q = upper ? 1.0 - trim : trim;
+    const double t = v[static_cast<std::size_t>(q * double(n - 1) + 0.5)];
+    return upper ? std::min(e, t) : std::max(e, t);
+  };
+  sim::Rng rng(5);
+  int checked = 0, stray_tails = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = trial % 10 == 0 ? static_cast<std::size_t>(1 + trial % 37)
+                                          : static_cast<std::size_t>(rng.uniform(200, 20000));
+    std::vector<double> v(n);
+    for (double& x : v) x = rng.uniform(-0.1, 0.1);
+    if (trial % 3 == 1)  // a sparse sprinkle beyond both ends, more values than the part sorted first
+      for (std::size_t k = 0; k < std::min<std::size_t>(n / 3, 300); ++k)
+        v[k] = (k % 2 == 0 ? 1.0 : -1.0) * (0.2 + 0.01 * double(k));
+    if (trial % 5 == 2)  // ties
+      for (double& x : v) x = std::round(x * 200.0) / 200.0;
+    for (std::size_t k = n; k > 1; --k) std::swap(v[k - 1], v[rng.next() % k]);  // shuffled
+    for (const bool upper : {true, false}) {
+      const double gap = trial % 7 == 3 ? 1e-9 : 0.002;  // 1e-9: no dense value, the middle one
+      std::vector<double> w = v;
+      const double got = fit_detail::robust_extreme(w, upper, 4, gap, 0.0015);
+      const double want = reference(v, upper, 4, gap, 0.0015);
+      if (got != want) {
+        FAIL_CHECK("trial " << trial << " n " << n << (upper ? " upper: " : " lower: ") << got << " != " << want);
+      }
+      ++checked;
+      if (trial % 3 == 1 && n > 1000) ++stray_tails;
+    }
+  }
+  CHECK(checked == 800);
+  CHECK(stray_tails > 100);
+  std::vector<double> empty;
+  CHECK(std::isnan(fit_detail::robust_extreme(empty, true, 4, 0.002, 0.0015)));
 }
 
 TEMPLATE_TEST_CASE("fit_box rejects bad input with a status", "[fit][box]", SURFGRASP_SCALARS) {

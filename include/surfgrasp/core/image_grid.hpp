@@ -166,6 +166,7 @@ template <class Scalar>
 inline std::uint64_t far_bits(const Scalar* xs, const Scalar* ys, const Scalar* zs, Index u, int n, Scalar q0,
                               Scalar q1, Scalar q2, Scalar r2) {
   using P = Pack<Scalar>;
+  static_assert(4 % P::size == 0, "n is a multiple of 4: whole packs");
   std::uint64_t far = 0;
   for (int k = 0; k < n; k += P::size) {
     const typename P::mask m = P::sq_dist(xs + u + k, ys + u + k, zs + u + k, q0, q1, q2) >= r2;
