@@ -84,7 +84,6 @@ inline Index ceil_clamped(double x, Index lo, Index hi) {
 template <class Scalar>
 struct Pack {
   static constexpr int size = 16 / static_cast<int>(sizeof(Scalar));
-  static constexpr unsigned lanes = (1u << size) - 1;
   typedef Scalar type __attribute__((vector_size(16)));
   typedef std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t> lane;
   typedef lane mask __attribute__((vector_size(16)));
@@ -195,11 +194,7 @@ __attribute__((target("avx"))) inline std::uint64_t far_bits_avx(const float* xs
     far |= std::uint64_t(static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ))))
            << k;
   }
-  if (k < n) {
-    using P = Pack<float>;
-    const P::mask m = P::sq_dist(xs + u + k, ys + u + k, zs + u + k, q0, q1, q2) >= r2;
-    far |= std::uint64_t(P::bits(m)) << k;
-  }
+  if (k < n) far |= far_bits(xs, ys, zs, u + k, n - k, q0, q1, q2, r2) << k;  // the last four
   return far;
 }
 #endif
