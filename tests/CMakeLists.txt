@@ -37,7 +37,7 @@ endfunction()
 
 surfgrasp_add_test(test_kdtree core/test_kdtree.cpp core/test_image_grid.cpp)
 surfgrasp_add_test(test_allocations core/test_allocations.cpp)
-surfgrasp_add_test(test_normals features/test_normals.cpp)
+surfgrasp_add_test(test_normals features/test_normals.cpp core/test_smallest_eigen.cpp)
 surfgrasp_add_test(test_rsd features/test_rsd.cpp)
 surfgrasp_add_test(test_principal_curvature features/test_principal_curvature.cpp)
 surfgrasp_add_test(test_parallel features/test_parallel.cpp)

@@ -9,6 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "surfgrasp/core/impl/smallest_eigen.hpp"
 #include "surfgrasp/core/impl/visit_points.hpp"
 #include "surfgrasp/features/impl/lane_moments.hpp"
 
@@ -78,6 +79,15 @@ namespace detail {
 // gives it (not yet turned towards the viewpoint), and its curvature.
 inline PointStatus covariance_normal(Index n, const Eigen::Matrix3d& cov, Eigen::Vector3d& normal, double& curvature) {
   if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
+  // A surface's covariance: its smallest eigenpair without trigonometry (core/impl/smallest_eigen.hpp,
+  // the same normal to ~1e-15 rad). Close or vanishing eigenvalues take Eigen's closed form.
+  SmallestEigen fast;
+  if (smallest_eigen_psd(cov, fast)) {
+    if (!(fast.lambda(1) > kCollinearRatio * fast.lambda(2))) return PointStatus::degenerate;
+    normal = fast.vector;
+    curvature = std::max(fast.lambda(0), 0.0) / (cov(0, 0) + cov(1, 1) + cov(2, 2));
+    return PointStatus::ok;
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
