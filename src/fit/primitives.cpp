@@ -122,15 +122,25 @@ struct CylinderPlugin {
     m.radius = r;
     return true;
   }
+  // RANSAC's scoring subset in double, six contiguous columns (x y z, then the normals').
+  std::vector<double>* scored = nullptr;
   double residual(const Cylinder& m, Index i) const {
-    const Eigen::Vector3d q = at(i) - m.point;
-    const Eigen::Vector3d w = q - q.dot(m.axis) * m.axis;
-    const double rho = w.norm();
-    if (cos_max > -1.0 && rho > 0.0) {
-      const double c = std::abs(normal(i).dot(w) / rho);
-      if (c < cos_max) return std::numeric_limits<double>::infinity();
+    return fit_detail::cylinder_ransac_residual(m, at(i), normal(i), cos_max);
+  }
+  void prepare(Span<const Index> cand) const {
+    const std::size_t n = cand.size();
+    scored->resize(6 * n);
+    double* col = scored->data();
+    for (std::size_t k = 0; k < n; ++k) {
+      const Index i = cand[k];
+      for (int c = 0; c < 3; ++c) {
+        col[std::size_t(c) * n + k] = double(pts(c, i));
+        col[std::size_t(3 + c) * n + k] = double(nrm(c, i));
+      }
     }
-    return std::abs(rho - m.radius);
+  }
+  double score(const Cylinder& m, double t2, double bound, Index& inliers) const {
+    return fit_detail::cylinder_msac_score(m, scored->data(), scored->size() / 6, cos_max, t2, bound, inliers);
   }
 };
 
@@ -267,6 +277,58 @@ double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eig
   return cylinder_residual_inline(c, e1, e2, p, J);
 }
 
+namespace {
+// p's offset from the axis, orthogonal to it.
+inline Eigen::Vector3d radial_offset(const Cylinder& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = p - c.point;
+  return q - q.dot(c.axis) * c.axis;
+}
+inline double ransac_residual_inline(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                     double cos_max) {
+  const Eigen::Vector3d w = radial_offset(c, p);
+  const double rho = w.norm();
+  if (cos_max > -1.0 && rho > 0.0) {
+    const double a = std::abs(n.dot(w) / rho);
+    if (a < cos_max) return std::numeric_limits<double>::infinity();
+  }
+  return std::abs(rho - c.radius);
+}
+}  // namespace
+
+double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double cos_max) {
+  return ransac_residual_inline(c, p, n, cos_max);
+}
+
+double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, double cos_max, double t2, double bound,
+                           Index& inliers) {
+  // A point whose squared distance from the axis is outside (radius -/+ t)^2 by 1e-9 of it (far
+  // beyond the rounding of the exact residual) is an outlier there too: it adds t2 without the
+  // square root and the normals' division.
+  const double t = std::sqrt(t2);
+  const double hi2 = (c.radius + t) * (c.radius + t) * (1.0 + 1e-9);
+  const double lo2 = c.radius > t ? (c.radius - t) * (c.radius - t) * (1.0 - 1e-9) : -1.0;
+  double sum = 0.0;
+  Index in = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d p(x[k], x[n + k], x[2 * n + k]);
+    const double s = radial_offset(c, p).squaredNorm();
+    double r2 = t2;
+    if (s <= hi2 && s >= lo2) {
+      const double r = ransac_residual_inline(c, p, Eigen::Vector3d(x[3 * n + k], x[4 * n + k], x[5 * n + k]), cos_max);
+      r2 = r * r;
+    }
+    if (r2 < t2) {
+      sum += r2;
+      ++in;
+    } else {
+      sum += t2;
+    }
+    if (sum >= bound) break;
+  }
+  inliers = in;
+  return sum;
+}
+
 }  // namespace fit_detail
 
 template <class Scalar>
@@ -400,8 +462,8 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     return;
   }
   const std::vector<Index>& cand = finite_indices(points, ws.candidates, &normals);
-  CylinderPlugin<Scalar> pl{points, normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
-                            fixed_axis};
+  CylinderPlugin<Scalar> pl{points,    normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
+                            fixed_axis, &ws.scored};
   const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {

@@ -5,6 +5,8 @@
 // differences; radius limits; degenerate samples and bad input.
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "support/catch.hpp"
 #include "surfgrasp/fit/primitives.hpp"
@@ -119,6 +121,58 @@ TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fi
     CHECK(f.model.height > 0.6 * h);
     CHECK(f.model.height < 1.25 * h);  // inliers of the infinite surface can extend it a little
     CHECK(f.model.axis.norm() == Approx(1.0));
+  }
+}
+
+TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[fit][cylinder]") {
+  // The scorer skips the exact residual for points clearly off the threshold's shell; it must
+  // give the sum of the plain loop exactly, points on the shell's edges included.
+  sim::Rng rng(23);
+  std::vector<double> cols;
+  for (int trial = 0; trial < 300; ++trial) {
+    Cylinder c;
+    c.point = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2));
+    c.axis = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+    c.radius = trial % 5 == 0 ? rng.uniform(0.001, 0.006) : rng.uniform(0.01, 0.3);  // also under t
+    const double t = 0.006, t2 = t * t;
+    const double cos_max = trial % 3 == 0 ? -1.0 : std::cos(0.5);
+    const Eigen::Vector3d e1 = c.axis.unitOrthogonal(), e2 = c.axis.cross(e1);
+    const std::size_t n = 400;
+    cols.assign(6 * n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double phi = rng.uniform(0, 6.283);
+      const Eigen::Vector3d radial = std::cos(phi) * e1 + std::sin(phi) * e2;
+      // Distances from the axis: anywhere, or within a few ulps of radius -/+ t.
+      double rho = rng.uniform(0.0, c.radius + 3 * t);
+      if (k % 4 == 1) rho = c.radius + t * (1.0 + 1e-15 * rng.uniform(-4, 4));
+      if (k % 4 == 2) rho = std::max(0.0, c.radius - t * (1.0 + 1e-15 * rng.uniform(-4, 4)));
+      const Eigen::Vector3d p = c.point + rng.uniform(-0.2, 0.2) * c.axis + rho * radial;
+      Eigen::Vector3d nr = (radial + rng.uniform(-1.5, 1.5) * e1.cross(radial)).normalized();
+      for (int d = 0; d < 3; ++d) {
+        cols[d * n + k] = p(d);
+        cols[(3 + d) * n + k] = nr(d);
+      }
+    }
+    double ref = 0.0;
+    Index ref_in = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d p(cols[k], cols[n + k], cols[2 * n + k]);
+      const Eigen::Vector3d nr(cols[3 * n + k], cols[4 * n + k], cols[5 * n + k]);
+      const double r = fit_detail::cylinder_ransac_residual(c, p, nr, cos_max);
+      if (r * r < t2) {
+        ref += r * r;
+        ++ref_in;
+      } else {
+        ref += t2;
+      }
+    }
+    Index in = -1;
+    const double got = fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2,
+                                                       std::numeric_limits<double>::infinity(), in);
+    REQUIRE(got == ref);
+    REQUIRE(in == ref_in);
+    // With a bound under the sum, it stops at or above the bound.
+    CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
   }
 }
 

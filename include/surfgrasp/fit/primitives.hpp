@@ -89,6 +89,7 @@ struct FitWorkspace {
   std::vector<Index> strided;     ///< RANSAC's scoring subset
   std::vector<Index> subset;      ///< the refinement rounds' subset
   std::vector<double> along, gaps;  ///< a cylinder's inliers along its axis
+  std::vector<double> scored;       ///< RANSAC's scoring subset, copied out contiguously (a cylinder's)
 };
 
 /// Start a result over for a new fit, keeping the capacity of its inlier list.
@@ -179,6 +180,16 @@ bool algebraic_sphere(PointSpan<Scalar> points, const std::vector<Index>& indice
 /// axis + alpha e1 + beta e2 (to first order), radius + dr.
 double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                          const Eigen::Vector3d& p, double* jacobian);
+/// RANSAC's distance of p to the cylinder's surface, +inf when cos_max > -1 and its normal n is
+/// further than acos(cos_max) from the radial direction.
+double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double cos_max);
+/// MSAC's score of a cylinder over n points stored as six contiguous columns of `cols` (x, y, z,
+/// then the normals' x, y, z): sum of min(r^2, t2) for r = cylinder_ransac_residual, in order,
+/// and the count of r^2 < t2; it stops once the sum reaches `bound` (the value returned is then
+/// at least `bound`, the count unspecified). Points far outside the threshold's shell skip the
+/// exact residual; the sum is the same bit for bit.
+double cylinder_msac_score(const Cylinder& c, const double* cols, std::size_t n, double cos_max, double t2,
+                           double bound, Index& inliers);
 }  // namespace fit_detail
 
 }  // namespace surfgrasp

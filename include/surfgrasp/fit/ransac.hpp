@@ -16,12 +16,21 @@
 ///   double residual(const Model& m, Index i) const;          // geometric distance, >= 0
 /// and may reject a point outright by returning +inf.
 ///
+/// A plug-in may also provide, for speed, both of
+///   void prepare(Span<const Index> scored) const;  // the candidates every hypothesis is scored on
+///   double score(const Model& m, double t2, double bound, Index& inliers) const;
+/// score() returns exactly the sum the generic loop below forms over the prepared candidates (the
+/// same terms, in the same order) when that sum is under `bound`, with its inlier count; any value
+/// at or above `bound` otherwise (the hypothesis loses).
+///
 /// With more candidates than RansacParams::score_subset, hypotheses are drawn from and scored on an
 /// evenly strided subset of that size (MsacOutcome::inliers then counts the subset's); the caller
 /// selects and refines on all of them.
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "surfgrasp/fit/primitives.hpp"
@@ -37,6 +46,15 @@ struct MsacOutcome {
 
 /// `strided` holds the subset between calls (its capacity is kept: nothing is allocated once it has
 /// grown to score_subset).
+namespace ransac_detail {
+template <class Plugin, class = void>
+struct HasScore : std::false_type {};
+template <class Plugin>
+struct HasScore<Plugin, std::void_t<decltype(std::declval<const Plugin&>().score(
+                            std::declval<const typename Plugin::Model&>(), 0.0, 0.0, std::declval<Index&>()))>>
+    : std::true_type {};
+}  // namespace ransac_detail
+
 template <class Plugin>
 MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const RansacParams& params,
                  typename Plugin::Model& best, std::vector<Index>& strided) {
@@ -56,6 +74,8 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
       strided.push_back(candidates[static_cast<std::size_t>(double(k) * step)]);
     candidates = Span<const Index>(strided);
   }
+  constexpr bool kScore = ransac_detail::HasScore<Plugin>::value;
+  if constexpr (kScore) plugin.prepare(candidates);
   const auto n = static_cast<Index>(candidates.size());
   const double t2 = params.threshold * params.threshold;
   sim::Rng rng(params.seed);
@@ -77,16 +97,20 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
     if (!plugin.hypothesis(sample, m)) continue;
     double score = 0.0;
     Index inl = 0;
-    for (const Index i : candidates) {
-      const double r = plugin.residual(m, i);
-      const double r2 = r * r;
-      if (r2 < t2) {
-        score += r2;
-        ++inl;
-      } else {
-        score += t2;
+    if constexpr (kScore) {
+      score = plugin.score(m, t2, best_score, inl);
+    } else {
+      for (const Index i : candidates) {
+        const double r = plugin.residual(m, i);
+        const double r2 = r * r;
+        if (r2 < t2) {
+          score += r2;
+          ++inl;
+        } else {
+          score += t2;
+        }
+        if (score >= best_score) break;  // cannot win any more
       }
-      if (score >= best_score) break;  // cannot win any more
     }
     if (score >= best_score) continue;
     best_score = score;
