@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "../geometry/convex_hull.hpp"
@@ -153,34 +154,77 @@ void hull_yaws(BoxWorkspace& ws, std::size_t count) {
   if (yaws.empty()) yaws.push_back(0.0);
 }
 
+}  // namespace
+
+namespace fit_detail {
+
 // Marks the points whose cell of a `cell`-sized grid holds at least a quarter as many points as a
 // typical occupied cell of the surface (the 75th percentile of the counts), and at least 2: the
 // points are ws.u, ws.v, ws.z; the marks go to ws.dense.
-void dense_points(BoxWorkspace& ws, double cell) {
+void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys) {
   const std::vector<double>&X = ws.u, &Y = ws.v, &Z = ws.z;
   const std::size_t m = X.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>>& keys = ws.cell_keys;
-  keys.resize(m);
-  const auto q = [cell](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cell)) + (1 << 20)) & 0x1FFFFFu; };
-  for (std::size_t k = 0; k < m; ++k)
-    keys[k] = {(q(X[k]) << 42) | (q(Y[k]) << 21) | q(Z[k]), static_cast<std::uint32_t>(k)};
-  std::sort(keys.begin(), keys.end());
+  const auto q = [cell](double v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
   std::vector<std::uint32_t>& count_of = ws.cell_count;
   count_of.assign(m, 0);
   std::vector<std::uint32_t>& counts = ws.counts;
   counts.clear();
-  for (std::size_t a = 0; a < m;) {
-    std::size_t e = a;
-    while (e < m && keys[e].first == keys[a].first) ++e;
-    for (std::size_t k = a; k < e; ++k) count_of[keys[k].second] = static_cast<std::uint32_t>(e - a);
-    counts.push_back(static_cast<std::uint32_t>(e - a));
-    a = e;
+  // The cells' counts on a dense grid over the occupied cells' box when it is small (an object's
+  // box is a few thousand cells); else by sorting the cells' keys. Both give every point its
+  // cell's count and the same multiset of counts.
+  std::int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+  std::vector<std::uint32_t>& cell_of = ws.cell_index;
+  cell_of.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::int64_t c[3] = {q(X[k]), q(Y[k]), q(Z[k])};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], c[d]);
+      hi[d] = std::max(hi[d], c[d]);
+    }
+  }
+  const double cells = m == 0 ? 0.0 : double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
+  if (m > 0 && !sorted_keys && cells <= std::max(65536.0, 8.0 * double(m))) {
+    const auto nx = static_cast<std::uint64_t>(hi[0] - lo[0] + 1), ny = static_cast<std::uint64_t>(hi[1] - lo[1] + 1);
+    std::vector<std::uint32_t>& grid = ws.cell_grid;
+    grid.assign(static_cast<std::size_t>(cells), 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto c = static_cast<std::uint32_t>(static_cast<std::uint64_t>(q(X[k]) - lo[0]) +
+                                                nx * (static_cast<std::uint64_t>(q(Y[k]) - lo[1]) +
+                                                      ny * static_cast<std::uint64_t>(q(Z[k]) - lo[2])));
+      cell_of[k] = c;
+      ++grid[c];
+    }
+    for (std::size_t k = 0; k < m; ++k) count_of[k] = grid[cell_of[k]];
+    for (const std::uint32_t c : grid)
+      if (c > 0) counts.push_back(c);
+  } else {
+    std::vector<std::pair<std::uint64_t, std::uint32_t>>& keys = ws.cell_keys;
+    keys.resize(m);
+    const auto key = [&q](double v) { return static_cast<std::uint64_t>(q(v) + (1 << 20)) & 0x1FFFFFu; };
+    for (std::size_t k = 0; k < m; ++k)
+      keys[k] = {(key(X[k]) << 42) | (key(Y[k]) << 21) | key(Z[k]), static_cast<std::uint32_t>(k)};
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t a = 0; a < m;) {
+      std::size_t e = a;
+      while (e < m && keys[e].first == keys[a].first) ++e;
+      for (std::size_t k = a; k < e; ++k) count_of[keys[k].second] = static_cast<std::uint32_t>(e - a);
+      counts.push_back(static_cast<std::uint32_t>(e - a));
+      a = e;
+    }
+  }
+  if (counts.empty()) {
+    ws.dense.assign(m, 0);
+    return;
   }
   std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(3 * counts.size() / 4), counts.end());
   const std::uint32_t need = std::max<std::uint32_t>(2, counts[3 * counts.size() / 4] / 4);
   ws.dense.resize(m);
   for (std::size_t k = 0; k < m; ++k) ws.dense[k] = count_of[k] >= need;
 }
+
+}  // namespace fit_detail
+
+namespace {
 
 template <class Scalar>
 void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& prm,
@@ -259,7 +303,7 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
   }
   // Stray points (flying pixels, leftovers of the segmentation) sit alone in their 1 cm cell;
   // they would stretch the hull and the footprint of the faces the view does not show.
-  dense_points(ws, 0.01);
+  fit_detail::dense_points(ws, 0.01);
   const std::vector<std::uint8_t>& dense = ws.dense;
   // Without normals the yaw comes from the hull, where another rectangle can be nearly as small
   // as the smallest (a partial footprint, a few stray points on it): the fit starts from each of

@@ -228,6 +228,41 @@ TEST_CASE("box robust extreme: the partial sort reads the full sort's values", "
   CHECK(std::isnan(fit_detail::robust_extreme(empty, true, 4, 0.002, 0.0015)));
 }
 
+TEST_CASE("box dense cells: the grid's counts are the sorted keys'", "[fit][box]") {
+  // Faces of points 1-3 mm apart with strays around them, at any offset (negative cells too): the
+  // counting grid and the sorted keys give every point the same count and mark.
+  sim::Rng rng(31);
+  BoxWorkspace a, b;
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::size_t m = 50 + static_cast<std::size_t>(rng.uniform(0.0, 5000.0));
+    const Eigen::Vector3d o(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-1, 1));
+    a.u.clear(), a.v.clear(), a.z.clear();
+    const bool solid = trial % 2 == 1;  // every cube of a block occupied, its faces' too
+    for (std::size_t k = 0; k < m && solid; ++k) {
+      a.u.push_back(o.x() + rng.uniform(0.0, 0.05));
+      a.v.push_back(o.y() + rng.uniform(0.0, 0.06));
+      a.z.push_back(o.z() + rng.uniform(0.0, 0.07));
+    }
+    for (std::size_t k = 0; k < m && !solid; ++k) {
+      const bool stray = k % 17 == 0;
+      const double s = stray ? 0.4 : 0.12;
+      const double h = stray ? rng.uniform(0.0, 0.4) : (k % 3 == 0 ? 0.1 : rng.uniform(0.0, 0.1));
+      a.u.push_back(o.x() + rng.uniform(-s, s));
+      a.v.push_back(o.y() + (k % 3 == 1 ? 0.05 : rng.uniform(-s, s)));
+      a.z.push_back(o.z() + h);
+    }
+    b.u = a.u, b.v = a.v, b.z = a.z;
+    fit_detail::dense_points(a, 0.01);
+    fit_detail::dense_points(b, 0.01, true);
+    REQUIRE(a.cell_count == b.cell_count);
+    REQUIRE(a.dense == b.dense);
+    std::size_t marked = 0;
+    for (const auto d : a.dense) marked += d;
+    CHECK(marked > 0);
+    if (!solid) CHECK(marked < m);  // some strays stand alone
+  }
+}
+
 TEMPLATE_TEST_CASE("fit_box rejects bad input with a status", "[fit][box]", SURFGRASP_SCALARS) {
   using S = TestType;
   Plane table;

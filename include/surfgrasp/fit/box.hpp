@@ -83,7 +83,7 @@ struct BoxWorkspace {
   std::vector<double> u, v, z, nu, nv, x, y, xd, yd, zd;  ///< the points in the plane's frame
   std::vector<std::uint8_t> side, dense;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> cell_keys;
-  std::vector<std::uint32_t> cell_count, counts;
+  std::vector<std::uint32_t> cell_count, counts, cell_index, cell_grid;
   std::array<std::vector<double>, 4> along, up;  ///< per side face
   std::vector<Eigen::Vector2d> hull_points, hull;
   std::vector<std::pair<double, double>> rects;
@@ -116,6 +116,12 @@ double box_residual(const double* params, double u, double v, double z, double* 
 /// when none has) and (b) the `trim` quantile (rank round(q (n - 1)), q = 1 - trim or trim).
 /// Sorts only the end it reads when that suffices; reorders v. NaN for an empty v.
 double robust_extreme(std::vector<double>& v, bool upper, std::size_t support, double gap, double trim);
+/// Step 2's dense cells: ws.dense[k] marks the points (ws.u, ws.v, ws.z) whose `cell`-sized cube
+/// holds at least a quarter of the 75th percentile of the occupied cubes' counts, and at least 2;
+/// ws.cell_count[k] is the count of point k's cube. Counted on a dense grid over the occupied
+/// cubes' box when it is small, else (or with `sorted_keys`) by sorting the cubes' keys: the same
+/// marks and counts.
+void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys = false);
 }  // namespace fit_detail
 
 }  // namespace surfgrasp
