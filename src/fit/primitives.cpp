@@ -74,6 +74,22 @@ struct SpherePlugin {
 };
 
 // --- cylinder ----------------------------------------------------------------------------------
+// p's offset from the axis, orthogonal to it.
+inline Eigen::Vector3d radial_offset(const Cylinder& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = p - c.point;
+  return q - q.dot(c.axis) * c.axis;
+}
+inline double ransac_residual_inline(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                                     double cos_max) {
+  const Eigen::Vector3d w = radial_offset(c, p);
+  const double rho = w.norm();
+  if (cos_max > -1.0 && rho > 0.0) {
+    const double a = std::abs(n.dot(w) / rho);
+    if (a < cos_max) return std::numeric_limits<double>::infinity();
+  }
+  return std::abs(rho - c.radius);
+}
+
 template <class Scalar>
 struct CylinderPlugin {
   using Model = Cylinder;
@@ -124,9 +140,7 @@ struct CylinderPlugin {
   }
   // RANSAC's scoring subset in double, six contiguous columns (x y z, then the normals').
   std::vector<double>* scored = nullptr;
-  double residual(const Cylinder& m, Index i) const {
-    return fit_detail::cylinder_ransac_residual(m, at(i), normal(i), cos_max);
-  }
+  double residual(const Cylinder& m, Index i) const { return ransac_residual_inline(m, at(i), normal(i), cos_max); }
   void prepare(Span<const Index> cand) const {
     const std::size_t n = cand.size();
     scored->resize(6 * n);
@@ -277,23 +291,6 @@ double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eig
   return cylinder_residual_inline(c, e1, e2, p, J);
 }
 
-namespace {
-// p's offset from the axis, orthogonal to it.
-inline Eigen::Vector3d radial_offset(const Cylinder& c, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d q = p - c.point;
-  return q - q.dot(c.axis) * c.axis;
-}
-inline double ransac_residual_inline(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
-                                     double cos_max) {
-  const Eigen::Vector3d w = radial_offset(c, p);
-  const double rho = w.norm();
-  if (cos_max > -1.0 && rho > 0.0) {
-    const double a = std::abs(n.dot(w) / rho);
-    if (a < cos_max) return std::numeric_limits<double>::infinity();
-  }
-  return std::abs(rho - c.radius);
-}
-}  // namespace
 
 double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double cos_max) {
   return ransac_residual_inline(c, p, n, cos_max);

@@ -75,13 +75,40 @@ fit_detail::PlaneSums subset_sums(const std::vector<Eigen::Vector3d>& local, con
 }
 
 // A convex polygon (counter-clockwise) as its edges j -> i: the start (x, y) and the direction
-// (dx, dy) = hull[i] - hull[j], one array each, so that the test of a point runs over all edges
-// without a branch (vectorized), with the cross products of the edge-by-edge test.
+// (dx, dy) = hull[i] - hull[j], one array each, with the cross products of the edge-by-edge test.
+//
+// Most points tested lie well inside (the objects on a table): horizontal slabs of the polygon
+// accept them without the edges. For slab b, y in [y0, y1], let [l, r] be the x-range that the
+// polygon holds at both y0 - d and y1 + d (d = 1e-6 m): the polygon is convex, so it holds the
+// rectangle [l, r] x [y0 - d, y1 + d], and a point of [l + d, r - d] x [y0, y1] lies at least d
+// inside every edge: its exact cross products are at least d |edge|, a million times the
+// rounding of the computed ones, and the edge test says inside as well.
 struct ConvexEdges {
   std::vector<double>& x;
   std::vector<double>& y;
   std::vector<double>& dx;
   std::vector<double>& dy;
+  std::vector<double>& slab_lo;  // per slab, the accepted x-range (empty: lo > hi)
+  std::vector<double>& slab_hi;
+  double y_base = 0.0, inv_height = 0.0;
+
+  // The polygon's x-range on the line at height yy ([+inf, -inf] when it misses it).
+  void range_at(double yy, double& lo, double& hi) const {
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double ya = y[k], yb = y[k] + dy[k];
+      if (yy < std::min(ya, yb) || yy > std::max(ya, yb)) continue;
+      if (dy[k] == 0.0) {
+        lo = std::min({lo, x[k], x[k] + dx[k]});
+        hi = std::max({hi, x[k], x[k] + dx[k]});
+        continue;
+      }
+      const double xx = x[k] + dx[k] * ((yy - ya) / dy[k]);
+      lo = std::min(lo, xx);
+      hi = std::max(hi, xx);
+    }
+  }
 
   void set(const std::vector<Eigen::Vector2d>& hull) {
     const std::size_t n = hull.size() < 3 ? 0 : hull.size();
@@ -90,9 +117,36 @@ struct ConvexEdges {
       const Eigen::Vector2d e = hull[i] - hull[j];
       x[i] = hull[j].x(), y[i] = hull[j].y(), dx[i] = e.x(), dy[i] = e.y();
     }
+    slab_lo.clear(), slab_hi.clear();
+    if (n == 0) return;
+    double y_min = hull[0].y(), y_max = hull[0].y();
+    for (const Eigen::Vector2d& v : hull) y_min = std::min(y_min, v.y()), y_max = std::max(y_max, v.y());
+    // 5 mm slabs (at most 4096 of them).
+    constexpr double kDelta = 1e-6;
+    const double height = std::max(0.005, (y_max - y_min) / 4096.0);
+    const auto slabs = static_cast<std::size_t>((y_max - y_min) / height) + 1;
+    y_base = y_min;
+    inv_height = 1.0 / height;
+    slab_lo.resize(slabs), slab_hi.resize(slabs);
+    for (std::size_t b = 0; b < slabs; ++b) {
+      // The slab is [y_base + b h, y_base + (b + 1) h]: the ranges on its lines moved out by kDelta.
+      double l0, r0, l1, r1;
+      range_at(y_base + double(b) * height - kDelta, l0, r0);
+      range_at(y_base + double(b + 1) * height + kDelta, l1, r1);
+      slab_lo[b] = std::max(l0, l1) + kDelta;
+      slab_hi[b] = std::min(r0, r1) - kDelta;
+    }
   }
   // Inside or on the boundary: no edge has the point on its right. False for fewer than 3.
   bool inside(double qx, double qy) const {
+    const double t = (qy - y_base) * inv_height;
+    if (t >= 0.0 && t < double(slab_lo.size())) {
+      const auto b = static_cast<std::size_t>(t);
+      if (qx >= slab_lo[b] && qx <= slab_hi[b]) return true;
+    }
+    return inside_edges(qx, qy);
+  }
+  bool inside_edges(double qx, double qy) const {
     if (x.empty()) return false;
     bool right = false;
     for (std::size_t k = 0; k < x.size(); ++k) right |= dx[k] * (qy - y[k]) - dy[k] * (qx - x[k]) < 0.0;
@@ -364,7 +418,7 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     flat.push_back(r.second);
   }
   geometry_internal::convex_hull(flat, ws.hull);
-  ConvexEdges hull{ws.edge_x, ws.edge_y, ws.edge_dx, ws.edge_dy};
+  ConvexEdges hull{ws.edge_x, ws.edge_y, ws.edge_dx, ws.edge_dy, ws.slab_lo, ws.slab_hi};
   hull.set(ws.hull);
   for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;

@@ -93,6 +93,61 @@ TEST_CASE("support plane: a stray inlier 2 km away changes neither the extent no
   CHECK(double(common) >= 0.999 * double(near.above.size()));
 }
 
+TEST_CASE("support plane: the points above are those of the hull's edge test, near its edges too", "[segment][plane]") {
+  // Points 2-30 cm above the table scattered over and past its edges: the inscribed rectangle that
+  // accepts most of them without the edges must accept no point the edges refuse, nor miss one.
+  Eigen::Isometry3d T;
+  const sim::DepthFrame f = table_floor_wall(T);
+  SupportPlaneParams p;
+  p.up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Matrix3Xf table = f.points.cast<float>();
+  SupportPlaneWorkspace ws;
+  SupportPlane sp;
+  find_support_plane(make_point_span(table), p, ws, sp);
+  REQUIRE(sp.status == Status::ok);
+  const Eigen::Vector3d n = sp.plane.normal, e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  // Scatter over the hull's bounding box grown by 10 cm, and exactly on its vertices and edges.
+  REQUIRE(ws.hull.size() >= 3);
+  Eigen::Vector2d lo = ws.hull[0], hi = ws.hull[0];
+  for (const Eigen::Vector2d& v : ws.hull) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  sim::Rng rng(9);
+  const Index extra = 20000;
+  Matrix3Xf pts(3, table.cols() + extra);
+  pts.leftCols(table.cols()) = table;
+  for (Index k = 0; k < extra; ++k) {
+    Eigen::Vector2d uv(rng.uniform(lo.x() - 0.1, hi.x() + 0.1), rng.uniform(lo.y() - 0.1, hi.y() + 0.1));
+    if (k % 4 == 0) {  // on an edge, to rounding
+      const std::size_t j = static_cast<std::size_t>(k / 4) % ws.hull.size();
+      const Eigen::Vector2d a = ws.hull[j], b = ws.hull[(j + 1) % ws.hull.size()];
+      uv = a + rng.uniform(0.0, 1.0) * (b - a);
+    }
+    const Eigen::Vector3d q = uv.x() * e1 + uv.y() * e2 + (rng.uniform(0.02, 0.3) - sp.plane.d) * n;
+    pts.col(table.cols() + k) = q.cast<float>();
+  }
+  SupportPlane with;
+  find_support_plane(make_point_span(pts), p, ws, with);
+  REQUIRE(with.status == Status::ok);
+  // "above" again by the plain edge test, over the plane and hull this search used.
+  const std::vector<Eigen::Vector2d> hull = ws.hull;
+  REQUIRE(hull.size() >= 3);
+  const Eigen::Vector3d wn = with.plane.normal, w1 = wn.unitOrthogonal(), w2 = wn.cross(w1);
+  std::vector<Index> expect;
+  for (Index i = 0; i < pts.cols(); ++i) {
+    const Eigen::Vector3d q = pts.col(i).cast<double>();
+    const double h = wn.dot(q) + with.plane.d;
+    if (!(h > p.min_height && h < p.max_height)) continue;
+    const double qx = q.dot(w1), qy = q.dot(w2);
+    bool right = false;
+    for (std::size_t i1 = 0, j = hull.size() - 1; i1 < hull.size(); j = i1++) {
+      const Eigen::Vector2d e = hull[i1] - hull[j];
+      right |= e.x() * (qy - hull[j].y()) - e.y() * (qx - hull[j].x()) < 0.0;
+    }
+    if (!right) expect.push_back(i);
+  }
+  CHECK(with.above == expect);
+  CHECK(with.above.size() > sp.above.size() + 5000);  // many of the scattered points are inside
+}
+
 TEST_CASE("support plane: PCL's mug scene, the table within 2 deg and 1 cm of the tutorial", "[segment][plane][data]") {
   io::Cloud cloud;
   if (!test::load_shared("table_scene_mug_stereo_textured.pcd", cloud)) return;

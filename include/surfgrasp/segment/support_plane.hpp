@@ -64,6 +64,7 @@ struct SupportPlaneWorkspace {
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
   std::vector<Eigen::Vector2d> flat, hull, uv;
   std::vector<double> edge_x, edge_y, edge_dx, edge_dy;  ///< the hull's edges, for the points above it
+  std::vector<double> slab_lo, slab_hi;                  ///< the hull's slabs, for the same
   std::vector<Eigen::Vector3d> local;  ///< the scoring subset, relative to its first point
 };
 
