@@ -316,7 +316,11 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
       const Index i = y * width + x;
       if (parent[static_cast<std::size_t>(i)] < 0) continue;
       const auto p = points.col(i);
-      // The forward half of the window: every pair is visited once.
+      // The forward half of the window: every pair is visited once. i's root is found once, at
+      // its first link, and follows the unions it takes part in (the new root is the smaller;
+      // no other union moves it). The components, and their roots (each one's smallest index),
+      // do not depend on the order of the unions.
+      Index a = -1;
       for (Index dy = 0; dy <= window && y + dy < height; ++dy) {
         for (Index dx = dy == 0 ? 1 : -window; dx <= window; ++dx) {
           const Index xx = x + dx;
@@ -324,8 +328,11 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
           const Index j = (y + dy) * width + xx;
           if (parent[static_cast<std::size_t>(j)] < 0) continue;
           if ((points.col(j) - p).squaredNorm() >= t2) continue;
-          const Index a = find(i), b = find(j);
-          if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+          if (a < 0) a = find(i);
+          const Index b = find(j);
+          if (a == b) continue;
+          parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+          a = std::min(a, b);
         }
       }
     }
