@@ -173,8 +173,6 @@ void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys) {
   // box is a few thousand cells); else by sorting the cells' keys. Both give every point its
   // cell's count and the same multiset of counts.
   std::int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-  std::vector<std::uint32_t>& cell_of = ws.cell_index;
-  cell_of.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     const std::int64_t c[3] = {q(X[k]), q(Y[k]), q(Z[k])};
     for (int d = 0; d < 3; ++d) {
@@ -182,8 +180,13 @@ void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys) {
       hi[d] = std::max(hi[d], c[d]);
     }
   }
-  const double cells = m == 0 ? 0.0 : double(hi[0] - lo[0] + 1) * double(hi[1] - lo[1] + 1) * double(hi[2] - lo[2] + 1);
-  if (m > 0 && !sorted_keys && cells <= std::max(65536.0, 8.0 * double(m))) {
+  // The box's extent in double: the cell indices' difference could overflow for absurd spans.
+  const auto span = [&](int d) { return double(hi[d]) - double(lo[d]) + 1.0; };
+  const double cells = m == 0 ? 0.0 : span(0) * span(1) * span(2);
+  // (At most max(65536, 8 m) cells: their indices fit 32 bits for any m under 2^29.)
+  if (m > 0 && !sorted_keys && cells <= std::max(65536.0, 8.0 * double(m)) && cells <= 4294967295.0) {
+    std::vector<std::uint32_t>& cell_of = ws.cell_index;
+    cell_of.resize(m);
     const auto nx = static_cast<std::uint64_t>(hi[0] - lo[0] + 1), ny = static_cast<std::uint64_t>(hi[1] - lo[1] + 1);
     std::vector<std::uint32_t>& grid = ws.cell_grid;
     grid.assign(static_cast<std::size_t>(cells), 0);

@@ -121,7 +121,7 @@ struct ConvexEdges {
     if (n == 0) return;
     double y_min = hull[0].y(), y_max = hull[0].y();
     for (const Eigen::Vector2d& v : hull) y_min = std::min(y_min, v.y()), y_max = std::max(y_max, v.y());
-    // 5 mm slabs (at most 4096 of them).
+    // 5 mm slabs (at most 4097 of them).
     constexpr double kDelta = 1e-6;
     const double height = std::max(0.005, (y_max - y_min) / 4096.0);
     const auto slabs = static_cast<std::size_t>((y_max - y_min) / height) + 1;

@@ -245,14 +245,16 @@ TEST_CASE("box dense cells: the grid's counts are the sorted keys'", "[fit][box]
     }
     for (std::size_t k = 0; k < m && !solid; ++k) {
       const bool stray = k % 17 == 0;
-      const double s = stray ? 0.4 : 0.12;
-      const double h = stray ? rng.uniform(0.0, 0.4) : (k % 3 == 0 ? 0.1 : rng.uniform(0.0, 0.1));
+      const double s = stray ? 0.15 : 0.12;
+      const double h = stray ? rng.uniform(0.0, 0.15) : (k % 3 == 0 ? 0.1 : rng.uniform(0.0, 0.1));
       a.u.push_back(o.x() + rng.uniform(-s, s));
       a.v.push_back(o.y() + (k % 3 == 1 ? 0.05 : rng.uniform(-s, s)));
       a.z.push_back(o.z() + h);
     }
     b.u = a.u, b.v = a.v, b.z = a.z;
+    a.cell_grid.clear();
     fit_detail::dense_points(a, 0.01);
+    REQUIRE(!a.cell_grid.empty());  // the counting grid ran (a box of at most 31 x 31 x 16 cubes)
     fit_detail::dense_points(b, 0.01, true);
     REQUIRE(a.cell_count == b.cell_count);
     REQUIRE(a.dense == b.dense);

@@ -3,7 +3,7 @@
 #pragma once
 
 // The smallest eigenvalue of a symmetric positive semi-definite 3x3 matrix and its eigenvector,
-// without trigonometry: Newton's method on the characteristic polynomial from 0, then the
+// without trigonometry: Halley's method on the characteristic polynomial from 0, then the
 // eigenvector as the longest cross product of two rows of A - lambda_0 I. A surface patch's
 // covariance has a small, well separated lambda_0, where this converges in a few steps; the
 // cases it does not resolve well (lambda_0 close to lambda_1, a rank-one matrix, no
@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 
 namespace surfgrasp::detail {
 
@@ -22,8 +23,10 @@ struct SmallestEigen {
 };
 
 /// @return false when the matrix is outside the well-conditioned case: a trace that is not
-/// positive and finite, lambda_1 - lambda_0 under 1e-3 of the trace, lambda_1 lambda_2 under
-/// 1e-6 of the trace squared, or no convergence. `out` is then unspecified.
+/// positive and finite, lambda_1 - lambda_0 under 1e-3 of the trace, c1 (the sum of the three
+/// pairwise products of the eigenvalues) under 1e-6 of the trace squared, or no convergence.
+/// `out` is then unspecified. The eigenvector's error grows as the gap closes: ~1e-12 rad at a
+/// gap of 1e-2 of the trace, ~1e-10 rad at the 1e-3 limit.
 inline bool smallest_eigen_psd(const Eigen::Matrix3d& a, SmallestEigen& out) {
   const double trace = a(0, 0) + a(1, 1) + a(2, 2);
   if (!(trace > 0.0) || !std::isfinite(trace)) return false;

@@ -79,10 +79,12 @@ namespace detail {
 // gives it (not yet turned towards the viewpoint), and its curvature.
 inline PointStatus covariance_normal(Index n, const Eigen::Matrix3d& cov, Eigen::Vector3d& normal, double& curvature) {
   if (n < kMinNormalNeighbors) return PointStatus::too_few_neighbors;
-  // A surface's covariance: its smallest eigenpair without trigonometry (core/impl/smallest_eigen.hpp,
-  // the same normal to ~1e-15 rad). Close or vanishing eigenvalues take Eigen's closed form.
+  // A surface's covariance: its smallest eigenpair without trigonometry (core/impl/smallest_eigen.hpp;
+  // the same normal as Eigen's closed form to ~1e-12 rad where lambda_1 - lambda_0 is over 1e-2 of
+  // the trace, ~1e-10 rad at its 1e-3 limit). Close or vanishing eigenvalues take the closed form.
   SmallestEigen fast;
   if (smallest_eigen_psd(cov, fast)) {
+    // (Cannot fire: the fast path's gap makes lambda_1 > 1e-3 lambda_2. A guard all the same.)
     if (!(fast.lambda(1) > kCollinearRatio * fast.lambda(2))) return PointStatus::degenerate;
     normal = fast.vector;
     curvature = std::max(fast.lambda(0), 0.0) / (cov(0, 0) + cov(1, 1) + cov(2, 2));
