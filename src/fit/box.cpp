@@ -291,10 +291,18 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
       NU[k] = nn.dot(f.e1);
       NV[k] = nn.dot(f.e2);
       if (!side[k]) continue;
-      const double a = std::atan2(nn.dot(f.e2), nn.dot(f.e1));
+      // cos 4a and sin 4a of the normal's azimuth a, by doubling the angle twice from its
+      // horizontal components (no trigonometry per point).
+      const double hu = NU[k], hv = NV[k], h2 = hu * hu + hv * hv;
+      double c4 = 1.0, s4 = 0.0;  // a = 0 for a vertical normal, as atan2(0, 0)
+      if (h2 > 0.0) {
+        const double c2 = (hu * hu - hv * hv) / h2, s2 = 2.0 * hu * hv / h2;
+        c4 = c2 * c2 - s2 * s2;
+        s4 = 2.0 * s2 * c2;
+      }
       const double w = 1.0 - nn.dot(f.n) * nn.dot(f.n);
-      sc += w * std::cos(4.0 * a);
-      ss += w * std::sin(4.0 * a);
+      sc += w * c4;
+      ss += w * s4;
       wsum += w;
       ++count;
     }

@@ -17,6 +17,9 @@ namespace surfgrasp::fit_internal {
 // or a cylinder has 4-5 parameters, a box 6: a thousand points pin them to well under the
 // noise), and the final fit runs on every inlier.
 inline constexpr std::size_t kRoundPoints = 1000;
+// A cylinder's rounds select their inliers among an evenly strided subset of at most this many
+// candidates (about half of a cluster's points are on the side its view shows).
+inline constexpr std::size_t kRoundCandidates = 2000;
 
 inline const std::vector<Index>& strided_subset(const std::vector<Index>& in, std::size_t max,
                                                 std::vector<Index>& buf) {

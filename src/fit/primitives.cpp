@@ -191,6 +191,7 @@ inline double sphere_residual_inline(const Sphere& s, const Eigen::Vector3d& p, 
   return len - s.radius;
 }
 
+using fit_internal::kRoundCandidates;
 using fit_internal::kRoundPoints;
 using fit_internal::strided_subset;
 
@@ -450,65 +451,74 @@ namespace {
 template <class Scalar>
 void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                        const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis,
-                       FitWorkspace& ws, CylinderFit& out) {
+                       const Cylinder* start, FitWorkspace& ws, CylinderFit& out) {
   reset(out);
   if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
       !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708) ||
-      (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6))) {
+      (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6)) ||
+      (start && !(fixed_axis && start->point.allFinite() && std::isfinite(start->radius)))) {
     out.status = Status::invalid_argument;
     return;
   }
   const std::vector<Index>& cand = finite_indices(points, ws.candidates, &normals);
   CylinderPlugin<Scalar> pl{points,    normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
                             fixed_axis, &ws.scored};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
-  out.iterations = o.iterations;
-  if (o.status != Status::ok) {
-    out.status = o.status;
-    return;
+  if (start) {  // the line through the start's point along the given axis
+    out.model.point = start->point;
+    out.model.axis = *fixed_axis;
+    out.model.radius = std::clamp(start->radius, limits.min, limits.max);
+  } else {
+    const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
+    out.iterations = o.iterations;
+    if (o.status != Status::ok) {
+      out.status = o.status;
+      return;
+    }
   }
-  Eigen::Vector3d e1, e2;
-  const auto basis = [&e1, &e2](const Cylinder& c) {
-    e1 = c.axis.unitOrthogonal();
-    e2 = c.axis.cross(e1);
+  // The step tilts the axis along a basis e1, e2 orthogonal to the axis of the model it starts
+  // from, so the linearisation is always the local one: the Jacobian of a model takes that
+  // model's basis (kept for the last axis seen: an LM pass evaluates one model), and a step from
+  // a model moves along the same basis.
+  Eigen::Vector3d e1, e2, basis_of = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const auto basis = [&e1, &e2, &basis_of](const Eigen::Vector3d& axis) {
+    if (axis.x() == basis_of.x() && axis.y() == basis_of.y() && axis.z() == basis_of.z()) return;
+    basis_of = axis;
+    e1 = axis.unitOrthogonal();
+    e2 = axis.cross(e1);
   };
-  // The basis is fixed during one LM run (the step is a perturbation around the start).
-  const auto f = [&points, &e1, &e2, fixed_axis](const Cylinder& c, Index i, double* J) {
+  const auto f = [&points, &e1, &e2, &basis, fixed_axis](const Cylinder& c, Index i, double* J) {
+    basis(c.axis);
     const double r = cylinder_residual_inline(c, e1, e2, points.col(i).template cast<double>(), J);
     if (fixed_axis) J[2] = J[3] = 0.0;  // no tilt: the step leaves the axis alone
     return r;
   };
-  const auto apply = [&e1, &e2, &limits](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
+  const auto apply = [&e1, &e2, &basis, &limits, fixed_axis](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
+    basis(c.axis);
     c.point += s(0) * e1 + s(1) * e2;
-    c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
+    if (!fixed_axis) c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
     c.radius = std::clamp(c.radius + s(4), limits.min, limits.max);
   };
   Eigen::Matrix<double, 5, 5> JtJ;
   double ss = 0.0;
-  select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  const auto lm = [&](const std::vector<Index>& on) {
-    // A few restarts re-centre the basis on the current axis (the linearisation is local), while
-    // a run still tilts the axis: by under 1e-5 rad, the basis was as good as re-centred.
-    for (int k = 0; k < 3; ++k) {
-      basis(out.model);
-      const Eigen::Vector3d before = out.model.axis;
-      ss = levenberg_marquardt<5>(out.model, on, f, apply, JtJ);
-      if (std::abs(out.model.axis.dot(before)) > 1.0 - 5e-11) break;
-    }
-  };
+  // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and
+  // refit on at most kRoundPoints of those inliers; then come the inliers among all candidates, and
+  // the polish on every one of them.
+  const std::vector<Index>& round_cand = strided_subset(cand, kRoundCandidates, ws.round_candidates);
+  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
     const std::size_t before = out.inliers.size();
-    lm(strided_subset(out.inliers, kRoundPoints, ws.subset));
-    select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+    ss = levenberg_marquardt<5>(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset), f, apply, JtJ);
+    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
+  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
   if (out.inliers.size() < 5) {
     out.status = Status::degenerate;
     return;
   }
-  // The polish on every inlier starts where the rounds settled: one run, the basis re-centred.
-  basis(out.model);
+  // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
+  // model, in the final axis's basis (the covariance's tilt rows).
   ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
@@ -547,7 +557,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
 template <class Scalar>
 void fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                   const RadiusLimits& limits, double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, ws, out);
 }
 
 template <class Scalar>
@@ -555,7 +565,7 @@ CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
                          const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, ws, out);
   return out;
 }
 
@@ -563,7 +573,14 @@ template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
                             FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, ws, out);
+}
+
+template <class Scalar>
+void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                            const Cylinder& start, const RansacParams& params, const RadiusLimits& limits,
+                            double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, &start, ws, out);
 }
 
 template <class Scalar>
@@ -571,7 +588,7 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
                                    const RansacParams& params, const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, ws, out);
   return out;
 }
 
@@ -586,7 +603,10 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
   template void fit_cylinder<S>(PointSpan<S>, PointSpan<S>, const RansacParams&, const RadiusLimits&, double,   \
                                 FitWorkspace&, CylinderFit&);                                                  \
   template void fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const RansacParams&, \
-                                          const RadiusLimits&, double, FitWorkspace&, CylinderFit&);
+                                          const RadiusLimits&, double, FitWorkspace&, CylinderFit&);          \
+  template void fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const Cylinder&,    \
+                                          const RansacParams&, const RadiusLimits&, double, FitWorkspace&,    \
+                                          CylinderFit&);
 SURFGRASP_INSTANTIATE_FIT(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_FIT(double)

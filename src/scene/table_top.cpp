@@ -112,8 +112,13 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       // cylinder stands on its flat end, so its axis is the normal; the free fit's few degrees
       // off it come from a bottle's shoulder or a cup's taper (and on such a shape, from the
       // last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64).
+      // A free fit that stands has found the object: the standing fit starts from it (its
+      // inliers about the line through its centre along the normal) instead of sampling anew.
       if (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle) {
-        fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
+        const bool stands = f.status == Status::ok && tilt < prm.upright_max_angle;
+        if (stands) fit_cylinder_with_axis(pts, normals, n, f.model, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
+        if (!stands || ws.standing.status != Status::ok)
+          fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
         if (ws.standing.status == Status::ok) {
           f = ws.standing;  // f is ws.cylinder: a copy, each keeps its capacity
           tilt = 0.0;

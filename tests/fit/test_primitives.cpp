@@ -124,6 +124,54 @@ TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fi
   }
 }
 
+TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit", "[fit][cylinder]", SURFGRASP_SCALARS) {
+  sim::Rng rng(3);  // the planted cylinders of the test above
+  for (int trial = 0; trial < 8; ++trial) {
+    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
+    const Eigen::Isometry3d pose = random_pose(rng);
+    const Eigen::Vector3d axis = pose.linear().col(2);
+    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const Matrix3X<TestType> pts = s.pts.cast<TestType>();
+    const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
+    RansacParams p;
+    p.threshold = 0.005;
+    p.seed = trial;
+    INFO("trial " << trial << " r " << r);
+    FitWorkspace ws;
+    CylinderFit sampled, free, started;
+    fit_cylinder_with_axis(make_point_span(pts), make_point_span(nrm), axis, p, RadiusLimits{}, 0.5, ws, sampled);
+    REQUIRE(sampled.status == Status::ok);
+    CHECK(sampled.iterations > 0);
+    CHECK(sampled.model.axis == axis);  // held exactly, not refitted
+    const Eigen::Vector3d off = sampled.model.center - pose.translation();
+    CHECK((off - off.dot(axis) * axis).norm() < 0.003);
+    CHECK(std::abs(sampled.model.radius - r) < 0.002);
+    // A free fit, its axis a few degrees off (a bottle's shoulder, say), then straightened.
+    fit_cylinder(make_point_span(pts), make_point_span(nrm), p, RadiusLimits{}, 0.5, ws, free);
+    REQUIRE(free.status == Status::ok);
+    Cylinder start = free.model;
+    start.axis = (axis + 0.05 * axis.unitOrthogonal()).normalized();
+    fit_cylinder_with_axis(make_point_span(pts), make_point_span(nrm), axis, start, p, RadiusLimits{}, 0.5, ws, started);
+    REQUIRE(started.status == Status::ok);
+    CHECK(started.iterations == 0);
+    CHECK(started.model.axis == axis);
+    // The same optimum as the sampled fit's: the same inliers within a few, the same cylinder
+    // within a fraction of the noise.
+    CHECK(std::abs(started.model.radius - sampled.model.radius) < 2e-4);
+    CHECK((started.model.center - sampled.model.center).norm() < 1e-3);
+    CHECK(std::abs(double(started.inliers.size()) - double(sampled.inliers.size())) <= 0.01 * double(sampled.inliers.size()));
+    // A start away from every point: no inliers to begin with.
+    Cylinder away = free.model;
+    away.point += 1.0 * axis.unitOrthogonal();
+    fit_cylinder_with_axis(make_point_span(pts), make_point_span(nrm), axis, away, p, RadiusLimits{}, 0.5, ws, started);
+    CHECK(started.status == Status::degenerate);
+    // A start that is not a cylinder.
+    away.radius = std::numeric_limits<double>::quiet_NaN();
+    fit_cylinder_with_axis(make_point_span(pts), make_point_span(nrm), axis, away, p, RadiusLimits{}, 0.5, ws, started);
+    CHECK(started.status == Status::invalid_argument);
+  }
+}
+
 TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[fit][cylinder]") {
   // The scorer skips the exact residual for points clearly off the threshold's shell; it must
   // give the sum of the plain loop exactly, points on the shell's edges included.

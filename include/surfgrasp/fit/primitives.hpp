@@ -88,6 +88,7 @@ struct FitWorkspace {
   std::vector<Index> candidates;  ///< the finite points
   std::vector<Index> strided;     ///< RANSAC's scoring subset
   std::vector<Index> subset;      ///< the refinement rounds' subset
+  std::vector<Index> round_candidates;  ///< the candidates a cylinder's rounds select among
   std::vector<double> along, gaps;  ///< a cylinder's inliers along its axis
   std::vector<double> scored;       ///< RANSAC's scoring subset, copied out contiguously (a cylinder's)
 };
@@ -136,6 +137,14 @@ template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
                             FitWorkspace& ws, CylinderFit& out);
+/// The same from a start instead of the sampling: the rounds begin with the inliers of the cylinder
+/// of `start`'s radius about the line through start.point along `axis` (a free fit that came out
+/// standing, say: it has found the object; the support's normal only straightens it). Status as
+/// above; degenerate also when that start has fewer than 5 inliers. `iterations` is 0.
+template <class Scalar>
+void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
+                            const Cylinder& start, const RansacParams& params, const RadiusLimits& limits,
+                            double max_normal_angle, FitWorkspace& ws, CylinderFit& out);
 
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).
