@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -33,11 +34,41 @@ inline const std::vector<Index>& strided_subset(const std::vector<Index>& in, st
 // --- Levenberg-Marquardt over a residual functor ----------------------------------------------
 // f(i, params, J) returns residual i and writes its Jacobian row; `apply` moves the model by a
 // step of the minimal parameters (and enforces constraints). Returns the final sum of squares.
-template <int N, class Model, class Residual, class Apply>
+//
+// `hold(model, k, s)` says whether parameter k of the model must stay where it is when the step
+// would move it by s: a parameter at a bound, the step pushing it past (apply clamps it). The step
+// is then solved again without that parameter, so the others move as they would with it fixed,
+// instead of as if it had moved (which leaves LM creeping along the bound by steps it keeps
+// shortening). The default holds nothing.
+struct HoldNothing {
+  template <class Model>
+  bool operator()(const Model&, int, double) const { return false; }
+};
+
+template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing>
 double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
-                           Eigen::Matrix<double, N, N>& JtJ_out) {
+                           Eigen::Matrix<double, N, N>& JtJ_out, Hold hold = {}) {
   using Mat = Eigen::Matrix<double, N, N>;
   using Vec = Eigen::Matrix<double, N, 1>;
+  // The step from `at` for the damped normal matrix A and gradient Jtr, its held parameters out.
+  const auto solve = [&hold](const Model& at, const Mat& A, const Vec& Jtr) {
+    Vec step = A.ldlt().solve(-Jtr);
+    if constexpr (!std::is_same<Hold, HoldNothing>::value) {
+      Mat B = A;
+      Vec g = -Jtr;
+      bool held = false;
+      for (int k = 0; k < N; ++k)
+        if (step.allFinite() && hold(at, k, step(k))) {
+          B.row(k).setZero();
+          B.col(k).setZero();
+          B(k, k) = 1.0;
+          g(k) = 0.0;
+          held = true;
+        }
+      if (held) step = B.ldlt().solve(g);
+    }
+    return step;
+  };
   const auto evaluate = [&](const Model& mm, Mat& JtJ, Vec& Jtr) {
     JtJ.setZero();
     Jtr.setZero();
@@ -63,7 +94,7 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     Mat A = JtJ;
     A.diagonal() *= (1.0 + lambda);
     A.diagonal().array() += 1e-12;
-    const Vec step = A.ldlt().solve(-Jtr);
+    const Vec step = solve(m, A, Jtr);
     if (!step.allFinite() || step.norm() < 1e-9) break;  // nothing left to move (m, rad)
     Model trial = m;
     apply(trial, step);
@@ -80,7 +111,7 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
       // up to 1e5 points. Or when the step is below 1e-9 (m, rad).
       Mat G = JtJ;
       G.diagonal().array() += 1e-12;
-      const Vec next = G.ldlt().solve(-Jtr);
+      const Vec next = solve(m, G, Jtr);
       const bool converged = ss - ss2 < 1e-8 * ss || step.norm() < 1e-9 ||
                              (next.allFinite() && -next.dot(Jtr) < 1e-8 * ss2);
       ss = ss2;

@@ -434,7 +434,11 @@ void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const Radi
     out.status = Status::degenerate;
     return;
   }
-  ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ);
+  // As the cylinder's: a radius at a limit stays there while the step pushes it past.
+  const auto hold = [&limits](const Sphere& sp, int k, double s) {
+    return k == 3 && ((sp.radius >= limits.max && s > 0.0) || (sp.radius <= limits.min && s < 0.0));
+  };
+  ss = levenberg_marquardt<4>(out.model, out.inliers, f, apply, JtJ, hold);
   out.rms = std::sqrt(ss / double(out.inliers.size()));
   out.covariance = covariance_from<4>(JtJ, ss, out.inliers.size());
 }
@@ -498,6 +502,11 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     if (!fixed_axis) c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
     c.radius = std::clamp(c.radius + s(4), limits.min, limits.max);
   };
+  // A radius at a limit stays there while the step pushes it past: a flat patch of clutter takes
+  // the widest cylinder allowed, and its axis then settles in a few steps.
+  const auto hold = [&limits](const Cylinder& c, int k, double s) {
+    return k == 4 && ((c.radius >= limits.max && s > 0.0) || (c.radius <= limits.min && s < 0.0));
+  };
   Eigen::Matrix<double, 5, 5> JtJ;
   double ss = 0.0;
   // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and
@@ -508,7 +517,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
     const std::size_t before = out.inliers.size();
-    ss = levenberg_marquardt<5>(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset), f, apply, JtJ);
+    ss = levenberg_marquardt<5>(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset), f, apply, JtJ, hold);
     select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
@@ -519,7 +528,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   }
   // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
   // model, in the final axis's basis (the covariance's tilt rows).
-  ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ);
+  ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ, hold);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
   std::vector<double>& along = ws.along;

@@ -12,6 +12,8 @@
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/sim/shapes.hpp"
 
+#include "../../src/fit/levenberg_marquardt.hpp"  // the fits' LM, internal
+
 using namespace surfgrasp;
 
 namespace {
@@ -268,6 +270,49 @@ TEST_CASE("LM Jacobians agree with finite differences", "[fit]") {
       CHECK(Jc[a] == Approx(fd).margin(1e-6));
     }
   }
+}
+
+TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[fit]") {
+  // y = a + b x with b* = 2 unconstrained, b <= 1 enforced by the step (a clamp). The constrained
+  // optimum is b = 1, a = mean(y - x).
+  std::vector<Index> in;
+  std::vector<double> xs, ys;
+  sim::Rng rng(2);
+  for (Index i = 0; i < 200; ++i) {
+    in.push_back(i);
+    xs.push_back(rng.uniform(0.0, 1.0));
+    ys.push_back(0.5 + 2.0 * xs.back() + 0.01 * rng.gaussian());
+  }
+  double a_star = 0.0;
+  for (std::size_t i = 0; i < xs.size(); ++i) a_star += (ys[i] - xs[i]) / double(xs.size());
+  struct Line {
+    double a = 0.0, b = 0.0;
+  };
+  int evaluations = 0;
+  const auto f = [&](const Line& m, Index i, double* J) {
+    if (i == 0) ++evaluations;
+    const auto k = static_cast<std::size_t>(i);
+    J[0] = 1.0;
+    J[1] = xs[k];
+    return m.a + m.b * xs[k] - ys[k];
+  };
+  const auto apply = [](Line& m, const Eigen::Vector2d& s) {
+    m.a += s(0);
+    m.b = std::min(1.0, m.b + s(1));
+  };
+  const auto hold = [](const Line& m, int k, double s) { return k == 1 && m.b >= 1.0 && s > 0.0; };
+  Eigen::Matrix2d JtJ;
+  Line held;
+  fit_internal::levenberg_marquardt<2>(held, in, f, apply, JtJ, hold);
+  const int held_evaluations = evaluations;
+  CHECK(held.b == 1.0);
+  CHECK(std::abs(held.a - a_star) < 1e-6);
+  CHECK(held_evaluations <= 8);
+  // Without the hold, every step moves a as though b had gone on to 2: LM creeps along the bound.
+  evaluations = 0;
+  Line crept;
+  fit_internal::levenberg_marquardt<2>(crept, in, f, apply, JtJ);
+  CHECK(evaluations > 2 * held_evaluations);
 }
 
 TEMPLATE_TEST_CASE("radius limits hold through the refinement", "[fit]", SURFGRASP_SCALARS) {
