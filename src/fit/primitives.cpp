@@ -4,8 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 
 #include <Eigen/Dense>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
 
 #include "surfgrasp/fit/ransac.hpp"
 #include "levenberg_marquardt.hpp"
@@ -297,6 +304,68 @@ double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, con
   return ransac_residual_inline(c, p, n, cos_max);
 }
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SURFGRASP_MSAC_AVX 1
+// Points [0, n4) (n4 a multiple of 4), four at a time: each lane computes the scalar terms'
+// expressions with the same operations in the same order (Eigen's 3-vector dot products and
+// squared norms add left to right; AVX has no fused multiply-add to contract them into), and adds
+// its term to its own partial sum. Returns the points done: n4, or fewer once the partial sums'
+// total reached the bound.
+__attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, const double* x, std::size_t n,
+                                                          std::size_t n4, double cos_max, double t2, double hi2,
+                                                          double lo2, double bound, double* lanes, Index& in) {
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t M __attribute__((vector_size(32)));
+  // (No lambdas here: they would not inherit the AVX target, and pass the vectors another way.)
+#define SURFGRASP_ALL(v) V{(v), (v), (v), (v)}
+  const V cx = SURFGRASP_ALL(c.point.x()), cy = SURFGRASP_ALL(c.point.y()), cz = SURFGRASP_ALL(c.point.z());
+  const V ax = SURFGRASP_ALL(c.axis.x()), ay = SURFGRASP_ALL(c.axis.y()), az = SURFGRASP_ALL(c.axis.z());
+  const V radius = SURFGRASP_ALL(c.radius), t2v = SURFGRASP_ALL(t2), hi = SURFGRASP_ALL(hi2), lo = SURFGRASP_ALL(lo2),
+          cmax = SURFGRASP_ALL(cos_max);
+#undef SURFGRASP_ALL
+  const M sign = M{} + std::numeric_limits<std::int64_t>::min();
+  const bool normals = cos_max > -1.0;
+  V acc;
+  std::memcpy(&acc, lanes, sizeof acc);
+  M count = M{};
+  std::size_t k = 0;
+  while (k < n4) {
+    V col[6];  // this pack's x, y, z and normal x, y, z
+    for (int d = 0; d < (normals ? 6 : 3); ++d) std::memcpy(&col[d], x + std::size_t(d) * n + k, sizeof(V));
+    const V qx = col[0] - cx, qy = col[1] - cy, qz = col[2] - cz;
+    const V qd = qx * ax + qy * ay + qz * az;
+    const V wx = qx - qd * ax, wy = qy - qd * ay, wz = qz - qd * az;
+    const V s = wx * wx + wy * wy + wz * wz;
+    const M shell = (s <= hi) & (s >= lo);
+    V r2 = t2v;
+    if (_mm256_movemask_pd((__m256d)shell) != 0) {
+      const V rho = (V)_mm256_sqrt_pd((__m256d)s);
+      V r = rho - radius;
+      r = (V)((M)r & ~sign);  // |rho - radius|
+      M ok = shell;
+      if (normals) {
+        const V nd = col[3] * wx + col[4] * wy + col[5] * wz;
+        V a = nd / rho;
+        a = (V)((M)a & ~sign);
+        ok &= ~((rho > V{}) & (a < cmax));  // a normal off the radial direction: +inf, an outlier
+      }
+      const V rr = r * r;
+      const M inlier = ok & (rr < t2v);
+      r2 = (V)(((M)rr & inlier) | ((M)t2v & ~inlier));
+      count -= inlier;  // -1 per inlier lane
+    }
+    acc += r2;
+    k += 4;
+    if ((acc[0] + acc[1]) + (acc[2] + acc[3]) >= bound) break;
+  }
+  std::memcpy(lanes, &acc, sizeof acc);
+  in += static_cast<Index>(count[0] + count[1] + count[2] + count[3]);
+  return k;
+}
+#else
+#define SURFGRASP_MSAC_AVX 0
+#endif
+
 double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, double cos_max, double t2, double bound,
                            Index& inliers) {
   // A point whose squared distance from the axis is outside (radius -/+ t)^2 by 1e-9 of it (far
@@ -305,9 +374,8 @@ double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, do
   const double t = std::sqrt(t2);
   const double hi2 = (c.radius + t) * (c.radius + t) * (1.0 + 1e-9);
   const double lo2 = c.radius > t ? (c.radius - t) * (c.radius - t) * (1.0 - 1e-9) : -1.0;
-  double sum = 0.0;
   Index in = 0;
-  for (std::size_t k = 0; k < n; ++k) {
+  const auto term = [&](std::size_t k) {  // min(r^2, t2) of point k, counting the inliers
     const Eigen::Vector3d p(x[k], x[n + k], x[2 * n + k]);
     const double s = radial_offset(c, p).squaredNorm();
     double r2 = t2;
@@ -316,13 +384,28 @@ double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, do
       r2 = r * r;
     }
     if (r2 < t2) {
-      sum += r2;
       ++in;
-    } else {
-      sum += t2;
+      return r2;
     }
-    if (sum >= bound) break;
+    return t2;
+  };
+  // Four partial sums, point k's term into sum k % 4, over the whole packs of four; their total,
+  // then the last n % 4 points one by one.
+  const std::size_t n4 = n / 4 * 4;
+  double lanes[4] = {0.0, 0.0, 0.0, 0.0};
+  const auto total = [&lanes] { return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]); };
+  std::size_t k = 0;
+#if SURFGRASP_MSAC_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx && cylinder_msac_wide.load(std::memory_order_relaxed))
+    k = msac_score_avx(c, x, n, n4, cos_max, t2, hi2, lo2, bound, lanes, in);
+#endif
+  while (k < n4 && total() < bound) {
+    for (int j = 0; j < 4; ++j) lanes[j] += term(k + std::size_t(j));
+    k += 4;
   }
+  double sum = total();
+  for (k = n4; k < n && sum < bound; ++k) sum += term(k);
   inliers = in;
   return sum;
 }

@@ -176,7 +176,8 @@ TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit
 
 TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[fit][cylinder]") {
   // The scorer skips the exact residual for points clearly off the threshold's shell; it must
-  // give the sum of the plain loop exactly, points on the shell's edges included.
+  // give the sum of the plain terms exactly (in its documented grouping), points on the shell's
+  // edges included.
   sim::Rng rng(23);
   std::vector<double> cols;
   for (int trial = 0; trial < 300; ++trial) {
@@ -187,7 +188,7 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
     const double t = 0.006, t2 = t * t;
     const double cos_max = trial % 3 == 0 ? -1.0 : std::cos(0.5);
     const Eigen::Vector3d e1 = c.axis.unitOrthogonal(), e2 = c.axis.cross(e1);
-    const std::size_t n = 400;
+    const std::size_t n = 397 + static_cast<std::size_t>(trial % 4);  // a tail of 0-3 after the lanes
     cols.assign(6 * n, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
       const double phi = rng.uniform(0, 6.283);
@@ -203,26 +204,38 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
         cols[(3 + d) * n + k] = nr(d);
       }
     }
-    double ref = 0.0;
+    // The plain terms, in the documented grouping: four interleaved partial sums over the whole
+    // packs of four, then the tail.
+    double lane[4] = {0.0, 0.0, 0.0, 0.0}, ref = 0.0;
     Index ref_in = 0;
+    const std::size_t n4 = n / 4 * 4;
     for (std::size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d p(cols[k], cols[n + k], cols[2 * n + k]);
       const Eigen::Vector3d nr(cols[3 * n + k], cols[4 * n + k], cols[5 * n + k]);
       const double r = fit_detail::cylinder_ransac_residual(c, p, nr, cos_max);
-      if (r * r < t2) {
-        ref += r * r;
-        ++ref_in;
+      const double term = r * r < t2 ? r * r : t2;
+      ref_in += r * r < t2;
+      if (k < n4) {
+        lane[k % 4] += term;
       } else {
-        ref += t2;
+        if (k == n4) ref = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+        ref += term;
       }
     }
-    Index in = -1;
-    const double got = fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2,
-                                                       std::numeric_limits<double>::infinity(), in);
-    REQUIRE(got == ref);
-    REQUIRE(in == ref_in);
-    // With a bound under the sum, it stops at or above the bound.
-    CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
+    if (n4 == n) ref = (lane[0] + lane[1]) + (lane[2] + lane[3]);
+    // Both paths: four lanes at a time (where the CPU has AVX) and one point at a time.
+    for (const bool wide : {true, false}) {
+      fit_detail::cylinder_msac_wide = wide;
+      Index in = -1;
+      const double got = fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2,
+                                                         std::numeric_limits<double>::infinity(), in);
+      INFO("wide " << wide);
+      REQUIRE(got == ref);
+      REQUIRE(in == ref_in);
+      // With a bound under the sum, it stops at or above the bound.
+      CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
+    }
+    fit_detail::cylinder_msac_wide = true;
   }
 }
 

@@ -19,6 +19,7 @@
 /// Residuals are distances, not squared distances, so the fits have no bias towards small
 /// radii. Radius limits are enforced inside the refinement too (PCL's refinement ignores them).
 
+#include <atomic>
 #include <vector>
 
 #include <Eigen/Core>
@@ -193,12 +194,19 @@ double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eig
 /// further than acos(cos_max) from the radial direction.
 double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double cos_max);
 /// MSAC's score of a cylinder over n points stored as six contiguous columns of `cols` (x, y, z,
-/// then the normals' x, y, z): sum of min(r^2, t2) for r = cylinder_ransac_residual, in order,
-/// and the count of r^2 < t2; it stops once the sum reaches `bound` (the value returned is then
-/// at least `bound`, the count unspecified). Points far outside the threshold's shell skip the
-/// exact residual; the sum is the same bit for bit.
+/// then the normals' x, y, z): the sum of min(r^2, t2) for r = cylinder_ransac_residual, and the
+/// count of r^2 < t2. The sum is grouped so that four lanes can add it: point k's term goes to
+/// partial sum k % 4 over the first n - n % 4 points, in order; the total is (S0 + S1) + (S2 + S3),
+/// to which the last n % 4 terms are added in order. It stops once the sum reaches `bound` (the
+/// value returned is then at least `bound`, the count unspecified). Points far outside the
+/// threshold's shell skip the exact residual, with the same terms bit for bit. Where the CPU has
+/// AVX (x86-64), four points at a time, each lane with the scalar expressions' operations: the same
+/// bits on every path.
 double cylinder_msac_score(const Cylinder& c, const double* cols, std::size_t n, double cos_max, double t2,
                            double bound, Index& inliers);
+/// Whether cylinder_msac_score may take the four-lane path (where the CPU has AVX): a switch for
+/// the tests, which compare both paths.
+inline std::atomic<bool> cylinder_msac_wide{true};
 }  // namespace fit_detail
 
 }  // namespace surfgrasp

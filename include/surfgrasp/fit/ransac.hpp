@@ -19,9 +19,10 @@
 /// A plug-in may also provide, for speed, both of
 ///   void prepare(Span<const Index> scored) const;  // the candidates every hypothesis is scored on
 ///   double score(const Model& m, double t2, double bound, Index& inliers) const;
-/// score() returns exactly the sum the generic loop below forms over the prepared candidates (the
-/// same terms, in the same order) when that sum is under `bound`, with its inlier count; any value
-/// at or above `bound` otherwise (the hypothesis loses).
+/// score() returns the sum of the terms the generic loop below adds over the prepared candidates,
+/// with their inlier count, when that sum is under `bound` (in any fixed grouping of its own: the
+/// cylinder's adds four interleaved partial sums, so its total can differ from the generic loop's
+/// in the last bits); any value at or above `bound` otherwise (the hypothesis loses).
 ///
 /// With more candidates than RansacParams::score_subset, hypotheses are drawn from and scored on an
 /// evenly strided subset of that size (MsacOutcome::inliers then counts the subset's); the caller
