@@ -6,6 +6,7 @@
 #include <limits>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include <Eigen/Geometry>
 
@@ -40,49 +41,66 @@ struct HorizontalPlane {
 };
 
 // The least-squares sums of the points of `local` (relative to `shift`) within `threshold` of m.
-// Branch-free (the inliers are scattered through the subset) and in registers: a point is masked
-// to zeros, two lanes at a time (GCC/Clang vector extensions: SSE2, NEON), so that the eleven
-// sums fit the sixteen vector registers. The products are the scalar ones, lane for lane.
-fit_detail::PlaneSums subset_sums(const std::vector<Eigen::Vector3d>& local, const Eigen::Vector3d& shift,
+// `local` holds the points as three planes of n2 doubles (x, then y, then z; n2 even, padded with
+// NaN, which is never within the threshold). Two points at a time (GCC/Clang vector extensions:
+// SSE2, NEON), branch-free (the inliers are scattered through the subset): a point that is out is
+// masked to zeros. Point k's terms go to partial sums k % 2, added up as S0 + S1 at the end; the
+// ten sums and six constants fill the sixteen vector registers.
+fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n2, const Eigen::Vector3d& shift,
                                   const Plane& m, double threshold) {
-  typedef double v2 __attribute__((vector_size(16)));
-  typedef std::int64_t m2 __attribute__((vector_size(16)));
-  const double nx = m.normal.x(), ny = m.normal.y(), nz = m.normal.z();
-  const double d = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
-  const v2 t = {threshold, threshold};
-  v2 s_xy = {0.0, 0.0}, s_zn = {0.0, 0.0}, xx_xy = {0.0, 0.0}, xz_yz = {0.0, 0.0};
-  double yy = 0.0, zz = 0.0;
-  for (const Eigen::Vector3d& q : local) {
-    const double x = q.x(), y = q.y(), z = q.z();
-    const double r = std::abs(nx * x + ny * y + nz * z + d);
-    const v2 rr = {r, r}, xy = {x, y}, zn = {z, 1.0};
-    const m2 in = rr < t;  // all ones, or zeros
-    const v2 w_xy = (v2)((m2)xy & in), w_zn = (v2)((m2)zn & in);
-    const v2 wx = {w_xy[0], w_xy[0]}, zz2 = {z, z};
-    s_xy += w_xy;
-    s_zn += w_zn;
-    xx_xy += wx * xy;
-    xz_yz += w_xy * zz2;
-    yy += w_xy[1] * y;
-    zz += w_zn[0] * z;
+  typedef double V __attribute__((vector_size(16)));
+  typedef std::int64_t M __attribute__((vector_size(16)));
+  const double d0 = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
+  const V nx = {m.normal.x(), m.normal.x()}, ny = {m.normal.y(), m.normal.y()}, nz = {m.normal.z(), m.normal.z()};
+  const V d = {d0, d0}, t = {threshold, threshold}, one = {1.0, 1.0};
+  const M sign = {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min()};
+  V sx{}, sy{}, sz{}, sn{}, xx{}, xy{}, xz{}, yy{}, yz{}, zz{};
+  const double* xs = local.data();
+  const double* ys = xs + n2;
+  const double* zs = ys + n2;
+  for (std::size_t k = 0; k < n2; k += 2) {
+    V x, y, z;
+    std::memcpy(&x, xs + k, sizeof x);
+    std::memcpy(&y, ys + k, sizeof y);
+    std::memcpy(&z, zs + k, sizeof z);
+    const V r = (V)((M)(nx * x + ny * y + nz * z + d) & ~sign);  // |n.q + d|
+    const M in = r < t;
+    const V wx = (V)((M)x & in), wy = (V)((M)y & in), wz = (V)((M)z & in);
+    sx += wx, sy += wy, sz += wz, sn += (V)((M)one & in);
+    xx += wx * wx, xy += wx * wy, xz += wx * wz, yy += wy * wy, yz += wy * wz, zz += wz * wz;
   }
   fit_detail::PlaneSums out;
   out.shift = shift;
-  out.n = s_zn[1];
-  out.s[0] = s_xy[0], out.s[1] = s_xy[1], out.s[2] = s_zn[0];
-  out.ss[0] = xx_xy[0], out.ss[1] = xx_xy[1], out.ss[2] = xz_yz[0], out.ss[3] = yy, out.ss[4] = xz_yz[1], out.ss[5] = zz;
+  out.n = sn[0] + sn[1];
+  out.s[0] = sx[0] + sx[1], out.s[1] = sy[0] + sy[1], out.s[2] = sz[0] + sz[1];
+  out.ss[0] = xx[0] + xx[1], out.ss[1] = xy[0] + xy[1], out.ss[2] = xz[0] + xz[1], out.ss[3] = yy[0] + yy[1];
+  out.ss[4] = yz[0] + yz[1], out.ss[5] = zz[0] + zz[1];
   return out;
 }
 
-// A convex polygon (counter-clockwise) as its edges j -> i: the start (x, y) and the direction
-// (dx, dy) = hull[i] - hull[j], one array each, with the cross products of the edge-by-edge test.
-//
-// Most points tested lie well inside (the objects on a table): horizontal slabs of the polygon
-// accept them without the edges. For slab b, y in [y0, y1], let [l, r] be the x-range that the
-// polygon holds at both y0 - d and y1 + d (d = 1e-6 m): the polygon is convex, so it holds the
-// rectangle [l, r] x [y0 - d, y1 + d], and a point of [l + d, r - d] x [y0, y1] lies at least d
-// inside every edge: its exact cross products are at least d |edge|, a million times the
-// rounding of the computed ones, and the edge test says inside as well.
+// subset_sums over points[indices] (relative to `shift`), gathered into `buf` a slice at a time.
+template <class Scalar>
+fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index>& indices, const Eigen::Vector3d& shift,
+                               const Plane& m, double threshold, std::vector<double>& buf) {
+  constexpr std::size_t kSlice = 4096;  // points, even
+  fit_detail::PlaneSums out;
+  out.shift = shift;
+  for (std::size_t k0 = 0; k0 < indices.size(); k0 += kSlice) {
+    const std::size_t n = std::min(kSlice, indices.size() - k0), n2 = (n + 1) / 2 * 2;
+    buf.resize(3 * n2);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d q = points.col(indices[k0 + k]).template cast<double>() - shift;
+      buf[k] = q.x(), buf[n2 + k] = q.y(), buf[2 * n2 + k] = q.z();
+    }
+    if (n2 > n) buf[n] = buf[n2 + n] = buf[2 * n2 + n] = std::numeric_limits<double>::quiet_NaN();
+    const fit_detail::PlaneSums part = subset_sums(buf, n2, shift, m, threshold);
+    out.n += part.n;
+    for (int j = 0; j < 3; ++j) out.s[j] += part.s[j];
+    for (int j = 0; j < 6; ++j) out.ss[j] += part.ss[j];
+  }
+  return out;
+}
+
 struct ConvexEdges {
   std::vector<double>& x;
   std::vector<double>& y;
@@ -210,29 +228,26 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     // cut it: iterate until the inliers settle (at least refine_rounds, at most 4 times as many),
     // on the subset, gathered once into contiguous doubles about its first point; then once on
     // every point.
-    std::vector<Eigen::Vector3d>& local = ws.local;
+    std::vector<double>& local = ws.local;
     const Eigen::Vector3d shift = points.col(subset.front()).template cast<double>();
-    local.resize(subset.size());
-    for (std::size_t k = 0; k < subset.size(); ++k) local[k] = points.col(subset[k]).template cast<double>() - shift;
+    const std::size_t n2 = (subset.size() + 1) / 2 * 2;
+    local.assign(3 * n2, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0; k < subset.size(); ++k) {
+      const Eigen::Vector3d q = points.col(subset[k]).template cast<double>() - shift;
+      local[k] = q.x(), local[n2 + k] = q.y(), local[2 * n2 + k] = q.z();
+    }
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
     double before = 0.0;
     for (int round = 0; round < max_rounds; ++round) {
-      const fit_detail::PlaneSums sums = subset_sums(local, shift, m, rp.threshold);
+      const fit_detail::PlaneSums sums = subset_sums(local, n2, shift, m, rp.threshold);
       const bool settled = round >= rp.refine_rounds && sums.n == before;
       before = sums.n;
       if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;
     }
-    {  // once more on every remaining point
-      fit_detail::PlaneSums sums;
-      sums.shift = shift;
-      for (const Index i : remaining) {
-        const Eigen::Vector3d q = points.col(i).template cast<double>();
-        if (plugin.residual(m, i) < rp.threshold) sums.add(q);
-      }
-      (void)fit_detail::plane_from_sums(sums, m, centroid, basis);  // on failure, m stays
-    }
+    // Once more on every remaining point (in slices gathered as the subset was).
+    (void)fit_detail::plane_from_sums(all_sums(points, remaining, shift, m, rp.threshold, local), m, centroid, basis);
     // The plane's inliers, and the rest (in one pass: both lists stay sorted).
     if (ws.plane_inliers.size() == found) ws.plane_inliers.emplace_back();
     std::vector<Index>& inliers = ws.plane_inliers[found];

@@ -65,7 +65,7 @@ struct SupportPlaneWorkspace {
   std::vector<Eigen::Vector2d> flat, hull, uv;
   std::vector<double> edge_x, edge_y, edge_dx, edge_dy;  ///< the hull's edges, for the points above it
   std::vector<double> slab_lo, slab_hi;                  ///< the hull's slabs, for the same
-  std::vector<Eigen::Vector3d> local;  ///< the scoring subset, relative to its first point
+  std::vector<double> local;  ///< the scoring subset, relative to its first point: x, y, z planes
 };
 
 /// `out` as a default-constructed SupportPlane, keeping its lists' capacity.
