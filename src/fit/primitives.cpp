@@ -90,10 +90,9 @@ inline double ransac_residual_inline(const Cylinder& c, const Eigen::Vector3d& p
                                      double cos_max) {
   const Eigen::Vector3d w = radial_offset(c, p);
   const double rho = w.norm();
-  if (cos_max > -1.0 && rho > 0.0) {
-    const double a = std::abs(n.dot(w) / rho);
-    if (a < cos_max) return std::numeric_limits<double>::infinity();
-  }
+  // The normal off the radial direction w / rho by more than acos(cos_max): |n.w| / rho < cos_max,
+  // tested without the division.
+  if (cos_max > -1.0 && rho > 0.0 && std::abs(n.dot(w)) < cos_max * rho) return std::numeric_limits<double>::infinity();
   return std::abs(rho - c.radius);
 }
 
@@ -345,9 +344,8 @@ __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, con
       M ok = shell;
       if (normals) {
         const V nd = col[3] * wx + col[4] * wy + col[5] * wz;
-        V a = nd / rho;
-        a = (V)((M)a & ~sign);
-        ok &= ~((rho > V{}) & (a < cmax));  // a normal off the radial direction: +inf, an outlier
+        const V a = (V)((M)nd & ~sign);  // |n.w|
+        ok &= ~((rho > V{}) & (a < cmax * rho));  // a normal off the radial direction: +inf, an outlier
       }
       const V rr = r * r;
       const M inlier = ok & (rr < t2v);
