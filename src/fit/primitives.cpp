@@ -533,15 +533,24 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
 }
 
 namespace {
+// A free fit on a support (fit_cylinder_on_support): its normal and the standing tilt, and whether
+// the fit came out standing.
+struct Support {
+  Eigen::Vector3d up;
+  double max_tilt;
+  bool stands = false;
+};
+
 template <class Scalar>
 void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                        const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis,
-                       const Cylinder* start, FitWorkspace& ws, CylinderFit& out) {
+                       const Cylinder* start, Support* support, FitWorkspace& ws, CylinderFit& out) {
   reset(out);
   if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
       !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708) ||
       (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6)) ||
-      (start && !(fixed_axis && start->point.allFinite() && std::isfinite(start->radius)))) {
+      (start && !(fixed_axis && start->point.allFinite() && std::isfinite(start->radius))) ||
+      (support && !(support->up.allFinite() && std::abs(support->up.norm() - 1.0) < 1e-6 && support->max_tilt >= 0.0))) {
     out.status = Status::invalid_argument;
     return;
   }
@@ -607,6 +616,21 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     out.status = Status::degenerate;
     return;
   }
+  if (support && std::acos(std::min(1.0, std::abs(out.model.axis.dot(support->up)))) < support->max_tilt) {
+    // Standing: the standing fit starts from the line along the support's normal through the
+    // axis's point at the inliers' middle, and replaces this one (unpolished: it would be dropped).
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Index i : out.inliers) mean += points.col(i).template cast<double>();
+    mean /= double(out.inliers.size());
+    Cylinder from = out.model;
+    from.point += (mean - from.point).dot(from.axis) * from.axis;
+    const Eigen::Vector3d up = support->up;
+    fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &up, &from, nullptr, ws, out);
+    support->stands = out.status == Status::ok;
+    // It failed (too few inliers about that line): the free fit after all, whole.
+    if (!support->stands) fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
+    return;
+  }
   // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
   // model, in the final axis's basis (the covariance's tilt rows).
   ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ, hold);
@@ -647,7 +671,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
 template <class Scalar>
 void fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                   const RadiusLimits& limits, double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
 }
 
 template <class Scalar>
@@ -655,7 +679,7 @@ CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
                          const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
   return out;
 }
 
@@ -663,14 +687,23 @@ template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
                             FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, nullptr, ws, out);
 }
 
 template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const Cylinder& start, const RansacParams& params, const RadiusLimits& limits,
                             double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, &start, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, &start, nullptr, ws, out);
+}
+
+template <class Scalar>
+void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& up,
+                             double max_tilt, const RansacParams& params, const RadiusLimits& limits,
+                             double max_normal_angle, FitWorkspace& ws, CylinderFit& out, bool& stands) {
+  Support support{up, max_tilt};
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, &support, ws, out);
+  stands = support.stands;
 }
 
 template <class Scalar>
@@ -678,7 +711,7 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
                                    const RansacParams& params, const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, ws, out);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, nullptr, ws, out);
   return out;
 }
 
@@ -696,7 +729,10 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
                                           const RadiusLimits&, double, FitWorkspace&, CylinderFit&);          \
   template void fit_cylinder_with_axis<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, const Cylinder&,    \
                                           const RansacParams&, const RadiusLimits&, double, FitWorkspace&,    \
-                                          CylinderFit&);
+                                          CylinderFit&);                                                      \
+  template void fit_cylinder_on_support<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, double,             \
+                                           const RansacParams&, const RadiusLimits&, double, FitWorkspace&,   \
+                                           CylinderFit&, bool&);
 SURFGRASP_INSTANTIATE_FIT(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_FIT(double)

@@ -95,10 +95,16 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
     }
     case PrimitiveClass::cylinder: {
       const Eigen::Vector3d& n = sp.plane.normal;
+      // A cylinder stands on its flat end, so its axis is the table's normal; a free fit's few
+      // degrees off it come from a bottle's shoulder or a cup's taper (and on such a shape, from
+      // the last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64). A
+      // free fit whose rounds come out standing is straightened from there
+      // (fit_cylinder_on_support), without sampling anew.
       CylinderFit& f = ws.cylinder;
-      fit_cylinder(pts, normals, rp, prm.radius_limits, 0.5, ws.fit, f);
+      bool stands = false;
+      fit_cylinder_on_support(pts, normals, n, prm.upright_max_angle, rp, prm.radius_limits, 0.5, ws.fit, f, stands);
       double tilt = 0.0;
-      if (f.status == Status::ok) {
+      if (f.status == Status::ok && !stands) {
         if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
         tilt = std::acos(std::min(1.0, f.model.axis.dot(n)));
         // Standing, or lying with its axis one radius above the table (within 1 cm + 20 %).
@@ -108,22 +114,17 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
                                     0.01 + 0.2 * f.model.radius);
       }
       // A free fit that cannot rest on the table (a tapered cup's side looks like a tilted
-      // cylinder's), or one that stands: fit a standing one, its axis the table's normal. A
-      // cylinder stands on its flat end, so its axis is the normal; the free fit's few degrees
-      // off it come from a bottle's shoulder or a cup's taper (and on such a shape, from the
-      // last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64).
-      // A free fit that stands has found the object: the standing fit starts from it (its
-      // inliers about the line through its centre along the normal) instead of sampling anew.
-      if (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle) {
-        const bool stands = f.status == Status::ok && tilt < prm.upright_max_angle;
-        if (stands) fit_cylinder_with_axis(pts, normals, n, f.model, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
-        if (!stands || ws.standing.status != Status::ok)
-          fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
+      // cylinder's), or one that stands after its polish: fit a standing one, sampled.
+      if (!stands && (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle)) {
+        fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
         if (ws.standing.status == Status::ok) {
           f = ws.standing;  // f is ws.cylinder: a copy, each keeps its capacity
-          tilt = 0.0;
-          c.plausible = true;
+          stands = true;
         }
+      }
+      if (stands) {
+        tilt = 0.0;
+        c.plausible = true;
       }
       c.status = f.status;
       c.cylinder = f.model;

@@ -285,6 +285,51 @@ TEST_CASE("LM Jacobians agree with finite differences", "[fit]") {
   }
 }
 
+TEMPLATE_TEST_CASE("fit_cylinder_on_support: standing ones straightened, the others free", "[fit][cylinder]",
+                   SURFGRASP_SCALARS) {
+  sim::Rng rng(3);
+  for (int trial = 0; trial < 8; ++trial) {
+    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
+    const Eigen::Isometry3d pose = random_pose(rng);
+    const Eigen::Vector3d axis = pose.linear().col(2);
+    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const Matrix3X<TestType> pts = s.pts.cast<TestType>();
+    const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
+    RansacParams p;
+    p.threshold = 0.005;
+    p.seed = trial;
+    INFO("trial " << trial << " r " << r);
+    FitWorkspace ws;
+    CylinderFit f;
+    bool stands = true;
+    // The support's normal 0.1 rad off the axis: standing within 0.2 rad, straightened onto it.
+    const Eigen::Vector3d up = Eigen::AngleAxisd(0.1, axis.unitOrthogonal()) * axis;
+    fit_cylinder_on_support(make_point_span(pts), make_point_span(nrm), up, 0.2, p, RadiusLimits{}, 0.5, ws, f, stands);
+    REQUIRE(f.status == Status::ok);
+    CHECK(stands);
+    CHECK(f.model.axis == up);
+    CHECK(f.iterations == 0);  // the standing fit's: started, not sampled
+    // Tilted by 0.1 rad, the cylinder's radius seen along `up` is no longer r, but its axis still
+    // runs through the middle of the points.
+    const Eigen::Vector3d off = f.model.center - pose.translation();
+    CHECK((off - off.dot(up) * up).norm() < 0.01);
+    // Within 0.05 rad only: not standing, the free fit (polished), as fit_cylinder gives it.
+    fit_cylinder_on_support(make_point_span(pts), make_point_span(nrm), up, 0.05, p, RadiusLimits{}, 0.5, ws, f, stands);
+    REQUIRE(f.status == Status::ok);
+    CHECK_FALSE(stands);
+    const CylinderFit free = fit_cylinder(make_point_span(pts), make_point_span(nrm), p);
+    CHECK(f.model.axis == free.model.axis);
+    CHECK(f.model.radius == free.model.radius);
+    CHECK(f.inliers == free.inliers);
+    CHECK(angle_deg(f.model.axis, axis) < 1.5);
+    // A support normal that is not a unit vector.
+    fit_cylinder_on_support(make_point_span(pts), make_point_span(nrm), Eigen::Vector3d(0, 0, 2), 0.2, p, RadiusLimits{},
+                            0.5, ws, f, stands);
+    CHECK(f.status == Status::invalid_argument);
+    CHECK_FALSE(stands);
+  }
+}
+
 TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[fit]") {
   // y = a + b x with b* = 2 unconstrained, b <= 1 enforced by the step (a clamp). The constrained
   // optimum is b = 1, a = mean(y - x).

@@ -147,6 +147,16 @@ void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals,
                             const Cylinder& start, const RansacParams& params, const RadiusLimits& limits,
                             double max_normal_angle, FitWorkspace& ws, CylinderFit& out);
 
+/// A cylinder on a support whose unit normal is `up`: the free fit's sampling and rounds; when they
+/// leave its axis within `max_tilt` (rad) of `up`, a standing object, the fit_cylinder_with_axis
+/// along `up` started from there (the free fit is then not polished: it would be dropped), and
+/// `stands` is true; otherwise the free fit, polished, and `stands` is false (also when the
+/// standing fit failed: the free fit is then run again, whole). Status as fit_cylinder's.
+template <class Scalar>
+void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& up,
+                             double max_tilt, const RansacParams& params, const RadiusLimits& limits,
+                             double max_normal_angle, FitWorkspace& ws, CylinderFit& out, bool& stands);
+
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).
 namespace fit_detail {
