@@ -99,13 +99,18 @@ int main(int argc, char** argv) {
   tp.backend = sp.tree;
   ws.describer.set_tree_params(tp);
   std::vector<Descriptor> descriptors(ws.clusters.clusters.size());
-  // As the scene analysis does: the normals on the image grid when the frame is a pinhole grid.
+  // As the scene analysis does: the normals on the image grid when the frame is a pinhole grid,
+  // the fit carried from the frame before (measure() runs the stage twice, the second counted: a
+  // steady-state frame measures the carried fit's slack, one pass, and fits afresh only when it
+  // no longer holds).
+  GridProjection projection;
   measure("features", [&] {
-    GridProjection projection;
     bool on_grid = false;
     if (sp.grid_normals) {
-      projection = fit_grid_projection(pts, width, height);
-      on_grid = projection.status == Status::ok && projection.slack <= sp.grid_max_slack;
+      const auto holds = [&sp](const GridProjection& g) { return g.status == Status::ok && g.slack <= sp.grid_max_slack; };
+      if (projection.status == Status::ok) projection = measure_grid_projection(pts, width, height, projection);
+      if (!holds(projection)) projection = fit_grid_projection(pts, width, height);
+      on_grid = holds(projection);
     }
     for (std::size_t k = 0; k < ws.clusters.clusters.size(); ++k) {
       const std::vector<Index>& idx = ws.clusters.clusters[k].indices;
