@@ -81,18 +81,21 @@ struct SpherePlugin {
 };
 
 // --- cylinder ----------------------------------------------------------------------------------
-// p's offset from the axis, orthogonal to it.
+// p's offset from the axis, orthogonal to it. The dot products and squared norms of the RANSAC
+// residual are written out, added left to right, whatever Eigen's reductions do: the MSAC
+// scorer's AVX lanes (msac_score_avx) repeat these operations exactly.
+inline double dot3(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.x() * b.x() + a.y() * b.y() + a.z() * b.z(); }
 inline Eigen::Vector3d radial_offset(const Cylinder& c, const Eigen::Vector3d& p) {
   const Eigen::Vector3d q = p - c.point;
-  return q - q.dot(c.axis) * c.axis;
+  return q - dot3(q, c.axis) * c.axis;
 }
 inline double ransac_residual_inline(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
                                      double cos_max) {
   const Eigen::Vector3d w = radial_offset(c, p);
-  const double rho = w.norm();
+  const double rho = std::sqrt(dot3(w, w));
   // The normal off the radial direction w / rho by more than acos(cos_max): |n.w| / rho < cos_max,
-  // tested without the division.
-  if (cos_max > -1.0 && rho > 0.0 && std::abs(n.dot(w)) < cos_max * rho) return std::numeric_limits<double>::infinity();
+  // tested without the division (the same up to rounding).
+  if (cos_max > -1.0 && rho > 0.0 && std::abs(dot3(n, w)) < cos_max * rho) return std::numeric_limits<double>::infinity();
   return std::abs(rho - c.radius);
 }
 
@@ -310,6 +313,7 @@ double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, con
 // squared norms add left to right; AVX has no fused multiply-add to contract them into), and adds
 // its term to its own partial sum. Returns the points done: n4, or fewer once the partial sums'
 // total reached the bound.
+namespace {
 __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, const double* x, std::size_t n,
                                                           std::size_t n4, double cos_max, double t2, double hi2,
                                                           double lo2, double bound, double* lanes, Index& in) {
@@ -360,6 +364,7 @@ __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, con
   in += static_cast<Index>(count[0] + count[1] + count[2] + count[3]);
   return k;
 }
+}  // namespace
 #else
 #define SURFGRASP_MSAC_AVX 0
 #endif
@@ -375,7 +380,8 @@ double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, do
   Index in = 0;
   const auto term = [&](std::size_t k) {  // min(r^2, t2) of point k, counting the inliers
     const Eigen::Vector3d p(x[k], x[n + k], x[2 * n + k]);
-    const double s = radial_offset(c, p).squaredNorm();
+    const Eigen::Vector3d w = radial_offset(c, p);
+    const double s = dot3(w, w);
     double r2 = t2;
     if (s <= hi2 && s >= lo2) {
       const double r = ransac_residual_inline(c, p, Eigen::Vector3d(x[3 * n + k], x[4 * n + k], x[5 * n + k]), cos_max);
@@ -625,8 +631,10 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     Cylinder from = out.model;
     from.point += (mean - from.point).dot(from.axis) * from.axis;
     const Eigen::Vector3d up = support->up;
+    const int drawn = out.iterations;  // the free fit's hypotheses: the standing fit draws none
     fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &up, &from, nullptr, ws, out);
     support->stands = out.status == Status::ok;
+    if (support->stands) out.iterations = drawn;
     // It failed (too few inliers about that line): the free fit after all, whole.
     if (!support->stands) fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
     return;

@@ -45,7 +45,7 @@ struct HorizontalPlane {
 // NaN, which is never within the threshold). Two points at a time (GCC/Clang vector extensions:
 // SSE2, NEON), branch-free (the inliers are scattered through the subset): a point that is out is
 // masked to zeros. Point k's terms go to partial sums k % 2, added up as S0 + S1 at the end; the
-// ten sums and six constants fill the sixteen vector registers.
+// ten sums and seven constants about fill the sixteen vector registers.
 fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n2, const Eigen::Vector3d& shift,
                                   const Plane& m, double threshold) {
   typedef double V __attribute__((vector_size(16)));
@@ -79,6 +79,8 @@ fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t 
 }
 
 // subset_sums over points[indices] (relative to `shift`), gathered into `buf` a slice at a time.
+// (Its residuals are taken relative to `shift`, the inlier split's after it absolutely: a point
+// within rounding of the threshold can count in one and not the other.)
 template <class Scalar>
 fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index>& indices, const Eigen::Vector3d& shift,
                                const Plane& m, double threshold, std::vector<double>& buf) {
@@ -101,6 +103,15 @@ fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index
   return out;
 }
 
+// A convex polygon (counter-clockwise) as its edges j -> i: the start (x, y) and the direction
+// (dx, dy) = hull[i] - hull[j], one array each, with the cross products of the edge-by-edge test.
+//
+// Most points tested lie well inside (the objects on a table): horizontal slabs of the polygon
+// accept them without the edges. For slab b, y in [y0, y1], let [l, r] be the x-range that the
+// polygon holds at both y0 - d and y1 + d (d = 1e-6 m): the polygon is convex, so it holds the
+// rectangle [l, r] x [y0 - d, y1 + d], and a point of [l + d, r - d] x [y0, y1] lies at least d
+// inside every edge: its exact cross products are at least d |edge|, a million times the
+// rounding of the computed ones, and the edge test says inside as well.
 struct ConvexEdges {
   std::vector<double>& x;
   std::vector<double>& y;

@@ -148,11 +148,12 @@ TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit
     const Eigen::Vector3d off = sampled.model.center - pose.translation();
     CHECK((off - off.dot(axis) * axis).norm() < 0.003);
     CHECK(std::abs(sampled.model.radius - r) < 0.002);
-    // A free fit, its axis a few degrees off (a bottle's shoulder, say), then straightened.
+    // A start off the axis by 3 mm (only its point and radius count: the axis is the given one).
     fit_cylinder(make_point_span(pts), make_point_span(nrm), p, RadiusLimits{}, 0.5, ws, free);
     REQUIRE(free.status == Status::ok);
     Cylinder start = free.model;
-    start.axis = (axis + 0.05 * axis.unitOrthogonal()).normalized();
+    start.point += 0.003 * axis.unitOrthogonal();
+    start.radius += 0.002;
     fit_cylinder_with_axis(make_point_span(pts), make_point_span(nrm), axis, start, p, RadiusLimits{}, 0.5, ws, started);
     REQUIRE(started.status == Status::ok);
     CHECK(started.iterations == 0);
@@ -175,6 +176,11 @@ TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit
 }
 
 TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[fit][cylinder]") {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the MSAC score is tested");
+#else
+  WARN("not x86-64: only the scalar path of the MSAC score is tested");
+#endif
   // The scorer skips the exact residual for points clearly off the threshold's shell; it must
   // give the sum of the plain terms exactly (in its documented grouping), points on the shell's
   // edges included.
@@ -223,7 +229,11 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
       }
     }
     if (n4 == n) ref = (lane[0] + lane[1]) + (lane[2] + lane[3]);
-    // Both paths: four lanes at a time (where the CPU has AVX) and one point at a time.
+    // Both paths: four lanes at a time (where the CPU has AVX) and one point at a time; the
+    // switch is back on however the loop ends.
+    struct Restore {
+      ~Restore() { fit_detail::cylinder_msac_wide = true; }
+    } restore;
     for (const bool wide : {true, false}) {
       fit_detail::cylinder_msac_wide = wide;
       Index in = -1;
@@ -235,7 +245,7 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
       // With a bound under the sum, it stops at or above the bound.
       CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
     }
-    fit_detail::cylinder_msac_wide = true;
+
   }
 }
 
@@ -308,7 +318,7 @@ TEMPLATE_TEST_CASE("fit_cylinder_on_support: standing ones straightened, the oth
     REQUIRE(f.status == Status::ok);
     CHECK(stands);
     CHECK(f.model.axis == up);
-    CHECK(f.iterations == 0);  // the standing fit's: started, not sampled
+    CHECK(f.iterations > 0);  // the free fit's hypotheses (the standing fit draws none)
     // Tilted by 0.1 rad, the cylinder's radius seen along `up` is no longer r, but its axis still
     // runs through the middle of the points.
     const Eigen::Vector3d off = f.model.center - pose.translation();
@@ -323,6 +333,7 @@ TEMPLATE_TEST_CASE("fit_cylinder_on_support: standing ones straightened, the oth
     CHECK(f.inliers == free.inliers);
     CHECK(angle_deg(f.model.axis, axis) < 1.5);
     // A support normal that is not a unit vector.
+    stands = true;
     fit_cylinder_on_support(make_point_span(pts), make_point_span(nrm), Eigen::Vector3d(0, 0, 2), 0.2, p, RadiusLimits{},
                             0.5, ws, f, stands);
     CHECK(f.status == Status::invalid_argument);

@@ -151,7 +151,8 @@ void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals,
 /// leave its axis within `max_tilt` (rad) of `up`, a standing object, the fit_cylinder_with_axis
 /// along `up` started from there (the free fit is then not polished: it would be dropped), and
 /// `stands` is true; otherwise the free fit, polished, and `stands` is false (also when the
-/// standing fit failed: the free fit is then run again, whole). Status as fit_cylinder's.
+/// standing fit failed: the free fit is then run again, whole). Status as fit_cylinder's;
+/// `iterations` counts the free fit's hypotheses either way.
 template <class Scalar>
 void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& up,
                              double max_tilt, const RansacParams& params, const RadiusLimits& limits,
