@@ -57,6 +57,22 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
 }
 
+// One of the cylinder tests' planted cylinders: r 2.5-8 cm, h 10-25 cm, a random pose, seen from
+// one side with 1 mm noise and 30 % outliers (drawn in this order: one seed, the same cylinders).
+struct PlantedCylinder {
+  double r = 0.0, h = 0.0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Sample s;
+};
+PlantedCylinder planted_cylinder(sim::Rng& rng) {
+  PlantedCylinder c;
+  c.r = rng.uniform(0.025, 0.08);
+  c.h = rng.uniform(0.1, 0.25);
+  c.pose = random_pose(rng);
+  c.s = partial(sim::Shape::cylinder(c.r, c.h, false, c.pose), 2500, 0.001, 0.3, rng);
+  return c;
+}
+
 }  // namespace
 
 TEMPLATE_TEST_CASE("fit_plane recovers planted planes", "[fit][plane]", SURFGRASP_SCALARS) {
@@ -103,9 +119,10 @@ TEMPLATE_TEST_CASE("fit_sphere recovers planted spheres from one view", "[fit][s
 TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fit][cylinder]", SURFGRASP_SCALARS) {
   sim::Rng rng(3);
   for (int trial = 0; trial < 10; ++trial) {
-    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
-    const Eigen::Isometry3d pose = random_pose(rng);
-    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const PlantedCylinder c = planted_cylinder(rng);
+    const double r = c.r, h = c.h;
+    const Eigen::Isometry3d& pose = c.pose;
+    const Sample& s = c.s;
     const Matrix3X<TestType> pts = s.pts.cast<TestType>();
     const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
     RansacParams p;
@@ -129,10 +146,11 @@ TEMPLATE_TEST_CASE("fit_cylinder recovers planted cylinders from one view", "[fi
 TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit", "[fit][cylinder]", SURFGRASP_SCALARS) {
   sim::Rng rng(3);  // the planted cylinders of the test above
   for (int trial = 0; trial < 8; ++trial) {
-    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
-    const Eigen::Isometry3d pose = random_pose(rng);
-    const Eigen::Vector3d axis = pose.linear().col(2);
-    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const PlantedCylinder c = planted_cylinder(rng);
+    const double r = c.r;
+    const Eigen::Vector3d axis = c.pose.linear().col(2);
+    const Eigen::Isometry3d& pose = c.pose;
+    const Sample& s = c.s;
     const Matrix3X<TestType> pts = s.pts.cast<TestType>();
     const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
     RansacParams p;
@@ -299,10 +317,11 @@ TEMPLATE_TEST_CASE("fit_cylinder_on_support: standing ones straightened, the oth
                    SURFGRASP_SCALARS) {
   sim::Rng rng(3);
   for (int trial = 0; trial < 8; ++trial) {
-    const double r = rng.uniform(0.025, 0.08), h = rng.uniform(0.1, 0.25);
-    const Eigen::Isometry3d pose = random_pose(rng);
-    const Eigen::Vector3d axis = pose.linear().col(2);
-    const Sample s = partial(sim::Shape::cylinder(r, h, false, pose), 2500, 0.001, 0.3, rng);
+    const PlantedCylinder c = planted_cylinder(rng);
+    const double r = c.r;
+    const Eigen::Vector3d axis = c.pose.linear().col(2);
+    const Eigen::Isometry3d& pose = c.pose;
+    const Sample& s = c.s;
     const Matrix3X<TestType> pts = s.pts.cast<TestType>();
     const Matrix3X<TestType> nrm = s.nrm.cast<TestType>();
     RansacParams p;
