@@ -45,9 +45,20 @@ struct HoldNothing {
   bool operator()(const Model&, int, double) const { return false; }
 };
 
-template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing>
+// Which columns of the Jacobian can be nonzero (bit k: column k): a residual whose columns are
+// zeros by construction (a cylinder along a given axis has no tilt) leaves them out of the normal
+// equations. The terms skipped are exact zeros, so the sums are the dense ones bit for bit.
+template <unsigned kMask>
+struct Columns {
+  static constexpr unsigned mask = kMask;
+};
+struct AllColumns {
+  static constexpr unsigned mask = ~0u;
+};
+
+template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing, class Cols = AllColumns>
 double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
-                           Eigen::Matrix<double, N, N>& JtJ_out, Hold hold = {}) {
+                           Eigen::Matrix<double, N, N>& JtJ_out, Hold hold = {}, Cols = {}) {
   using Mat = Eigen::Matrix<double, N, N>;
   using Vec = Eigen::Matrix<double, N, 1>;
   // The step from `at` for the damped normal matrix A and gradient Jtr, its held parameters out.
@@ -78,7 +89,9 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     for (const Index i : in) {
       const double r = f(mm, i, J);
       for (int b = 0; b < N; ++b) {
-        for (int a = 0; a <= b; ++a) JtJ(a, b) += J[a] * J[b];
+        if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
+        for (int a = 0; a <= b; ++a)
+          if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
         Jtr(b) += J[b] * r;
       }
       ss += r * r;

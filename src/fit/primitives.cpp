@@ -21,6 +21,7 @@ namespace surfgrasp {
 namespace {
 using fit_internal::covariance_from;
 using fit_internal::levenberg_marquardt;
+using fit_internal::Columns;
 
 template <class Scalar>
 const std::vector<Index>& finite_indices(PointSpan<Scalar> points, std::vector<Index>& idx,
@@ -604,6 +605,12 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     return k == 4 && ((c.radius >= limits.max && s > 0.0) || (c.radius <= limits.min && s < 0.0));
   };
   Eigen::Matrix<double, 5, 5> JtJ;
+  // Along a given axis the tilt columns (2, 3) are zeros: the normal equations leave them out
+  // (the same sums).
+  const auto fit_lm = [&](const std::vector<Index>& on) {
+    return fixed_axis ? levenberg_marquardt<5>(out.model, on, f, apply, JtJ, hold, Columns<0b10011>{})
+                      : levenberg_marquardt<5>(out.model, on, f, apply, JtJ, hold);
+  };
   double ss = 0.0;
   // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and
   // refit on at most kRoundPoints of those inliers; then come the inliers among all candidates, and
@@ -613,7 +620,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   for (int round = 0; round <= params.refine_rounds; ++round) {
     if (out.inliers.size() < 5) break;
     const std::size_t before = out.inliers.size();
-    ss = levenberg_marquardt<5>(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset), f, apply, JtJ, hold);
+    ss = fit_lm(strided_subset(out.inliers, kRoundPoints, ws.subset));
     select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
     if (out.inliers.size() == before) break;  // settled
   }
@@ -641,7 +648,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   }
   // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
   // model, in the final axis's basis (the covariance's tilt rows).
-  ss = levenberg_marquardt<5>(out.model, out.inliers, f, apply, JtJ, hold);
+  ss = fit_lm(out.inliers);
   // Report the middle and the length of the inliers' longest gap-free run along the axis (a
   // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
   std::vector<double>& along = ws.along;

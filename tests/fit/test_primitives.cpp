@@ -403,6 +403,43 @@ TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[f
   CHECK(evaluations > 2 * held_evaluations);
 }
 
+TEST_CASE("levenberg_marquardt: columns known to be zero left out, the same fit bit for bit", "[fit]") {
+  // y = a + c exp(x) with a parameter b the residual never moves (its column is zeros): leaving
+  // that column out of the normal equations skips only exact zeros.
+  sim::Rng rng(11);
+  std::vector<Index> in;
+  std::vector<double> xs, ys;
+  for (Index i = 0; i < 500; ++i) {
+    in.push_back(i);
+    xs.push_back(rng.uniform(-1.0, 1.0));
+    ys.push_back(0.3 + 1.7 * std::exp(xs.back()) + 0.02 * rng.gaussian());
+  }
+  struct Model {
+    Eigen::Vector3d p = Eigen::Vector3d(0.0, 5.0, 0.5);  // a, b, c
+  };
+  const auto f = [&](const Model& m, Index i, double* J) {
+    const auto k = static_cast<std::size_t>(i);
+    J[0] = 1.0;
+    J[1] = 0.0;
+    J[2] = std::exp(xs[k]);
+    return m.p(0) + m.p(2) * J[2] - ys[k];
+  };
+  const auto apply = [](Model& m, const Eigen::Vector3d& s) { m.p += s; };
+  Model dense, masked;
+  Eigen::Matrix3d JtJ_dense, JtJ_masked;
+  const double ss_dense = fit_internal::levenberg_marquardt<3>(dense, in, f, apply, JtJ_dense);
+  const double ss_masked = fit_internal::levenberg_marquardt<3>(masked, in, f, apply, JtJ_masked,
+                                                                fit_internal::HoldNothing{}, fit_internal::Columns<0b101>{});
+  CHECK(std::abs(dense.p(0) - 0.3) < 0.02);  // the fit itself is right
+  CHECK(std::abs(dense.p(2) - 1.7) < 0.02);
+  CHECK(dense.p(1) == 5.0);
+  CHECK(ss_masked == ss_dense);
+  for (int j = 0; j < 3; ++j) CHECK(masked.p(j) == dense.p(j));
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) CHECK(JtJ_masked(a, b) == JtJ_dense(a, b));
+  CHECK(JtJ_dense(1, 1) == 0.0);
+}
+
 TEMPLATE_TEST_CASE("radius limits hold through the refinement", "[fit]", SURFGRASP_SCALARS) {
   using S = TestType;
   sim::Rng rng(5);
