@@ -15,9 +15,21 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Eigen::Isometry3d dh_transform(const DhJoint& j, double q) {
+// The twists' cosines and sines, once per chain walk or per IK solve rather than per joint
+// transform (the same values: std::cos and std::sin of the same twist).
+struct Twists {
+  std::array<double, kMaxJoints> ca{}, sa{};
+  explicit Twists(const SerialChain& c) {
+    for (int i = 0; i < c.dof && i < kMaxJoints; ++i) {
+      ca[static_cast<std::size_t>(i)] = std::cos(c.joints[static_cast<std::size_t>(i)].alpha);
+      sa[static_cast<std::size_t>(i)] = std::sin(c.joints[static_cast<std::size_t>(i)].alpha);
+    }
+  }
+};
+
+Eigen::Isometry3d dh_transform(const DhJoint& j, double q, double ca, double sa) {
   const double th = j.sign * q + j.offset;
-  const double ct = std::cos(th), st = std::sin(th), ca = std::cos(j.alpha), sa = std::sin(j.alpha);
+  const double ct = std::cos(th), st = std::sin(th);
   Eigen::Matrix4d A;
   A << ct, -st * ca, st * sa, j.a * ct,  //
       st, ct * ca, -ct * sa, j.a * st,   //
@@ -51,7 +63,7 @@ double halton(int index, int base) {
 
 // The tool pose and the geometric Jacobian (rows: the tool point's velocity, then the angular
 // velocity, both in the base's parent frame) from one pass along the chain.
-Eigen::Isometry3d pose_and_jacobian(const SerialChain& chain, const JointVector& q, ArmJacobian& J) {
+Eigen::Isometry3d pose_and_jacobian(const SerialChain& chain, const Twists& tw, const JointVector& q, ArmJacobian& J) {
   const int n = std::min<int>(chain.dof, static_cast<int>(q.size()));
   J.resize(6, n);
   std::array<Eigen::Vector3d, kMaxJoints> z, o;
@@ -59,7 +71,8 @@ Eigen::Isometry3d pose_and_jacobian(const SerialChain& chain, const JointVector&
   for (int i = 0; i < n; ++i) {
     z[static_cast<std::size_t>(i)] = T.linear().col(2);  // joint i turns about the previous frame's z
     o[static_cast<std::size_t>(i)] = T.translation();
-    T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i));
+    T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i), tw.ca[static_cast<std::size_t>(i)],
+                         tw.sa[static_cast<std::size_t>(i)]);
   }
   T = T * chain.tool;
   const Eigen::Vector3d p = T.translation();
@@ -140,7 +153,11 @@ bool arm_by_name(const char* name, SerialChain& out) {
 Eigen::Isometry3d forward_kinematics(const SerialChain& chain, const JointVector& q) {
   Eigen::Isometry3d T = chain.base;
   const int n = std::min<int>(chain.dof, static_cast<int>(q.size()));
-  for (int i = 0; i < n; ++i) T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i));
+  const Twists tw(chain);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    T = T * dh_transform(chain.joints[k], q(i), tw.ca[k], tw.sa[k]);
+  }
   return T * chain.tool;
 }
 
@@ -148,8 +165,10 @@ void link_points(const SerialChain& chain, const JointVector& q, Eigen::Vector3d
   const int n = std::min<int>(chain.dof, static_cast<int>(q.size()));
   Eigen::Isometry3d T = chain.base;
   out[0] = T.translation();
+  const Twists tw(chain);
   for (int i = 0; i < n; ++i) {
-    T = T * dh_transform(chain.joints[static_cast<std::size_t>(i)], q(i));
+    const auto k = static_cast<std::size_t>(i);
+    T = T * dh_transform(chain.joints[k], q(i), tw.ca[k], tw.sa[k]);
     out[i + 1] = T.translation();
   }
   out[n + 1] = (T * chain.tool).translation();
@@ -157,7 +176,7 @@ void link_points(const SerialChain& chain, const JointVector& q, Eigen::Vector3d
 
 ArmJacobian geometric_jacobian(const SerialChain& chain, const JointVector& q) {
   ArmJacobian J;
-  pose_and_jacobian(chain, q, J);
+  pose_and_jacobian(chain, Twists(chain), q, J);
   return J;
 }
 
@@ -199,8 +218,9 @@ IkResult inverse_kinematics(const SerialChain& chain, const Eigen::Isometry3d& t
   double best_error = std::numeric_limits<double>::infinity();
   int best_at = 0;
   ArmJacobian J;
+  const Twists tw(chain);
   for (int it = 0; it < prm.max_iterations; ++it) {
-    const Eigen::Isometry3d T = pose_and_jacobian(chain, q, J);
+    const Eigen::Isometry3d T = pose_and_jacobian(chain, tw, q, J);
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = target.translation() - T.translation();
     e.tail<3>() = rotation_error(T.linear(), target.linear());

@@ -57,10 +57,12 @@ void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const Seria
   KdTree<Scalar>& tree = ws.tree;
   if (above.cols() > 0) {
     // Built for a few hundred box queries, not millions of point queries: big leaves, no
-    // Morton reordering (a quicker build; the searches hardly slower).
+    // Morton reordering, 3 cm cells (not the per-point searches' 8 mm or so: the queries' spheres
+    // are several centimetres across, and fewer rows build quicker; any edge, the same answers).
     KdTreeParams tp;
     tp.leaf_size = 64;
     tp.spatial_order = false;
+    tp.cell_size = 0.03;
     tp.backend = prm.tree;
     const Status ts = tree.build(above, tp);
     if (ts != Status::ok) {  // never rank without the collision test
