@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -11,10 +13,10 @@
 
 namespace surfgrasp::geometry_internal {
 
-// Andrew's monotone chain. Returns the hull counter-clockwise without repeating the first vertex;
-// collinear points are dropped. Fewer than 3 input points come back sorted, unchanged otherwise.
-// The hull of p (sorted in place) into h, counter-clockwise; h's capacity is kept between calls.
-inline void convex_hull(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::Vector2d>& h) {
+// Andrew's monotone chain over all of p (sorted in place): the hull counter-clockwise into h,
+// without repeating the first vertex; collinear points are dropped. Fewer than 3 points come back
+// sorted. h's capacity is kept between calls.
+inline void monotone_chain(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::Vector2d>& h) {
   std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
@@ -36,6 +38,55 @@ inline void convex_hull(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::Vect
     h[k++] = p[i - 1];
   }
   h.resize(k - 1);
+}
+
+// The same hull, faster on many points: first the points well inside the octagon of the extreme
+// points along x, y, x + y and x - y are dropped (Akl and Toussaint's heuristic). The octagon's
+// corners are points of p, so it lies inside the hull, and a point inside it by a margin far above
+// the rounding of its cross products (1e-9 of the squared extent) is no hull vertex and takes no
+// part in the chain's tests between hull vertices: the hull is the one of every point. p loses
+// those points and is sorted in place.
+inline void convex_hull(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::Vector2d>& h) {
+  if (p.size() >= 64) {
+    // The extreme points, counter-clockwise: along -y, x - y, x, x + y, y, y - x, -x, -x - y.
+    std::array<Eigen::Vector2d, 8> c;
+    c.fill(p.front());
+    const auto key = [](const Eigen::Vector2d& q, int k) {
+      switch (k) {
+        case 0: return -q.y();
+        case 1: return q.x() - q.y();
+        case 2: return q.x();
+        case 3: return q.x() + q.y();
+        case 4: return q.y();
+        case 5: return q.y() - q.x();
+        case 6: return -q.x();
+        default: return -q.x() - q.y();
+      }
+    };
+    for (const Eigen::Vector2d& q : p)
+      for (int k = 0; k < 8; ++k)
+        if (key(q, k) > key(c[static_cast<std::size_t>(k)], k)) c[static_cast<std::size_t>(k)] = q;
+    const double extent = std::max(c[2].x() - c[6].x(), c[4].y() - c[0].y());
+    const double margin = 1e-9 * extent * extent;
+    // The octagon's edges (a repeated corner makes none) as start and direction.
+    std::array<Eigen::Vector2d, 8> from, dir;
+    std::size_t edges = 0;
+    for (std::size_t k = 0; k < 8; ++k) {
+      const Eigen::Vector2d d = c[(k + 1) % 8] - c[k];
+      if (d.x() == 0.0 && d.y() == 0.0) continue;
+      from[edges] = c[k];
+      dir[edges++] = d;
+    }
+    if (edges >= 3 && std::isfinite(margin) && margin > 0.0) {
+      const auto well_inside = [&](const Eigen::Vector2d& q) {
+        for (std::size_t e = 0; e < edges; ++e)
+          if (!(dir[e].x() * (q.y() - from[e].y()) - dir[e].y() * (q.x() - from[e].x()) > margin)) return false;
+        return true;
+      };
+      p.erase(std::remove_if(p.begin(), p.end(), well_inside), p.end());
+    }
+  }
+  monotone_chain(p, h);
 }
 
 }  // namespace surfgrasp::geometry_internal

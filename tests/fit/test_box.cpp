@@ -12,6 +12,9 @@
 #include "support/catch.hpp"
 #include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/sim/shapes.hpp"
+#include "surfgrasp/sim/random.hpp"
+
+#include "../../src/geometry/convex_hull.hpp"
 
 using namespace surfgrasp;
 
@@ -286,4 +289,40 @@ TEMPLATE_TEST_CASE("fit_box rejects bad input with a status", "[fit][box]", SURF
   Matrix3X<S> line(3, 50);
   for (Index i = 0; i < 50; ++i) line.col(i) = Vector3<S>(S(0.1), S(0.2), S(0.002) * S(i));
   CHECK(fit_box(make_point_span(line), make_point_span(none), table).status == Status::degenerate);
+}
+
+TEST_CASE("convex hull: the octagon's interior dropped first, the same hull vertex for vertex", "[fit][box]") {
+  sim::Rng rng(21);
+  // A filled disc, a filled rectangle, a thin sliver, points on an integer grid (collinear runs and
+  // exact duplicates), a ring (every point near the hull) and a footprint at 1 m from the origin.
+  for (int shape = 0; shape < 6; ++shape)
+    for (const std::size_t n : {std::size_t(64), std::size_t(500), std::size_t(5000)}) {
+      std::vector<Eigen::Vector2d> p;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = rng.uniform(0.0, 6.283185307179586), r = std::sqrt(rng.uniform(0.0, 1.0));
+        switch (shape) {
+          case 0: p.emplace_back(0.1 * r * std::cos(a), 0.1 * r * std::sin(a)); break;
+          case 1: p.emplace_back(rng.uniform(-0.2, 0.2), rng.uniform(-0.05, 0.05)); break;
+          case 2: p.emplace_back(rng.uniform(0.0, 1.0), 1e-3 * rng.uniform(-1.0, 1.0)); break;
+          case 3: p.emplace_back(std::floor(rng.uniform(0.0, 12.0)), std::floor(rng.uniform(0.0, 7.0))); break;
+          case 4: p.emplace_back(std::cos(a) * (1.0 - 1e-4 * r), std::sin(a) * (1.0 - 1e-4 * r)); break;
+          default: p.emplace_back(1.0 + rng.uniform(-0.06, 0.06), -0.7 + rng.uniform(-0.04, 0.04)); break;
+        }
+      }
+      std::vector<Eigen::Vector2d> all = p, fast = p, h_all, h_fast;
+      geometry_internal::monotone_chain(all, h_all);
+      geometry_internal::convex_hull(fast, h_fast);
+      INFO("shape " << shape << ", " << n << " points: " << fast.size() << " left after the octagon");
+      REQUIRE(h_fast.size() == h_all.size());
+      for (std::size_t k = 0; k < h_all.size(); ++k) CHECK((h_fast[k] - h_all[k]).norm() == 0.0);
+      if (shape == 0 && n == 5000) CHECK(fast.size() < n / 4);  // the filter does drop most of a disc
+      // Every point on or inside the hull.
+      double worst = 0.0;
+      for (const Eigen::Vector2d& q : p)
+        for (std::size_t k = 0; k < h_all.size(); ++k) {
+          const Eigen::Vector2d a = h_all[k], b = h_all[(k + 1) % h_all.size()];
+          worst = std::min(worst, (b.x() - a.x()) * (q.y() - a.y()) - (b.y() - a.y()) * (q.x() - a.x()));
+        }
+      CHECK(worst > -1e-12);
+    }
 }
