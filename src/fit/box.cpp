@@ -428,9 +428,12 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     }
     int face = 0;
     const double r = fit_detail::box_residual_cs(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J, &face);
+    // A frozen face keeps its offset, not its direction: the yaw turns it with the others, so
+    // its points' residuals keep their yaw derivative. (Set to 0, the normal equations' gradient
+    // was not the cost's: every step that turned the yaw raised the cost, and the fit stopped at
+    // its first round's yaw.)
     for (int j = 0; j < 5; ++j)
       if (frozen[static_cast<std::size_t>(j)]) J[j + 1] = 0.0;
-    if (frozen[static_cast<std::size_t>(face)]) J[0] = 0.0;
     return r;
   };
   const auto apply = [](BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; };
