@@ -392,7 +392,7 @@ GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index h
       return g;
     }
     const double t = double(p.x()) / double(p.z()), s = double(p.y()) / double(p.z());
-    const double u = double(i % width), v = double(i / width);
+    const double u = double(i % width), v = double(i / width);  // (a fit afresh: a change of camera)
     if (n == 0) {
       t0 = t, s0 = s, u0 = u, v0 = v;
     }
@@ -436,20 +436,31 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
     g.status = Status::invalid_argument;
     return g;
   }
-  double slack = 0.0;
+  // |u - (fx x / z + cx)| and |v - (fy y / z + cy)| in the two lanes of one vector (SSE2, NEON):
+  // one division for both, each lane the scalar expression. Row by row, the pixel's column and
+  // row counted rather than divided out of the index.
+  typedef double D2 __attribute__((vector_size(16)));
+  typedef std::int64_t M2 __attribute__((vector_size(16)));
+  const D2 focal = {g.fx, g.fy}, centre = {g.cx, g.cy};
+  const M2 magnitude = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
+  D2 worst = {0.0, 0.0};
   Index n = 0;
-  for (Index i = 0; i < frame.cols(); ++i) {
-    const auto p = frame.col(i);
-    if (!is_finite_point(p)) continue;
-    if (!(p.z() > Scalar(0))) {
-      g.status = Status::degenerate;
-      return g;
+  for (Index v = 0, i = 0; v < height; ++v) {
+    for (Index u = 0; u < width; ++u, ++i) {
+      const auto p = frame.col(i);
+      if (!is_finite_point(p)) continue;
+      if (!(p.z() > Scalar(0))) {
+        g.status = Status::degenerate;
+        return g;
+      }
+      const double z = double(p.z());
+      const D2 q = focal * D2{double(p.x()), double(p.y())} / D2{z, z} + centre;
+      const D2 off = (D2)((M2)(D2{double(u), double(v)} - q) & magnitude);  // the absolute value
+      worst = off > worst ? off : worst;
+      ++n;
     }
-    const double z = double(p.z());
-    slack = std::max(slack, std::abs(double(i % width) - (g.fx * double(p.x()) / z + g.cx)));
-    slack = std::max(slack, std::abs(double(i / width) - (g.fy * double(p.y()) / z + g.cy)));
-    ++n;
   }
+  const double slack = std::max(worst[0], worst[1]);
   g.points = n;
   g.slack = slack;
   g.status = n < 3 ? Status::empty_input : Status::ok;
