@@ -60,6 +60,7 @@ struct ClusterWorkspace {
   std::vector<Scalar> grid_xyz;    ///< the finite points in the cells' order
   std::vector<Index> grid_index;   ///< and their indices
   std::vector<Index> size;         ///< points per component root
+  std::vector<Index> pixels;       ///< the grid clustering's points, ascending
 };
 
 /// Cluster the finite points of `points` with the tree built over the same span.
@@ -298,23 +299,28 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   // parent[i] = -1: not clustered; otherwise the union-find forest over the pixels.
   std::vector<Index>& parent = ws.parent;
   parent.assign(static_cast<std::size_t>(n), -1);
-  Index eligible = 0;
+  // The points taken, in raster order: the passes below visit them, not every pixel of the frame
+  // (an object subset is a few percent of it).
+  std::vector<Index>& pixels = ws.pixels;
+  pixels.clear();
   const auto take = [&](Index i) {
     if (i < 0 || i >= n || parent[static_cast<std::size_t>(i)] >= 0 || !is_finite_point(points.col(i))) return;
     parent[static_cast<std::size_t>(i)] = i;
-    ++eligible;
+    pixels.push_back(i);
   };
   if (subset.empty())
     for (Index i = 0; i < n; ++i) take(i);
   else
     for (const Index i : subset) take(i);
-  if (eligible == 0) return fail(Status::empty_input);
+  if (pixels.empty()) return fail(Status::empty_input);
+  if (!std::is_sorted(pixels.begin(), pixels.end())) std::sort(pixels.begin(), pixels.end());
   const auto find = [&parent](Index i) { return detail::cluster_root(parent, i); };
   const Scalar t2 = params.tolerance * params.tolerance;
-  for (Index y = 0; y < height; ++y) {
-    for (Index x = 0; x < width; ++x) {
-      const Index i = y * width + x;
-      if (parent[static_cast<std::size_t>(i)] < 0) continue;
+  {
+    Index y = 0;
+    for (const Index i : pixels) {
+      while (i >= (y + 1) * width) ++y;  // ascending: the row follows along
+      const Index x = i - y * width;
       const auto p = points.col(i);
       // The forward half of the window: every pair is visited once. i's root is found once, at
       // its first link, and follows the unions it takes part in (the new root is the smaller;
@@ -340,13 +346,15 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   // The components' sizes at their roots (a root is its component's smallest index); the kept
   // roots ordered largest first, of equal sizes the smaller root first; each root's place in that
   // order (-1: out of the size range); then the indices into their clusters, ascending.
+  // (slot is read only at the points taken, which are written first: the rest of it may hold an
+  // earlier frame's values.)
   std::vector<Index>& slot = ws.slot;
-  slot.assign(static_cast<std::size_t>(n), 0);
-  for (Index i = 0; i < n; ++i)
-    if (parent[static_cast<std::size_t>(i)] >= 0) ++slot[static_cast<std::size_t>(find(i))];
+  slot.resize(static_cast<std::size_t>(n));
+  for (const Index i : pixels) slot[static_cast<std::size_t>(i)] = 0;
+  for (const Index i : pixels) ++slot[static_cast<std::size_t>(find(i))];
   std::vector<Index>& roots = ws.roots;
   roots.clear();
-  for (Index r = 0; r < n; ++r) {
+  for (const Index r : pixels) {
     if (parent[static_cast<std::size_t>(r)] != r) continue;
     const Index size = slot[static_cast<std::size_t>(r)];
     if (size >= params.min_size && size <= params.max_size) roots.push_back(r);
@@ -358,11 +366,10 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   detail::resize_clusters(out.clusters, roots.size(), ws.spare);
   for (std::size_t k = 0; k < roots.size(); ++k)
     out.clusters[k].indices.reserve(static_cast<std::size_t>(slot[static_cast<std::size_t>(roots[k])]));
-  for (Index r = 0; r < n; ++r)
+  for (const Index r : pixels)
     if (parent[static_cast<std::size_t>(r)] == r) slot[static_cast<std::size_t>(r)] = -1;
   for (std::size_t k = 0; k < roots.size(); ++k) slot[static_cast<std::size_t>(roots[k])] = static_cast<Index>(k);
-  for (Index i = 0; i < n; ++i) {
-    if (parent[static_cast<std::size_t>(i)] < 0) continue;
+  for (const Index i : pixels) {
     const Index s = slot[static_cast<std::size_t>(find(i))];
     if (s >= 0) out.clusters[static_cast<std::size_t>(s)].indices.push_back(i);
   }
