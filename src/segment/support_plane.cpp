@@ -41,41 +41,105 @@ struct HorizontalPlane {
 };
 
 // The least-squares sums of the points of `local` (relative to `shift`) within `threshold` of m.
-// `local` holds the points as three planes of n2 doubles (x, then y, then z; n2 even, padded with
-// NaN, which is never within the threshold). Two points at a time (GCC/Clang vector extensions:
-// SSE2, NEON), branch-free (the inliers are scattered through the subset): a point that is out is
-// masked to zeros. Point k's terms go to partial sums k % 2, added up as S0 + S1 at the end; the
-// ten sums and seven constants about fill the sixteen vector registers.
-fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n2, const Eigen::Vector3d& shift,
-                                  const Plane& m, double threshold) {
+// `local` holds the points as three planes of n4 doubles (x, then y, then z; n4 a multiple of 4,
+// padded with NaN, which is never within the threshold). Branch-free (the inliers are scattered
+// through the subset): a point that is out is masked to zeros. Point k's terms go to partial sums
+// k % 4, added up as (S0 + S1) + (S2 + S3) at the end: four points at a time through AVX where the
+// CPU has it, else two at a time (SSE2, NEON) into two pairs of sums; each lane computes the same
+// expressions (no fused multiply-add: -ffp-contract=off, and AVX has none), so both give the same
+// bits. |r| < t is tested as r < t and -r < t (no sign mask to keep in a register).
+struct SumLanes {
+  double sx[4], sy[4], sz[4], xx[4], xy[4], xz[4], yy[4], yz[4], zz[4];
+  std::int64_t count[4];
+};
+
+fit_detail::PlaneSums lanes_total(const SumLanes& l, const Eigen::Vector3d& shift) {
+  const auto total = [](const double* v) { return (v[0] + v[1]) + (v[2] + v[3]); };
+  fit_detail::PlaneSums out;
+  out.shift = shift;
+  out.n = double((l.count[0] + l.count[1]) + (l.count[2] + l.count[3]));
+  out.s[0] = total(l.sx), out.s[1] = total(l.sy), out.s[2] = total(l.sz);
+  out.ss[0] = total(l.xx), out.ss[1] = total(l.xy), out.ss[2] = total(l.xz), out.ss[3] = total(l.yy);
+  out.ss[4] = total(l.yz), out.ss[5] = total(l.zz);
+  return out;
+}
+
+// Two lanes at a time: lanes 0-1 in the first pair of vectors, 2-3 in the second.
+void sums_narrow(const double* xs, const double* ys, const double* zs, std::size_t n4, const double* plane,
+                 double threshold, SumLanes& out) {
   typedef double V __attribute__((vector_size(16)));
   typedef std::int64_t M __attribute__((vector_size(16)));
-  const double d0 = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
-  const V nx = {m.normal.x(), m.normal.x()}, ny = {m.normal.y(), m.normal.y()}, nz = {m.normal.z(), m.normal.z()};
-  const V d = {d0, d0}, t = {threshold, threshold}, one = {1.0, 1.0};
-  const M sign = {std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min()};
-  V sx{}, sy{}, sz{}, sn{}, xx{}, xy{}, xz{}, yy{}, yz{}, zz{};
-  const double* xs = local.data();
-  const double* ys = xs + n2;
-  const double* zs = ys + n2;
-  for (std::size_t k = 0; k < n2; k += 2) {
+  const V nx = {plane[0], plane[0]}, ny = {plane[1], plane[1]}, nz = {plane[2], plane[2]}, d = {plane[3], plane[3]};
+  const V t = {threshold, threshold};
+  V sx[2]{}, sy[2]{}, sz[2]{}, xx[2]{}, xy[2]{}, xz[2]{}, yy[2]{}, yz[2]{}, zz[2]{};
+  M count[2]{};
+  for (std::size_t k = 0; k < n4; k += 4)
+    for (int h = 0; h < 2; ++h) {
+      V x, y, z;
+      std::memcpy(&x, xs + k + 2 * h, sizeof x);
+      std::memcpy(&y, ys + k + 2 * h, sizeof y);
+      std::memcpy(&z, zs + k + 2 * h, sizeof z);
+      const V r = nx * x + ny * y + nz * z + d;
+      const M in = (r < t) & (-r < t);
+      const V wx = (V)((M)x & in), wy = (V)((M)y & in), wz = (V)((M)z & in);
+      count[h] -= in;  // -1 per point in
+      sx[h] += wx, sy[h] += wy, sz[h] += wz;
+      xx[h] += wx * wx, xy[h] += wx * wy, xz[h] += wx * wz, yy[h] += wy * wy, yz[h] += wy * wz, zz[h] += wz * wz;
+    }
+  const auto store = [](const V* v, double* lane) {
+    for (int h = 0; h < 2; ++h) lane[2 * h] = v[h][0], lane[2 * h + 1] = v[h][1];
+  };
+  store(sx, out.sx), store(sy, out.sy), store(sz, out.sz), store(xx, out.xx), store(xy, out.xy);
+  store(xz, out.xz), store(yy, out.yy), store(yz, out.yz), store(zz, out.zz);
+  for (int h = 0; h < 2; ++h) out.count[2 * h] = count[h][0], out.count[2 * h + 1] = count[h][1];
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SURFGRASP_PLANE_AVX 1
+// Four lanes at a time. (No lambdas: they would not inherit the AVX target.)
+__attribute__((target("avx"))) void sums_wide(const double* xs, const double* ys, const double* zs, std::size_t n4,
+                                              const double* plane, double threshold, SumLanes& out) {
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t M __attribute__((vector_size(32)));
+  const V nx = V{} + plane[0], ny = V{} + plane[1], nz = V{} + plane[2], d = V{} + plane[3], t = V{} + threshold;
+  V sx{}, sy{}, sz{}, xx{}, xy{}, xz{}, yy{}, yz{}, zz{};
+  M count{};
+  for (std::size_t k = 0; k < n4; k += 4) {
     V x, y, z;
     std::memcpy(&x, xs + k, sizeof x);
     std::memcpy(&y, ys + k, sizeof y);
     std::memcpy(&z, zs + k, sizeof z);
-    const V r = (V)((M)(nx * x + ny * y + nz * z + d) & ~sign);  // |n.q + d|
-    const M in = r < t;
+    const V r = nx * x + ny * y + nz * z + d;
+    const M in = (r < t) & (-r < t);
     const V wx = (V)((M)x & in), wy = (V)((M)y & in), wz = (V)((M)z & in);
-    sx += wx, sy += wy, sz += wz, sn += (V)((M)one & in);
+    count -= in;
+    sx += wx, sy += wy, sz += wz;
     xx += wx * wx, xy += wx * wy, xz += wx * wz, yy += wy * wy, yz += wy * wz, zz += wz * wz;
   }
-  fit_detail::PlaneSums out;
-  out.shift = shift;
-  out.n = sn[0] + sn[1];
-  out.s[0] = sx[0] + sx[1], out.s[1] = sy[0] + sy[1], out.s[2] = sz[0] + sz[1];
-  out.ss[0] = xx[0] + xx[1], out.ss[1] = xy[0] + xy[1], out.ss[2] = xz[0] + xz[1], out.ss[3] = yy[0] + yy[1];
-  out.ss[4] = yz[0] + yz[1], out.ss[5] = zz[0] + zz[1];
-  return out;
+  std::memcpy(out.sx, &sx, sizeof sx), std::memcpy(out.sy, &sy, sizeof sy), std::memcpy(out.sz, &sz, sizeof sz);
+  std::memcpy(out.xx, &xx, sizeof xx), std::memcpy(out.xy, &xy, sizeof xy), std::memcpy(out.xz, &xz, sizeof xz);
+  std::memcpy(out.yy, &yy, sizeof yy), std::memcpy(out.yz, &yz, sizeof yz), std::memcpy(out.zz, &zz, sizeof zz);
+  std::memcpy(out.count, &count, sizeof count);
+}
+#else
+#define SURFGRASP_PLANE_AVX 0
+#endif
+
+fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n4, const Eigen::Vector3d& shift,
+                                  const Plane& m, double threshold) {
+  const double d0 = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
+  const double plane[4] = {m.normal.x(), m.normal.y(), m.normal.z(), d0};
+  const double* xs = local.data();
+  SumLanes lanes;
+#if SURFGRASP_PLANE_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx && detail::support_plane_wide_sums.load(std::memory_order_relaxed)) {
+    sums_wide(xs, xs + n4, xs + 2 * n4, n4, plane, threshold, lanes);
+    return lanes_total(lanes, shift);
+  }
+#endif
+  sums_narrow(xs, xs + n4, xs + 2 * n4, n4, plane, threshold, lanes);
+  return lanes_total(lanes, shift);
 }
 
 // subset_sums over points[indices] (relative to `shift`), gathered into `buf` a slice at a time.
@@ -88,14 +152,15 @@ fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index
   fit_detail::PlaneSums out;
   out.shift = shift;
   for (std::size_t k0 = 0; k0 < indices.size(); k0 += kSlice) {
-    const std::size_t n = std::min(kSlice, indices.size() - k0), n2 = (n + 1) / 2 * 2;
-    buf.resize(3 * n2);
+    const std::size_t n = std::min(kSlice, indices.size() - k0), n4 = (n + 3) / 4 * 4;
+    buf.resize(3 * n4);
     for (std::size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d q = points.col(indices[k0 + k]).template cast<double>() - shift;
-      buf[k] = q.x(), buf[n2 + k] = q.y(), buf[2 * n2 + k] = q.z();
+      buf[k] = q.x(), buf[n4 + k] = q.y(), buf[2 * n4 + k] = q.z();
     }
-    if (n2 > n) buf[n] = buf[n2 + n] = buf[2 * n2 + n] = std::numeric_limits<double>::quiet_NaN();
-    const fit_detail::PlaneSums part = subset_sums(buf, n2, shift, m, threshold);
+    for (std::size_t k = n; k < n4; ++k)
+      buf[k] = buf[n4 + k] = buf[2 * n4 + k] = std::numeric_limits<double>::quiet_NaN();
+    const fit_detail::PlaneSums part = subset_sums(buf, n4, shift, m, threshold);
     out.n += part.n;
     for (int j = 0; j < 3; ++j) out.s[j] += part.s[j];
     for (int j = 0; j < 6; ++j) out.ss[j] += part.ss[j];
@@ -241,18 +306,18 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     // every point.
     std::vector<double>& local = ws.local;
     const Eigen::Vector3d shift = points.col(subset.front()).template cast<double>();
-    const std::size_t n2 = (subset.size() + 1) / 2 * 2;
-    local.assign(3 * n2, std::numeric_limits<double>::quiet_NaN());
+    const std::size_t n4 = (subset.size() + 3) / 4 * 4;
+    local.assign(3 * n4, std::numeric_limits<double>::quiet_NaN());
     for (std::size_t k = 0; k < subset.size(); ++k) {
       const Eigen::Vector3d q = points.col(subset[k]).template cast<double>() - shift;
-      local[k] = q.x(), local[n2 + k] = q.y(), local[2 * n2 + k] = q.z();
+      local[k] = q.x(), local[n4 + k] = q.y(), local[2 * n4 + k] = q.z();
     }
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
     double before = 0.0;
     for (int round = 0; round < max_rounds; ++round) {
-      const fit_detail::PlaneSums sums = subset_sums(local, n2, shift, m, rp.threshold);
+      const fit_detail::PlaneSums sums = subset_sums(local, n4, shift, m, rp.threshold);
       const bool settled = round >= rp.refine_rounds && sums.n == before;
       before = sums.n;
       if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;

@@ -198,3 +198,36 @@ TEST_CASE("support plane: bad input", "[segment][plane]") {
   p.max_height = 0.0;
   CHECK(find_support_plane(make_point_span(wall_points), p).status == Status::invalid_argument);
 }
+
+TEST_CASE("support plane: the sums four points at a time or two, the same plane bit for bit", "[segment][plane]") {
+#if defined(__x86_64__)
+  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the two-lane path of the plane's sums is tested");
+#else
+  WARN("not x86-64: only the two-lane path of the plane's sums is tested");
+#endif
+  // A subset that is no multiple of four (the padding), and the pass over every point in slices.
+  Eigen::Isometry3d T;
+  const sim::DepthFrame frame = table_floor_wall(T);
+  Matrix3Xf pts = frame.points.cast<float>();
+  pts.conservativeResize(3, pts.cols() - 3);
+  SupportPlaneParams prm;
+  prm.up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
+  prm.ransac_subset = 12345;
+  struct Restore {
+    ~Restore() { detail::support_plane_wide_sums = true; }
+  } restore;
+  SupportPlane wide, narrow;
+  detail::support_plane_wide_sums = true;
+  wide = find_support_plane(make_point_span(pts), prm);
+  detail::support_plane_wide_sums = false;
+  narrow = find_support_plane(make_point_span(pts), prm);
+  REQUIRE(wide.status == Status::ok);
+  REQUIRE(narrow.status == Status::ok);
+  CHECK(wide.plane.d == narrow.plane.d);
+  for (int j = 0; j < 3; ++j) CHECK(wide.plane.normal(j) == narrow.plane.normal(j));
+  CHECK(wide.rms == narrow.rms);
+  CHECK(wide.inliers == narrow.inliers);
+  CHECK(wide.above == narrow.above);
+  CHECK(wide.plane.d == Approx(1.6 - kTableHeight).margin(0.005));  // the table, not the floor
+  CHECK(wide.inliers.size() > 1000);
+}

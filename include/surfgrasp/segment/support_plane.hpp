@@ -14,6 +14,7 @@
 /// stretch it. The points on it are those between min_height and max_height above it and over its
 /// extent (inside the convex hull of that patch, projected on the plane).
 
+#include <atomic>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -82,5 +83,11 @@ inline void reset(SupportPlane& out) noexcept {
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params, SupportPlaneWorkspace& ws,
                         SupportPlane& out);
+
+namespace detail {
+/// Whether the support plane's least-squares sums may run four points at a time (where the CPU has
+/// AVX) rather than two: a switch for the tests, which compare both paths (the same bits).
+inline std::atomic<bool> support_plane_wide_sums{true};
+}  // namespace detail
 
 }  // namespace surfgrasp
