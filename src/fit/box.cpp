@@ -30,6 +30,18 @@ inline double box_residual_cs(const double* p, double c, double s, double u, dou
   if (face) *face = k;
   return r[static_cast<std::size_t>(k)];
 }
+
+// The same residual with its row as it is, sparse: the yaw derivative and the face (the face's
+// own derivative is -1).
+inline double box_residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw,
+                               int& face) {
+  const double x = u * c + v * s, y = -u * s + v * c;
+  const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
+  face = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
+  const std::array<double, 5> d = {y, -y, -x, x, 0.0};
+  dyaw = d[static_cast<std::size_t>(face)];
+  return r[static_cast<std::size_t>(face)];
+}
 }  // namespace
 
 double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
@@ -419,7 +431,12 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
   };
   // The yaw's cosine and sine once per model, not per point (an LM pass evaluates one model).
   double yaw_of_cs = std::numeric_limits<double>::quiet_NaN(), cos_yaw = 1.0, sin_yaw = 0.0;
-  const auto residual = [&](const BoxParams& bp, Index k, double* J) {
+  // The row sparse (fit_internal::SparseRows): the yaw's entry, and the face's -1 unless it is
+  // frozen. A frozen face keeps its offset, not its direction: the yaw turns it with the others,
+  // so its points' residuals keep their yaw derivative. (Set to 0, the normal equations' gradient
+  // was not the cost's: every step that turned the yaw raised the cost, and the fit stopped at its
+  // first round's yaw.)
+  const auto residual = [&](const BoxParams& bp, Index k, double* J, int* cols, int& count) {
     const auto kk = static_cast<std::size_t>(k);
     if (!(bp.p(0) == yaw_of_cs) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs)) {  // -0 too
       yaw_of_cs = bp.p(0);
@@ -427,13 +444,14 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
       sin_yaw = std::sin(yaw_of_cs);
     }
     int face = 0;
-    const double r = fit_detail::box_residual_cs(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J, &face);
-    // A frozen face keeps its offset, not its direction: the yaw turns it with the others, so
-    // its points' residuals keep their yaw derivative. (Set to 0, the normal equations' gradient
-    // was not the cost's: every step that turned the yaw raised the cost, and the fit stopped at
-    // its first round's yaw.)
-    for (int j = 0; j < 5; ++j)
-      if (frozen[static_cast<std::size_t>(j)]) J[j + 1] = 0.0;
+    const double r = fit_detail::box_residual_row(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J[0], face);
+    cols[0] = 0;
+    count = 1;
+    if (!frozen[static_cast<std::size_t>(face)]) {
+      J[1] = -1.0;
+      cols[1] = face + 1;
+      count = 2;
+    }
     return r;
   };
   const auto apply = [](BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; };
@@ -447,7 +465,8 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     for (int round = 0; round <= prm.refine_rounds; ++round) {
       if (inl.size() < 6) break;
       ss = fit_internal::levenberg_marquardt<6>(
-          b, fit_internal::strided_subset(inl, fit_internal::kRoundPoints, ws.subset), residual, apply, JtJ);
+          b, fit_internal::strided_subset(inl, fit_internal::kRoundPoints, ws.subset), residual, apply, JtJ,
+          fit_internal::HoldNothing{}, fit_internal::SparseRows{});
       select();
     }
     if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0))
@@ -490,7 +509,8 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     inl.assign(best_inl.begin(), best_inl.end());  // a copy: each list keeps its capacity
     ss = best.ss;
   }
-  ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ);
+  ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ, fit_internal::HoldNothing{},
+                                            fit_internal::SparseRows{});
   Eigen::Matrix<double, 6, 6> cov = fit_internal::covariance_from<6>(JtJ, ss, inl.size());
   std::uint8_t seen = 0;
   for (int j = 0; j < 5; ++j) {

@@ -45,15 +45,22 @@ struct HoldNothing {
   bool operator()(const Model&, int, double) const { return false; }
 };
 
-// Which columns of the Jacobian can be nonzero (bit k: column k): a residual whose columns are
-// zeros by construction (a cylinder along a given axis has no tilt) leaves them out of the normal
-// equations. The terms skipped are exact zeros, so the sums are the dense ones bit for bit.
+// How the Jacobian's rows come, for the normal equations. AllColumns: f(model, i, J) writes all N
+// entries. Columns<mask>: the same, and the columns outside the mask (bit k: column k) are zeros by
+// construction (a cylinder along a given axis has no tilt), left out. SparseRows: f(model, i, J,
+// cols, count) writes only the entries that can be nonzero, J[k] for column cols[k], k < count,
+// in ascending column order (a box's row touches the yaw and one face). The terms left out are
+// exact zeros, and every sum adds the same terms in the same order, so the sums are the dense ones
+// bit for bit.
 template <unsigned kMask>
 struct Columns {
   static constexpr unsigned mask = kMask;
+  static constexpr bool sparse = false;
 };
-struct AllColumns {
+using AllColumns = Columns<~0u>;
+struct SparseRows {
   static constexpr unsigned mask = ~0u;
+  static constexpr bool sparse = true;
 };
 
 template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing, class Cols = AllColumns>
@@ -87,14 +94,26 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     double J[N];
     // The upper triangle only (the same products, in the same order), mirrored at the end.
     for (const Index i : in) {
-      const double r = f(mm, i, J);
-      for (int b = 0; b < N; ++b) {
-        if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
-        for (int a = 0; a <= b; ++a)
-          if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
-        Jtr(b) += J[b] * r;
+      if constexpr (Cols::sparse) {
+        int cols[N];
+        int count = 0;
+        const double r = f(mm, i, J, cols, count);
+        for (int jb = 0; jb < count; ++jb) {
+          const int b = cols[jb];
+          for (int ja = 0; ja <= jb; ++ja) JtJ(cols[ja], b) += J[ja] * J[jb];
+          Jtr(b) += J[jb] * r;
+        }
+        ss += r * r;
+      } else {
+        const double r = f(mm, i, J);
+        for (int b = 0; b < N; ++b) {
+          if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
+          for (int a = 0; a <= b; ++a)
+            if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
+          Jtr(b) += J[b] * r;
+        }
+        ss += r * r;
       }
-      ss += r * r;
     }
     JtJ.template triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
     return ss;

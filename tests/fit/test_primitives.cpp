@@ -403,7 +403,7 @@ TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[f
   CHECK(evaluations > 2 * held_evaluations);
 }
 
-TEST_CASE("levenberg_marquardt: columns known to be zero left out, the same fit bit for bit", "[fit]") {
+TEST_CASE("levenberg_marquardt: columns known to be zero or rows written sparse, the same fit bit for bit", "[fit]") {
   // y = a + c exp(x) with a parameter b the residual never moves (its column is zeros): leaving
   // that column out of the normal equations skips only exact zeros.
   sim::Rng rng(11);
@@ -438,6 +438,26 @@ TEST_CASE("levenberg_marquardt: columns known to be zero left out, the same fit 
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) CHECK(JtJ_masked(a, b) == JtJ_dense(a, b));
   CHECK(JtJ_dense(1, 1) == 0.0);
+  // The same rows written sparse: the nonzero entries and their columns only.
+  const auto sparse = [&](const Model& m, Index i, double* J, int* cols, int& count) {
+    double row[3];
+    const double r = f(m, i, row);
+    count = 0;
+    for (int c = 0; c < 3; ++c)
+      if (row[c] != 0.0) {
+        J[count] = row[c];
+        cols[count++] = c;
+      }
+    return r;
+  };
+  Model rows;
+  Eigen::Matrix3d JtJ_rows;
+  const double ss_rows = fit_internal::levenberg_marquardt<3>(rows, in, sparse, apply, JtJ_rows,
+                                                              fit_internal::HoldNothing{}, fit_internal::SparseRows{});
+  CHECK(ss_rows == ss_dense);
+  for (int j = 0; j < 3; ++j) CHECK(rows.p(j) == dense.p(j));
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) CHECK(JtJ_rows(a, b) == JtJ_dense(a, b));
 }
 
 TEMPLATE_TEST_CASE("radius limits hold through the refinement", "[fit]", SURFGRASP_SCALARS) {
