@@ -30,22 +30,20 @@ inline double box_residual_cs(const double* p, double c, double s, double u, dou
   if (face) *face = k;
   return r[static_cast<std::size_t>(k)];
 }
+}  // namespace
 
-// The same residual with its row as it is, sparse: the yaw derivative and the face (the face's
-// own derivative is -1).
-inline double box_residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw,
-                               int& face) {
+double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
+  return box_residual_cs(p, std::cos(p[0]), std::sin(p[0]), u, v, z, J, face);
+}
+
+// box_residual_cs's expressions, its row's two entries only.
+double box_residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw, int& face) {
   const double x = u * c + v * s, y = -u * s + v * c;
   const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
   face = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
   const std::array<double, 5> d = {y, -y, -x, x, 0.0};
   dyaw = d[static_cast<std::size_t>(face)];
   return r[static_cast<std::size_t>(face)];
-}
-}  // namespace
-
-double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
-  return box_residual_cs(p, std::cos(p[0]), std::sin(p[0]), u, v, z, J, face);
 }
 
 }  // namespace fit_detail
@@ -435,7 +433,11 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
   // frozen. A frozen face keeps its offset, not its direction: the yaw turns it with the others,
   // so its points' residuals keep their yaw derivative. (Set to 0, the normal equations' gradient
   // was not the cost's: every step that turned the yaw raised the cost, and the fit stopped at its
-  // first round's yaw.)
+  // first round's yaw.) With every side frozen (a view of the top alone) the yaw then turns the
+  // footprint, its offsets fixed, to the top's outline: of milk's far clutter boxes, one went from
+  // 400 to 533 inliers of 978 that way, the others by up to 11 %, none lost any. Holding the yaw
+  // there instead (its derivative 0 for every point, a consistent gradient too) kept the first
+  // round's yaw. The covariance still reports no yaw without a side seen (below).
   const auto residual = [&](const BoxParams& bp, Index k, double* J, int* cols, int& count) {
     const auto kk = static_cast<std::size_t>(k);
     if (!(bp.p(0) == yaw_of_cs) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs)) {  // -0 too

@@ -10,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/types.hpp"
 
 namespace surfgrasp::fit_internal {
@@ -49,9 +50,10 @@ struct HoldNothing {
 // entries. Columns<mask>: the same, and the columns outside the mask (bit k: column k) are zeros by
 // construction (a cylinder along a given axis has no tilt), left out. SparseRows: f(model, i, J,
 // cols, count) writes only the entries that can be nonzero, J[k] for column cols[k], k < count,
-// in ascending column order (a box's row touches the yaw and one face). The terms left out are
-// exact zeros, and every sum adds the same terms in the same order, so the sums are the dense ones
-// bit for bit.
+// in ascending column order (a box's row touches the yaw and one face; asserted). The terms left
+// out are exact zeros for finite rows (a row with an infinite or NaN entry would put NaN in the
+// dense sums' other entries, and leaves them 0 here), and every sum adds the same terms in the
+// same order, so the sums are the dense ones bit for bit.
 template <unsigned kMask>
 struct Columns {
   static constexpr unsigned mask = kMask;
@@ -98,7 +100,9 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
         int cols[N];
         int count = 0;
         const double r = f(mm, i, J, cols, count);
+        SURFGRASP_ASSERT(count >= 0 && count <= N);
         for (int jb = 0; jb < count; ++jb) {
+          SURFGRASP_ASSERT(cols[jb] >= 0 && cols[jb] < N && (jb == 0 || cols[jb] > cols[jb - 1]));  // ascending
           const int b = cols[jb];
           for (int ja = 0; ja <= jb; ++ja) JtJ(cols[ja], b) += J[ja] * J[jb];
           Jtr(b) += J[jb] * r;

@@ -43,9 +43,12 @@ inline void monotone_chain(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::V
 // The same hull, faster on many points: first the points well inside the octagon of the extreme
 // points along x, y, x + y and x - y are dropped (Akl and Toussaint's heuristic). The octagon's
 // corners are points of p, so it lies inside the hull, and a point inside it by a margin far above
-// the rounding of its cross products (1e-9 of the squared extent) is no hull vertex and takes no
-// part in the chain's tests between hull vertices: the hull is the one of every point. p loses
-// those points and is sorted in place.
+// the rounding of its cross products (1e-9 of the squared extent, for coordinates within about
+// 10^6 extents of the origin) is no hull vertex. In the full chain such a point is pushed and
+// popped again; that changes which triples are tested, so the two chains could differ only where
+// the full one misjudges a nearly collinear triple with it (then the filtered one is right). They
+// gave the same hull, vertex for vertex, on every set tested. p loses those points and is sorted
+// in place.
 inline void convex_hull(std::vector<Eigen::Vector2d>& p, std::vector<Eigen::Vector2d>& h) {
   if (p.size() >= 64) {
     // The extreme points, counter-clockwise: along -y, x - y, x, x + y, y, y - x, -x, -x - y.

@@ -148,7 +148,7 @@ fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t 
 template <class Scalar>
 fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index>& indices, const Eigen::Vector3d& shift,
                                const Plane& m, double threshold, std::vector<double>& buf) {
-  constexpr std::size_t kSlice = 4096;  // points, even
+  constexpr std::size_t kSlice = 4096;  // points, a multiple of 4
   fit_detail::PlaneSums out;
   out.shift = shift;
   for (std::size_t k0 = 0; k0 < indices.size(); k0 += kSlice) {

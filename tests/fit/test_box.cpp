@@ -326,3 +326,21 @@ TEST_CASE("convex hull: the octagon's interior dropped first, the same hull vert
       CHECK(worst > -1e-12);
     }
 }
+
+TEST_CASE("box residual: the sparse row is the dense row's two entries", "[fit][box]") {
+  sim::Rng rng(4);
+  for (int t = 0; t < 2000; ++t) {
+    const double p[6] = {rng.uniform(-3.2, 3.2), rng.uniform(0.01, 0.2), rng.uniform(0.01, 0.2),
+                         rng.uniform(0.01, 0.2), rng.uniform(0.01, 0.2), rng.uniform(0.02, 0.3)};
+    const double u = rng.uniform(-0.3, 0.3), v = rng.uniform(-0.3, 0.3), z = rng.uniform(-0.05, 0.35);
+    double J[6];
+    int face = -1, face_row = -1;
+    const double r = fit_detail::box_residual(p, u, v, z, J, &face);
+    double dyaw = 0.0;
+    const double r_row = fit_detail::box_residual_row(p, std::cos(p[0]), std::sin(p[0]), u, v, z, dyaw, face_row);
+    REQUIRE(r_row == r);
+    REQUIRE(face_row == face);
+    REQUIRE(dyaw == J[0]);
+    for (int j = 1; j < 6; ++j) REQUIRE(J[j] == (j == face + 1 ? -1.0 : 0.0));
+  }
+}

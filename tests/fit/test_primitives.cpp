@@ -404,8 +404,9 @@ TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[f
 }
 
 TEST_CASE("levenberg_marquardt: columns known to be zero or rows written sparse, the same fit bit for bit", "[fit]") {
-  // y = a + c exp(x) with a parameter b the residual never moves (its column is zeros): leaving
-  // that column out of the normal equations skips only exact zeros.
+  // y = a + c exp(x), with a third parameter b that the residual never moves (its column, the
+  // last, is zeros): leaving that column out of the normal equations skips only exact zeros. (The
+  // mask 0b011 is not its own mirror: a mask read the wrong way round would drop a's column.)
   sim::Rng rng(11);
   std::vector<Index> in;
   std::vector<double> xs, ys;
@@ -415,29 +416,29 @@ TEST_CASE("levenberg_marquardt: columns known to be zero or rows written sparse,
     ys.push_back(0.3 + 1.7 * std::exp(xs.back()) + 0.02 * rng.gaussian());
   }
   struct Model {
-    Eigen::Vector3d p = Eigen::Vector3d(0.0, 5.0, 0.5);  // a, b, c
+    Eigen::Vector3d p = Eigen::Vector3d(0.0, 0.5, 5.0);  // a, c, b
   };
   const auto f = [&](const Model& m, Index i, double* J) {
     const auto k = static_cast<std::size_t>(i);
     J[0] = 1.0;
-    J[1] = 0.0;
-    J[2] = std::exp(xs[k]);
-    return m.p(0) + m.p(2) * J[2] - ys[k];
+    J[1] = std::exp(xs[k]);
+    J[2] = 0.0;
+    return m.p(0) + m.p(1) * J[1] - ys[k];
   };
   const auto apply = [](Model& m, const Eigen::Vector3d& s) { m.p += s; };
   Model dense, masked;
   Eigen::Matrix3d JtJ_dense, JtJ_masked;
   const double ss_dense = fit_internal::levenberg_marquardt<3>(dense, in, f, apply, JtJ_dense);
   const double ss_masked = fit_internal::levenberg_marquardt<3>(masked, in, f, apply, JtJ_masked,
-                                                                fit_internal::HoldNothing{}, fit_internal::Columns<0b101>{});
+                                                                fit_internal::HoldNothing{}, fit_internal::Columns<0b011>{});
   CHECK(std::abs(dense.p(0) - 0.3) < 0.02);  // the fit itself is right
-  CHECK(std::abs(dense.p(2) - 1.7) < 0.02);
-  CHECK(dense.p(1) == 5.0);
+  CHECK(std::abs(dense.p(1) - 1.7) < 0.02);
+  CHECK(dense.p(2) == 5.0);
   CHECK(ss_masked == ss_dense);
   for (int j = 0; j < 3; ++j) CHECK(masked.p(j) == dense.p(j));
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) CHECK(JtJ_masked(a, b) == JtJ_dense(a, b));
-  CHECK(JtJ_dense(1, 1) == 0.0);
+  CHECK(JtJ_dense(2, 2) == 0.0);
   // The same rows written sparse: the nonzero entries and their columns only.
   const auto sparse = [&](const Model& m, Index i, double* J, int* cols, int& count) {
     double row[3];

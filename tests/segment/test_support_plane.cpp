@@ -205,7 +205,9 @@ TEST_CASE("support plane: the sums four points at a time or two, the same plane 
 #else
   WARN("not x86-64: only the two-lane path of the plane's sums is tested");
 #endif
-  // A subset that is no multiple of four (the padding), and the pass over every point in slices.
+  // The rounds on the subset and the pass over every point in 4096-point slices, with the NaN
+  // padding of counts that need not be multiples of four. (Without AVX both runs take the
+  // two-lane path: it then checks only that the switch changes nothing.)
   Eigen::Isometry3d T;
   const sim::DepthFrame frame = table_floor_wall(T);
   Matrix3Xf pts = frame.points.cast<float>();

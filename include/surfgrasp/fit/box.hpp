@@ -111,6 +111,10 @@ namespace fit_detail {
 /// the box params = (yaw, s1, s2, s3, s4, h), and its gradient in those. `face` gets the index of
 /// that face (0..3 the sides +x, -x, +y, -y of the yawed frame, 4 the top).
 double box_residual(const double* params, double u, double v, double z, double* jacobian, int* face);
+/// The same residual with the cosine and sine of the yaw given, and its gradient as the LM takes
+/// it, sparse: the yaw's entry in `yaw_derivative` (the face's own entry is -1, the others 0).
+double box_residual_row(const double* params, double cos_yaw, double sin_yaw, double u, double v, double z,
+                        double& yaw_derivative, int& face);
 /// The robust extreme of the footprint and height (step 2): of `v` sorted, at its upper or lower
 /// end, the inner of (a) the last value with `support` more within `gap` of it (the middle value
 /// when none has) and (b) the `trim` quantile (rank round(q (n - 1)), q = 1 - trim or trim).
