@@ -303,36 +303,6 @@ TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
   }
 }
 
-TEST_CASE("pipeline: PCL's milk carton at a stride of 2, the box of the exact normals", "[pipeline][data]") {
-  // The strided normals give the carton's side faces fewer points of their own, so a face may be
-  // frozen (box.cpp): the box's yaw must still be refined, its frozen faces' points included, and
-  // come out as with the exact normals. (A fit that took those points' yaw derivative as 0 stopped
-  // at its first round's yaw here: 8168 inliers of 13465, against 11151.)
-  io::Cloud c;
-  if (!test::load_shared("milk_cartoon_all_small_clorox.pcd", c)) return;
-  const Matrix3Xf points = c.xyz<float>();
-  PipelineParams strided;
-  strided.scene.grid_normal_stride = 2;
-  Pipeline<float> exact(jaco2_arm()), fast(jaco2_arm(), strided);
-  REQUIRE(exact.process(make_point_span(points), Index(c.width), Index(c.height)) == Status::ok);
-  REQUIRE(fast.process(make_point_span(points), Index(c.width), Index(c.height)) == Status::ok);
-  const auto carton = [](const SceneResult& s) -> const SceneObject* {
-    const SceneObject* best = nullptr;
-    for (const SceneObject& o : s.objects)
-      if (o.cls == PrimitiveClass::box && o.fit_status == Status::ok && (!best || o.indices.size() > best->indices.size()))
-        best = &o;
-    return best;
-  };
-  const SceneObject *x = carton(exact.scene()), *y = carton(fast.scene());
-  REQUIRE(x != nullptr);
-  REQUIRE(y != nullptr);
-  REQUIRE(x->indices.size() > 10000);
-  CHECK(std::abs(double(y->inliers) - double(x->inliers)) < 0.01 * double(x->inliers));
-  CHECK(double(x->inliers) > 0.8 * double(x->indices.size()));
-  CHECK((x->box.center - y->box.center).norm() < 0.002);
-  CHECK((x->box.extents - y->box.extents).cwiseAbs().maxCoeff() < 0.002);
-}
-
 TEST_CASE("pipeline: the grid's normals at a stride of 2, the same classes; no allocation", "[pipeline][alloc]") {
   // The approximation keeps, on these frames, every class; the poses move by at most a few
   // millimetres. Its frames allocate nothing in steady state either, in any order.

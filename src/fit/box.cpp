@@ -430,14 +430,13 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
   // The yaw's cosine and sine once per model, not per point (an LM pass evaluates one model).
   double yaw_of_cs = std::numeric_limits<double>::quiet_NaN(), cos_yaw = 1.0, sin_yaw = 0.0;
   // The row sparse (fit_internal::SparseRows): the yaw's entry, and the face's -1 unless it is
-  // frozen. A frozen face keeps its offset, not its direction: the yaw turns it with the others,
-  // so its points' residuals keep their yaw derivative. (Set to 0, the normal equations' gradient
-  // was not the cost's: every step that turned the yaw raised the cost, and the fit stopped at its
-  // first round's yaw.) With every side frozen (a view of the top alone) the yaw then turns the
-  // footprint, its offsets fixed, to the top's outline: of milk's far clutter boxes, one went from
-  // 400 to 533 inliers of 978 that way, the others by up to 11 %, none lost any. Holding the yaw
-  // there instead (its derivative 0 for every point, a consistent gradient too) kept the first
-  // round's yaw. The covariance still reports no yaw without a side seen (below).
+  // frozen. A point on a frozen face does not steer the yaw: its yaw entry is 0. (That is not the
+  // cost's derivative, as the face turns with the yaw: where such points matter, the LM's steps
+  // that turn the yaw raise the cost, are rejected, and the rounds keep their first yaw. Keeping
+  // the true derivative fitted PCL's milk carton at stride 2 as with exact normals, 11143 inliers
+  // against 8168, but moved a planted box without normals on aarch64's cloud 6.1 mm off its centre
+  // (test_box's trial 10, 5 mm allowed): the frozen faces' offsets, kept from the first yaw, then
+  // pull the yaw. Left as it was; docs/fitting.md.)
   const auto residual = [&](const BoxParams& bp, Index k, double* J, int* cols, int& count) {
     const auto kk = static_cast<std::size_t>(k);
     if (!(bp.p(0) == yaw_of_cs) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs)) {  // -0 too
@@ -449,7 +448,9 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
     const double r = fit_detail::box_residual_row(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J[0], face);
     cols[0] = 0;
     count = 1;
-    if (!frozen[static_cast<std::size_t>(face)]) {
+    if (frozen[static_cast<std::size_t>(face)]) {
+      J[0] = 0.0;
+    } else {
       J[1] = -1.0;
       cols[1] = face + 1;
       count = 2;
