@@ -16,34 +16,34 @@ namespace surfgrasp {
 namespace fit_detail {
 
 namespace {
-// box_residual with c = cos(yaw), s = sin(yaw) given: a pass over the points takes them once.
-inline double box_residual_cs(const double* p, double c, double s, double u, double v, double z, double* J, int* face) {
-  const double x = u * c + v * s, y = -u * s + v * c;
-  const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
-  const int k = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
-  if (J) {
-    for (int j = 0; j < 6; ++j) J[j] = 0.0;
-    const std::array<double, 5> dyaw = {y, -y, -x, x, 0.0};
-    J[0] = dyaw[static_cast<std::size_t>(k)];
-    J[k + 1] = -1.0;
-  }
-  if (face) *face = k;
-  return r[static_cast<std::size_t>(k)];
-}
-}  // namespace
-
-double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
-  return box_residual_cs(p, std::cos(p[0]), std::sin(p[0]), u, v, z, J, face);
-}
-
-// box_residual_cs's expressions, its row's two entries only.
-double box_residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw, int& face) {
+// The residual with c = cos(yaw), s = sin(yaw) given (a pass over the points takes them once),
+// its row sparse: the yaw's entry; the face's own is -1, the others 0. Inline in the fit's loops.
+inline double residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw,
+                           int& face) {
   const double x = u * c + v * s, y = -u * s + v * c;
   const std::array<double, 5> r = {x - p[1], -p[2] - x, y - p[3], -p[4] - y, z - p[5]};
   face = static_cast<int>(std::max_element(r.begin(), r.end()) - r.begin());
   const std::array<double, 5> d = {y, -y, -x, x, 0.0};
   dyaw = d[static_cast<std::size_t>(face)];
   return r[static_cast<std::size_t>(face)];
+}
+}  // namespace
+
+double box_residual_row(const double* p, double c, double s, double u, double v, double z, double& dyaw, int& face) {
+  return residual_row(p, c, s, u, v, z, dyaw, face);
+}
+
+double box_residual(const double* p, double u, double v, double z, double* J, int* face) {
+  double dyaw = 0.0;
+  int k = 0;
+  const double r = residual_row(p, std::cos(p[0]), std::sin(p[0]), u, v, z, dyaw, k);
+  if (J) {
+    for (int j = 0; j < 6; ++j) J[j] = 0.0;
+    J[0] = dyaw;
+    J[k + 1] = -1.0;
+  }
+  if (face) *face = k;
+  return r;
 }
 
 }  // namespace fit_detail
@@ -402,7 +402,8 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
                                                     Eigen::Vector2d(-s, c), Eigen::Vector2d(s, -c)};
     for (std::size_t k = 0; k < m; ++k) {
       int face = 0;
-      const double r = fit_detail::box_residual_cs(b.p.data(), c, s, U[k], V[k], Z[k], nullptr, &face);
+      double dyaw = 0.0;
+      const double r = fit_detail::residual_row(b.p.data(), c, s, U[k], V[k], Z[k], dyaw, face);
       if (std::abs(r) >= prm.threshold) continue;
       inl.push_back(static_cast<Index>(k));
       if (face == 4) {
@@ -445,7 +446,7 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
       sin_yaw = std::sin(yaw_of_cs);
     }
     int face = 0;
-    const double r = fit_detail::box_residual_row(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J[0], face);
+    const double r = fit_detail::residual_row(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J[0], face);
     cols[0] = 0;
     count = 1;
     if (frozen[static_cast<std::size_t>(face)]) {

@@ -96,10 +96,11 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
     double J[N];
     // The upper triangle only (the same products, in the same order), mirrored at the end.
     for (const Index i : in) {
+      double r;
       if constexpr (Cols::sparse) {
         int cols[N];
         int count = 0;
-        const double r = f(mm, i, J, cols, count);
+        r = f(mm, i, J, cols, count);
         SURFGRASP_ASSERT(count >= 0 && count <= N);
         for (int jb = 0; jb < count; ++jb) {
           SURFGRASP_ASSERT(cols[jb] >= 0 && cols[jb] < N && (jb == 0 || cols[jb] > cols[jb - 1]));  // ascending
@@ -107,17 +108,16 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
           for (int ja = 0; ja <= jb; ++ja) JtJ(cols[ja], b) += J[ja] * J[jb];
           Jtr(b) += J[jb] * r;
         }
-        ss += r * r;
       } else {
-        const double r = f(mm, i, J);
+        r = f(mm, i, J);
         for (int b = 0; b < N; ++b) {
           if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
           for (int a = 0; a <= b; ++a)
             if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
           Jtr(b) += J[b] * r;
         }
-        ss += r * r;
       }
+      ss += r * r;
     }
     JtJ.template triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
     return ss;
