@@ -65,9 +65,12 @@ struct SparseRows {
   static constexpr bool sparse = true;
 };
 
-template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing, class Cols = AllColumns>
-double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
-                           Eigen::Matrix<double, N, N>& JtJ_out, Hold hold = {}, Cols = {}) {
+// The iteration over a normal-equations functor: `evaluate(model, JtJ, Jtr)` writes the whole
+// J^T J and J^T r of the model over its points and returns their sum of squares (a fit that sums
+// them in bulk, several points at a time; levenberg_marquardt below sums a residual's rows).
+template <int N, class Model, class Equations, class Apply, class Hold = HoldNothing>
+double levenberg_marquardt_with(Model& m, Equations evaluate, Apply apply, Eigen::Matrix<double, N, N>& JtJ_out,
+                                Hold hold = {}) {
   using Mat = Eigen::Matrix<double, N, N>;
   using Vec = Eigen::Matrix<double, N, 1>;
   // The step from `at` for the damped normal matrix A and gradient Jtr, its held parameters out.
@@ -88,39 +91,6 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
       if (held) step = B.ldlt().solve(g);
     }
     return step;
-  };
-  const auto evaluate = [&](const Model& mm, Mat& JtJ, Vec& Jtr) {
-    JtJ.setZero();
-    Jtr.setZero();
-    double ss = 0.0;
-    double J[N];
-    // The upper triangle only (the same products, in the same order), mirrored at the end.
-    for (const Index i : in) {
-      double r;
-      if constexpr (Cols::sparse) {
-        int cols[N];
-        int count = 0;
-        r = f(mm, i, J, cols, count);
-        SURFGRASP_ASSERT(count >= 0 && count <= N);
-        for (int jb = 0; jb < count; ++jb) {
-          SURFGRASP_ASSERT(cols[jb] >= 0 && cols[jb] < N && (jb == 0 || cols[jb] > cols[jb - 1]));  // ascending
-          const int b = cols[jb];
-          for (int ja = 0; ja <= jb; ++ja) JtJ(cols[ja], b) += J[ja] * J[jb];
-          Jtr(b) += J[jb] * r;
-        }
-      } else {
-        r = f(mm, i, J);
-        for (int b = 0; b < N; ++b) {
-          if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
-          for (int a = 0; a <= b; ++a)
-            if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
-          Jtr(b) += J[b] * r;
-        }
-      }
-      ss += r * r;
-    }
-    JtJ.template triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
-    return ss;
   };
   Mat JtJ;
   Vec Jtr;
@@ -162,6 +132,47 @@ double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, A
   }
   JtJ_out = JtJ;
   return ss;
+}
+
+template <int N, class Model, class Residual, class Apply, class Hold = HoldNothing, class Cols = AllColumns>
+double levenberg_marquardt(Model& m, const std::vector<Index>& in, Residual f, Apply apply,
+                           Eigen::Matrix<double, N, N>& JtJ_out, Hold hold = {}, Cols = {}) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const auto evaluate = [&](const Model& mm, Mat& JtJ, Vec& Jtr) {
+    JtJ.setZero();
+    Jtr.setZero();
+    double ss = 0.0;
+    double J[N];
+    // The upper triangle only (the same products, in the same order), mirrored at the end.
+    for (const Index i : in) {
+      double r;
+      if constexpr (Cols::sparse) {
+        int cols[N];
+        int count = 0;
+        r = f(mm, i, J, cols, count);
+        SURFGRASP_ASSERT(count >= 0 && count <= N);
+        for (int jb = 0; jb < count; ++jb) {
+          SURFGRASP_ASSERT(cols[jb] >= 0 && cols[jb] < N && (jb == 0 || cols[jb] > cols[jb - 1]));  // ascending
+          const int b = cols[jb];
+          for (int ja = 0; ja <= jb; ++ja) JtJ(cols[ja], b) += J[ja] * J[jb];
+          Jtr(b) += J[jb] * r;
+        }
+      } else {
+        r = f(mm, i, J);
+        for (int b = 0; b < N; ++b) {
+          if (!((Cols::mask >> b) & 1u)) continue;  // known at compile time: the loops unroll without it
+          for (int a = 0; a <= b; ++a)
+            if ((Cols::mask >> a) & 1u) JtJ(a, b) += J[a] * J[b];
+          Jtr(b) += J[b] * r;
+        }
+      }
+      ss += r * r;
+    }
+    JtJ.template triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
+    return ss;
+  };
+  return levenberg_marquardt_with<N>(m, evaluate, apply, JtJ_out, hold);
 }
 
 // sigma^2 (J^T J)^+, sigma^2 = ss / (n - N). The pseudo-inverse from the symmetric

@@ -415,6 +415,120 @@ double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, do
   return sum;
 }
 
+// --- the cylinder LM's normal equations --------------------------------------------------------
+// One point's row added to the sums as the LM's row loop adds it (levenberg_marquardt with
+// AllColumns, or Columns<0b10011> along a fixed axis).
+inline void add_cylinder_row(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                             const Eigen::Vector3d& p, bool fixed_axis, Eigen::Matrix<double, 5, 5>& JtJ,
+                             Eigen::Matrix<double, 5, 1>& Jtr, double& ss) {
+  double J[5];
+  const double r = cylinder_residual_inline(c, e1, e2, p, J);
+  for (int b = 0; b < 5; ++b) {
+    if (fixed_axis && (b == 2 || b == 3)) continue;
+    for (int a = 0; a <= b; ++a)
+      if (!fixed_axis || (a != 2 && a != 3)) JtJ(a, b) += J[a] * J[b];
+    Jtr(b) += J[b] * r;
+  }
+  ss += r * r;
+}
+
+#if SURFGRASP_MSAC_AVX
+namespace {
+// Points [0, n - n % 4), four at a time. Each lane computes cylinder_residual_inline's expressions
+// with the same operations in the same order (no fused multiply-add); then the four points' rows
+// go into the sums one after the other, the sums held as vectors over the entries: acc[a] lane b
+// is entry (a, b) of J^T J for a, b < 4 (both triangles, the same products), acc[4] the column of
+// the radius, acc[5] J^T r's first four entries, acc[6] (J4 J4, J4 r, r r, 0). Returns the points
+// done.
+__attribute__((target("avx2"))) std::size_t cylinder_rows_avx2(const Cylinder& c, const Eigen::Vector3d& e1,
+                                                               const Eigen::Vector3d& e2, const double* x,
+                                                               std::size_t n, bool fixed_axis, double (*acc)[4]) {
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t M __attribute__((vector_size(32)));
+#define SURFGRASP_ALL(v) V{(v), (v), (v), (v)}
+  const V cx = SURFGRASP_ALL(c.point.x()), cy = SURFGRASP_ALL(c.point.y()), cz = SURFGRASP_ALL(c.point.z());
+  const V ax = SURFGRASP_ALL(c.axis.x()), ay = SURFGRASP_ALL(c.axis.y()), az = SURFGRASP_ALL(c.axis.z());
+  const V f0 = SURFGRASP_ALL(e1.x()), f1 = SURFGRASP_ALL(e1.y()), f2 = SURFGRASP_ALL(e1.z());
+  const V g0 = SURFGRASP_ALL(e2.x()), g1 = SURFGRASP_ALL(e2.y()), g2 = SURFGRASP_ALL(e2.z());
+  const V radius = SURFGRASP_ALL(c.radius), minus_one = SURFGRASP_ALL(-1.0);
+#undef SURFGRASP_ALL
+  const V zero = V{};
+  const M lane1 = M{0, -1, 0, 0}, lane2 = M{0, 0, -1, 0};
+  const V j4_first = V{-1.0, -1.0, 0.0, 0.0}, j4_second = V{-1.0, 0.0, 0.0, 0.0};
+  V sum[7];
+  for (int e = 0; e < 7; ++e) std::memcpy(&sum[e], acc[e], sizeof(V));
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    V px, py, pz;
+    std::memcpy(&px, x + k, sizeof px);
+    std::memcpy(&py, x + n + k, sizeof py);
+    std::memcpy(&pz, x + 2 * n + k, sizeof pz);
+    const V qx = px - cx, qy = py - cy, qz = pz - cz;
+    const V qd = (qx * ax + qy * ay) + qz * az;
+    const V wx = qx - qd * ax, wy = qy - qd * ay, wz = qz - qd * az;
+    const V rho = (V)_mm256_sqrt_pd((__m256d)((wx * wx + wy * wy) + wz * wz));
+    const M pos = rho > zero;  // else u = 0 (rho 0 or NaN)
+    const V ux = (V)((M)(wx / rho) & pos), uy = (V)((M)(wy / rho) & pos), uz = (V)((M)(wz / rho) & pos);
+    const V d1 = (ux * f0 + uy * f1) + uz * f2, d2 = (ux * g0 + uy * g1) + uz * g2;
+    const V nqd = -qd;
+    double J[4][4], r[4];  // J[a][lane]
+    const V j0 = -d1, j1 = -d2, j2 = fixed_axis ? zero : nqd * d1, j3 = fixed_axis ? zero : nqd * d2;
+    const V rr = rho - radius;
+    std::memcpy(J[0], &j0, sizeof j0);
+    std::memcpy(J[1], &j1, sizeof j1);
+    std::memcpy(J[2], &j2, sizeof j2);
+    std::memcpy(J[3], &j3, sizeof j3);
+    std::memcpy(r, &rr, sizeof rr);
+    for (int p = 0; p < 4; ++p) {
+      const V row = V{J[0][p], J[1][p], J[2][p], J[3][p]};
+      const V rb = V{r[p], r[p], r[p], r[p]};
+      for (int a = 0; a < 4; ++a) sum[a] += V{J[a][p], J[a][p], J[a][p], J[a][p]} * row;
+      sum[4] += row * minus_one;
+      sum[5] += row * rb;
+      // (J4, J4, r, 0) * (J4, r, r, 0)
+      sum[6] += (V)((M)j4_first | ((M)rb & lane2)) * (V)((M)j4_second | ((M)rb & (lane1 | lane2)));
+    }
+  }
+  for (int e = 0; e < 7; ++e) std::memcpy(acc[e], &sum[e], sizeof(V));
+  return k;
+}
+}  // namespace
+#endif
+
+double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                 const double* x, std::size_t n, bool fixed_axis, Eigen::Matrix<double, 5, 5>& JtJ,
+                                 Eigen::Matrix<double, 5, 1>& Jtr) {
+  JtJ.setZero();
+  Jtr.setZero();
+  double ss = 0.0;
+  std::size_t k = 0;
+#if SURFGRASP_MSAC_AVX
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && cylinder_lm_wide.load(std::memory_order_relaxed) && n >= 4) {
+    double acc[7][4] = {};
+    k = cylinder_rows_avx2(c, e1, e2, x, n, fixed_axis, acc);
+    for (int b = 0; b < 4; ++b) {
+      for (int a = 0; a <= b; ++a) JtJ(a, b) = acc[a][b];
+      JtJ(b, 4) = acc[4][b];
+      Jtr(b) = acc[5][b];
+    }
+    JtJ(4, 4) = acc[6][0];
+    Jtr(4) = acc[6][1];
+    ss = acc[6][2];
+    if (fixed_axis) {  // as the row loop, which never adds to them
+      JtJ.row(2).setZero();
+      JtJ.row(3).setZero();
+      JtJ.col(2).setZero();
+      JtJ.col(3).setZero();
+      Jtr(2) = Jtr(3) = 0.0;
+    }
+  }
+#endif
+  for (; k < n; ++k) add_cylinder_row(c, e1, e2, Eigen::Vector3d(x[k], x[n + k], x[2 * n + k]), fixed_axis, JtJ, Jtr, ss);
+  JtJ.triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
+  return ss;
+}
+
 }  // namespace fit_detail
 
 template <class Scalar>
@@ -587,12 +701,6 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     e1 = axis.unitOrthogonal();
     e2 = axis.cross(e1);
   };
-  const auto f = [&points, &e1, &e2, &basis, fixed_axis](const Cylinder& c, Index i, double* J) {
-    basis(c.axis);
-    const double r = cylinder_residual_inline(c, e1, e2, points.col(i).template cast<double>(), J);
-    if (fixed_axis) J[2] = J[3] = 0.0;  // no tilt: the step leaves the axis alone
-    return r;
-  };
   const auto apply = [&e1, &e2, &basis, &limits, fixed_axis](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
     basis(c.axis);
     c.point += s(0) * e1 + s(1) * e2;
@@ -605,11 +713,20 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     return k == 4 && ((c.radius >= limits.max && s > 0.0) || (c.radius <= limits.min && s < 0.0));
   };
   Eigen::Matrix<double, 5, 5> JtJ;
-  // Along a given axis the tilt columns (2, 3) are zeros: the normal equations leave them out
-  // (the same sums).
+  // The points of a pass are copied out contiguously in double, and the normal equations summed
+  // four points at a time (fit_detail::cylinder_normal_equations: the row loop's sums bit for bit;
+  // along a given axis the tilt columns, zeros, are left out).
   const auto fit_lm = [&](const std::vector<Index>& on) {
-    return fixed_axis ? levenberg_marquardt<5>(out.model, on, f, apply, JtJ, hold, Columns<0b10011>{})
-                      : levenberg_marquardt<5>(out.model, on, f, apply, JtJ, hold);
+    const std::size_t m = on.size();
+    ws.refined.resize(3 * m);
+    double* col = ws.refined.data();
+    for (std::size_t k = 0; k < m; ++k)
+      for (int d = 0; d < 3; ++d) col[std::size_t(d) * m + k] = double(points(d, on[k]));
+    const auto equations = [&](const Cylinder& c, Eigen::Matrix<double, 5, 5>& A, Eigen::Matrix<double, 5, 1>& g) {
+      basis(c.axis);
+      return fit_detail::cylinder_normal_equations(c, e1, e2, col, m, fixed_axis != nullptr, A, g);
+    };
+    return fit_internal::levenberg_marquardt_with<5>(out.model, equations, apply, JtJ, hold);
   };
   double ss = 0.0;
   // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and

@@ -267,6 +267,117 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
   }
 }
 
+TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fit][cylinder]") {
+#if !(defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)))
+  WARN("not x86-64: only the scalar path of the cylinder's normal equations is tested");
+#endif
+  sim::Rng rng(29);
+  std::vector<double> cols;
+  std::vector<Index> idx;
+  struct Restore {
+    ~Restore() { fit_detail::cylinder_lm_wide = true; }
+  } restore;
+  for (int trial = 0; trial < 200; ++trial) {
+    Cylinder c;
+    c.point = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2));
+    c.axis = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+    c.radius = rng.uniform(0.01, 0.2);
+    const bool fixed = trial % 2 == 1;
+    // The basis of a nearby axis, as an LM step's trial model has.
+    const Eigen::Vector3d near_axis = (c.axis + 0.01 * Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian())).normalized();
+    const Eigen::Vector3d e1 = near_axis.unitOrthogonal(), e2 = near_axis.cross(e1);
+    // 0-3 points after the lanes; a few clusters under four points.
+    const std::size_t n = trial % 10 == 0 ? static_cast<std::size_t>(trial % 4) : 397 + static_cast<std::size_t>(trial % 4);
+    cols.assign(3 * n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double phi = rng.uniform(0, 6.283);
+      const Eigen::Vector3d radial =
+          std::cos(phi) * c.axis.unitOrthogonal() + std::sin(phi) * c.axis.cross(c.axis.unitOrthogonal());
+      // Points on the axis in every third trial (rho = 0: the row's direction is zero).
+      const double rho = trial % 3 == 0 && k % 37 == 5 ? 0.0 : c.radius + rng.gaussian() * 0.003;
+      const Eigen::Vector3d p = c.point + rng.uniform(-0.2, 0.2) * c.axis + rho * radial;
+      for (int d = 0; d < 3; ++d) cols[d * n + k] = p(d);
+    }
+    // The LM's row loop (levenberg_marquardt, all columns or Columns<0b10011>).
+    Eigen::Matrix<double, 5, 5> ref_A = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> ref_g = Eigen::Matrix<double, 5, 1>::Zero();
+    double ref_ss = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      double J[5];
+      const double r = fit_detail::cylinder_residual(c, e1, e2, Eigen::Vector3d(cols[k], cols[n + k], cols[2 * n + k]), J);
+      for (int b = 0; b < 5; ++b) {
+        if (fixed && (b == 2 || b == 3)) continue;
+        for (int a = 0; a <= b; ++a)
+          if (!fixed || (a != 2 && a != 3)) ref_A(a, b) += J[a] * J[b];
+        ref_g(b) += J[b] * r;
+      }
+      ref_ss += r * r;
+    }
+    ref_A.triangularView<Eigen::StrictlyLower>() = ref_A.transpose();
+    for (const bool wide : {true, false}) {
+      fit_detail::cylinder_lm_wide = wide;
+      Eigen::Matrix<double, 5, 5> A;
+      Eigen::Matrix<double, 5, 1> g;
+      const double ss = fit_detail::cylinder_normal_equations(c, e1, e2, cols.data(), n, fixed, A, g);
+      INFO("trial " << trial << ", n " << n << ", fixed " << fixed << ", wide " << wide);
+      REQUIRE(ss == ref_ss);
+      for (int a = 0; a < 5; ++a) {
+        REQUIRE(g(a) == ref_g(a));
+        for (int b = 0; b < 5; ++b) REQUIRE(A(a, b) == ref_A(a, b));
+      }
+    }
+    // The same sums, so the same LM path: the bulk iteration against the row loop's from a start
+    // off the cylinder (on the trials without points on the axis, which pull a fit off).
+    if (n < 50 || trial % 3 == 0) continue;
+    idx.resize(n);
+    for (std::size_t k = 0; k < n; ++k) idx[k] = static_cast<Index>(k);
+    Eigen::Vector3d b1, b2, basis_of = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    const auto basis = [&](const Eigen::Vector3d& axis) {
+      if (axis == basis_of) return;
+      basis_of = axis;
+      b1 = axis.unitOrthogonal();
+      b2 = axis.cross(b1);
+    };
+    const auto apply = [&](Cylinder& m, const Eigen::Matrix<double, 5, 1>& st) {
+      basis(m.axis);
+      m.point += st(0) * b1 + st(1) * b2;
+      if (!fixed) m.axis = (m.axis + st(2) * b1 + st(3) * b2).normalized();
+      m.radius += st(4);
+    };
+    Cylinder start = c;
+    start.point += 0.004 * c.axis.unitOrthogonal();
+    start.radius *= 1.1;
+    if (!fixed) start.axis = near_axis;
+    Cylinder by_rows = start, in_bulk = start;
+    Eigen::Matrix<double, 5, 5> JtJ_rows, JtJ_bulk;
+    const auto row = [&](const Cylinder& m, Index i, double* J) {
+      basis(m.axis);
+      const double r = fit_detail::cylinder_residual(
+          m, b1, b2, Eigen::Vector3d(cols[std::size_t(i)], cols[n + std::size_t(i)], cols[2 * n + std::size_t(i)]), J);
+      if (fixed) J[2] = J[3] = 0.0;
+      return r;
+    };
+    const double ss_rows = fixed ? fit_internal::levenberg_marquardt<5>(by_rows, idx, row, apply, JtJ_rows,
+                                                                        fit_internal::HoldNothing{},
+                                                                        fit_internal::Columns<0b10011>{})
+                                 : fit_internal::levenberg_marquardt<5>(by_rows, idx, row, apply, JtJ_rows);
+    basis_of.setConstant(std::numeric_limits<double>::quiet_NaN());
+    fit_detail::cylinder_lm_wide = true;
+    const auto bulk = [&](const Cylinder& m, Eigen::Matrix<double, 5, 5>& A, Eigen::Matrix<double, 5, 1>& g) {
+      basis(m.axis);
+      return fit_detail::cylinder_normal_equations(m, b1, b2, cols.data(), n, fixed, A, g);
+    };
+    const double ss_bulk = fit_internal::levenberg_marquardt_with<5>(in_bulk, bulk, apply, JtJ_bulk);
+    INFO("trial " << trial << ", fixed " << fixed);
+    REQUIRE(ss_bulk == ss_rows);
+    REQUIRE(in_bulk.point == by_rows.point);
+    REQUIRE(in_bulk.axis == by_rows.axis);
+    REQUIRE(in_bulk.radius == by_rows.radius);
+    REQUIRE(JtJ_bulk == JtJ_rows);
+    CHECK(std::abs(in_bulk.radius - c.radius) < 0.002);  // and the fit found the cylinder
+  }
+}
+
 TEST_CASE("LM Jacobians agree with finite differences", "[fit]") {
   sim::Rng rng(4);
   for (int k = 0; k < 50; ++k) {

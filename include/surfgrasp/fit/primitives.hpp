@@ -92,6 +92,7 @@ struct FitWorkspace {
   std::vector<Index> round_candidates;  ///< the candidates a cylinder's rounds select among
   std::vector<double> along, gaps;  ///< a cylinder's inliers along its axis
   std::vector<double> scored;       ///< RANSAC's scoring subset, copied out contiguously (a cylinder's)
+  std::vector<double> refined;      ///< the points an LM pass fits, copied out contiguously (a cylinder's)
 };
 
 /// Start a result over for a new fit, keeping the capacity of its inlier list.
@@ -218,6 +219,18 @@ double cylinder_msac_score(const Cylinder& c, const double* cols, std::size_t n,
 /// Whether cylinder_msac_score may take the four-lane path (where the CPU has AVX): a switch for
 /// the tests, which compare both paths.
 inline std::atomic<bool> cylinder_msac_wide{true};
+/// The cylinder LM's normal equations over n points stored as three contiguous columns of `cols`
+/// (x, y, z), with r and J of cylinder_residual in the basis e1, e2: J^T J and J^T r, each entry
+/// of the upper triangle summed point after point in order (as the LM's row loop sums them),
+/// mirrored; with `fixed_axis` the tilt's rows and columns (2, 3) are zeros, left out of the sums.
+/// Returns the sum of r^2. Where the CPU has AVX2 (x86-64), four points at a time, each lane with
+/// the scalar expressions' operations, each entry's sum still in point order: the same bits on
+/// every path.
+double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                 const double* cols, std::size_t n, bool fixed_axis,
+                                 Eigen::Matrix<double, 5, 5>& JtJ, Eigen::Matrix<double, 5, 1>& Jtr);
+/// Whether cylinder_normal_equations may take the four-lane path: a switch for the tests.
+inline std::atomic<bool> cylinder_lm_wide{true};
 }  // namespace fit_detail
 
 }  // namespace surfgrasp
