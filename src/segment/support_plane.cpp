@@ -10,6 +10,10 @@
 
 #include <Eigen/Geometry>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
+
 #include "surfgrasp/fit/ransac.hpp"
 
 #include "../geometry/convex_hull.hpp"
@@ -142,6 +146,56 @@ fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t 
   return lanes_total(lanes, shift);
 }
 
+// The refinement rounds' band: the points of `local` (as subset_sums takes them) within `width` of
+// plane `ref` (in local coordinates: n . q + d0), each kept in its lane (point k in lane k % 4) and
+// in order within it, so that the lanes' sums over the band add the same terms in the same order as
+// over all of `local` whenever no point outside it is an inlier: what a point out adds there is an
+// exact zero. `reach` is the largest |q| of all of `local`'s points, for Band::covers.
+struct Band {
+  Plane ref;                // n . q + d0 in the subset's coordinates
+  double width = 0.0, reach = 0.0;
+  std::size_t n4 = 0;       // the band's points per plane, padded (NaN) to whole rows of four
+  bool built = false;
+  // Whether every point outside the band is farther than `threshold` from plane (n, d0) too: the
+  // residuals of the two planes differ by at most |n - ref.n| |q| + |d0 - ref.d0| (and rounding,
+  // far below the 1e-9 relative margin).
+  bool covers(const Eigen::Vector3d& n, double d0, double threshold) const {
+    const double moved = (n - ref.normal).norm() * reach + std::abs(d0 - ref.d);
+    return built && moved + 1e-9 * (1.0 + reach + std::abs(ref.d)) < width - threshold;
+  }
+};
+
+void build_band(const std::vector<double>& local, std::size_t n4, const Eigen::Vector3d& n, double d0, double width,
+                std::vector<double>& out, Band& band) {
+  const double* xs = local.data();
+  const double* ys = xs + n4;
+  const double* zs = ys + n4;
+  std::size_t per_lane[4] = {0, 0, 0, 0};
+  double reach2 = 0.0;
+  for (std::size_t k = 0; k < n4; ++k) {
+    const double x = xs[k], y = ys[k], z = zs[k];
+    if (std::isnan(x)) continue;  // padding
+    reach2 = std::max(reach2, x * x + y * y + z * z);
+    if (std::abs(n.x() * x + n.y() * y + n.z() * z + d0) < width) ++per_lane[k % 4];
+  }
+  const std::size_t rows = std::max(std::max(per_lane[0], per_lane[1]), std::max(per_lane[2], per_lane[3]));
+  band.n4 = 4 * rows;
+  out.assign(3 * band.n4, std::numeric_limits<double>::quiet_NaN());
+  std::size_t next[4] = {0, 1, 2, 3};  // each lane's next slot
+  for (std::size_t k = 0; k < n4; ++k) {
+    const double x = xs[k], y = ys[k], z = zs[k];
+    if (std::isnan(x) || !(std::abs(n.x() * x + n.y() * y + n.z() * z + d0) < width)) continue;
+    std::size_t& at = next[k % 4];
+    out[at] = x, out[band.n4 + at] = y, out[2 * band.n4 + at] = z;
+    at += 4;
+  }
+  band.ref.normal = n;
+  band.ref.d = d0;
+  band.width = width;
+  band.reach = std::sqrt(reach2);
+  band.built = true;
+}
+
 // subset_sums over points[indices] (relative to `shift`), gathered into `buf` a slice at a time.
 // (Its residuals are taken relative to `shift`, the inlier split's after it absolutely: a point
 // within rounding of the threshold can count in one and not the other.)
@@ -249,6 +303,147 @@ struct ConvexEdges {
 };
 }  // namespace
 
+#if SURFGRASP_PLANE_AVX
+inline bool plane_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
+
+// floor(x / cell) clamped to +-1e9 (without -msse4.1, std::floor is a library call).
+inline std::int32_t cell_of(double u, double cell) {
+  const double x = std::clamp(u / cell, -1e9, 1e9);
+  const auto t = static_cast<std::int32_t>(x);  // toward zero
+  return double(t) > x ? t - 1 : t;
+}
+// A cell (cu, cv) packs into one 64-bit key, unsigned so that negative coordinates are fine.
+inline std::uint64_t pack_cell(std::int32_t cu, std::int32_t cv) {
+  return (std::uint64_t(std::uint32_t(cu)) << 32) | std::uint64_t(std::uint32_t(cv));
+}
+
+// The support's inliers in the plane's coordinates: uv[k] = (q . e1, q . e2) of point idx[k], its
+// cell's key, and the cells' range (range = u_lo, u_hi, v_lo, v_hi, to be widened). From index
+// `from` on (the points before it done by the caller).
+template <class Scalar>
+void plane_coords(PointSpan<Scalar> points, const Index* idx, std::size_t from, std::size_t n, const Eigen::Vector3d& e1,
+                  const Eigen::Vector3d& e2, double cell, Eigen::Vector2d* uv, std::uint64_t* keys,
+                  std::int32_t* range) {
+  for (std::size_t k = from; k < n; ++k) {
+    const Eigen::Vector3d q = points.col(idx[k]).template cast<double>();
+    uv[k] = Eigen::Vector2d(q.dot(e1), q.dot(e2));
+    const std::int32_t cu = cell_of(uv[k].x(), cell), cv = cell_of(uv[k].y(), cell);
+    keys[k] = pack_cell(cu, cv);
+    range[0] = std::min(range[0], cu), range[1] = std::max(range[1], cu);
+    range[2] = std::min(range[2], cv), range[3] = std::max(range[3], cv);
+  }
+}
+
+#if SURFGRASP_PLANE_AVX
+// cell_of of four values: std::clamp(q, -1e9, 1e9) of a finite q is (q < lo ? lo : (hi < q ? hi :
+// q)); then t - 1 where double(t) > q. (A function, not a lambda: it would not inherit the target.)
+__attribute__((target("avx2"))) inline __m128i cells_avx2(__m256d w, __m256d cell, __m256d lo, __m256d hi) {
+  __m256d q = _mm256_div_pd(w, cell);
+  q = _mm256_blendv_pd(q, lo, _mm256_cmp_pd(q, lo, _CMP_LT_OQ));
+  q = _mm256_blendv_pd(q, hi, _mm256_cmp_pd(hi, q, _CMP_LT_OQ));
+  const __m128i t = _mm256_cvttpd_epi32(q);
+  const __m256i below = _mm256_castpd_si256(_mm256_cmp_pd(_mm256_cvtepi32_pd(t), q, _CMP_GT_OQ));
+  // The four 64-bit masks' low halves, -1 where below.
+  const __m128i minus = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(below, _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7)));
+  return _mm_add_epi32(t, minus);
+}
+
+// The same four points at a time (float frames, CPUs with AVX2): each lane the scalar loop's
+// operations (Eigen's 3-vector dot adds left to right; the clamp of a finite value; the truncation
+// and its correction), so the same bits. Returns the points done, a multiple of four.
+__attribute__((target("avx2"))) std::size_t plane_coords_avx2(const float* base, std::ptrdiff_t stride,
+                                                               const Index* idx, std::size_t n,
+                                                               const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                                               double cell, Eigen::Vector2d* uv, std::uint64_t* keys,
+                                                               std::int32_t* range) {
+  const __m256d a0 = _mm256_set1_pd(e1.x()), a1 = _mm256_set1_pd(e1.y()), a2 = _mm256_set1_pd(e1.z());
+  const __m256d b0 = _mm256_set1_pd(e2.x()), b1 = _mm256_set1_pd(e2.y()), b2 = _mm256_set1_pd(e2.z());
+  const __m256d c = _mm256_set1_pd(cell), lo = _mm256_set1_pd(-1e9), hi = _mm256_set1_pd(1e9);
+  __m128i umin = _mm_set1_epi32(range[0]), umax = _mm_set1_epi32(range[1]);
+  __m128i vmin = _mm_set1_epi32(range[2]), vmax = _mm_set1_epi32(range[3]);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const float* p0 = base + stride * idx[k];
+    const float* p1 = base + stride * idx[k + 1];
+    const float* p2 = base + stride * idx[k + 2];
+    const float* p3 = base + stride * idx[k + 3];
+    const __m256d x = _mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0]));
+    const __m256d y = _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1]));
+    const __m256d z = _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]));
+    const __m256d u = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, a0), _mm256_mul_pd(y, a1)), _mm256_mul_pd(z, a2));
+    const __m256d v = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, b0), _mm256_mul_pd(y, b1)), _mm256_mul_pd(z, b2));
+    const __m128i cu = cells_avx2(u, c, lo, hi), cv = cells_avx2(v, c, lo, hi);
+    umin = _mm_min_epi32(umin, cu), umax = _mm_max_epi32(umax, cu);
+    vmin = _mm_min_epi32(vmin, cv), vmax = _mm_max_epi32(vmax, cv);
+    // keys: cu in the high half, cv in the low half of each 64-bit lane.
+    const __m256i key = _mm256_or_si256(_mm256_slli_epi64(_mm256_cvtepu32_epi64(cu), 32), _mm256_cvtepu32_epi64(cv));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(keys + k), key);
+    // uv[k..k+3] = (u, v) pairs.
+    const __m256d lo_pairs = _mm256_unpacklo_pd(u, v), hi_pairs = _mm256_unpackhi_pd(u, v);  // (u0 v0 u2 v2), (u1 v1 u3 v3)
+    double* out = uv[k].data();
+    _mm256_storeu_pd(out, _mm256_permute2f128_pd(lo_pairs, hi_pairs, 0x20));
+    _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(lo_pairs, hi_pairs, 0x31));
+  }
+  alignas(16) std::int32_t r[4][4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(r[0]), umin);
+  _mm_store_si128(reinterpret_cast<__m128i*>(r[1]), umax);
+  _mm_store_si128(reinterpret_cast<__m128i*>(r[2]), vmin);
+  _mm_store_si128(reinterpret_cast<__m128i*>(r[3]), vmax);
+  for (int j = 0; j < 4; ++j) {
+    range[0] = std::min(range[0], r[0][j]), range[1] = std::max(range[1], r[1][j]);
+    range[2] = std::min(range[2], r[2][j]), range[3] = std::max(range[3], r[3][j]);
+  }
+  return k;
+}
+
+// The heights n . q + d of points [0, n - n % 4) four at a time, each lane the scalar expression
+// ((n0 q0 + n1 q1) + n2 q2) + d; `band(i)` for each point i, in order, whose height is in (lo, hi).
+// Returns the points done.
+template <class Band>
+__attribute__((target("avx2"))) Index heights_in_band_avx2(const float* base, std::ptrdiff_t stride, Index count,
+                                                           const Eigen::Vector3d& nrm, double d, double lo, double hi,
+                                                           Band band) {
+  const __m256d n0 = _mm256_set1_pd(nrm.x()), n1 = _mm256_set1_pd(nrm.y()), n2 = _mm256_set1_pd(nrm.z());
+  const __m256d dd = _mm256_set1_pd(d), l = _mm256_set1_pd(lo), h = _mm256_set1_pd(hi);
+  Index i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const float* p0 = base + stride * i;
+    const float* p1 = p0 + stride;
+    const float* p2 = p1 + stride;
+    const float* p3 = p2 + stride;
+    const __m256d x = _mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0]));
+    const __m256d y = _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1]));
+    const __m256d z = _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]));
+    const __m256d ht =
+        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)), _mm256_mul_pd(n2, z)), dd);
+    int in = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(ht, l, _CMP_GT_OQ), _mm256_cmp_pd(ht, h, _CMP_LT_OQ)));
+    for (; in != 0; in &= in - 1) band(i + __builtin_ctz(static_cast<unsigned>(in)));
+  }
+  return i;
+}
+
+// The patch's rows, four points at a time: min(last, size_t((v - lo) / height)) of uv[k].y() = v >=
+// lo - rounding, where the truncation of (-1, 0) is 0 as well and min commutes with it (the same
+// integers). Returns the points done, a multiple of four.
+__attribute__((target("avx2"))) std::size_t rows_avx2(const Eigen::Vector2d* uv, std::size_t n, double lo,
+                                                      double height, double last, std::int32_t* row) {
+  const __m256d l = _mm256_set1_pd(lo), h = _mm256_set1_pd(height), top = _mm256_set1_pd(last);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d a = _mm256_loadu_pd(uv[k].data()), b = _mm256_loadu_pd(uv[k + 2].data());  // (u0 v0 u1 v1), (u2 v2 u3 v3)
+    const __m256d v = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0xD8);                 // (v0 v1 v2 v3)
+    const __m256d q = _mm256_div_pd(_mm256_sub_pd(v, l), h);
+    const __m256d capped = _mm256_blendv_pd(q, top, _mm256_cmp_pd(top, q, _CMP_LT_OQ));  // min(q, last)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(row + k), _mm256_cvttpd_epi32(capped));
+  }
+  return k;
+}
+#endif
+
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, SupportPlaneWorkspace& ws,
                         SupportPlane& out) {
@@ -316,8 +511,17 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
     double before = 0.0;
+    // After the first round, the sums run over the band of points within three thresholds of its
+    // plane, while no point outside the band can be an inlier of the round's plane (the same sums,
+    // bit for bit; the band is drawn anew about the round's plane when it could be).
+    Band band;
     for (int round = 0; round < max_rounds; ++round) {
-      const fit_detail::PlaneSums sums = subset_sums(local, n4, shift, m, rp.threshold);
+      const double d0 = m.d + m.normal.dot(shift);  // as subset_sums takes it
+      if (round > 0 && !band.covers(m.normal, d0, rp.threshold) && detail::support_plane_band.load(std::memory_order_relaxed))
+        build_band(local, n4, m.normal, d0, 3.0 * rp.threshold, ws.band, band);
+      const fit_detail::PlaneSums sums = round > 0 && band.covers(m.normal, d0, rp.threshold)
+                                             ? subset_sums(ws.band, band.n4, shift, m, rp.threshold)
+                                             : subset_sums(local, n4, shift, m, rp.threshold);
       const bool settled = round >= rp.refine_rounds && sums.n == before;
       before = sums.n;
       if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;
@@ -371,31 +575,25 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   // The largest 8-connected patch of inlier cells in the plane is the support's extent.
   const Eigen::Vector3d n = out.plane.normal;
   const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  // A cell (cu, cv) packs into one 64-bit key, unsigned so that negative coordinates are fine.
-  const auto pack = [](std::int32_t cu, std::int32_t cv) {
-    return (std::uint64_t(std::uint32_t(cu)) << 32) | std::uint64_t(std::uint32_t(cv));
-  };
-  // floor(x / cell) clamped to +-1e9, inline: without -msse4.1, std::floor is a library call.
-  const auto cell = [&p](double u) {
-    const double x = std::clamp(u / p.extent_cell, -1e9, 1e9);
-    const auto t = static_cast<std::int32_t>(x);              // toward zero
-    return double(t) > x ? t - 1 : t;
-  };
+  const auto pack = pack_cell;
   // The inliers in the plane's coordinates (e1, e2), once: the cells, the patch and its rows use them.
   std::vector<Eigen::Vector2d>& uv = ws.uv;
   uv.resize(out.inliers.size());
   std::vector<std::uint64_t>& keys = ws.keys;
   keys.resize(out.inliers.size());
-  std::int32_t u_lo = std::numeric_limits<std::int32_t>::max(), u_hi = std::numeric_limits<std::int32_t>::min();
-  std::int32_t v_lo = u_lo, v_hi = u_hi;
-  for (std::size_t k = 0; k < out.inliers.size(); ++k) {
-    const Eigen::Vector3d q = points.col(out.inliers[k]).template cast<double>();
-    uv[k] = Eigen::Vector2d(q.dot(e1), q.dot(e2));
-    const std::int32_t cu = cell(uv[k].x()), cv = cell(uv[k].y());
-    keys[k] = pack(cu, cv);
-    u_lo = std::min(u_lo, cu), u_hi = std::max(u_hi, cu);
-    v_lo = std::min(v_lo, cv), v_hi = std::max(v_hi, cv);
-  }
+  std::int32_t range[4] = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min(),
+                           std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min()};
+  std::size_t done = 0;
+#if SURFGRASP_PLANE_AVX
+  const bool avx2 = plane_avx2();
+  if constexpr (std::is_same<Scalar, float>::value)
+    if (avx2 && detail::support_plane_wide_sums.load(std::memory_order_relaxed))
+      done = plane_coords_avx2(points.data(), points.outerStride(), out.inliers.data(), out.inliers.size(), e1, e2,
+                               p.extent_cell, uv.data(), keys.data(), range);
+#endif
+  plane_coords(points, out.inliers.data(), done, out.inliers.size(), e1, e2, p.extent_cell, uv.data(), keys.data(),
+               range);
+  const std::int32_t u_lo = range[0], u_hi = range[1], v_lo = range[2], v_hi = range[3];
   // The 8-connected components of the occupied cells. component[c] is -1 for an occupied cell
   // not yet labelled, -2 for no cell, then the label.
   std::vector<std::int32_t>& component = ws.component;
@@ -493,9 +691,18 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& rows = ws.rows;
   rows.assign(n_rows, {Eigen::Vector2d(inf, 0.0), Eigen::Vector2d(-inf, 0.0)});  // leftmost, rightmost
+  std::vector<std::int32_t>& row_of = ws.row_of;
+  row_of.resize(kept);
+  done = 0;
+#if SURFGRASP_PLANE_AVX
+  if (avx2 && detail::support_plane_wide_sums.load(std::memory_order_relaxed))
+    done = rows_avx2(uv.data(), kept, lo, row_height, double(n_rows - 1), row_of.data());
+#endif
+  for (std::size_t k = done; k < kept; ++k)
+    row_of[k] = static_cast<std::int32_t>(std::min(n_rows - 1, static_cast<std::size_t>((uv[k].y() - lo) / row_height)));
   for (std::size_t k = 0; k < kept; ++k) {
     const Eigen::Vector2d& f2 = uv[k];
-    const std::size_t r = std::min(n_rows - 1, static_cast<std::size_t>((f2.y() - lo) / row_height));
+    const auto r = static_cast<std::size_t>(row_of[k]);
     if (f2.x() < rows[r].first.x()) rows[r].first = f2;
     if (f2.x() > rows[r].second.x()) rows[r].second = f2;
   }
@@ -511,7 +718,20 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   geometry_internal::convex_hull(flat, ws.hull);
   ConvexEdges hull{ws.edge_x, ws.edge_y, ws.edge_dx, ws.edge_dy, ws.slab_lo, ws.slab_hi};
   hull.set(ws.hull);
-  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
+  // The points above the support: within the height band over it and inside its hull. Where the
+  // CPU has AVX2, the heights four points at a time first (float frames; the scalar expression in
+  // each lane; a point that is not finite has a NaN or infinite height, outside the band).
+  Index from = 0;
+#if SURFGRASP_PLANE_AVX
+  if constexpr (std::is_same<Scalar, float>::value)
+    if (avx2 && detail::support_plane_wide_sums.load(std::memory_order_relaxed))
+      from = heights_in_band_avx2(points.data(), points.outerStride(), static_cast<Index>(points.cols()), n,
+                                  out.plane.d, p.min_height, p.max_height, [&](Index i) {
+                                    const Eigen::Vector3d q = points.col(i).template cast<double>();
+                                    if (hull.inside(q.dot(e1), q.dot(e2))) out.above.push_back(i);
+                                  });
+#endif
+  for (Index i = from; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;
     const Eigen::Vector3d q = points.col(i).template cast<double>();
     const double h = n.dot(q) + out.plane.d;

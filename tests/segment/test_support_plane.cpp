@@ -199,7 +199,7 @@ TEST_CASE("support plane: bad input", "[segment][plane]") {
   CHECK(find_support_plane(make_point_span(wall_points), p).status == Status::invalid_argument);
 }
 
-TEST_CASE("support plane: the sums four points at a time or two, the same plane bit for bit", "[segment][plane]") {
+TEST_CASE("support plane: four points at a time or not, over the band or not, the same plane bit for bit", "[segment][plane]") {
 #if defined(__x86_64__)
   if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the two-lane path of the plane's sums is tested");
 #else
@@ -216,20 +216,40 @@ TEST_CASE("support plane: the sums four points at a time or two, the same plane 
   prm.up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
   prm.ransac_subset = 12345;
   struct Restore {
-    ~Restore() { detail::support_plane_wide_sums = true; }
+    ~Restore() { detail::support_plane_wide_sums = true, detail::support_plane_band = true; }
   } restore;
-  SupportPlane wide, narrow;
-  detail::support_plane_wide_sums = true;
-  wide = find_support_plane(make_point_span(pts), prm);
-  detail::support_plane_wide_sums = false;
-  narrow = find_support_plane(make_point_span(pts), prm);
-  REQUIRE(wide.status == Status::ok);
-  REQUIRE(narrow.status == Status::ok);
-  CHECK(wide.plane.d == narrow.plane.d);
-  for (int j = 0; j < 3; ++j) CHECK(wide.plane.normal(j) == narrow.plane.normal(j));
-  CHECK(wide.rms == narrow.rms);
-  CHECK(wide.inliers == narrow.inliers);
-  CHECK(wide.above == narrow.above);
-  CHECK(wide.plane.d == Approx(1.6 - kTableHeight).margin(0.005));  // the table, not the floor
-  CHECK(wide.inliers.size() > 1000);
+  // Wide and narrow, each with the rounds over the band and over the whole subset; the workspace's
+  // plane coordinates, cell keys and hull compared too (the extent's intermediate results).
+  struct Run {
+    SupportPlane out;
+    SupportPlaneWorkspace ws;
+  };
+  const auto run = [&](bool wide, bool band) {
+    detail::support_plane_wide_sums = wide;
+    detail::support_plane_band = band;
+    Run r;
+    find_support_plane(make_point_span(pts), prm, r.ws, r.out);
+    return r;
+  };
+  const Run ref = run(true, true);
+  REQUIRE(ref.out.status == Status::ok);
+  CHECK(ref.out.plane.d == Approx(1.6 - kTableHeight).margin(0.005));  // the table, not the floor
+  CHECK(ref.out.inliers.size() > 1000);
+  CHECK(ref.out.above.size() > 500);  // the two objects
+  for (const auto& [wide, band] : {std::pair(true, false), std::pair(false, true), std::pair(false, false)}) {
+    const Run other = run(wide, band);
+    INFO("wide " << wide << ", band " << band);
+    REQUIRE(other.out.status == Status::ok);
+    CHECK(other.out.plane.d == ref.out.plane.d);
+    for (int j = 0; j < 3; ++j) CHECK(other.out.plane.normal(j) == ref.out.plane.normal(j));
+    CHECK(other.out.rms == ref.out.rms);
+    CHECK(other.out.inliers == ref.out.inliers);
+    CHECK(other.out.above == ref.out.above);
+    CHECK(other.ws.keys == ref.ws.keys);
+    CHECK(other.ws.row_of == ref.ws.row_of);
+    REQUIRE(other.ws.uv.size() == ref.ws.uv.size());
+    CHECK(std::equal(other.ws.uv.begin(), other.ws.uv.end(), ref.ws.uv.begin()));
+    REQUIRE(other.ws.hull.size() == ref.ws.hull.size());
+    CHECK(std::equal(other.ws.hull.begin(), other.ws.hull.end(), ref.ws.hull.begin()));
+  }
 }

@@ -59,7 +59,7 @@ struct SupportPlaneWorkspace {
   std::vector<std::vector<Index>> plane_inliers;  ///< ... their inliers (as many lists as planes were ever found)
   std::vector<double> plane_rms;
   std::vector<std::uint64_t> keys, cells;
-  std::vector<std::int32_t> component, of_inlier;
+  std::vector<std::int32_t> component, of_inlier, row_of;
   std::vector<std::ptrdiff_t> stack;
   std::vector<Index> count;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
@@ -67,6 +67,7 @@ struct SupportPlaneWorkspace {
   std::vector<double> edge_x, edge_y, edge_dx, edge_dy;  ///< the hull's edges, for the points above it
   std::vector<double> slab_lo, slab_hi;                  ///< the hull's slabs, for the same
   std::vector<double> local;  ///< the scoring subset, relative to its first point: x, y, z planes
+  std::vector<double> band;   ///< those of its points near the rounds' first plane, in the same lanes
 };
 
 /// `out` as a default-constructed SupportPlane, keeping its lists' capacity.
@@ -86,8 +87,13 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& para
 
 namespace detail {
 /// Whether the support plane's least-squares sums may run four points at a time (where the CPU has
-/// AVX) rather than two: a switch for the tests, which compare both paths (the same bits).
+/// AVX) rather than two, and its passes over a float frame's points (plane coordinates, rows, the
+/// heights above it) four at a time (where it has AVX2) rather than one: a switch for the tests,
+/// which compare both paths (the same bits).
 inline std::atomic<bool> support_plane_wide_sums{true};
+/// Whether the refinement rounds may sum over the band of points near their first plane rather
+/// than over the whole subset (the same sums): a switch for the tests.
+inline std::atomic<bool> support_plane_band{true};
 }  // namespace detail
 
 }  // namespace surfgrasp
