@@ -21,6 +21,17 @@
 namespace surfgrasp {
 namespace {
 
+// The dot products the passes over the points take, written out in the order their four-lane
+// versions repeat: a . b of two vectors left to right (as Eigen adds a 3-vector's), and n . p of a
+// point given as a cast expression right to left (as Eigen adds that one's).
+inline double dot_left(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return (a.x() * b.x() + a.y() * b.y()) + a.z() * b.z();
+}
+template <class Scalar>
+inline double dot_right(const Eigen::Vector3d& n, const Scalar* p) {
+  return n.x() * double(p[0]) + (n.y() * double(p[1]) + n.z() * double(p[2]));
+}
+
 // Planes through three points whose normal is within the tilt limit of `up`.
 template <class Scalar>
 struct HorizontalPlane {
@@ -40,7 +51,7 @@ struct HorizontalPlane {
     return m.normal.dot(up) >= cos_tilt;
   }
   double residual(const Plane& m, Index i) const {
-    return std::abs(m.normal.dot(pts.col(i).template cast<double>()) + m.d);
+    return std::abs(dot_right(m.normal, pts.col(i).data()) + m.d);
   }
 };
 
@@ -196,6 +207,121 @@ void build_band(const std::vector<double>& local, std::size_t n4, const Eigen::V
   band.built = true;
 }
 
+#if SURFGRASP_PLANE_AVX
+inline bool plane_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+// Whether the passes over a float frame's points may run four at a time.
+inline bool wide_passes() { return plane_avx2() && detail::support_plane_wide_sums.load(std::memory_order_relaxed); }
+
+// Four points of a float frame, by index, as x, y and z in double.
+struct Four {
+  __m256d x, y, z;
+};
+__attribute__((target("avx2"))) inline Four load_four(const float* base, std::ptrdiff_t stride, const Index* idx) {
+  const float* p0 = base + stride * idx[0];
+  const float* p1 = base + stride * idx[1];
+  const float* p2 = base + stride * idx[2];
+  const float* p3 = base + stride * idx[3];
+  return {_mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0])), _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1])),
+          _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]))};
+}
+
+// gather_shifted's four at a time. Returns the points done.
+__attribute__((target("avx2"))) std::size_t gather_shifted_avx2(const float* base, std::ptrdiff_t stride,
+                                                                const Index* idx, std::size_t n,
+                                                                const Eigen::Vector3d& shift, double* xs, double* ys,
+                                                                double* zs) {
+  const __m256d sx = _mm256_set1_pd(shift.x()), sy = _mm256_set1_pd(shift.y()), sz = _mm256_set1_pd(shift.z());
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const Four f = load_four(base, stride, idx + k);
+    _mm256_storeu_pd(xs + k, _mm256_sub_pd(f.x, sx));
+    _mm256_storeu_pd(ys + k, _mm256_sub_pd(f.y, sy));
+    _mm256_storeu_pd(zs + k, _mm256_sub_pd(f.z, sz));
+  }
+  return k;
+}
+
+// plane_residuals' four at a time: |(n0 x + (n1 y + n2 z)) + d|, as HorizontalPlane::residual
+// computes it (Eigen's dot of a vector and a cast expression adds right to left; of two vectors,
+// left to right).
+__attribute__((target("avx2"))) std::size_t plane_residuals_avx2(const float* base, std::ptrdiff_t stride,
+                                                                 const Index* idx, std::size_t n, const Plane& m,
+                                                                 double* r) {
+  const __m256d n0 = _mm256_set1_pd(m.normal.x()), n1 = _mm256_set1_pd(m.normal.y()), n2 = _mm256_set1_pd(m.normal.z());
+  const __m256d d = _mm256_set1_pd(m.d), sign = _mm256_set1_pd(-0.0);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const Four f = load_four(base, stride, idx + k);
+    const __m256d v =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, f.x), _mm256_add_pd(_mm256_mul_pd(n1, f.y), _mm256_mul_pd(n2, f.z))), d);
+    _mm256_storeu_pd(r + k, _mm256_andnot_pd(sign, v));
+  }
+  return k;
+}
+
+// finite_indices' four at a time: a point is finite when each coordinate c has c - c == 0.
+__attribute__((target("avx2"))) Index finite_indices_avx2(const float* base, std::ptrdiff_t stride, Index count,
+                                                          std::vector<Index>& out) {
+  Index i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const float* p0 = base + stride * i;
+    const float* p1 = p0 + stride;
+    const float* p2 = p1 + stride;
+    const float* p3 = p2 + stride;
+    const __m128 x = _mm_set_ps(p3[0], p2[0], p1[0], p0[0]), y = _mm_set_ps(p3[1], p2[1], p1[1], p0[1]),
+                 z = _mm_set_ps(p3[2], p2[2], p1[2], p0[2]);
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 ok = _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(x, x), zero), _mm_cmpeq_ps(_mm_sub_ps(y, y), zero)),
+                                 _mm_cmpeq_ps(_mm_sub_ps(z, z), zero));
+    for (int in = _mm_movemask_ps(ok); in != 0; in &= in - 1) out.push_back(i + __builtin_ctz(static_cast<unsigned>(in)));
+  }
+  return i;
+}
+#endif
+
+// points[idx[k]] - shift in double into three arrays, k < n.
+template <class Scalar>
+void gather_shifted(PointSpan<Scalar> points, const Index* idx, std::size_t n, const Eigen::Vector3d& shift, double* xs,
+                    double* ys, double* zs) {
+  std::size_t k = 0;
+#if SURFGRASP_PLANE_AVX
+  if constexpr (std::is_same<Scalar, float>::value)
+    if (wide_passes()) k = gather_shifted_avx2(points.data(), points.outerStride(), idx, n, shift, xs, ys, zs);
+#endif
+  for (; k < n; ++k) {
+    const Eigen::Vector3d q = points.col(idx[k]).template cast<double>() - shift;
+    xs[k] = q.x(), ys[k] = q.y(), zs[k] = q.z();
+  }
+}
+
+// HorizontalPlane::residual of points[idx[k]], k < n, into r.
+template <class Scalar>
+void plane_residuals(PointSpan<Scalar> points, const Index* idx, std::size_t n, const Plane& m, double* r) {
+  std::size_t k = 0;
+#if SURFGRASP_PLANE_AVX
+  if constexpr (std::is_same<Scalar, float>::value)
+    if (wide_passes()) k = plane_residuals_avx2(points.data(), points.outerStride(), idx, n, m, r);
+#endif
+  for (; k < n; ++k) r[k] = std::abs(dot_right(m.normal, points.col(idx[k]).data()) + m.d);
+}
+
+// The finite points' indices, ascending.
+template <class Scalar>
+void finite_indices(PointSpan<Scalar> points, std::vector<Index>& out) {
+  out.clear();
+  out.reserve(static_cast<std::size_t>(points.cols()));
+  Index i = 0;
+#if SURFGRASP_PLANE_AVX
+  if constexpr (std::is_same<Scalar, float>::value)
+    if (wide_passes()) i = finite_indices_avx2(points.data(), points.outerStride(), static_cast<Index>(points.cols()), out);
+#endif
+  for (; i < static_cast<Index>(points.cols()); ++i)
+    if (is_finite_point(points.col(i))) out.push_back(i);
+}
+
 // subset_sums over points[indices] (relative to `shift`), gathered into `buf` a slice at a time.
 // (Its residuals are taken relative to `shift`, the inlier split's after it absolutely: a point
 // within rounding of the threshold can count in one and not the other.)
@@ -208,10 +334,7 @@ fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index
   for (std::size_t k0 = 0; k0 < indices.size(); k0 += kSlice) {
     const std::size_t n = std::min(kSlice, indices.size() - k0), n4 = (n + 3) / 4 * 4;
     buf.resize(3 * n4);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Vector3d q = points.col(indices[k0 + k]).template cast<double>() - shift;
-      buf[k] = q.x(), buf[n4 + k] = q.y(), buf[2 * n4 + k] = q.z();
-    }
+    gather_shifted(points, indices.data() + k0, n, shift, buf.data(), buf.data() + n4, buf.data() + 2 * n4);
     for (std::size_t k = n; k < n4; ++k)
       buf[k] = buf[n4 + k] = buf[2 * n4 + k] = std::numeric_limits<double>::quiet_NaN();
     const fit_detail::PlaneSums part = subset_sums(buf, n4, shift, m, threshold);
@@ -303,13 +426,6 @@ struct ConvexEdges {
 };
 }  // namespace
 
-#if SURFGRASP_PLANE_AVX
-inline bool plane_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-#endif
-
 // floor(x / cell) clamped to +-1e9 (without -msse4.1, std::floor is a library call).
 inline std::int32_t cell_of(double u, double cell) {
   const double x = std::clamp(u / cell, -1e9, 1e9);
@@ -330,7 +446,7 @@ void plane_coords(PointSpan<Scalar> points, const Index* idx, std::size_t from, 
                   std::int32_t* range) {
   for (std::size_t k = from; k < n; ++k) {
     const Eigen::Vector3d q = points.col(idx[k]).template cast<double>();
-    uv[k] = Eigen::Vector2d(q.dot(e1), q.dot(e2));
+    uv[k] = Eigen::Vector2d(dot_left(q, e1), dot_left(q, e2));
     const std::int32_t cu = cell_of(uv[k].x(), cell), cv = cell_of(uv[k].y(), cell);
     keys[k] = pack_cell(cu, cv);
     range[0] = std::min(range[0], cu), range[1] = std::max(range[1], cu);
@@ -456,10 +572,7 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
   }
   const Eigen::Vector3d up = p.up.normalized();
   std::vector<Index>& remaining = ws.remaining;
-  remaining.clear();
-  remaining.reserve(static_cast<std::size_t>(points.cols()));
-  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
-    if (is_finite_point(points.col(i))) remaining.push_back(i);
+  finite_indices(points, remaining);
   if (static_cast<Index>(remaining.size()) < p.min_inliers) {
     out.status = Status::too_few_points;
     return;
@@ -503,10 +616,7 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     const Eigen::Vector3d shift = points.col(subset.front()).template cast<double>();
     const std::size_t n4 = (subset.size() + 3) / 4 * 4;
     local.assign(3 * n4, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < subset.size(); ++k) {
-      const Eigen::Vector3d q = points.col(subset[k]).template cast<double>() - shift;
-      local[k] = q.x(), local[n4 + k] = q.y(), local[2 * n4 + k] = q.z();
-    }
+    gather_shifted(points, subset.data(), subset.size(), shift, local.data(), local.data() + n4, local.data() + 2 * n4);
     Eigen::Vector3d centroid;
     Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
@@ -537,13 +647,18 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     rest.clear();
     rest.reserve(static_cast<std::size_t>(points.cols()));  // as remaining: they swap
     double ss = 0.0;
-    for (const Index i : remaining) {
-      const double r = plugin.residual(m, i);
-      if (r < rp.threshold) {
-        inliers.push_back(i);
-        ss += r * r;
-      } else {
-        rest.push_back(i);
+    double r[1024];  // the residuals a slice at a time (HorizontalPlane::residual's)
+    for (std::size_t k0 = 0; k0 < remaining.size(); k0 += 1024) {
+      const std::size_t n = std::min<std::size_t>(1024, remaining.size() - k0);
+      plane_residuals(points, remaining.data() + k0, n, m, r);
+      for (std::size_t k = 0; k < n; ++k) {
+        const Index i = remaining[k0 + k];
+        if (r[k] < rp.threshold) {
+          inliers.push_back(i);
+          ss += r[k] * r[k];
+        } else {
+          rest.push_back(i);
+        }
       }
     }
     if (static_cast<Index>(inliers.size()) < p.min_inliers) break;
@@ -728,14 +843,14 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
       from = heights_in_band_avx2(points.data(), points.outerStride(), static_cast<Index>(points.cols()), n,
                                   out.plane.d, p.min_height, p.max_height, [&](Index i) {
                                     const Eigen::Vector3d q = points.col(i).template cast<double>();
-                                    if (hull.inside(q.dot(e1), q.dot(e2))) out.above.push_back(i);
+                                    if (hull.inside(dot_left(q, e1), dot_left(q, e2))) out.above.push_back(i);
                                   });
 #endif
   for (Index i = from; i < static_cast<Index>(points.cols()); ++i) {
     if (!is_finite_point(points.col(i))) continue;
     const Eigen::Vector3d q = points.col(i).template cast<double>();
-    const double h = n.dot(q) + out.plane.d;
-    if (h > p.min_height && h < p.max_height && hull.inside(q.dot(e1), q.dot(e2)))
+    const double h = dot_left(n, q) + out.plane.d;
+    if (h > p.min_height && h < p.max_height && hull.inside(dot_left(q, e1), dot_left(q, e2)))
       out.above.push_back(i);
   }
 }
