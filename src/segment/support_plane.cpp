@@ -140,21 +140,24 @@ __attribute__((target("avx"))) void sums_wide(const double* xs, const double* ys
 #define SURFGRASP_PLANE_AVX 0
 #endif
 
-fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n4, const Eigen::Vector3d& shift,
+fit_detail::PlaneSums subset_sums(const double* xs, std::size_t stride, std::size_t n4, const Eigen::Vector3d& shift,
                                   const Plane& m, double threshold) {
   const double d0 = m.d + m.normal.dot(shift);  // the plane in the subset's coordinates
   const double plane[4] = {m.normal.x(), m.normal.y(), m.normal.z(), d0};
-  const double* xs = local.data();
   SumLanes lanes;
 #if SURFGRASP_PLANE_AVX
   static const bool avx = __builtin_cpu_supports("avx");
   if (avx && detail::support_plane_wide_sums.load(std::memory_order_relaxed)) {
-    sums_wide(xs, xs + n4, xs + 2 * n4, n4, plane, threshold, lanes);
+    sums_wide(xs, xs + stride, xs + 2 * stride, n4, plane, threshold, lanes);
     return lanes_total(lanes, shift);
   }
 #endif
-  sums_narrow(xs, xs + n4, xs + 2 * n4, n4, plane, threshold, lanes);
+  sums_narrow(xs, xs + stride, xs + 2 * stride, n4, plane, threshold, lanes);
   return lanes_total(lanes, shift);
+}
+fit_detail::PlaneSums subset_sums(const std::vector<double>& local, std::size_t n4, const Eigen::Vector3d& shift,
+                                  const Plane& m, double threshold) {
+  return subset_sums(local.data(), n4, n4, shift, m, threshold);
 }
 
 // The refinement rounds' band: the points of `local` (as subset_sums takes them) within `width` of
@@ -166,6 +169,7 @@ struct Band {
   Plane ref;                // n . q + d0 in the subset's coordinates
   double width = 0.0, reach = 0.0;
   std::size_t n4 = 0;       // the band's points per plane, padded (NaN) to whole rows of four
+  std::size_t stride = 0;   // from one plane (x, y, z) of the band to the next
   bool built = false;
   // Whether every point outside the band is farther than `threshold` from plane (n, d0) too: the
   // residuals of the two planes differ by at most |n - ref.n| |q| + |d0 - ref.d0| (and rounding,
@@ -181,25 +185,28 @@ void build_band(const std::vector<double>& local, std::size_t n4, const Eigen::V
   const double* xs = local.data();
   const double* ys = xs + n4;
   const double* zs = ys + n4;
-  std::size_t per_lane[4] = {0, 0, 0, 0};
+  // Lane j's t-th point at 4 t + j of each plane, the planes n4 apart (room for every point), then
+  // the shorter lanes padded with NaN up to the longest.
+  out.resize(3 * n4);
+  double* bx = out.data();
+  double* by = bx + n4;
+  double* bz = by + n4;
+  std::size_t next[4] = {0, 1, 2, 3};  // each lane's next slot
   double reach2 = 0.0;
   for (std::size_t k = 0; k < n4; ++k) {
     const double x = xs[k], y = ys[k], z = zs[k];
     if (std::isnan(x)) continue;  // padding
     reach2 = std::max(reach2, x * x + y * y + z * z);
-    if (std::abs(n.x() * x + n.y() * y + n.z() * z + d0) < width) ++per_lane[k % 4];
-  }
-  const std::size_t rows = std::max(std::max(per_lane[0], per_lane[1]), std::max(per_lane[2], per_lane[3]));
-  band.n4 = 4 * rows;
-  out.assign(3 * band.n4, std::numeric_limits<double>::quiet_NaN());
-  std::size_t next[4] = {0, 1, 2, 3};  // each lane's next slot
-  for (std::size_t k = 0; k < n4; ++k) {
-    const double x = xs[k], y = ys[k], z = zs[k];
-    if (std::isnan(x) || !(std::abs(n.x() * x + n.y() * y + n.z() * z + d0) < width)) continue;
+    if (!(std::abs(n.x() * x + n.y() * y + n.z() * z + d0) < width)) continue;
     std::size_t& at = next[k % 4];
-    out[at] = x, out[band.n4 + at] = y, out[2 * band.n4 + at] = z;
+    bx[at] = x, by[at] = y, bz[at] = z;
     at += 4;
   }
+  const std::size_t end = std::max(std::max(next[0], next[1]), std::max(next[2], next[3])) / 4 * 4;
+  for (std::size_t& at : next)
+    for (; at < end; at += 4) bx[at] = by[at] = bz[at] = std::numeric_limits<double>::quiet_NaN();
+  band.stride = n4;
+  band.n4 = end;
   band.ref.normal = n;
   band.ref.d = d0;
   band.width = width;
@@ -621,16 +628,16 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     Eigen::Matrix3d basis;
     const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
     double before = 0.0;
-    // After the first round, the sums run over the band of points within three thresholds of its
-    // plane, while no point outside the band can be an inlier of the round's plane (the same sums,
-    // bit for bit; the band is drawn anew about the round's plane when it could be).
+    // From the second round on, the sums run over the band of points within three thresholds of
+    // its plane, while no point outside the band can be an inlier of the round's plane (the same
+    // sums, bit for bit), and over the whole subset when one could.
     Band band;
     for (int round = 0; round < max_rounds; ++round) {
       const double d0 = m.d + m.normal.dot(shift);  // as subset_sums takes it
-      if (round > 0 && !band.covers(m.normal, d0, rp.threshold) && detail::support_plane_band.load(std::memory_order_relaxed))
+      if (round == 1 && detail::support_plane_band.load(std::memory_order_relaxed))
         build_band(local, n4, m.normal, d0, 3.0 * rp.threshold, ws.band, band);
-      const fit_detail::PlaneSums sums = round > 0 && band.covers(m.normal, d0, rp.threshold)
-                                             ? subset_sums(ws.band, band.n4, shift, m, rp.threshold)
+      const fit_detail::PlaneSums sums = band.covers(m.normal, d0, rp.threshold)
+                                             ? subset_sums(ws.band.data(), band.stride, band.n4, shift, m, rp.threshold)
                                              : subset_sums(local, n4, shift, m, rp.threshold);
       const bool settled = round >= rp.refine_rounds && sums.n == before;
       before = sums.n;
