@@ -89,6 +89,59 @@ TEST_CASE("VoxelGrid: cells, centroids and the grid radius search", "[labels][gr
   }
 }
 
+TEST_CASE("VoxelGrid: the radius search eight points at a time or one, the same list", "[labels][grid]") {
+#if defined(__x86_64__)
+  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the one-point path of the grid's radius search is tested");
+#else
+  WARN("not x86-64: only the one-point path of the grid's radius search is tested");
+#endif
+  // A float cloud with voxels of every size (a dense blob, a sparse shell, some NaN points), the
+  // queries at points, at voxel centroids and off the cloud, with radii of one and two leaves.
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  Matrix3Xf p(3, 6000);
+  for (Index i = 0; i < p.cols(); ++i) {
+    const Eigen::Vector3f d(g(rng), g(rng), g(rng));
+    p.col(i) = i % 3 == 0 ? Eigen::Vector3f(0.02f * d) : Eigen::Vector3f(0.1f * d.normalized() + 0.003f * d);
+    if (i % 97 == 0) p(i % 3, i) = std::numeric_limits<float>::quiet_NaN();
+  }
+  VoxelGrid<float> grid;
+  REQUIRE(grid.build(make_point_span(p), 0.025f) == Status::ok);
+  struct Restore {
+    ~Restore() { detail::voxel_wide_scans = true; }
+  } restore;
+  std::vector<Neighbor<float>> wide, narrow;
+  Index found = 0;
+  for (Index q = 0; q < 300; ++q) {
+    const Eigen::Vector3f at = q % 3 == 0 ? grid.centroid(q % grid.size()) : q % 3 == 1 ? Eigen::Vector3f(p.col(q * 7 + 1)) : Eigen::Vector3f(0.3f * g(rng), 0.0f, 0.0f);
+    if (!is_finite_point(at)) continue;
+    const float r = q % 2 ? 0.025f : 0.05f;
+    detail::voxel_wide_scans = true;
+    grid.radius(make_point_span(p), at, r, wide);
+    detail::voxel_wide_scans = false;
+    grid.radius(make_point_span(p), at, r, narrow);
+    INFO("query " << q);
+    REQUIRE(wide.size() == narrow.size());
+    for (std::size_t k = 0; k < wide.size(); ++k) {
+      CHECK(wide[k].index == narrow[k].index);
+      CHECK(wide[k].sq_dist == narrow[k].sq_dist);
+    }
+    // And the brute-force set, with the scalar expression's distances.
+    std::vector<Index> want;
+    for (Index i = 0; i < p.cols(); ++i) {
+      if (!is_finite_point(p.col(i))) continue;
+      const float dx = p(0, i) - at.x(), dy = p(1, i) - at.y(), dz = p(2, i) - at.z();
+      if (dx * dx + dy * dy + dz * dz < r * r) want.push_back(i);
+    }
+    std::vector<Index> got;
+    for (const auto& nb : wide) got.push_back(nb.index);
+    std::sort(got.begin(), got.end());
+    CHECK(got == want);
+    found += static_cast<Index>(got.size());
+  }
+  CHECK(found > 10000);  // the queries found neighbours, many per voxel
+}
+
 TEST_CASE("VoxelGrid: bad input", "[labels][grid]") {
   Matrix3Xf p = Matrix3Xf::Constant(3, 4, std::numeric_limits<float>::quiet_NaN());
   VoxelGrid<float> grid;

@@ -14,9 +14,16 @@
 /// allocating.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 #include <vector>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
 
 #include <Eigen/Core>
 
@@ -57,7 +64,9 @@ class VoxelGrid {
   }
 
   /// Neighbours of `q` strictly within `radius` among the built points, unsorted, into `out`
-  /// (cleared first; it keeps its capacity).
+  /// (cleared first; it keeps its capacity): voxel by voxel, each voxel's points in order.
+  /// `points` is the span the grid was built on; the grid tests its own copy of their coordinates,
+  /// kept contiguous in voxel order (eight at a time where the CPU has AVX, the same distances).
   void radius(PointSpan<Scalar> points, const Vector3<Scalar>& q, Scalar radius,
               std::vector<Neighbor<Scalar>>& out) const;
 
@@ -81,6 +90,7 @@ class VoxelGrid {
   std::vector<Index> cell_table_;                // per cell: voxel or -1 (dense mode lookup)
   std::vector<Index> start_;                // per voxel: first entry in order_ (size + 1)
   std::vector<Index> order_;                // point indices grouped by voxel
+  std::vector<Scalar> xs_, ys_, zs_;        // their coordinates, in the same order (radius())
   std::vector<Vector3<Scalar>> centroids_;  // per voxel
   std::vector<std::int64_t> point_key_;     // scratch: per point linear index or -1
   std::vector<std::pair<std::int64_t, Index>> pairs_;  // scratch of the sparse build
@@ -185,8 +195,58 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
     for (const Index i : pts) sum += points.col(i).template cast<double>();
     centroids_[v] = (sum / static_cast<double>(pts.size())).template cast<Scalar>();
   }
+  xs_.resize(order_.size());
+  ys_.resize(order_.size());
+  zs_.resize(order_.size());
+  for (std::size_t e = 0; e < order_.size(); ++e) {
+    const auto p = points.col(order_[e]);
+    xs_[e] = p.x(), ys_[e] = p.y(), zs_[e] = p.z();
+  }
   return Status::ok;
 }
+
+namespace detail {
+// Whether VoxelGrid<float>::radius tests eight points at a time (where the CPU has AVX): a switch
+// for the tests, which compare both paths.
+inline std::atomic<bool> voxel_wide_scans{true};
+
+// The entries [b, e) of a grid's coordinate arrays within r2 of q, appended to `out` in order as
+// {order[k], d^2}: d^2 = (dx dx + dy dy) + dz dz with d = p - q, the scalar scan's expression.
+template <class Scalar>
+inline void scan_entries(const Scalar* xs, const Scalar* ys, const Scalar* zs, const Index* order, Index b, Index e,
+                         Scalar qx, Scalar qy, Scalar qz, Scalar r2, std::vector<Neighbor<Scalar>>& out) {
+  for (Index k = b; k < e; ++k) {
+    const Scalar dx = xs[k] - qx, dy = ys[k] - qy, dz = zs[k] - qz;
+    const Scalar s = dx * dx + dy * dy + dz * dz;
+    if (s < r2) out.push_back(Neighbor<Scalar>{order[k], s});
+  }
+}
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// Eight at a time (the same expression in each lane: AVX has no fused multiply-add), the rest as
+// above.
+__attribute__((target("avx"))) inline void scan_entries_avx(const float* xs, const float* ys, const float* zs,
+                                                            const Index* order, Index b, Index e, float qx, float qy,
+                                                            float qz, float r2, std::vector<Neighbor<float>>& out) {
+  typedef float V __attribute__((vector_size(32)));
+  const V vx = V{} + qx, vy = V{} + qy, vz = V{} + qz, vr = V{} + r2;
+  Index k = b;
+  for (; k + 8 <= e; k += 8) {
+    V x, y, z;
+    std::memcpy(&x, xs + k, sizeof x);
+    std::memcpy(&y, ys + k, sizeof y);
+    std::memcpy(&z, zs + k, sizeof z);
+    const V dx = x - vx, dy = y - vy, dz = z - vz;
+    const V s = dx * dx + dy * dy + dz * dz;
+    const auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps((__m256)s, (__m256)vr, _CMP_LT_OQ)));
+    for (unsigned bits = m; bits != 0; bits &= bits - 1) {
+      const int j = __builtin_ctz(bits);
+      out.push_back(Neighbor<float>{order[k + j], s[j]});
+    }
+  }
+  scan_entries(xs, ys, zs, order, k, e, qx, qy, qz, r2, out);
+}
+#endif
+}  // namespace detail
 
 template <class Scalar>
 Index VoxelGrid<Scalar>::find(const Cell& c) const {
@@ -214,13 +274,19 @@ void VoxelGrid<Scalar>::radius(PointSpan<Scalar> points, const Vector3<Scalar>& 
     hi(a) = static_cast<std::int32_t>(std::min<std::int64_t>(qc + m, std::int64_t(lo_(a)) + dims_(a) - 1));
     if (lo(a) > hi(a)) return;  // the ball misses the grid
   }
+  (void)points;  // the grid's copy of the points it was built on
   const Scalar r2 = radius * radius;
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  static const bool avx = __builtin_cpu_supports("avx");
+  const bool wide = std::is_same<Scalar, float>::value && avx && detail::voxel_wide_scans.load(std::memory_order_relaxed);
+#endif
   const auto scan = [&](Index v) {
-    for (const Index i : points_of(v)) {
-      const Scalar dx = points(0, i) - q.x(), dy = points(1, i) - q.y(), dz = points(2, i) - q.z();
-      const Scalar s = dx * dx + dy * dy + dz * dz;
-      if (s < r2) out.push_back(Neighbor<Scalar>{i, s});
-    }
+    const Index b = start_[static_cast<std::size_t>(v)], e = start_[static_cast<std::size_t>(v) + 1];
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    if constexpr (std::is_same<Scalar, float>::value)
+      if (wide) return detail::scan_entries_avx(xs_.data(), ys_.data(), zs_.data(), order_.data(), b, e, q.x(), q.y(), q.z(), r2, out);
+#endif
+    detail::scan_entries(xs_.data(), ys_.data(), zs_.data(), order_.data(), b, e, q.x(), q.y(), q.z(), r2, out);
   };
   const double box_cells = double(hi.x() - lo.x() + 1) * double(hi.y() - lo.y() + 1) * double(hi.z() - lo.z() + 1);
   if (box_cells > double(size())) {  // fewer voxels than cells in the box: test the voxels
