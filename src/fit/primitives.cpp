@@ -217,6 +217,40 @@ void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std
 
 namespace fit_detail {
 
+// Ascending doubles by an LSD radix sort on their bits (positive: the sign bit set; negative: all
+// bits flipped, so that the unsigned keys order as the values do), eight bits a pass, `buf` as the
+// second array. The same sequence as std::sort for finite values other than a mix of -0 and +0
+// (ordered -0 first here, in no set order by std::sort: equal values either way). Cheaper than the
+// comparison sort for the thousands of values of a cylinder's inliers along its axis.
+void sort_ascending(std::vector<double>& v, std::vector<std::uint64_t>& buf) {
+  const std::size_t n = v.size();
+  if (n < 256) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  buf.resize(2 * n);
+  std::uint64_t* a = buf.data();
+  std::uint64_t* b = a + n;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t u;
+    std::memcpy(&u, &v[k], sizeof u);
+    a[k] = (u >> 63) ? ~u : (u | (std::uint64_t(1) << 63));
+  }
+  for (int shift = 0; shift < 64; shift += 8) {
+    std::size_t count[257] = {};
+    for (std::size_t k = 0; k < n; ++k) ++count[((a[k] >> shift) & 0xFF) + 1];
+    if (count[((a[0] >> shift) & 0xFF) + 1] == n) continue;  // one digit everywhere: nothing moves
+    for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+    for (std::size_t k = 0; k < n; ++k) b[count[(a[k] >> shift) & 0xFF]++] = a[k];
+    std::swap(a, b);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t u = (a[k] >> 63) ? (a[k] & ~(std::uint64_t(1) << 63)) : ~a[k];
+    std::memcpy(&v[k], &u, sizeof u);
+  }
+}
+
+
 bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& m) {
   const Eigen::Vector3d n = (b - a).cross(c - a);
   const double len = n.norm();
@@ -772,7 +806,7 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   along.resize(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k)
     along[k] = (points.col(out.inliers[k]).template cast<double>() - out.model.point).dot(out.model.axis);
-  std::sort(along.begin(), along.end());
+  fit_detail::sort_ascending(along, ws.sort_keys);
   std::vector<double>& gaps = ws.gaps;
   gaps.resize(along.size() - 1);
   for (std::size_t k = 1; k < along.size(); ++k) gaps[k - 1] = along[k] - along[k - 1];

@@ -4,7 +4,9 @@
 // outlier-ridden samples at random poses (float and double); Jacobians against finite
 // differences; radius limits; degenerate samples and bad input.
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -375,6 +377,31 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
     REQUIRE(in_bulk.radius == by_rows.radius);
     REQUIRE(JtJ_bulk == JtJ_rows);
     CHECK(std::abs(in_bulk.radius - c.radius) < 0.002);  // and the fit found the cylinder
+  }
+}
+
+TEST_CASE("sort_ascending: std::sort's sequence", "[fit]") {
+  sim::Rng rng(31);
+  std::vector<double> v, w;
+  std::vector<std::uint64_t> buf;
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t n = trial < 5 ? std::size_t(trial) * 60 : 300 + std::size_t(trial) * 157;
+    v.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      switch (k % 7) {
+        case 0: v[k] = rng.uniform(-0.3, 0.3); break;                        // along an axis
+        case 1: v[k] = std::ldexp(rng.uniform(-1, 1), int(rng.uniform(-1070, 1020))); break;  // any magnitude, subnormals too
+        case 2: v[k] = k > 1 ? v[k - 2] : 1.0; break;                         // duplicates
+        case 3: v[k] = trial % 2 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity(); break;
+        default: v[k] = trial % 3 == 0 ? 0.125 : rng.uniform(-1e3, 1e3);     // one digit in many places
+      }
+    }
+    w = v;
+    std::sort(w.begin(), w.end());
+    fit_detail::sort_ascending(v, buf);
+    INFO("trial " << trial << ", n " << n);
+    REQUIRE(v.size() == w.size());
+    for (std::size_t k = 0; k < n; ++k) REQUIRE(std::memcmp(&v[k], &w[k], sizeof(double)) == 0);
   }
 }
 

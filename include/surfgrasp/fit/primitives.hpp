@@ -20,6 +20,7 @@
 /// radii. Radius limits are enforced inside the refinement too (PCL's refinement ignores them).
 
 #include <atomic>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -91,6 +92,7 @@ struct FitWorkspace {
   std::vector<Index> subset;      ///< the refinement rounds' subset
   std::vector<Index> round_candidates;  ///< the candidates a cylinder's rounds select among
   std::vector<double> along, gaps;  ///< a cylinder's inliers along its axis
+  std::vector<std::uint64_t> sort_keys;  ///< the sort of `along`
   std::vector<double> scored;       ///< RANSAC's scoring subset, copied out contiguously (a cylinder's)
   std::vector<double> refined;      ///< the points an LM pass fits, copied out contiguously (a cylinder's)
 };
@@ -229,6 +231,9 @@ inline std::atomic<bool> cylinder_msac_wide{true};
 double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                                  const double* cols, std::size_t n, bool fixed_axis,
                                  Eigen::Matrix<double, 5, 5>& JtJ, Eigen::Matrix<double, 5, 1>& Jtr);
+/// Sort finite doubles ascending (an LSD radix sort on their bits, `buf` its scratch): the
+/// sequence std::sort gives, except that -0 comes before +0 (equal values, in no set order there).
+void sort_ascending(std::vector<double>& v, std::vector<std::uint64_t>& buf);
 /// Whether cylinder_normal_equations may take the four-lane path: a switch for the tests.
 inline std::atomic<bool> cylinder_lm_wide{true};
 }  // namespace fit_detail
