@@ -347,7 +347,7 @@ double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, con
 // expressions with the same operations in the same order (Eigen's 3-vector dot products and
 // squared norms add left to right; AVX has no fused multiply-add to contract them into), and adds
 // its term to its own partial sum. Returns the points done: n4, or fewer once the partial sums'
-// total reached the bound.
+// total reached the bound (tested every sixteen points).
 namespace {
 __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, const double* x, std::size_t n,
                                                           std::size_t n4, double cos_max, double t2, double hi2,
@@ -393,7 +393,9 @@ __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, con
     }
     acc += r2;
     k += 4;
-    if ((acc[0] + acc[1]) + (acc[2] + acc[3]) >= bound) break;
+    // The bound every fourth pack (and at the end): a sum only grows, so a hypothesis that
+    // reached it loses either way, and one that did not is summed whole.
+    if ((k & 15) == 0 && (acc[0] + acc[1]) + (acc[2] + acc[3]) >= bound) break;
   }
   std::memcpy(lanes, &acc, sizeof acc);
   in += static_cast<Index>(count[0] + count[1] + count[2] + count[3]);
