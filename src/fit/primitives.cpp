@@ -79,6 +79,18 @@ struct SpherePlugin {
     return true;
   }
   double residual(const Sphere& m, Index i) const { return std::abs((at(i) - m.center).norm() - m.radius); }
+  // RANSAC's scoring subset in double, three contiguous columns (x y z).
+  std::vector<double>* scored = nullptr;
+  void prepare(Span<const Index> cand) const {
+    const std::size_t n = cand.size();
+    scored->resize(3 * n);
+    double* col = scored->data();
+    for (std::size_t k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c) col[std::size_t(c) * n + k] = double(pts(c, cand[k]));
+  }
+  double score(const Sphere& m, double t2, double bound, Index& inliers) const {
+    return fit_detail::sphere_msac_score(m, scored->data(), scored->size() / 3, t2, bound, inliers);
+  }
 };
 
 // --- cylinder ----------------------------------------------------------------------------------
@@ -406,6 +418,72 @@ __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, con
 #define SURFGRASP_MSAC_AVX 0
 #endif
 
+#if SURFGRASP_MSAC_AVX
+namespace {
+// Four residuals at a time, |sqrt((dx dx + dy dy) + dz dz) - r| with d = p - c (as
+// SpherePlugin::residual computes them); their terms then added one after the other, as the
+// generic loop adds them. Returns the points done.
+__attribute__((target("avx"))) std::size_t sphere_score_avx(const Sphere& s, const double* x, std::size_t n,
+                                                            double t2, double bound, double& score, Index& in) {
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t M __attribute__((vector_size(32)));
+  const V cx = V{} + s.center.x(), cy = V{} + s.center.y(), cz = V{} + s.center.z(), rad = V{} + s.radius;
+  const M sign = M{} + std::numeric_limits<std::int64_t>::min();
+  std::size_t k = 0;
+  double sum = score;
+  Index inl = in;
+  for (; k + 4 <= n; k += 4) {
+    V px, py, pz;
+    std::memcpy(&px, x + k, sizeof px);
+    std::memcpy(&py, x + n + k, sizeof py);
+    std::memcpy(&pz, x + 2 * n + k, sizeof pz);
+    const V dx = px - cx, dy = py - cy, dz = pz - cz;
+    V r = (V)_mm256_sqrt_pd((__m256d)(dx * dx + dy * dy + dz * dz)) - rad;
+    r = (V)((M)r & ~sign);
+    const V r2 = r * r;
+    for (int j = 0; j < 4; ++j) {
+      if (r2[j] < t2) {
+        sum += r2[j];
+        ++inl;
+      } else {
+        sum += t2;
+      }
+      if (sum >= bound) {
+        score = sum;
+        in = inl;
+        return n;  // lost
+      }
+    }
+  }
+  score = sum;
+  in = inl;
+  return k;
+}
+}  // namespace
+#endif
+
+double sphere_msac_score(const Sphere& s, const double* x, std::size_t n, double t2, double bound, Index& inliers) {
+  double score = 0.0;
+  Index in = 0;
+  std::size_t k = 0;
+#if SURFGRASP_MSAC_AVX
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx && cylinder_msac_wide.load(std::memory_order_relaxed)) k = sphere_score_avx(s, x, n, t2, bound, score, in);
+#endif
+  for (; k < n && score < bound; ++k) {
+    const double r = std::abs((Eigen::Vector3d(x[k], x[n + k], x[2 * n + k]) - s.center).norm() - s.radius);
+    const double r2 = r * r;
+    if (r2 < t2) {
+      score += r2;
+      ++in;
+    } else {
+      score += t2;
+    }
+  }
+  inliers = in;
+  return score;
+}
+
 double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, double cos_max, double t2, double bound,
                            Index& inliers) {
   // A point whose squared distance from the axis is outside (radius -/+ t)^2 by 1e-9 of it (far
@@ -634,7 +712,7 @@ void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const Radi
     return;
   }
   const std::vector<Index>& cand = finite_indices(points, ws.candidates);
-  SpherePlugin<Scalar> pl{points, limits};
+  SpherePlugin<Scalar> pl{points, limits, &ws.scored};
   const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
   out.iterations = o.iterations;
   if (o.status != Status::ok) {

@@ -380,6 +380,46 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
   }
 }
 
+TEST_CASE("sphere MSAC score: the generic loop's sum, bit for bit", "[fit][sphere]") {
+  sim::Rng rng(37);
+  std::vector<double> cols;
+  struct Restore {
+    ~Restore() { fit_detail::cylinder_msac_wide = true; }
+  } restore;
+  for (int trial = 0; trial < 200; ++trial) {
+    Sphere sp{Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2)), rng.uniform(0.01, 0.3)};
+    const double t = 0.006, t2 = t * t;
+    const std::size_t n = 397 + static_cast<std::size_t>(trial % 4);
+    cols.assign(3 * n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector3d dir = Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian()).normalized();
+      const double rho = k % 3 == 0 ? rng.uniform(0.0, 2.0 * sp.radius) : sp.radius + rng.gaussian() * 0.004;
+      for (int d = 0; d < 3; ++d) cols[d * n + k] = sp.center(d) + rho * dir(d);
+    }
+    // RANSAC's generic loop: each point's term added in order.
+    double ref = 0.0;
+    Index ref_in = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = fit_detail::sphere_residual(sp, Eigen::Vector3d(cols[k], cols[n + k], cols[2 * n + k]), nullptr);
+      const double r2 = r * r;
+      if (r2 < t2) {
+        ref += r2;
+        ++ref_in;
+      } else {
+        ref += t2;
+      }
+    }
+    for (const bool wide : {true, false}) {
+      fit_detail::cylinder_msac_wide = wide;
+      Index in = -1;
+      INFO("trial " << trial << ", wide " << wide);
+      REQUIRE(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, std::numeric_limits<double>::infinity(), in) == ref);
+      REQUIRE(in == ref_in);
+      CHECK(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, 0.5 * ref, in) >= 0.5 * ref);
+    }
+  }
+}
+
 TEST_CASE("sort_ascending: std::sort's sequence", "[fit]") {
   sim::Rng rng(31);
   std::vector<double> v, w;

@@ -218,8 +218,15 @@ double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, con
 /// bits on every path.
 double cylinder_msac_score(const Cylinder& c, const double* cols, std::size_t n, double cos_max, double t2,
                            double bound, Index& inliers);
-/// Whether cylinder_msac_score may take the four-lane path (where the CPU has AVX): a switch for
-/// the tests, which compare both paths.
+/// MSAC's score of a sphere over n points stored as three contiguous columns of `cols` (x, y, z):
+/// the sum of min(r^2, t2), r = |(p - c).norm() - radius|, added point after point in order (as
+/// RANSAC's generic loop adds them), and the count of r^2 < t2; it stops once the sum reaches
+/// `bound` (the value returned is then at least `bound`, the count unspecified). Where the CPU
+/// has AVX, the residuals four at a time, each lane with the scalar expression's operations.
+double sphere_msac_score(const Sphere& s, const double* cols, std::size_t n, double t2, double bound,
+                         Index& inliers);
+/// Whether cylinder_msac_score and sphere_msac_score may take the four-lane path (where the CPU has
+/// AVX): a switch for the tests, which compare both paths.
 inline std::atomic<bool> cylinder_msac_wide{true};
 /// The cylinder LM's normal equations over n points stored as three contiguous columns of `cols`
 /// (x, y, z), with r and J of cylinder_residual in the basis e1, e2: J^T J and J^T r, each entry
