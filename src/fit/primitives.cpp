@@ -405,8 +405,8 @@ __attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, con
     }
     acc += r2;
     k += 4;
-    // The bound every fourth pack (and at the end): a sum only grows, so a hypothesis that
-    // reached it loses either way, and one that did not is summed whole.
+    // The bound every fourth pack (the caller's loops test it after the last): a sum only grows,
+    // so a hypothesis that reached it loses either way, and one that did not is summed whole.
     if ((k & 15) == 0 && (acc[0] + acc[1]) + (acc[2] + acc[3]) >= bound) break;
   }
   std::memcpy(lanes, &acc, sizeof acc);
@@ -554,9 +554,9 @@ namespace {
 // is entry (a, b) of J^T J for a, b < 4 (both triangles, the same products), acc[4] the column of
 // the radius, acc[5] J^T r's first four entries, acc[6] (J4 J4, J4 r, r r, 0). Returns the points
 // done.
-__attribute__((target("avx2"))) std::size_t cylinder_rows_avx2(const Cylinder& c, const Eigen::Vector3d& e1,
-                                                               const Eigen::Vector3d& e2, const double* x,
-                                                               std::size_t n, bool fixed_axis, double (*acc)[4]) {
+__attribute__((target("avx"))) std::size_t cylinder_rows_avx(const Cylinder& c, const Eigen::Vector3d& e1,
+                                                              const Eigen::Vector3d& e2, const double* x,
+                                                              std::size_t n, bool fixed_axis, double (*acc)[4]) {
   typedef double V __attribute__((vector_size(32)));
   typedef std::int64_t M __attribute__((vector_size(32)));
 #define SURFGRASP_ALL(v) V{(v), (v), (v), (v)}
@@ -617,10 +617,10 @@ double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, c
   double ss = 0.0;
   std::size_t k = 0;
 #if SURFGRASP_MSAC_AVX
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && cylinder_lm_wide.load(std::memory_order_relaxed) && n >= 4) {
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx && cylinder_lm_wide.load(std::memory_order_relaxed) && n >= 4) {
     double acc[7][4] = {};
-    k = cylinder_rows_avx2(c, e1, e2, x, n, fixed_axis, acc);
+    k = cylinder_rows_avx(c, e1, e2, x, n, fixed_axis, acc);
     for (int b = 0; b < 4; ++b) {
       for (int a = 0; a <= b; ++a) JtJ(a, b) = acc[a][b];
       JtJ(b, 4) = acc[4][b];

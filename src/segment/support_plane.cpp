@@ -21,9 +21,10 @@
 namespace surfgrasp {
 namespace {
 
-// The dot products the passes over the points take, written out in the order their four-lane
-// versions repeat: a . b of two vectors left to right (as Eigen adds a 3-vector's), and n . p of a
-// point given as a cast expression right to left (as Eigen adds that one's).
+// The dot products the passes over the points take, in an order fixed here (whatever Eigen
+// does), which their four-lane versions repeat: a . b of two vectors left to right, and n . p of a
+// point right to left. (Those are the orders Eigen 3.4.0 with SSE2 gives a 3-vector's dot and a
+// cast expression's: the earlier code's results, bit for bit.)
 inline double dot_left(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return (a.x() * b.x() + a.y() * b.y()) + a.z() * b.z();
 }
@@ -252,8 +253,7 @@ __attribute__((target("avx2"))) std::size_t gather_shifted_avx2(const float* bas
 }
 
 // plane_residuals' four at a time: |(n0 x + (n1 y + n2 z)) + d|, as HorizontalPlane::residual
-// computes it (Eigen's dot of a vector and a cast expression adds right to left; of two vectors,
-// left to right).
+// computes it (dot_right).
 __attribute__((target("avx2"))) std::size_t plane_residuals_avx2(const float* base, std::ptrdiff_t stride,
                                                                  const Index* idx, std::size_t n, const Plane& m,
                                                                  double* r) {
@@ -431,7 +431,6 @@ struct ConvexEdges {
     return !right;
   }
 };
-}  // namespace
 
 // floor(x / cell) clamped to +-1e9 (without -msse4.1, std::floor is a library call).
 inline std::int32_t cell_of(double u, double cell) {
@@ -507,7 +506,7 @@ __attribute__((target("avx2"))) std::size_t plane_coords_avx2(const float* base,
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(keys + k), key);
     // uv[k..k+3] = (u, v) pairs.
     const __m256d lo_pairs = _mm256_unpacklo_pd(u, v), hi_pairs = _mm256_unpackhi_pd(u, v);  // (u0 v0 u2 v2), (u1 v1 u3 v3)
-    double* out = uv[k].data();
+    double* out = reinterpret_cast<double*>(uv) + 2 * k;  // Vector2d: two doubles, no padding
     _mm256_storeu_pd(out, _mm256_permute2f128_pd(lo_pairs, hi_pairs, 0x20));
     _mm256_storeu_pd(out + 4, _mm256_permute2f128_pd(lo_pairs, hi_pairs, 0x31));
   }
@@ -524,12 +523,12 @@ __attribute__((target("avx2"))) std::size_t plane_coords_avx2(const float* base,
 }
 
 // The heights n . q + d of points [0, n - n % 4) four at a time, each lane the scalar expression
-// ((n0 q0 + n1 q1) + n2 q2) + d; `band(i)` for each point i, in order, whose height is in (lo, hi).
+// ((n0 q0 + n1 q1) + n2 q2) + d; `hit(i)` for each point i, in order, whose height is in (lo, hi).
 // Returns the points done.
-template <class Band>
+template <class OnHit>
 __attribute__((target("avx2"))) Index heights_in_band_avx2(const float* base, std::ptrdiff_t stride, Index count,
                                                            const Eigen::Vector3d& nrm, double d, double lo, double hi,
-                                                           Band band) {
+                                                           OnHit hit) {
   const __m256d n0 = _mm256_set1_pd(nrm.x()), n1 = _mm256_set1_pd(nrm.y()), n2 = _mm256_set1_pd(nrm.z());
   const __m256d dd = _mm256_set1_pd(d), l = _mm256_set1_pd(lo), h = _mm256_set1_pd(hi);
   Index i = 0;
@@ -544,7 +543,7 @@ __attribute__((target("avx2"))) Index heights_in_band_avx2(const float* base, st
     const __m256d ht =
         _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)), _mm256_mul_pd(n2, z)), dd);
     int in = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(ht, l, _CMP_GT_OQ), _mm256_cmp_pd(ht, h, _CMP_LT_OQ)));
-    for (; in != 0; in &= in - 1) band(i + __builtin_ctz(static_cast<unsigned>(in)));
+    for (; in != 0; in &= in - 1) hit(i + __builtin_ctz(static_cast<unsigned>(in)));
   }
   return i;
 }
@@ -557,7 +556,8 @@ __attribute__((target("avx2"))) std::size_t rows_avx2(const Eigen::Vector2d* uv,
   const __m256d l = _mm256_set1_pd(lo), h = _mm256_set1_pd(height), top = _mm256_set1_pd(last);
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
-    const __m256d a = _mm256_loadu_pd(uv[k].data()), b = _mm256_loadu_pd(uv[k + 2].data());  // (u0 v0 u1 v1), (u2 v2 u3 v3)
+    const double* at = reinterpret_cast<const double*>(uv) + 2 * k;  // Vector2d: two doubles, no padding
+    const __m256d a = _mm256_loadu_pd(at), b = _mm256_loadu_pd(at + 4);  // (u0 v0 u1 v1), (u2 v2 u3 v3)
     const __m256d v = _mm256_permute4x64_pd(_mm256_unpackhi_pd(a, b), 0xD8);                 // (v0 v1 v2 v3)
     const __m256d q = _mm256_div_pd(_mm256_sub_pd(v, l), h);
     const __m256d capped = _mm256_blendv_pd(q, top, _mm256_cmp_pd(top, q, _CMP_LT_OQ));  // min(q, last)
@@ -566,6 +566,8 @@ __attribute__((target("avx2"))) std::size_t rows_avx2(const Eigen::Vector2d* uv,
   return k;
 }
 #endif
+
+}  // namespace
 
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, SupportPlaneWorkspace& ws,
@@ -636,9 +638,10 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
       const double d0 = m.d + m.normal.dot(shift);  // as subset_sums takes it
       if (round == 1 && detail::support_plane_band.load(std::memory_order_relaxed))
         build_band(local, n4, m.normal, d0, 3.0 * rp.threshold, ws.band, band);
-      const fit_detail::PlaneSums sums = band.covers(m.normal, d0, rp.threshold)
-                                             ? subset_sums(ws.band.data(), band.stride, band.n4, shift, m, rp.threshold)
-                                             : subset_sums(local, n4, shift, m, rp.threshold);
+      const bool in_band = band.covers(m.normal, d0, rp.threshold);
+      if (in_band) detail::support_plane_band_rounds.fetch_add(1, std::memory_order_relaxed);
+      const fit_detail::PlaneSums sums = in_band ? subset_sums(ws.band.data(), band.stride, band.n4, shift, m, rp.threshold)
+                                                 : subset_sums(local, n4, shift, m, rp.threshold);
       const bool settled = round >= rp.refine_rounds && sums.n == before;
       before = sums.n;
       if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;
@@ -654,9 +657,9 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& p, S
     rest.clear();
     rest.reserve(static_cast<std::size_t>(points.cols()));  // as remaining: they swap
     double ss = 0.0;
-    double r[1024];  // the residuals a slice at a time (HorizontalPlane::residual's)
-    for (std::size_t k0 = 0; k0 < remaining.size(); k0 += 1024) {
-      const std::size_t n = std::min<std::size_t>(1024, remaining.size() - k0);
+    double r[256];  // the residuals a slice at a time (HorizontalPlane::residual's)
+    for (std::size_t k0 = 0; k0 < remaining.size(); k0 += 256) {
+      const std::size_t n = std::min<std::size_t>(256, remaining.size() - k0);
       plane_residuals(points, remaining.data() + k0, n, m, r);
       for (std::size_t k = 0; k < n; ++k) {
         const Index i = remaining[k0 + k];

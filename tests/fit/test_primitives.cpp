@@ -270,7 +270,9 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
 }
 
 TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fit][cylinder]") {
-#if !(defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)))
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the cylinder's normal equations is tested");
+#else
   WARN("not x86-64: only the scalar path of the cylinder's normal equations is tested");
 #endif
   sim::Rng rng(29);
@@ -289,7 +291,7 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
     const Eigen::Vector3d near_axis = (c.axis + 0.01 * Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian())).normalized();
     const Eigen::Vector3d e1 = near_axis.unitOrthogonal(), e2 = near_axis.cross(e1);
     // 0-3 points after the lanes; a few clusters under four points.
-    const std::size_t n = trial % 10 == 0 ? static_cast<std::size_t>(trial % 4) : 397 + static_cast<std::size_t>(trial % 4);
+    const std::size_t n = trial % 10 == 0 ? static_cast<std::size_t>(trial / 10 % 4) : 397 + static_cast<std::size_t>(trial % 4);
     cols.assign(3 * n, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
       const double phi = rng.uniform(0, 6.283);
@@ -381,6 +383,11 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
 }
 
 TEST_CASE("sphere MSAC score: the generic loop's sum, bit for bit", "[fit][sphere]") {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the sphere's MSAC score is tested");
+#else
+  WARN("not x86-64: only the scalar path of the sphere's MSAC score is tested");
+#endif
   sim::Rng rng(37);
   std::vector<double> cols;
   struct Restore {
@@ -424,10 +431,14 @@ TEST_CASE("sort_ascending: std::sort's sequence", "[fit]") {
   sim::Rng rng(31);
   std::vector<double> v, w;
   std::vector<std::uint64_t> buf;
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 62; ++trial) {
     const std::size_t n = trial < 5 ? std::size_t(trial) * 60 : 300 + std::size_t(trial) * 157;
     v.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
+      if (trial >= 60) {  // one sign, one exponent: the passes over the top bytes find one digit and move nothing
+        v[k] = trial == 60 ? rng.uniform(0.125, 0.25) : -rng.uniform(0.125, 0.25);
+        continue;
+      }
       switch (k % 7) {
         case 0: v[k] = rng.uniform(-0.3, 0.3); break;                        // along an axis
         case 1: v[k] = std::ldexp(rng.uniform(-1, 1), int(rng.uniform(-1070, 1020))); break;  // any magnitude, subnormals too

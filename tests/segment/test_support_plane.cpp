@@ -231,8 +231,10 @@ TEST_CASE("support plane: four points at a time or not, over the band or not, th
     find_support_plane(make_point_span(pts), prm, r.ws, r.out);
     return r;
   };
+  const long band_rounds = detail::support_plane_band_rounds.load();
   const Run ref = run(true, true);
   REQUIRE(ref.out.status == Status::ok);
+  CHECK(detail::support_plane_band_rounds.load() > band_rounds);  // the band was taken
   CHECK(ref.out.plane.d == Approx(1.6 - kTableHeight).margin(0.005));  // the table, not the floor
   CHECK(ref.out.inliers.size() > 1000);
   CHECK(ref.out.above.size() > 500);  // the two objects
@@ -251,5 +253,22 @@ TEST_CASE("support plane: four points at a time or not, over the band or not, th
     CHECK(std::equal(other.ws.uv.begin(), other.ws.uv.end(), ref.ws.uv.begin()));
     REQUIRE(other.ws.hull.size() == ref.ws.hull.size());
     CHECK(std::equal(other.ws.hull.begin(), other.ws.hull.end(), ref.ws.hull.begin()));
+  }
+  // The same frame with four floats a point (PCL's layout: x, y, z and a pad), both paths.
+  Eigen::Matrix4Xf padded = Eigen::Matrix4Xf::Zero(4, pts.cols());
+  padded.topRows<3>() = pts;
+  const PointSpan<float> strided(padded.data(), 3, pts.cols(), Eigen::OuterStride<>(4));
+  for (const bool wide : {true, false}) {
+    detail::support_plane_wide_sums = wide;
+    detail::support_plane_band = true;
+    Run other;
+    find_support_plane(strided, prm, other.ws, other.out);
+    INFO("four floats a point, wide " << wide);
+    REQUIRE(other.out.status == Status::ok);
+    CHECK(other.out.plane.d == ref.out.plane.d);
+    for (int j = 0; j < 3; ++j) CHECK(other.out.plane.normal(j) == ref.out.plane.normal(j));
+    CHECK(other.out.inliers == ref.out.inliers);
+    CHECK(other.out.above == ref.out.above);
+    CHECK(other.ws.keys == ref.ws.keys);
   }
 }

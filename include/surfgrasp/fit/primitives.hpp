@@ -232,7 +232,7 @@ inline std::atomic<bool> cylinder_msac_wide{true};
 /// (x, y, z), with r and J of cylinder_residual in the basis e1, e2: J^T J and J^T r, each entry
 /// of the upper triangle summed point after point in order (as the LM's row loop sums them),
 /// mirrored; with `fixed_axis` the tilt's rows and columns (2, 3) are zeros, left out of the sums.
-/// Returns the sum of r^2. Where the CPU has AVX2 (x86-64), four points at a time, each lane with
+/// Returns the sum of r^2. Where the CPU has AVX (x86-64), four points at a time, each lane with
 /// the scalar expressions' operations, each entry's sum still in point order: the same bits on
 /// every path.
 double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,

@@ -27,6 +27,7 @@
 
 #include <Eigen/Core>
 
+#include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/neighbors.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
@@ -91,6 +92,7 @@ class VoxelGrid {
   std::vector<Index> start_;                // per voxel: first entry in order_ (size + 1)
   std::vector<Index> order_;                // point indices grouped by voxel
   std::vector<Scalar> xs_, ys_, zs_;        // their coordinates, in the same order (radius())
+  Index built_cols_ = 0;                    // the built span's size
   std::vector<Vector3<Scalar>> centroids_;  // per voxel
   std::vector<std::int64_t> point_key_;     // scratch: per point linear index or -1
   std::vector<std::pair<std::int64_t, Index>> pairs_;  // scratch of the sparse build
@@ -195,6 +197,7 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
     for (const Index i : pts) sum += points.col(i).template cast<double>();
     centroids_[v] = (sum / static_cast<double>(pts.size())).template cast<Scalar>();
   }
+  built_cols_ = n;
   xs_.resize(order_.size());
   ys_.resize(order_.size());
   zs_.resize(order_.size());
@@ -274,7 +277,8 @@ void VoxelGrid<Scalar>::radius(PointSpan<Scalar> points, const Vector3<Scalar>& 
     hi(a) = static_cast<std::int32_t>(std::min<std::int64_t>(qc + m, std::int64_t(lo_(a)) + dims_(a) - 1));
     if (lo(a) > hi(a)) return;  // the ball misses the grid
   }
-  (void)points;  // the grid's copy of the points it was built on
+  SURFGRASP_ASSERT(static_cast<Index>(points.cols()) == built_cols_);  // the span the grid was built on
+  (void)points;  // the grid tests its copy of those points
   const Scalar r2 = radius * radius;
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   static const bool avx = __builtin_cpu_supports("avx");

@@ -87,13 +87,17 @@ void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& para
 
 namespace detail {
 /// Whether the support plane's least-squares sums may run four points at a time (where the CPU has
-/// AVX) rather than two, and its passes over a float frame's points (plane coordinates, rows, the
-/// heights above it) four at a time (where it has AVX2) rather than one: a switch for the tests,
-/// which compare both paths (the same bits).
+/// AVX) rather than two, and its passes over the points four at a time (where it has AVX2) rather
+/// than one: on float frames the finite points, the gathers into the sums' arrays, the inlier
+/// split's residuals, the plane coordinates and cell keys, the heights above the plane; on any
+/// frame the patch's rows. A switch for the tests, which compare both paths (the same bits).
 inline std::atomic<bool> support_plane_wide_sums{true};
 /// Whether the refinement rounds may sum over the band of points near their first plane rather
 /// than over the whole subset (the same sums): a switch for the tests.
 inline std::atomic<bool> support_plane_band{true};
+/// Rounds summed over a band so far (all searches, all threads): for the tests, which check that
+/// the band is taken.
+inline std::atomic<long> support_plane_band_rounds{0};
 }  // namespace detail
 
 }  // namespace surfgrasp
