@@ -224,16 +224,28 @@ inline bool plane_avx2() {
 inline bool wide_passes() { return plane_avx2() && detail::support_plane_wide_sums.load(std::memory_order_relaxed); }
 
 // Four points of a float frame, by index, as x, y and z in double.
+// Four points of a float frame as x, y and z, in float (Four4f) or double (Four): the points at
+// four given addresses, by index, or consecutive from point i.
+struct Four4f {
+  __m128 x, y, z;
+};
 struct Four {
   __m256d x, y, z;
 };
+__attribute__((target("avx2"))) inline Four4f load_four_ps(const float* p0, const float* p1, const float* p2,
+                                                           const float* p3) {
+  return {_mm_set_ps(p3[0], p2[0], p1[0], p0[0]), _mm_set_ps(p3[1], p2[1], p1[1], p0[1]),
+          _mm_set_ps(p3[2], p2[2], p1[2], p0[2])};
+}
+__attribute__((target("avx2"))) inline Four4f load_four_ps(const float* base, std::ptrdiff_t stride, Index i) {
+  const float* p0 = base + stride * i;
+  return load_four_ps(p0, p0 + stride, p0 + 2 * stride, p0 + 3 * stride);
+}
+__attribute__((target("avx2"))) inline Four widen(const Four4f& f) {
+  return {_mm256_cvtps_pd(f.x), _mm256_cvtps_pd(f.y), _mm256_cvtps_pd(f.z)};
+}
 __attribute__((target("avx2"))) inline Four load_four(const float* base, std::ptrdiff_t stride, const Index* idx) {
-  const float* p0 = base + stride * idx[0];
-  const float* p1 = base + stride * idx[1];
-  const float* p2 = base + stride * idx[2];
-  const float* p3 = base + stride * idx[3];
-  return {_mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0])), _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1])),
-          _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]))};
+  return widen(load_four_ps(base + stride * idx[0], base + stride * idx[1], base + stride * idx[2], base + stride * idx[3]));
 }
 
 // gather_shifted's four at a time. Returns the points done.
@@ -274,12 +286,8 @@ __attribute__((target("avx2"))) Index finite_indices_avx2(const float* base, std
                                                           std::vector<Index>& out) {
   Index i = 0;
   for (; i + 4 <= count; i += 4) {
-    const float* p0 = base + stride * i;
-    const float* p1 = p0 + stride;
-    const float* p2 = p1 + stride;
-    const float* p3 = p2 + stride;
-    const __m128 x = _mm_set_ps(p3[0], p2[0], p1[0], p0[0]), y = _mm_set_ps(p3[1], p2[1], p1[1], p0[1]),
-                 z = _mm_set_ps(p3[2], p2[2], p1[2], p0[2]);
+    const Four4f f = load_four_ps(base, stride, i);
+    const __m128 x = f.x, y = f.y, z = f.z;
     const __m128 zero = _mm_setzero_ps();
     const __m128 ok = _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(x, x), zero), _mm_cmpeq_ps(_mm_sub_ps(y, y), zero)),
                                  _mm_cmpeq_ps(_mm_sub_ps(z, z), zero));
@@ -489,13 +497,8 @@ __attribute__((target("avx2"))) std::size_t plane_coords_avx2(const float* base,
   __m128i vmin = _mm_set1_epi32(range[2]), vmax = _mm_set1_epi32(range[3]);
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
-    const float* p0 = base + stride * idx[k];
-    const float* p1 = base + stride * idx[k + 1];
-    const float* p2 = base + stride * idx[k + 2];
-    const float* p3 = base + stride * idx[k + 3];
-    const __m256d x = _mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0]));
-    const __m256d y = _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1]));
-    const __m256d z = _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]));
+    const Four f = load_four(base, stride, idx + k);
+    const __m256d x = f.x, y = f.y, z = f.z;
     const __m256d u = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, a0), _mm256_mul_pd(y, a1)), _mm256_mul_pd(z, a2));
     const __m256d v = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, b0), _mm256_mul_pd(y, b1)), _mm256_mul_pd(z, b2));
     const __m128i cu = cells_avx2(u, c, lo, hi), cv = cells_avx2(v, c, lo, hi);
@@ -533,13 +536,8 @@ __attribute__((target("avx2"))) Index heights_in_band_avx2(const float* base, st
   const __m256d dd = _mm256_set1_pd(d), l = _mm256_set1_pd(lo), h = _mm256_set1_pd(hi);
   Index i = 0;
   for (; i + 4 <= count; i += 4) {
-    const float* p0 = base + stride * i;
-    const float* p1 = p0 + stride;
-    const float* p2 = p1 + stride;
-    const float* p3 = p2 + stride;
-    const __m256d x = _mm256_cvtps_pd(_mm_set_ps(p3[0], p2[0], p1[0], p0[0]));
-    const __m256d y = _mm256_cvtps_pd(_mm_set_ps(p3[1], p2[1], p1[1], p0[1]));
-    const __m256d z = _mm256_cvtps_pd(_mm_set_ps(p3[2], p2[2], p1[2], p0[2]));
+    const Four f = widen(load_four_ps(base, stride, i));
+    const __m256d x = f.x, y = f.y, z = f.z;
     const __m256d ht =
         _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)), _mm256_mul_pd(n2, z)), dd);
     int in = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(ht, l, _CMP_GT_OQ), _mm256_cmp_pd(ht, h, _CMP_LT_OQ)));
