@@ -175,16 +175,17 @@ inline std::uint64_t far_bits(const Scalar* xs, const Scalar* ys, const Scalar* 
 }
 
 #if SURFGRASP_GRID_X86
-// The same eight floats at a time (AVX), the last four (when n is not a multiple of 8) as above.
-// The squared distances are the scalar expression's (AVX has no fused multiply-add to contract
-// them into), so the bits are the same.
+// The same eight floats at a time (AVX). When n is not a multiple of 8, the last eight reach four
+// cells past the n (into the next row, or the grid's four cells of padding): their bits are set
+// but stand for no cell of the row, and the caller masks them off. The squared distances are the
+// scalar expression's (AVX has no fused multiply-add to contract them into), so the bits are the
+// same.
 __attribute__((target("avx"))) inline std::uint64_t far_bits_avx(const float* xs, const float* ys, const float* zs,
                                                                  Index u, int n, float q0, float q1, float q2,
                                                                  float r2) {
   typedef float V __attribute__((vector_size(32)));
   std::uint64_t far = 0;
-  int k = 0;
-  for (; k + 8 <= n; k += 8) {
+  for (int k = 0; k < n; k += 8) {
     V x, y, z;
     std::memcpy(&x, xs + u + k, sizeof x);
     std::memcpy(&y, ys + u + k, sizeof y);
@@ -194,7 +195,6 @@ __attribute__((target("avx"))) inline std::uint64_t far_bits_avx(const float* xs
     far |= std::uint64_t(static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ))))
            << k;
   }
-  if (k < n) far |= far_bits(xs, ys, zs, u + k, n - k, q0, q1, q2, r2) << k;  // the last four
   return far;
 }
 #endif
@@ -489,9 +489,10 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
   // then start at multiples of the pack size and none is short (moments()).
   u0_ = umin, v0_ = vmin, bw_ = (umax - umin + 4) / 4 * 4, bh_ = vmax - vmin + 1;
   const std::size_t cells = static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_);
-  x_.assign(cells, constants::nan<Scalar>);
-  y_.assign(cells, constants::nan<Scalar>);
-  z_.assign(cells, constants::nan<Scalar>);
+  // Four NaN cells past the last row: the eight-lane scan of a row's last pack reads them.
+  x_.assign(cells + 4, constants::nan<Scalar>);
+  y_.assign(cells + 4, constants::nan<Scalar>);
+  z_.assign(cells + 4, constants::nan<Scalar>);
   local_.assign(cells, Index(-1));
   cell_of_.assign(pixels.size(), Index(-1));
   for (std::size_t k = 0; k < pixels.size(); ++k) {
@@ -611,16 +612,33 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
       const Scalar* zs = z_.data() + c0;
       runs.row = prefix_.data() + static_cast<std::size_t>(v) * stride;
       runs.run = -1;
-      for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
-        const int n = static_cast<int>(std::min<Index>(64, end - u));
-        std::uint64_t far;
+      const auto scan = [&](Index at, int n) {
 #if SURFGRASP_GRID_X86
         if constexpr (kWide && std::is_same<Scalar, float>::value)
-          far = detail::far_bits_avx(xs, ys, zs, u, n, q0, q1, q2, r2);
+          return detail::far_bits_avx(xs, ys, zs, at, n, q0, q1, q2, r2);
         else
 #endif
-          far = detail::far_bits(xs, ys, zs, u, n, q0, q1, q2, r2);
+          return detail::far_bits(xs, ys, zs, at, n, q0, q1, q2, r2);
+      };
+      if (end - u <= 64) {
+        // The row in one scan, as a rule: its cells within the radius are none or one run, added
+        // without stepping through the changes (the same add, so the same sums).
+        const int n = static_cast<int>(end - u);
+        const std::uint64_t far = scan(u, n);
+        const std::uint64_t in = ~far & (n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1);
+        if (in == 0) continue;
+        const int first = __builtin_ctzll(in);
+        const std::uint64_t tail = in >> first;
+        if ((tail & (tail + 1)) == 0) {  // ones from `first` on, then zeros: one run
+          runs.add(u + first, u + first + (64 - __builtin_clzll(tail)));
+          continue;
+        }
         runs.chunk(u, n, far);
+      } else {
+        for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
+          const int n = static_cast<int>(std::min<Index>(64, end - u));
+          runs.chunk(u, n, scan(u, n));
+        }
       }
       if (runs.run >= 0) runs.add(runs.run, end);
     }
