@@ -612,33 +612,29 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
       const Scalar* zs = z_.data() + c0;
       runs.row = prefix_.data() + static_cast<std::size_t>(v) * stride;
       runs.run = -1;
-      const auto scan = [&](Index at, int n) {
+      for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
+        const int n = static_cast<int>(std::min<Index>(64, end - u));
+        std::uint64_t far;
 #if SURFGRASP_GRID_X86
         if constexpr (kWide && std::is_same<Scalar, float>::value)
-          return detail::far_bits_avx(xs, ys, zs, at, n, q0, q1, q2, r2);
+          far = detail::far_bits_avx(xs, ys, zs, u, n, q0, q1, q2, r2);
         else
 #endif
-          return detail::far_bits(xs, ys, zs, at, n, q0, q1, q2, r2);
-      };
-      if (end - u <= 64) {
-        // The row in one scan, as a rule: its cells within the radius are none or one run, added
-        // without stepping through the changes (the same add, so the same sums).
-        const int n = static_cast<int>(end - u);
-        const std::uint64_t far = scan(u, n);
-        const std::uint64_t in = ~far & (n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1);
-        if (in == 0) continue;
-        const int first = __builtin_ctzll(in);
-        const std::uint64_t tail = in >> first;
-        if ((tail & (tail + 1)) == 0) {  // ones from `first` on, then zeros: one run
-          runs.add(u + first, u + first + (64 - __builtin_clzll(tail)));
-          continue;
+          far = detail::far_bits(xs, ys, zs, u, n, q0, q1, q2, r2);
+        if (n == end - u && runs.run < 0) {
+          // The rest of the row in this mask, no run open, as a rule the whole row: when its cells
+          // within the radius are none or one run, that run is added without stepping through the
+          // changes (the same add, so the same sums).
+          const std::uint64_t in = ~far & (n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1);
+          if (in == 0) break;
+          const int first = __builtin_ctzll(in);
+          const std::uint64_t tail = in >> first;
+          if ((tail & (tail + 1)) == 0) {  // ones from `first` on, then zeros: one run
+            runs.add(u + first, u + first + (64 - __builtin_clzll(tail)));
+            break;
+          }
         }
         runs.chunk(u, n, far);
-      } else {
-        for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
-          const int n = static_cast<int>(std::min<Index>(64, end - u));
-          runs.chunk(u, n, scan(u, n));
-        }
       }
       if (runs.run >= 0) runs.add(runs.run, end);
     }
