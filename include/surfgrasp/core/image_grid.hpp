@@ -330,6 +330,13 @@ class GridIndex {
     hi = detail::floor_clamped(w.uq + half, -1, bw_ - 1);
   }
 
+#if SURFGRASP_GRID_X86
+  // columns() for rows v0 .. v0 + n - 1 of a bounded window, four rows at a time (AVX): each lane
+  // the scalar expression's operations (a square root, a rounding, the clamps), so the same
+  // integers.
+  __attribute__((target("avx"))) void columns_avx(const Window& w, Index v0, Index n, Index* lo, Index* hi) const;
+#endif
+
   // The box's cells in raster order, one plane per coordinate, NaN outside the subset.
   std::vector<Scalar> x_, y_, z_;
   std::vector<Index> local_;   // box cell -> subset index, -1 outside
@@ -600,7 +607,16 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
   Index lo_of[kChunk], hi_of[kChunk];
   for (Index v0 = w.row_lo; v0 <= w.row_hi; v0 += kChunk) {
     const Index v1 = std::min(w.row_hi, v0 + kChunk - 1);
-    for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
+#if SURFGRASP_GRID_X86
+    if constexpr (kWide)
+      if (w.bounded) {
+        columns_avx(w, v0, v1 - v0 + 1, lo_of, hi_of);
+      } else {
+        for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
+      }
+    else
+#endif
+      for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
     for (Index v = v0; v <= v1; ++v) {
       // Whole packs of four: the cells added outside the ellipse are NaN or farther than the radius.
       if (lo_of[v - v0] > hi_of[v - v0]) continue;
@@ -641,6 +657,39 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
   }
   sum = runs.sums();
 }
+
+#if SURFGRASP_GRID_X86
+template <class Scalar>
+__attribute__((target("avx"))) void GridIndex<Scalar>::columns_avx(const Window& w, Index v0, Index n, Index* lo,
+                                                                   Index* hi) const {
+  const __m256d vq = _mm256_set1_pd(w.vq), inv_fy = _mm256_set1_pd(w.inv_fy), reach2 = _mm256_set1_pd(w.reach2);
+  const __m256d fx = _mm256_set1_pd(proj_.fx), uq = _mm256_set1_pd(w.uq), zero = _mm256_setzero_pd();
+  const __m256d lo_min = _mm256_setzero_pd(), lo_max = _mm256_set1_pd(double(bw_));
+  const __m256d hi_min = _mm256_set1_pd(-1.0), hi_max = _mm256_set1_pd(double(bw_ - 1));
+  Index k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const double b = double(v0 + k);
+    const __m256d v = _mm256_set_pd(b + 3.0, b + 2.0, b + 1.0, b);
+    const __m256d a = _mm256_mul_pd(_mm256_sub_pd(v, vq), inv_fy);
+    const __m256d t = _mm256_sub_pd(reach2, _mm256_mul_pd(a, a));
+    // t > 0 ? fx sqrt(t) : 0 (the square root of t <= 0 is not taken: its lanes are masked off).
+    const __m256d pos = _mm256_cmp_pd(t, zero, _CMP_GT_OQ);
+    const __m256d half = _mm256_and_pd(pos, _mm256_mul_pd(fx, _mm256_sqrt_pd(_mm256_max_pd(t, zero))));
+    // ceil_clamped(uq - half, 0, bw) and floor_clamped(uq + half, -1, bw - 1).
+    const __m256d xl = _mm256_sub_pd(uq, half), xh = _mm256_add_pd(uq, half);
+    __m256d l = _mm256_round_pd(xl, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    l = _mm256_blendv_pd(lo_min, l, _mm256_cmp_pd(xl, lo_min, _CMP_GT_OQ));
+    l = _mm256_blendv_pd(l, lo_max, _mm256_cmp_pd(xl, lo_max, _CMP_GE_OQ));
+    __m256d h = _mm256_round_pd(xh, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    h = _mm256_blendv_pd(hi_min, h, _mm256_cmp_pd(xh, hi_min, _CMP_GT_OQ));
+    h = _mm256_blendv_pd(h, hi_max, _mm256_cmp_pd(xh, hi_max, _CMP_GE_OQ));
+    static_assert(sizeof(Index) == 4, "four 32-bit column indices a store");
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(lo + k), _mm256_cvttpd_epi32(l));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(hi + k), _mm256_cvttpd_epi32(h));
+  }
+  for (; k < n; ++k) columns(w, v0 + k, lo[k], hi[k]);
+}
+#endif
 
 template <class Scalar>
 void GridIndex<Scalar>::moment_rows_narrow(const Window& w, const Vector3<Scalar>& query, Scalar r2,
