@@ -607,15 +607,16 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
   Index lo_of[kChunk], hi_of[kChunk];
   for (Index v0 = w.row_lo; v0 <= w.row_hi; v0 += kChunk) {
     const Index v1 = std::min(w.row_hi, v0 + kChunk - 1);
+    bool done = false;
 #if SURFGRASP_GRID_X86
-    if constexpr (kWide)
+    if constexpr (kWide) {
       if (w.bounded) {
         columns_avx(w, v0, v1 - v0 + 1, lo_of, hi_of);
-      } else {
-        for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
+        done = true;
       }
-    else
+    }
 #endif
+    if (!done)
       for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
     for (Index v = v0; v <= v1; ++v) {
       // Whole packs of four: the cells added outside the ellipse are NaN or farther than the radius.
