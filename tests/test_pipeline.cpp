@@ -161,14 +161,18 @@ TEST_CASE("pipeline: frame after frame, nothing carries over", "[pipeline]") {
 TEST_CASE("pipeline: the pinhole fit carries to the next frame; another camera is fitted afresh", "[pipeline][data]") {
   // The simulated Kinect (fx 525), a simulated wider lens, PCL's stereo mug frame (fx 964) and
   // its milk frame (fx 525, another principal point), through one Pipeline: each frame as a fresh
-  // Pipeline sees it.
+  // Pipeline sees it. Each PCL frame comes twice: the second time the fit carries, its slack
+  // measured on the clusters only (at most the whole frame's, so narrower windows: the same
+  // neighbours).
   sim::PinholeCamera wide;
   wide.fx = wide.fy = 420.0;
   wide.cx = 322.0;
   std::vector<SimFrame> frames{sim_frame(5), sim_frame(5, wide)};
   for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
     io::Cloud c;
-    if (test::load_shared(name, c)) frames.push_back({c.xyz<float>(), Index(c.width), Index(c.height)});
+    if (!test::load_shared(name, c)) continue;
+    frames.push_back({c.xyz<float>(), Index(c.width), Index(c.height)});
+    frames.push_back(frames.back());
   }
   frames.push_back(sim_frame(2));
   Pipeline<float> carried(jaco2_arm());

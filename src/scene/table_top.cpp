@@ -282,17 +282,23 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   }
   out.timing.clusters = ms_since(t0);
 
-  // The normals on the image grid when the frame is a pinhole grid (a check of every point). A
-  // fixed sensor's fit carries from frame to frame: the last one's slack is measured on this
-  // frame (one pass), and the frame is fitted afresh (two) only when it no longer holds. Either
-  // way the windows hold every neighbour, so the neighbourhoods do not depend on which.
+  // The normals on the image grid when the frame is a pinhole grid. A fixed sensor's fit carries
+  // from frame to frame: its slack is measured on this frame's clusters (the points the grid
+  // indexes: their windows need their slack, no other), and the whole frame is fitted afresh
+  // (two passes over every point) when there is no fit yet or it no longer holds. Either way the
+  // windows hold every neighbour, so the neighbourhoods do not depend on which.
   t0 = Clock::now();
   GridProjection& projection = ws.projection;
   if (organized && prm.grid_normals && !clusters.clusters.empty()) {
     const auto holds = [&prm](const GridProjection& g) {
       return g.status == Status::ok && g.slack <= prm.grid_max_slack;
     };
-    if (projection.status == Status::ok) projection = measure_grid_projection(points, width, height, projection);
+    if (projection.status == Status::ok) {
+      std::vector<Index>& pixels = ws.cluster_pixels;
+      pixels.clear();
+      for (const auto& c : clusters.clusters) pixels.insert(pixels.end(), c.indices.begin(), c.indices.end());
+      projection = measure_grid_projection(points, width, height, projection, Span<const Index>(pixels));
+    }
     if (!holds(projection)) projection = fit_grid_projection(points, width, height);
     out.normals_on_grid = holds(projection);
   }

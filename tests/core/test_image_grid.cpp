@@ -102,6 +102,49 @@ TEST_CASE("grid projection: a rendered frame gives back its camera", "[image_gri
   }
 }
 
+// Over a subset of the pixels: the subset's slack and finite points only, the whole frame's when the
+// subset is every pixel; bad pixels and points refused.
+TEST_CASE("grid projection: re-measured on a subset of the pixels", "[image_grid]") {
+  GridFrame<double> f = sim_objects<double>(3);
+  const auto fs = make_point_span(f.points);
+  const GridProjection own = fit_grid_projection(fs, f.width, f.height);
+  REQUIRE(own.status == Status::ok);
+  // A background point (not an object's) moved 3 px off its pixel: the frame's slack, not the objects'.
+  std::vector<bool> object(static_cast<std::size_t>(f.width * f.height), false);
+  for (const Index px : f.pixels) object[static_cast<std::size_t>(px)] = true;
+  Index moved = -1;
+  for (Index i = 0; i < f.points.cols() && moved < 0; ++i)
+    if (!object[static_cast<std::size_t>(i)] && f.points.col(i).allFinite()) moved = i;
+  REQUIRE(moved >= 0);
+  f.points(0, moved) += 3.0 * f.points(2, moved) / own.fx;
+  const GridProjection frame = measure_grid_projection(fs, f.width, f.height, own);
+  REQUIRE(frame.status == Status::ok);
+  CHECK(frame.slack > 2.9);
+  std::vector<Index> all(static_cast<std::size_t>(f.width * f.height));
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<Index>(k);
+  const GridProjection every = measure_grid_projection(fs, f.width, f.height, own, Span<const Index>(all));
+  CHECK(every.status == Status::ok);
+  CHECK(every.slack == frame.slack);
+  CHECK(every.points == frame.points);
+  const GridProjection objects = measure_grid_projection(fs, f.width, f.height, own, Span<const Index>(f.pixels));
+  REQUIRE(objects.status == Status::ok);
+  CHECK(objects.slack < 1e-3);
+  Index finite = 0;
+  for (const Index px : f.pixels) finite += f.points.col(px).allFinite() ? 1 : 0;
+  CHECK(objects.points == finite);
+  CHECK(objects.fx == own.fx);
+  // Bad input: a pixel out of the frame, a point behind the camera, no finite point.
+  std::vector<Index> outside{f.pixels[0], f.width * f.height};
+  CHECK(measure_grid_projection(fs, f.width, f.height, own, Span<const Index>(outside)).status == Status::invalid_argument);
+  std::vector<Index> negative{-1};
+  CHECK(measure_grid_projection(fs, f.width, f.height, own, Span<const Index>(negative)).status == Status::invalid_argument);
+  CHECK(measure_grid_projection(fs, f.width, f.height, GridProjection{}, Span<const Index>(f.pixels)).status ==
+        Status::invalid_argument);
+  f.points(2, f.pixels[5]) = -std::abs(f.points(2, f.pixels[5]));
+  CHECK(measure_grid_projection(fs, f.width, f.height, own, Span<const Index>(f.pixels)).status == Status::degenerate);
+  CHECK(measure_grid_projection(fs, f.width, f.height, own, Span<const Index>()).status == Status::empty_input);
+}
+
 TEST_CASE("grid projection: an earlier fit re-measured on a frame", "[image_grid]") {
   sim::PinholeCamera other;
   other.fx = other.fy = 600.0;

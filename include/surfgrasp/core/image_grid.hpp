@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -63,6 +64,14 @@ GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index h
 template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics);
+
+/// The same over the pixels `pixels` of the frame only (the points a GridIndex is to be built on:
+/// its windows need the slack of the points they index, no other). A slack at most the whole
+/// frame's; `points` counts the finite ones among them. invalid_argument also for a pixel out of
+/// the frame.
+template <class Scalar>
+GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
+                                       const GridProjection& intrinsics, Span<const Index> pixels);
 
 namespace detail {
 // floor(x) and ceil(x) clamped to [lo, hi], clamped before the conversion (a far-off window edge
@@ -431,6 +440,41 @@ GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index h
   return measure_grid_projection(frame, width, height, g);
 }
 
+namespace detail {
+// The slack pass of measure_grid_projection: |u - (fx x / z + cx)| and |v - (fy y / z + cy)| in
+// the two lanes of one vector (SSE2, NEON), one division for both, each lane the scalar
+// expression; the largest of them (the order of a maximum does not matter).
+struct SlackPass {
+  typedef double D2 __attribute__((vector_size(16)));
+  typedef std::int64_t M2 __attribute__((vector_size(16)));
+  D2 focal, centre;
+  M2 magnitude = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
+  D2 worst = {0.0, 0.0};
+  Index n = 0;
+  explicit SlackPass(const GridProjection& g) : focal{g.fx, g.fy}, centre{g.cx, g.cy} {}
+  // false: a finite point at z <= 0.
+  template <class P>
+  bool add(const P& p, Index u, Index v) {
+    if (!is_finite_point(p)) return true;
+    if (!(p.z() > 0)) return false;
+    const double z = double(p.z());
+    const D2 q = focal * D2{double(p.x()), double(p.y())} / D2{z, z} + centre;
+    const D2 off = (D2)((M2)(D2{double(u), double(v)} - q) & magnitude);  // the absolute value
+    worst = off > worst ? off : worst;
+    ++n;
+    return true;
+  }
+  void finish(GridProjection& g) const {
+    g.points = n;
+    g.slack = std::max(worst[0], worst[1]);
+    g.status = n < 3 ? Status::empty_input : Status::ok;
+  }
+};
+inline bool valid_intrinsics(const GridProjection& g) {
+  return g.status == Status::ok && g.fx > 0.0 && g.fy > 0.0 && std::isfinite(g.fx + g.fy + g.cx + g.cy);
+}
+}  // namespace detail
+
 template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics) {
@@ -438,39 +482,45 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
   g.slack = 0.0;
   g.points = 0;
   if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
-      intrinsics.status != Status::ok || !(intrinsics.fx > 0.0) || !(intrinsics.fy > 0.0) ||
-      !std::isfinite(intrinsics.fx + intrinsics.fy + intrinsics.cx + intrinsics.cy)) {
+      !detail::valid_intrinsics(intrinsics)) {
     g.status = Status::invalid_argument;
     return g;
   }
-  // |u - (fx x / z + cx)| and |v - (fy y / z + cy)| in the two lanes of one vector (SSE2, NEON):
-  // one division for both, each lane the scalar expression. Row by row, the pixel's column and
-  // row counted rather than divided out of the index.
-  typedef double D2 __attribute__((vector_size(16)));
-  typedef std::int64_t M2 __attribute__((vector_size(16)));
-  const D2 focal = {g.fx, g.fy}, centre = {g.cx, g.cy};
-  const M2 magnitude = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
-  D2 worst = {0.0, 0.0};
-  Index n = 0;
-  for (Index v = 0, i = 0; v < height; ++v) {
-    for (Index u = 0; u < width; ++u, ++i) {
-      const auto p = frame.col(i);
-      if (!is_finite_point(p)) continue;
-      if (!(p.z() > Scalar(0))) {
+  // Row by row, the pixel's column and row counted rather than divided out of the index.
+  detail::SlackPass pass(g);
+  for (Index v = 0, i = 0; v < height; ++v)
+    for (Index u = 0; u < width; ++u, ++i)
+      if (!pass.add(frame.col(i), u, v)) {
         g.status = Status::degenerate;
         return g;
       }
-      const double z = double(p.z());
-      const D2 q = focal * D2{double(p.x()), double(p.y())} / D2{z, z} + centre;
-      const D2 off = (D2)((M2)(D2{double(u), double(v)} - q) & magnitude);  // the absolute value
-      worst = off > worst ? off : worst;
-      ++n;
+  pass.finish(g);
+  return g;
+}
+
+template <class Scalar>
+GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
+                                       const GridProjection& intrinsics, Span<const Index> pixels) {
+  GridProjection g = intrinsics;
+  g.slack = 0.0;
+  g.points = 0;
+  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
+      !detail::valid_intrinsics(intrinsics)) {
+    g.status = Status::invalid_argument;
+    return g;
+  }
+  detail::SlackPass pass(g);
+  for (const Index px : pixels) {
+    if (px < 0 || px >= frame.cols()) {
+      g.status = Status::invalid_argument;
+      return g;
+    }
+    if (!pass.add(frame.col(px), px % width, px / width)) {
+      g.status = Status::degenerate;
+      return g;
     }
   }
-  const double slack = std::max(worst[0], worst[1]);
-  g.points = n;
-  g.slack = slack;
-  g.status = n < 3 ? Status::empty_input : Status::ok;
+  pass.finish(g);
   return g;
 }
 

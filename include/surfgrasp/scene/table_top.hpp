@@ -55,8 +55,9 @@ struct SceneParams {
   /// The clusters' normals, serial by default; with threads, the same results (core/parallel.hpp).
   Execution execution{};
   /// On an organized frame whose points sit on a pinhole grid (fit_grid_projection, slack at most
-  /// `grid_max_slack` px), find the normals' neighbours on the image grid instead of a kd-tree:
-  /// the same neighbours, about twice as fast (core/image_grid.hpp, docs/features.md).
+  /// `grid_max_slack` px; a fit carried from the last frame is re-measured on this frame's
+  /// clusters), find the normals' neighbours on the image grid instead of a kd-tree: the same
+  /// neighbours, about twice as fast (core/image_grid.hpp, docs/features.md).
   bool grid_normals = true;
   double grid_max_slack = 1.0;  ///< px; a larger slack only widens the windows, it stays exact
   /// With the grid's normals, their stride (GridRadiusSearch::stride): 1, every point's own
@@ -151,6 +152,7 @@ struct SceneWorkspace {
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
   GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
   GridProjection projection;           ///< the last organized frame's pinhole fit (re-measured on the next)
+  std::vector<Index> cluster_pixels;   ///< the clusters' pixels, for that measure
   FitWorkspace fit;
   BoxWorkspace box;
   SphereFit sphere;
