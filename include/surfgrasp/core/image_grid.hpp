@@ -340,9 +340,11 @@ class GridIndex {
   }
 
 #if SURFGRASP_GRID_X86
-  // columns() for rows v0 .. v0 + n - 1 of a bounded window, four rows at a time (AVX): each lane
-  // the scalar expression's operations (a square root, a rounding, the clamps), so the same
-  // integers.
+  // Row ranges holding columns()' for rows v0 .. v0 + n - 1 of a bounded window, eight rows at a
+  // time in float (AVX) with a margin for float's rounding: at most a column wider at either end.
+  // A wider range changes no sum: it holds every cell within the radius, and the cells it adds
+  // (NaN, or at least the radius away) either end a run, as before, or sit at its ends where the
+  // row's prefix sums do not change across them, so every run adds the same difference.
   __attribute__((target("avx"))) void columns_avx(const Window& w, Index v0, Index n, Index* lo, Index* hi) const;
 #endif
 
@@ -713,30 +715,32 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
 template <class Scalar>
 __attribute__((target("avx"))) void GridIndex<Scalar>::columns_avx(const Window& w, Index v0, Index n, Index* lo,
                                                                    Index* hi) const {
-  const __m256d vq = _mm256_set1_pd(w.vq), inv_fy = _mm256_set1_pd(w.inv_fy), reach2 = _mm256_set1_pd(w.reach2);
-  const __m256d fx = _mm256_set1_pd(proj_.fx), uq = _mm256_set1_pd(w.uq), zero = _mm256_setzero_pd();
-  const __m256d lo_min = _mm256_setzero_pd(), lo_max = _mm256_set1_pd(double(bw_));
-  const __m256d hi_min = _mm256_set1_pd(-1.0), hi_max = _mm256_set1_pd(double(bw_ - 1));
+  // In float, eight rows a step. Float's rounding moves a half-width by at most about
+  // fx reach 7e-4 px (the square root of t = reach^2 - a^2 near 0 magnifies t's error) and the
+  // ellipse's centre by 4e-5 px; the margin is wider than both, so each range holds the double
+  // formula's.
+  typedef float V __attribute__((vector_size(32)));
+  const float vq = float(w.vq), inv_fy = float(w.inv_fy), reach2 = float(w.reach2), fx = float(proj_.fx);
+  const float uq = float(w.uq), margin = float(0.02 + 1e-3 * proj_.fx * w.reach);
+  const V lo_min = V{} + 0.0f, lo_max = V{} + float(bw_), hi_min = V{} - 1.0f, hi_max = V{} + float(bw_ - 1);
+  const V step = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
   Index k = 0;
-  for (; k + 4 <= n; k += 4) {
-    const double b = double(v0 + k);
-    const __m256d v = _mm256_set_pd(b + 3.0, b + 2.0, b + 1.0, b);
-    const __m256d a = _mm256_mul_pd(_mm256_sub_pd(v, vq), inv_fy);
-    const __m256d t = _mm256_sub_pd(reach2, _mm256_mul_pd(a, a));
-    // t > 0 ? fx sqrt(t) : 0 (the square root of t <= 0 is not taken: its lanes are masked off).
-    const __m256d pos = _mm256_cmp_pd(t, zero, _CMP_GT_OQ);
-    const __m256d half = _mm256_and_pd(pos, _mm256_mul_pd(fx, _mm256_sqrt_pd(_mm256_max_pd(t, zero))));
-    // ceil_clamped(uq - half, 0, bw) and floor_clamped(uq + half, -1, bw - 1).
-    const __m256d xl = _mm256_sub_pd(uq, half), xh = _mm256_add_pd(uq, half);
-    __m256d l = _mm256_round_pd(xl, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
-    l = _mm256_blendv_pd(lo_min, l, _mm256_cmp_pd(xl, lo_min, _CMP_GT_OQ));
-    l = _mm256_blendv_pd(l, lo_max, _mm256_cmp_pd(xl, lo_max, _CMP_GE_OQ));
-    __m256d h = _mm256_round_pd(xh, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    h = _mm256_blendv_pd(hi_min, h, _mm256_cmp_pd(xh, hi_min, _CMP_GT_OQ));
-    h = _mm256_blendv_pd(h, hi_max, _mm256_cmp_pd(xh, hi_max, _CMP_GE_OQ));
-    static_assert(sizeof(Index) == 4, "four 32-bit column indices a store");
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(lo + k), _mm256_cvttpd_epi32(l));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(hi + k), _mm256_cvttpd_epi32(h));
+  for (; k + 8 <= n; k += 8) {
+    const V v = float(v0 + k) + step;
+    const V a = (v - vq) * inv_fy;
+    const V t = reach2 - a * a;
+    const V half = fx * (V)_mm256_sqrt_ps(_mm256_max_ps((__m256)t, _mm256_setzero_ps())) + margin;
+    const V xl = uq - half, xh = uq + half;
+    // ceil_clamped(xl, 0, bw) and floor_clamped(xh, -1, bw - 1).
+    V l = (V)_mm256_round_ps((__m256)xl, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
+    l = (V)_mm256_blendv_ps((__m256)lo_min, (__m256)l, _mm256_cmp_ps((__m256)xl, (__m256)lo_min, _CMP_GT_OQ));
+    l = (V)_mm256_blendv_ps((__m256)l, (__m256)lo_max, _mm256_cmp_ps((__m256)xl, (__m256)lo_max, _CMP_GE_OQ));
+    V h = (V)_mm256_round_ps((__m256)xh, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    h = (V)_mm256_blendv_ps((__m256)hi_min, (__m256)h, _mm256_cmp_ps((__m256)xh, (__m256)hi_min, _CMP_GT_OQ));
+    h = (V)_mm256_blendv_ps((__m256)h, (__m256)hi_max, _mm256_cmp_ps((__m256)xh, (__m256)hi_max, _CMP_GE_OQ));
+    static_assert(sizeof(Index) == 4, "eight 32-bit column indices a store");
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lo + k), _mm256_cvttps_epi32((__m256)l));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hi + k), _mm256_cvttps_epi32((__m256)h));
   }
   for (; k < n; ++k) columns(w, v0 + k, lo[k], hi[k]);
 }
