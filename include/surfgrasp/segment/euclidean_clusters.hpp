@@ -322,23 +322,32 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
       while (i >= (y + 1) * width) ++y;  // ascending: the row follows along
       const Index x = i - y * width;
       const auto p = points.col(i);
-      // The forward half of the window: every pair is visited once. i's root is found once, at
-      // its first link, and follows the unions it takes part in (the new root is the smaller;
-      // no other union moves it). The components, and their roots (each one's smallest index),
-      // do not depend on the order of the unions.
-      Index a = -1;
-      for (Index dy = 0; dy <= window && y + dy < height; ++dy) {
-        for (Index dx = dy == 0 ? 1 : -window; dx <= window; ++dx) {
-          const Index xx = x + dx;
-          if (xx < 0 || xx >= width) continue;
-          const Index j = (y + dy) * width + xx;
-          if (parent[static_cast<std::size_t>(j)] < 0) continue;
-          if ((points.col(j) - p).squaredNorm() >= t2) continue;
-          if (a < 0) a = find(i);
-          const Index b = find(j);
-          if (a == b) continue;
-          parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-          a = std::min(a, b);
+      // The forward half of the window: every pair is visited once. i's root is found first and
+      // follows the unions it takes part in (the new root is the smaller; no other union moves
+      // it). A neighbour whose parent is that root is in i's component already: its find would
+      // return the root and change nothing, so it is skipped. The components, and their roots
+      // (each one's smallest index), do not depend on the order of the unions.
+      Index a = find(i);
+      const auto link = [&](Index j) {
+        const Index pj = parent[static_cast<std::size_t>(j)];
+        if (pj < 0 || pj == a) return;  // not taken, or joined already
+        if ((points.col(j) - p).squaredNorm() >= t2) return;
+        const Index b = find(j);
+        if (a == b) return;
+        parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+        a = std::min(a, b);
+      };
+      if (x >= window && x + window < width && y + window < height) {  // the whole window in the frame
+        for (Index dx = 1; dx <= window; ++dx) link(i + dx);
+        for (Index dy = 1; dy <= window; ++dy)
+          for (Index dx = -window; dx <= window; ++dx) link(i + dy * width + dx);
+      } else {
+        for (Index dy = 0; dy <= window && y + dy < height; ++dy) {
+          for (Index dx = dy == 0 ? 1 : -window; dx <= window; ++dx) {
+            const Index xx = x + dx;
+            if (xx < 0 || xx >= width) continue;
+            link((y + dy) * width + xx);
+          }
         }
       }
     }
