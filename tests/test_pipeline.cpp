@@ -305,6 +305,15 @@ TEST_CASE("pipeline: no allocation in steady state", "[pipeline][alloc]") {
     CHECK(frame_allocations(p, f.points, f.width, f.height) == 0);
     CHECK_FALSE(p.scene().objects.empty());
   }
+  // A fresh Pipeline fed one frame over and over (a fixed camera): its second frame, the first on
+  // a carried pinhole fit, allocates nothing already.
+  for (const std::size_t k : {std::size_t(0), frames.size() - 1}) {
+    const Frame& f = frames[k];
+    INFO(f.name << ", a fresh Pipeline's second frame");
+    Pipeline<float> q(jaco2_arm());
+    REQUIRE(q.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+    CHECK(frame_allocations(q, f.points, f.width, f.height) == 0);
+  }
 }
 
 TEST_CASE("pipeline: the grid's normals at a stride of 2, the same classes; no allocation", "[pipeline][alloc]") {

@@ -293,12 +293,12 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
     const auto holds = [&prm](const GridProjection& g) {
       return g.status == Status::ok && g.slack <= prm.grid_max_slack;
     };
-    if (projection.status == Status::ok) {
-      std::vector<Index>& pixels = ws.cluster_pixels;
-      pixels.clear();
-      for (const auto& c : clusters.clusters) pixels.insert(pixels.end(), c.indices.begin(), c.indices.end());
+    // (Gathered on every frame, a fresh fit's too: the list has its size from the first frame on.)
+    std::vector<Index>& pixels = ws.cluster_pixels;
+    pixels.clear();
+    for (const auto& c : clusters.clusters) pixels.insert(pixels.end(), c.indices.begin(), c.indices.end());
+    if (projection.status == Status::ok)
       projection = measure_grid_projection(points, width, height, projection, Span<const Index>(pixels));
-    }
     if (!holds(projection)) projection = fit_grid_projection(points, width, height);
     out.normals_on_grid = holds(projection);
   }
