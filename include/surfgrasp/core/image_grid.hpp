@@ -472,22 +472,27 @@ struct SlackPass {
     g.status = n < 3 ? Status::empty_input : Status::ok;
   }
 };
-inline bool valid_intrinsics(const GridProjection& g) {
-  return g.status == Status::ok && g.fx > 0.0 && g.fy > 0.0 && std::isfinite(g.fx + g.fy + g.cx + g.cy);
+// g = the intrinsics, nothing measured yet; false (g invalid_argument) for a frame that is not
+// width x height or intrinsics that are not an ok projection.
+template <class Scalar>
+bool start_measure(PointSpan<Scalar> frame, Index width, Index height, const GridProjection& intrinsics,
+                   GridProjection& g) {
+  g = intrinsics;
+  g.slack = 0.0;
+  g.points = 0;
+  const bool ok = width >= 1 && height >= 1 && static_cast<std::int64_t>(width) * height == frame.cols() &&
+                  intrinsics.status == Status::ok && intrinsics.fx > 0.0 && intrinsics.fy > 0.0 &&
+                  std::isfinite(intrinsics.fx + intrinsics.fy + intrinsics.cx + intrinsics.cy);
+  if (!ok) g.status = Status::invalid_argument;
+  return ok;
 }
 }  // namespace detail
 
 template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics) {
-  GridProjection g = intrinsics;
-  g.slack = 0.0;
-  g.points = 0;
-  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
-      !detail::valid_intrinsics(intrinsics)) {
-    g.status = Status::invalid_argument;
-    return g;
-  }
+  GridProjection g;
+  if (!detail::start_measure(frame, width, height, intrinsics, g)) return g;
   // Row by row, the pixel's column and row counted rather than divided out of the index.
   detail::SlackPass pass(g);
   for (Index v = 0, i = 0; v < height; ++v)
@@ -503,14 +508,8 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
 template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics, Span<const Index> pixels) {
-  GridProjection g = intrinsics;
-  g.slack = 0.0;
-  g.points = 0;
-  if (width < 1 || height < 1 || static_cast<std::int64_t>(width) * height != frame.cols() ||
-      !detail::valid_intrinsics(intrinsics)) {
-    g.status = Status::invalid_argument;
-    return g;
-  }
+  GridProjection g;
+  if (!detail::start_measure(frame, width, height, intrinsics, g)) return g;
   detail::SlackPass pass(g);
   for (const Index px : pixels) {
     if (px < 0 || px >= frame.cols()) {
