@@ -105,18 +105,18 @@ int main(int argc, char** argv) {
   // whole frame afresh only when it no longer holds).
   GridProjection projection;
   std::vector<Index> cluster_pixels;
+  bool carries = false;  // the fit held: the next frame re-measures it
   measure("features", [&] {
     bool on_grid = false;
     if (sp.grid_normals) {
       const auto holds = [&sp](const GridProjection& g) { return g.status == Status::ok && g.slack <= sp.grid_max_slack; };
-      if (projection.status == Status::ok) {
-        cluster_pixels.clear();
-        for (const auto& c : ws.clusters.clusters)
-          cluster_pixels.insert(cluster_pixels.end(), c.indices.begin(), c.indices.end());
+      cluster_pixels.clear();
+      for (const auto& c : ws.clusters.clusters)
+        cluster_pixels.insert(cluster_pixels.end(), c.indices.begin(), c.indices.end());
+      if (carries)
         projection = measure_grid_projection(pts, width, height, projection, Span<const Index>(cluster_pixels));
-      }
       if (!holds(projection)) projection = fit_grid_projection(pts, width, height);
-      on_grid = holds(projection);
+      on_grid = carries = holds(projection);
     }
     for (std::size_t k = 0; k < ws.clusters.clusters.size(); ++k) {
       const std::vector<Index>& idx = ws.clusters.clusters[k].indices;

@@ -186,6 +186,42 @@ TEST_CASE("pipeline: the pinhole fit carries to the next frame; another camera i
   }
 }
 
+// A carried fit is re-measured on the clusters only, and only a fit that held is carried. One
+// background point 3 px off its pixel: the frame alone is not a pinhole grid (the kd-tree's
+// normals), frame after frame; after a clean frame of the same camera, the carried fit holds on
+// the clusters (the grid's normals, the same classes).
+TEST_CASE("pipeline: a carried fit is judged on the clusters; a fit that failed is not carried", "[pipeline]") {
+  const SimFrame clean = sim_frame(5);
+  SimFrame off = clean;
+  Pipeline<float> probe(jaco2_arm());
+  REQUIRE(probe.process(make_point_span(clean.points), clean.width, clean.height) == Status::ok);
+  std::vector<bool> in_cluster(static_cast<std::size_t>(clean.width * clean.height), false);
+  for (const SceneObject& o : probe.scene().objects)
+    for (const Index i : o.indices) in_cluster[static_cast<std::size_t>(i)] = true;
+  Index moved = -1;
+  for (Index i = 0; i < off.points.cols() && moved < 0; ++i)
+    if (!in_cluster[static_cast<std::size_t>(i)] && off.points.col(i).allFinite()) moved = i;
+  REQUIRE(moved >= 0);
+  off.points(0, moved) += 3.0f * off.points(2, moved) / 525.0f;  // the simulated Kinect's fx
+
+  Pipeline<float> alone(jaco2_arm());
+  for (int k = 0; k < 2; ++k) {
+    INFO("frame " << k << " of the off-grid frame alone");
+    REQUIRE(alone.process(make_point_span(off.points), off.width, off.height) == Status::ok);
+    CHECK_FALSE(alone.scene().normals_on_grid);
+  }
+  Pipeline<float> carried(jaco2_arm());
+  REQUIRE(carried.process(make_point_span(clean.points), clean.width, clean.height) == Status::ok);
+  CHECK(carried.scene().normals_on_grid);
+  REQUIRE(carried.process(make_point_span(off.points), off.width, off.height) == Status::ok);
+  CHECK(carried.scene().normals_on_grid);
+  REQUIRE(carried.scene().objects.size() == alone.scene().objects.size());
+  for (std::size_t k = 0; k < carried.scene().objects.size(); ++k) {
+    CHECK(carried.scene().objects[k].indices == alone.scene().objects[k].indices);
+    CHECK(carried.scene().objects[k].cls == alone.scene().objects[k].cls);
+  }
+}
+
 #if SURFGRASP_WITH_DOUBLE  // the firmware profile is float only
 TEST_CASE("pipeline: float and double agree", "[pipeline]") {
   const SimFrame f = sim_frame(3);

@@ -285,8 +285,10 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   // The normals on the image grid when the frame is a pinhole grid. A fixed sensor's fit carries
   // from frame to frame: its slack is measured on this frame's clusters (the points the grid
   // indexes: their windows need their slack, no other), and the whole frame is fitted afresh
-  // (two passes over every point) when there is no fit yet or it no longer holds. Either way the
-  // windows hold every neighbour, so the neighbourhoods do not depend on which.
+  // (two passes over every point) when there is no fit to carry or it no longer holds. Only a fit
+  // that held is carried: one whose whole frame's slack was over the limit is fitted afresh on the
+  // next frame too, as before the measure took the clusters only. Either way the windows hold
+  // every neighbour, so the neighbourhoods do not depend on which.
   t0 = Clock::now();
   GridProjection& projection = ws.projection;
   if (organized && prm.grid_normals && !clusters.clusters.empty()) {
@@ -297,10 +299,10 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
     std::vector<Index>& pixels = ws.cluster_pixels;
     pixels.clear();
     for (const auto& c : clusters.clusters) pixels.insert(pixels.end(), c.indices.begin(), c.indices.end());
-    if (projection.status == Status::ok)
+    if (ws.projection_carries)
       projection = measure_grid_projection(points, width, height, projection, Span<const Index>(pixels));
     if (!holds(projection)) projection = fit_grid_projection(points, width, height);
-    out.normals_on_grid = holds(projection);
+    out.normals_on_grid = ws.projection_carries = holds(projection);
   }
   out.timing.features += ms_since(t0);
 

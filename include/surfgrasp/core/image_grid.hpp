@@ -67,8 +67,8 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
 
 /// The same over the pixels `pixels` of the frame only (the points a GridIndex is to be built on:
 /// its windows need the slack of the points they index, no other). A slack at most the whole
-/// frame's; `points` counts the finite ones among them. invalid_argument also for a pixel out of
-/// the frame.
+/// frame's; `points` counts the finite ones among them (a pixel listed twice, twice).
+/// invalid_argument also for a pixel out of the frame (checked before any point is).
 template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics, Span<const Index> pixels);
@@ -341,7 +341,8 @@ class GridIndex {
 
 #if SURFGRASP_GRID_X86
   // Row ranges holding columns()' for rows v0 .. v0 + n - 1 of a bounded window, eight rows at a
-  // time in float (AVX) with a margin for float's rounding: at most a column wider at either end.
+  // time in float (AVX) with a margin for float's rounding: as a rule the same, now and then a
+  // column wider at an end.
   // A wider range changes no sum: it holds every cell within the radius, and the cells it adds
   // (NaN, or at least the radius away) either end a run, as before, or sit at its ends where the
   // row's prefix sums do not change across them, so every run adds the same difference.
@@ -510,12 +511,13 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
                                        const GridProjection& intrinsics, Span<const Index> pixels) {
   GridProjection g;
   if (!detail::start_measure(frame, width, height, intrinsics, g)) return g;
-  detail::SlackPass pass(g);
-  for (const Index px : pixels) {
+  for (const Index px : pixels)
     if (px < 0 || px >= frame.cols()) {
       g.status = Status::invalid_argument;
       return g;
     }
+  detail::SlackPass pass(g);
+  for (const Index px : pixels) {
     if (!pass.add(frame.col(px), px % width, px / width)) {
       g.status = Status::degenerate;
       return g;
@@ -714,22 +716,32 @@ inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar
 template <class Scalar>
 __attribute__((target("avx"))) void GridIndex<Scalar>::columns_avx(const Window& w, Index v0, Index n, Index* lo,
                                                                    Index* hi) const {
-  // In float, eight rows a step. Float's rounding moves a half-width by at most about
-  // fx reach 7e-4 px (the square root of t = reach^2 - a^2 near 0 magnifies t's error) and the
-  // ellipse's centre by 4e-5 px; the margin is wider than both, so each range holds the double
-  // formula's.
+  // In float, eight rows a step. The ellipse's centre is split into an integer, exact in float,
+  // and a fraction, so that a row's offset from it and a column's position lose no more than
+  // float's rounding of numbers of their own size, however far into the image the box lies. Float's
+  // rounding then moves a half-width by at most about 6e-4 of the largest one (the square root of
+  // t = reach^2 - a^2 near 0 magnifies t's error of about 3e-7 reach^2) and a range's ends by
+  // under 5e-4 px for positions below 8192 px; the margin, 0.02 px and 1e-3 of the largest
+  // half-width, is wider than both, so each range holds the double formula's. A window centred or
+  // reaching farther (a query close to z = r) takes the double formula.
+  if (!(std::abs(w.uq) < 4096.0 && std::abs(w.vq) < 4096.0 && proj_.fx * w.reach < 4096.0 &&
+        proj_.fy * w.reach < 4096.0)) {
+    for (Index k = 0; k < n; ++k) columns(w, v0 + k, lo[k], hi[k]);
+    return;
+  }
   typedef float V __attribute__((vector_size(32)));
-  const float vq = float(w.vq), inv_fy = float(w.inv_fy), reach2 = float(w.reach2), fx = float(proj_.fx);
-  const float uq = float(w.uq), margin = float(0.02 + 1e-3 * proj_.fx * w.reach);
+  const double v_int = std::floor(w.vq), u_int = std::floor(w.uq);
+  const float v_frac = float(w.vq - v_int), u_frac = float(w.uq - u_int), u_base = float(u_int);
+  const float inv_fy = float(w.inv_fy), reach2 = float(w.reach2), fx = float(proj_.fx);
+  const float margin = float(0.02 + 1e-3 * proj_.fx * w.reach);
   const V lo_min = V{} + 0.0f, lo_max = V{} + float(bw_), hi_min = V{} - 1.0f, hi_max = V{} + float(bw_ - 1);
   const V step = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
   Index k = 0;
   for (; k + 8 <= n; k += 8) {
-    const V v = float(v0 + k) + step;
-    const V a = (v - vq) * inv_fy;
+    const V a = ((float(double(v0 + k) - v_int) + step) - v_frac) * inv_fy;  // (v - vq) / fy
     const V t = reach2 - a * a;
     const V half = fx * (V)_mm256_sqrt_ps(_mm256_max_ps((__m256)t, _mm256_setzero_ps())) + margin;
-    const V xl = uq - half, xh = uq + half;
+    const V xl = (u_frac - half) + u_base, xh = (u_frac + half) + u_base;
     // ceil_clamped(xl, 0, bw) and floor_clamped(xh, -1, bw - 1).
     V l = (V)_mm256_round_ps((__m256)xl, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
     l = (V)_mm256_blendv_ps((__m256)lo_min, (__m256)l, _mm256_cmp_ps((__m256)xl, (__m256)lo_min, _CMP_GT_OQ));

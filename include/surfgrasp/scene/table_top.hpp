@@ -152,6 +152,7 @@ struct SceneWorkspace {
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
   GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
   GridProjection projection;           ///< the last organized frame's pinhole fit (re-measured on the next)
+  bool projection_carries = false;     ///< it held on its frame, so the next re-measures it
   std::vector<Index> cluster_pixels;   ///< the clusters' pixels, for that measure
   FitWorkspace fit;
   BoxWorkspace box;
