@@ -98,12 +98,6 @@ add_library(surfgrasp STATIC
   src/io/pcd.cpp
   src/io/ply.cpp
   src/instantiate.cpp
-  src/sim/kinect.cpp
-  src/sim/shapes.cpp
-  src/sim/implicit.cpp
-  src/sim/objects.cpp
-  src/sim/dataset.cpp
-  src/sim/scenes.cpp
   src/scene/table_top.cpp
   src/grasp/kinematics.cpp
   src/grasp/candidates.cpp
@@ -123,6 +117,23 @@ add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
 set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(surfgrasp PUBLIC surfgrasp_headers PRIVATE liblzf::liblzf)
 target_compile_options(surfgrasp PRIVATE -Wall -Wextra -Wpedantic)
+
+# --- surfgrasp::sim: the simulator (shapes, meshes, the Kinect v1 model, objects, scenes) ---------
+# Test and training data, outside the core that firmware links.
+add_library(surfgrasp_sim STATIC
+  src/sim/kinect.cpp
+  src/sim/shapes.cpp
+  src/sim/implicit.cpp
+  src/sim/mesh.cpp
+  src/sim/bvh.cpp
+  src/sim/objects.cpp
+  src/sim/dataset.cpp
+  src/sim/scenes.cpp
+  src/sim/umbrella.cpp)
+add_library(surfgrasp::sim ALIAS surfgrasp_sim)
+set_target_properties(surfgrasp_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(surfgrasp_sim PUBLIC surfgrasp)
+target_compile_options(surfgrasp_sim PRIVATE -Wall -Wextra -Wpedantic)
 
 # --- surfgrasp::openni2: the optional capture adapter (OpenNI2 has pkg-config, no CMake config) ----
 if(SURFGRASP_WITH_OPENNI2)
@@ -174,7 +185,7 @@ if(SURFGRASP_INSTALL)
   install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/surfgrasp/models)
   install(FILES ${PROJECT_BINARY_DIR}/include/surfgrasp/version.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfgrasp)
-  install(TARGETS surfgrasp_headers surfgrasp EXPORT surfgraspTargets
+  install(TARGETS surfgrasp_headers surfgrasp surfgrasp_sim EXPORT surfgraspTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(EXPORT surfgraspTargets NAMESPACE surfgrasp:: DESTINATION ${SURFGRASP_CMAKE_DIR})
@@ -214,6 +225,8 @@ if(SURFGRASP_INSTALL)
   endif()
   configure_file(cmake/surfgrasp.pc.in ${PROJECT_BINARY_DIR}/surfgrasp.pc @ONLY)
   install(FILES ${PROJECT_BINARY_DIR}/surfgrasp.pc DESTINATION ${SURFGRASP_PC_DIR})
+  configure_file(cmake/surfgrasp-sim.pc.in ${PROJECT_BINARY_DIR}/surfgrasp-sim.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/surfgrasp-sim.pc DESTINATION ${SURFGRASP_PC_DIR})
   if(TARGET surfgrasp_openni2)
     configure_file(cmake/surfgrasp-openni2.pc.in ${PROJECT_BINARY_DIR}/surfgrasp-openni2.pc @ONLY)
     install(FILES ${PROJECT_BINARY_DIR}/surfgrasp-openni2.pc DESTINATION ${SURFGRASP_PC_DIR})

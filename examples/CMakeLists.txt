@@ -2,7 +2,7 @@
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 foreach(example rsd_accuracy pc_thresholds scene_accuracy autonomous_pick shared_control grasp_survey)
   add_executable(${example} ${example}.cpp)
-  target_link_libraries(${example} PRIVATE surfgrasp::surfgrasp)
+  target_link_libraries(${example} PRIVATE surfgrasp::sim)
 endforeach()
 
 # Live capture, where the OpenNI2 adapter is built.

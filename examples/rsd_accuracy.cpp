@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <vector>
 
+#include <surfgrasp/sim.hpp>
 #include <surfgrasp/surfgrasp.hpp>
 
 using namespace surfgrasp;

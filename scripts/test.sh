@@ -68,10 +68,11 @@ build/consumer/consumer
 oni_root=build/release/tests/capture/openni2/openni2_root
 synthetic='surfgrasp-synthetic://pattern'
 if [ $openni2 = ON ]; then LD_LIBRARY_PATH=$oni_root build/consumer/consumer_openni2 "$synthetic"; fi
-# The same program through the installed surfgrasp.pc, for build systems without CMake.
+# The same program through the installed surfgrasp-sim.pc (which requires surfgrasp.pc), for build
+# systems without CMake.
 pcdir=$(dirname "$(find "$prefix" -name surfgrasp.pc | head -n 1)")
 # shellcheck disable=SC2046
-c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp) \
+c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-sim) \
   -o build/consumer/consumer_pkgconfig
 build/consumer/consumer_pkgconfig
 
@@ -90,10 +91,10 @@ step "sanitizer tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_ctest sanitize -j $jobs
 
-step "fuzz the parsers: PCD, PLY, model files (short run)"
+step "fuzz the parsers: PCD, PLY, model and OBJ files (short run)"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j $jobs --target fuzzers
-for f in pcd ply model; do
+for f in pcd ply model obj; do
   corpus=$(mktemp -d)
   log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/

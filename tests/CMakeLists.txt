@@ -13,6 +13,8 @@ endif()
 
 set(SURFGRASP_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the real test clouds (where it is absent, the tests that read it report skipped)")
+set(SURFGRASP_SHARED_MESH_DIR "${PROJECT_SOURCE_DIR}/../shared/meshes/gso" CACHE PATH
+    "Folder of the scanned household meshes, Google Scanned Objects (CC BY 4.0), with labels.json")
 
 # How a test reports what it could not run (support/skip.hpp): the executable exits with this code,
 # which ctest shows as Skipped. Catch2 also fails a case that asserts nothing (-w NoAssertions).
@@ -33,10 +35,11 @@ target_compile_definitions(surfgrasp_test_main PRIVATE SURFGRASP_REQUIRE_DATA=${
 # surfgrasp_add_test(NAME source...): one test executable per module.
 function(surfgrasp_add_test name)
   add_executable(${name} ${ARGN} $<TARGET_OBJECTS:surfgrasp_test_main>)
-  target_link_libraries(${name} PRIVATE surfgrasp::surfgrasp Catch2::Catch2)
+  target_link_libraries(${name} PRIVATE surfgrasp::sim Catch2::Catch2)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE SURFGRASP_ENABLE_ASSERTS
-    SURFGRASP_SHARED_DATA_DIR="${SURFGRASP_SHARED_DATA_DIR}" SURFGRASP_REQUIRE_DATA=${_require_data})
+    SURFGRASP_SHARED_DATA_DIR="${SURFGRASP_SHARED_DATA_DIR}" SURFGRASP_SHARED_MESH_DIR="${SURFGRASP_SHARED_MESH_DIR}"
+    SURFGRASP_REQUIRE_DATA=${_require_data})
   target_compile_options(${name} PRIVATE -Wall -Wextra)
   set(spec "")
   if(CMAKE_CROSSCOMPILING)
@@ -76,7 +79,7 @@ surfgrasp_add_test(test_principal_curvature features/test_principal_curvature.cp
 surfgrasp_add_test(test_parallel features/test_parallel.cpp)
 surfgrasp_add_test(test_features_real_data features/test_real_data.cpp)
 surfgrasp_add_test(test_clusters segment/test_euclidean_clusters.cpp segment/test_support_plane.cpp)
-surfgrasp_add_test(test_sim sim/test_sim.cpp sim/test_objects.cpp)
+surfgrasp_add_test(test_sim sim/test_sim.cpp sim/test_objects.cpp sim/test_mesh.cpp)
 surfgrasp_add_test(test_io io/test_pcd.cpp io/test_ply.cpp)
 surfgrasp_add_test(test_labels labels/test_labels.cpp)
 surfgrasp_add_test(test_mlp classify/test_mlp.cpp)

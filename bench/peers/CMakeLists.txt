@@ -10,7 +10,7 @@ add_executable(vs_pcl vs_pcl.cpp)
 # bench/ for bench_common.hpp (the seeded clouds every bench shares).
 target_include_directories(vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # No -march: Debian's PCL is generic x86-64, and mixing ABIs breaks Eigen's aligned allocation.
-target_link_libraries(vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
+target_link_libraries(vs_pcl PRIVATE surfgrasp::sim ${PCL_LIBRARIES})
 # The real clouds (milk.pcd, the mug scene): the tests' cache variable when they are configured,
 # else the same default; `vs_pcl --data DIR` overrides it at run time.
 if(DEFINED SURFGRASP_SHARED_DATA_DIR)
@@ -23,18 +23,18 @@ target_compile_options(vs_pcl PRIVATE -Wall -Wextra)
 
 add_executable(grsd_vs_pcl grsd_vs_pcl.cpp)
 target_include_directories(grsd_vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(grsd_vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
+target_link_libraries(grsd_vs_pcl PRIVATE surfgrasp::sim ${PCL_LIBRARIES})
 target_compile_definitions(grsd_vs_pcl PRIVATE SURFGRASP_SHARED_DATA_DIR="${_vs_pcl_data}")
 target_compile_options(grsd_vs_pcl PRIVATE -Wall -Wextra)
 
 add_executable(fit_vs_pcl fit_vs_pcl.cpp)
 target_include_directories(fit_vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(fit_vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
+target_link_libraries(fit_vs_pcl PRIVATE surfgrasp::sim ${PCL_LIBRARIES})
 target_compile_definitions(fit_vs_pcl PRIVATE SURFGRASP_SHARED_DATA_DIR="${_vs_pcl_data}")
 target_compile_options(fit_vs_pcl PRIVATE -Wall -Wextra)
 
 add_executable(pipeline_vs_pcl pipeline_vs_pcl.cpp)
 target_include_directories(pipeline_vs_pcl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(pipeline_vs_pcl PRIVATE surfgrasp::surfgrasp ${PCL_LIBRARIES})
+target_link_libraries(pipeline_vs_pcl PRIVATE surfgrasp::sim ${PCL_LIBRARIES})
 target_compile_definitions(pipeline_vs_pcl PRIVATE SURFGRASP_SHARED_DATA_DIR="${_vs_pcl_data}")
 target_compile_options(pipeline_vs_pcl PRIVATE -Wall -Wextra)

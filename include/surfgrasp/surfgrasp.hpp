@@ -3,7 +3,8 @@
 #pragma once
 
 /// @file
-/// Umbrella header: every core module of surfgrasp.
+/// Umbrella header: every core module of surfgrasp. The simulator (surfgrasp::sim, its own
+/// target) has its own, surfgrasp/sim.hpp.
 
 #include "surfgrasp/version.hpp"
 
@@ -41,12 +42,7 @@
 #include "surfgrasp/grasp/planner.hpp"
 #include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/capture/depth_image.hpp"
-#include "surfgrasp/sim/objects.hpp"
-#include "surfgrasp/sim/scenes.hpp"
-
-#include "surfgrasp/sim/kinect.hpp"
-#include "surfgrasp/sim/random.hpp"
-#include "surfgrasp/sim/shapes.hpp"
+#include "surfgrasp/core/random.hpp"
 
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/io/pcd.hpp"

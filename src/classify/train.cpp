@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "surfgrasp/sim/random.hpp"
+#include "surfgrasp/core/random.hpp"
 
 namespace surfgrasp {
 namespace {
@@ -93,7 +93,7 @@ Status train_mlp(const TrainingSet& data, const DescriptorSettings& settings, co
     return Status::invalid_argument;
 
   // Stratified split, shuffled with the seed.
-  sim::Rng rng(params.seed);
+  Rng rng(params.seed);
   std::vector<Index> train, val;
   for (int c = 0; c < K; ++c) {
     std::vector<Index> idx;

@@ -63,6 +63,14 @@ ObjectTruth primitive_truth(const Shape& s) {
       t.cls = PrimitiveClass::box;
       t.dimensions = s.size;
       break;
+    case ShapeType::mesh:
+      // A mesh knows no class (its catalogue entry does): its axis-aligned bounds, as a box.
+      t.cls = PrimitiveClass::box;
+      if (s.surface) {
+        t.center = T * s.surface->bounds().center();
+        t.dimensions = s.surface->bounds().sizes();
+      }
+      break;
   }
   return t;
 }

@@ -15,6 +15,11 @@ constexpr double kPi = 3.141592653589793238462643383279502884;
 
 // A uniform point and its normal on the shape, in the shape's frame.
 void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d& n) {
+  if (s.type == ShapeType::mesh) {
+    if (s.surface) s.surface->sample(rng, p, n);
+    else p = n = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   if (s.implicit()) {
     detail::implicit_sample(s, rng, p, n);
     return;
@@ -91,6 +96,7 @@ bool smallest_root(double a, double b, double c, double t_min, double& t) {
 bool intersect_local(const Shape& s, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                      double t_min, double& t, Eigen::Vector3d& n) {
   constexpr double inf = std::numeric_limits<double>::infinity();
+  if (s.type == ShapeType::mesh) return s.surface && s.surface->intersect(o, d, t_min, t, n);
   if (s.implicit()) return detail::implicit_intersect(s, o, d, t_min, t, n);
   switch (s.type) {
     case ShapeType::plane: {
@@ -195,6 +201,11 @@ Shape Shape::rounded_box(double sx, double sy, double sz, double rounding, const
 Shape Shape::ellipsoid(double a, double b, double c, const Eigen::Isometry3d& pose) {
   return Shape{ShapeType::ellipsoid, Eigen::Vector3d(a, b, c), pose, false};
 }
+Shape Shape::mesh(std::shared_ptr<const MeshSurface> surface, const Eigen::Isometry3d& pose) {
+  Shape s{ShapeType::mesh, Eigen::Vector3d::Zero(), pose, false};
+  s.surface = std::move(surface);
+  return s;
+}
 Shape Shape::revolved(std::vector<Eigen::Vector2d> profile, const Eigen::Isometry3d& pose) {
   Shape s{ShapeType::revolved, Eigen::Vector3d::Zero(), pose, false};
   s.profile = std::move(profile);
@@ -207,6 +218,7 @@ double Shape::bounding_radius() const {
     case ShapeType::sphere: return size.x();
     case ShapeType::cylinder: return std::hypot(size.x(), size.y() / 2);
     case ShapeType::box: return (size / 2).norm();
+    case ShapeType::mesh: return surface ? surface->bounding_radius() : 0.0;
     default: return detail::implicit_bounding_radius(*this);
   }
 }
@@ -230,6 +242,8 @@ double signed_distance(const Shape& shape, const Eigen::Vector3d& p_world) {
       const Eigen::Vector3d q = p.cwiseAbs() - shape.size / 2;
       return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
     }
+    case ShapeType::mesh:
+      return shape.surface ? shape.surface->signed_distance(p) : std::numeric_limits<double>::quiet_NaN();
     default: return detail::implicit_distance(shape, p);
   }
 }
@@ -285,6 +299,7 @@ double Shape::area() const {
       return 2.0 * kPi * size.x() * size.y() + (capped ? 2.0 * kPi * size.x() * size.x() : 0.0);
     case ShapeType::box:
       return 2.0 * (size.x() * size.y() + size.x() * size.z() + size.y() * size.z());
+    case ShapeType::mesh: return surface ? surface->area() : 0.0;
     default: break;
   }
   return 0.0;

@@ -63,7 +63,7 @@ struct ScoringLinePlugin : LinePlugin {
 
 // n points on y = 0.5 x + 0.2 (jitter +-1 mm, x in [0, 1]) and `outliers` scattered over the square.
 std::vector<Eigen::Vector2d> line_cloud(int n, int outliers, std::uint64_t seed) {
-  sim::Rng rng(seed);
+  Rng rng(seed);
   std::vector<Eigen::Vector2d> p;
   for (int i = 0; i < n; ++i) {
     const double x = rng.uniform(0.0, 1.0);

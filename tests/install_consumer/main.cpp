@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // Builds against an installed surfgrasp: normals and exact RSD of a simulated sphere, and a PCD
-// round trip through the compiled library.
+// round trip through the compiled library; the sphere comes from the simulator (surfgrasp::sim).
 #include <cmath>
 #include <cstdio>
 
+#include <surfgrasp/sim.hpp>
 #include <surfgrasp/surfgrasp.hpp>
 
 int main() {

@@ -17,13 +17,20 @@ namespace surfgrasp::test {
 
 inline std::string shared_path(const std::string& name) { return std::string(SURFGRASP_SHARED_DATA_DIR) + "/" + name; }
 
-/// Whether ../shared/data/`name` is there; when it is not, the absence is reported (skip_part).
-inline bool shared_present(const std::string& name) {
-  const std::string path = shared_path(name);
+/// ../shared/meshes/gso/`name`: the scanned household meshes (Google Scanned Objects, CC BY 4.0).
+inline std::string shared_mesh_path(const std::string& name) {
+  return std::string(SURFGRASP_SHARED_MESH_DIR) + "/" + name;
+}
+
+/// Whether the file `path` is there; when it is not, the absence is reported (skip_part).
+inline bool present(const std::string& path) {
   if (std::ifstream(path)) return true;
   skip_part(path + " is absent");
   return false;
 }
+
+/// Whether ../shared/data/`name` is there; when it is not, the absence is reported (skip_part).
+inline bool shared_present(const std::string& name) { return present(shared_path(name)); }
 
 /// Read ../shared/data/`name` into `cloud`; false when the file is absent (reported: skip_part).
 inline bool load_shared(const std::string& name, io::Cloud& cloud) {

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "surfgrasp/fit/primitives.hpp"
-#include "surfgrasp/sim/random.hpp"
+#include "surfgrasp/core/random.hpp"
 
 namespace surfgrasp {
 
@@ -79,7 +79,7 @@ MsacOutcome msac(const Plugin& plugin, Span<const Index> candidates, const Ransa
   if constexpr (kScore) plugin.prepare(candidates);
   const auto n = static_cast<Index>(candidates.size());
   const double t2 = params.threshold * params.threshold;
-  sim::Rng rng(params.seed);
+  Rng rng(params.seed);
   double best_score = std::numeric_limits<double>::infinity();
   double needed = params.max_iterations;
   bool found = false;

@@ -57,7 +57,8 @@ struct TableScene {
 /// objects could not be placed apart (too many, too big)
 Status make_table_scene(std::uint64_t seed, const TableSceneParams& params, TableScene& out);
 
-/// The ground truth's primitive of one object shape (see ObjectTruth), world frame.
+/// The ground truth's primitive of one object shape (see ObjectTruth), world frame. A mesh knows no
+/// class: its truth is its axis-aligned bounds as a box, and the caller sets the class it knows.
 ObjectTruth primitive_truth(const Shape& shape);
 
 }  // namespace surfgrasp::sim

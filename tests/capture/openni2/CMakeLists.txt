@@ -26,7 +26,7 @@ endif()
 # The synthetic driver: a module OpenNI2 dlopens. It links the (position-independent) core for
 # the simulated scenes and binds its own copy of it (-Bsymbolic).
 add_library(surfgrasp_synthetic_oni MODULE synthetic_driver.cpp)
-target_link_libraries(surfgrasp_synthetic_oni PRIVATE surfgrasp::surfgrasp PkgConfig::OpenNI2)
+target_link_libraries(surfgrasp_synthetic_oni PRIVATE surfgrasp::sim PkgConfig::OpenNI2)
 target_link_options(surfgrasp_synthetic_oni PRIVATE -Wl,-Bsymbolic)
 set_target_properties(surfgrasp_synthetic_oni PROPERTIES
   OUTPUT_NAME surfgrasp_synthetic PREFIX lib SUFFIX .so.0 LIBRARY_OUTPUT_DIRECTORY ${_drivers})

@@ -1,0 +1,354 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+// Triangle meshes in the simulator: the OBJ reader, the topology, sampling, signed distance and
+// ray casting against the analytic shapes they approximate. The real meshes are Google Scanned
+// Objects (Scanned Objects by Google Research, CC BY 4.0), read from ../shared/meshes/gso.
+#include "support/catch.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "support/shared_data.hpp"
+#include "support/surfaces.hpp"
+#include "surfgrasp/sim/kinect.hpp"
+#include "surfgrasp/sim/mesh.hpp"
+
+using namespace surfgrasp;
+using namespace surfgrasp::sim;
+
+namespace {
+
+constexpr double kPi = 3.141592653589793238462643383279502884;
+
+io::IoResult parse(const std::string& text, TriangleMesh& out) {
+  return parse_obj(text.data(), text.size(), "t.obj", out);
+}
+
+// An icosahedron subdivided `levels` times, its vertices on the sphere of radius r: closed and
+// outward-oriented.
+TriangleMesh icosphere(double r, int levels) {
+  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    const auto middle = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> next;
+    for (const auto& t : f) {
+      const int a = middle(t(0), t(1)), b = middle(t(1), t(2)), c = middle(t(2), t(0));
+      next.insert(next.end(), {{t(0), a, c}, {t(1), b, a}, {t(2), c, b}, {a, b, c}});
+    }
+    f.swap(next);
+  }
+  TriangleMesh m;
+  m.vertices.resize(3, static_cast<Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<Index>(i)) = r * v[i];
+  m.triangles = f;
+  return m;
+}
+
+// The box |x| <= sx/2, |y| <= sy/2, |z| <= sz/2 as 12 outward triangles.
+TriangleMesh box_mesh(double sx, double sy, double sz) {
+  TriangleMesh m;
+  m.vertices.resize(3, 8);
+  for (int i = 0; i < 8; ++i)
+    m.vertices.col(i) = Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy, (i & 4 ? 0.5 : -0.5) * sz);
+  m.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                 {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return m;
+}
+
+// The side of a cylinder (radius r, |z| <= h/2) in n segments, without caps: an open mesh.
+TriangleMesh open_tube(double r, double h, int n) {
+  TriangleMesh m;
+  m.vertices.resize(3, 2 * n);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * kPi * i / n;
+    m.vertices.col(2 * i) = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -h / 2);
+    m.vertices.col(2 * i + 1) = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), h / 2);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = 2 * i, b = 2 * ((i + 1) % n);
+    m.triangles.push_back({a, b, b + 1});
+    m.triangles.push_back({a, b + 1, a + 1});
+  }
+  return m;
+}
+
+KinectNoise noiseless() {
+  KinectNoise n;
+  n.axial = n.quantize = false;
+  n.min_depth = 0.1;
+  return n;
+}
+
+PinholeCamera small_camera() {
+  PinholeCamera c;
+  c.width = 160;
+  c.height = 120;
+  c.fx = c.fy = 260.0;
+  c.cx = 79.5;
+  c.cy = 59.5;
+  return c;
+}
+
+// Renders `a` and `b` from the same camera: the largest depth difference where both are seen, and
+// the pixels that one sees and the other does not.
+void compare_renders(const Shape& a, const Shape& b, const Eigen::Isometry3d& T_world_camera, double& max_dz,
+                     Index& both, Index& only_one) {
+  const DepthFrame fa = render_depth({a}, small_camera(), T_world_camera, noiseless(), 1);
+  const DepthFrame fb = render_depth({b}, small_camera(), T_world_camera, noiseless(), 1);
+  max_dz = 0.0;
+  both = only_one = 0;
+  for (Index i = 0; i < fa.points.cols(); ++i) {
+    const bool ha = std::isfinite(fa.points(2, i)), hb = std::isfinite(fb.points(2, i));
+    if (ha && hb) {
+      ++both;
+      max_dz = std::max(max_dz, std::abs(fa.points(2, i) - fb.points(2, i)));
+    } else if (ha != hb) {
+      ++only_one;
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("parse_obj reads vertices and faces, fans polygons and skips what it does not use", "[sim][mesh]") {
+  const std::string text =
+      "# a unit square and a triangle\n"
+      "o square\nmtllib x.mtl\nusemtl y\ns off\n"
+      "v 0 0 0\nv 1 0 0\nv 1 1 0 1.0\nv 0 1 0\n"
+      "vt 0 0\nvn 0 0 1\n"
+      "f 1/1/1 2/1/1 3/1/1 4/1/1\n"  // a quad: two triangles
+      "v 0 0 1   # trailing comment\r\n"
+      "f -4 -3 -1\n";                 // relative: vertices 2, 3 and 5
+  TriangleMesh m;
+  const io::IoResult r = parse(text, m);
+  INFO(r.message);
+  REQUIRE(r.ok);
+  REQUIRE(m.vertices.cols() == 5);
+  CHECK(m.vertices.col(2) == Eigen::Vector3d(1, 1, 0));
+  CHECK(m.vertices.col(4) == Eigen::Vector3d(0, 0, 1));
+  REQUIRE(m.triangles.size() == 3);
+  CHECK(m.triangles[0] == Eigen::Vector3i(0, 1, 2));
+  CHECK(m.triangles[1] == Eigen::Vector3i(0, 2, 3));
+  CHECK(m.triangles[2] == Eigen::Vector3i(1, 2, 4));
+  CHECK(mesh_area(m) == Approx(1.0 + 0.5 * std::sqrt(2.0)));
+}
+
+TEST_CASE("a malformed OBJ file is rejected whole, naming the file, the line and the reason", "[sim][mesh]") {
+  const std::string good = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  const struct {
+    std::string text, reason;
+  } bad[] = {
+      {"v 0 0\nf 1 1 1\n", "a vertex needs 3 coordinates, found 2 on line 1"},
+      {"v 0 0 nan\n", "vertex coordinate 'nan' is not a finite number on line 1"},
+      {"v 0 0 1e999\n", "is not a finite number on line 1"},
+      {"v 0 0 zero\n", "vertex coordinate 'zero' is not a finite number"},
+      {good + "f 1 2\n", "a face needs at least 3 corners, found 2 on line 4"},
+      {good + "f 1 2 4\n", "face corner '4' names no vertex read so far (3) on line 4"},
+      {good + "f 0 1 2\n", "face corner '0' names no vertex"},
+      {good + "f 1 2 -4\n", "face corner '-4' names no vertex"},
+      {good + "f 1 2 x/1\n", "face corner 'x/1' names no vertex"},
+      {good + "f 1 2 2\n", "a face uses one vertex twice on line 4"},
+      {good + "bevel on\n", "unknown statement 'bevel' on line 4"},
+      {good, "no face: not a triangle mesh"},
+      {"", "no face"},
+      {good + std::string("f 1 2 3\n\0\n", 10), "a NUL byte on line 5"},
+  };
+  for (const auto& b : bad) {
+    TriangleMesh m;
+    m.vertices.resize(3, 1);  // a sentinel: untouched on failure
+    const io::IoResult r = parse(b.text, m);
+    INFO(b.text);
+    CHECK_FALSE(r.ok);
+    CHECK(r.message.rfind("t.obj: ", 0) == 0);
+    CHECK(r.message.find(b.reason) != std::string::npos);
+    CHECK(m.vertices.cols() == 1);
+    CHECK(m.triangles.empty());
+  }
+}
+
+TEST_CASE("read_obj names the file it cannot read, and reads a file whose name is not UTF-8", "[sim][mesh]") {
+  TriangleMesh m;
+  const io::IoResult missing = read_obj("/nonexistent/folder/cup.obj", m);
+  CHECK_FALSE(missing.ok);
+  CHECK(missing.message.rfind("/nonexistent/folder/cup.obj: cannot open file", 0) == 0);
+  const std::string path = std::string(P_tmpdir) + "/surfgrasp_mesh_\xff\xfe.obj";
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  }
+  const io::IoResult r = read_obj(path, m);
+  INFO(r.message);
+  CHECK(r.ok);
+  CHECK(m.triangles.size() == 1);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("mesh topology tells closed meshes from open and non-manifold ones", "[sim][mesh]") {
+  const TriangleMesh sphere = icosphere(1.0, 2);
+  const MeshTopology closed = mesh_topology(sphere);
+  CHECK(closed.closed());
+  CHECK(closed.edges == 3 * static_cast<Index>(sphere.triangles.size()) / 2);
+  TriangleMesh holed = sphere;
+  holed.triangles.pop_back();
+  const MeshTopology open = mesh_topology(holed);
+  CHECK_FALSE(open.closed());
+  CHECK(open.boundary_edges == 3);
+  TriangleMesh fin = sphere;
+  fin.triangles.push_back(fin.triangles.front());
+  CHECK(mesh_topology(fin).non_manifold_edges == 3);
+  CHECK(mesh_topology(open_tube(0.04, 0.1, 32)).boundary_edges == 64);
+  // Area and volume of a box: exact.
+  const TriangleMesh box = box_mesh(0.1, 0.2, 0.3);
+  CHECK(mesh_topology(box).closed());
+  CHECK(mesh_area(box) == Approx(2 * (0.02 + 0.03 + 0.06)).epsilon(1e-12));
+  CHECK(mesh_volume(box) == Approx(0.006).epsilon(1e-12));
+  // Inscribed in the unit sphere: a little less than 4 pi / 3.
+  const double v = mesh_volume(icosphere(1.0, 4));
+  CHECK(v < 4 * kPi / 3);
+  CHECK(v > 0.99 * 4 * kPi / 3);
+}
+
+TEST_CASE("MeshSurface refuses meshes it cannot use", "[sim][mesh]") {
+  CHECK(MeshSurface::build(TriangleMesh{}) == nullptr);
+  TriangleMesh flat = box_mesh(1, 1, 1);
+  flat.vertices.setZero();  // every triangle of zero area
+  CHECK(MeshSurface::build(flat) == nullptr);
+  TriangleMesh out_of_range = box_mesh(1, 1, 1);
+  out_of_range.triangles[3](1) = 8;
+  CHECK(MeshSurface::build(out_of_range) == nullptr);
+  // A shape without a surface is never hit and has no area.
+  const Shape none = Shape::mesh(nullptr);
+  double t;
+  Eigen::Vector3d n;
+  CHECK_FALSE(intersect(none, Eigen::Vector3d(0, 0, -1), Eigen::Vector3d::UnitZ(), 0.0, t, n));
+  CHECK(none.area() == 0.0);
+}
+
+TEST_CASE("mesh samples are uniform by area and lie on the surface; the distance is signed when closed",
+          "[sim][mesh]") {
+  const auto box = MeshSurface::build(box_mesh(0.1, 0.2, 0.4));
+  REQUIRE(box);
+  const Eigen::Isometry3d T = test::pose(0.7, {0.3, -0.2, 0.9}, {0.5, 0.1, 0.2});
+  const Shape s = Shape::mesh(box, T);
+  CHECK(s.area() == Approx(2 * (0.02 + 0.04 + 0.08)).epsilon(1e-12));
+  Rng rng(3);
+  const SurfaceSample sample = sample_surface(s, 20000, 0.0, rng);
+  // The share of the samples on the faces normal to each axis follows the faces' areas.
+  Eigen::Vector3d share = Eigen::Vector3d::Zero();
+  for (Index i = 0; i < sample.points.cols(); ++i) {
+    CHECK(std::abs(signed_distance(s, sample.points.col(i))) < 1e-12);
+    const Eigen::Vector3d local_n = T.linear().transpose() * sample.normals.col(i);
+    Index axis;
+    local_n.cwiseAbs().maxCoeff(&axis);
+    share(axis) += 1.0 / static_cast<double>(sample.points.cols());
+  }
+  const Eigen::Vector3d expected = Eigen::Vector3d(0.08, 0.04, 0.02) / 0.14;  // faces normal to x, y, z
+  CHECK((share - expected).cwiseAbs().maxCoeff() < 0.015);  // ~4 sigma of 20000 draws
+  // Signed distance: inside negative, outside positive, the box's own values.
+  const Shape analytic = Shape::box(0.1, 0.2, 0.4, T);
+  for (const Eigen::Vector3d& local : {Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(0.2, 0, 0),
+                                      Eigen::Vector3d(0.04, -0.09, 0.19), Eigen::Vector3d(0.3, 0.3, 0.3)}) {
+    const Eigen::Vector3d p = T * local;
+    CHECK(signed_distance(s, p) == Approx(signed_distance(analytic, p)).margin(1e-12));
+  }
+  // Open: unsigned.
+  const Shape tube = Shape::mesh(MeshSurface::build(open_tube(0.04, 0.1, 64)));
+  CHECK(signed_distance(tube, Eigen::Vector3d::Zero()) == Approx(0.04 * std::cos(kPi / 64)).epsilon(1e-9));
+}
+
+TEST_CASE("a rendered sphere mesh has the analytic sphere's depth within 0.5 mm", "[sim][mesh]") {
+  const double r = 0.06;
+  const auto surface = MeshSurface::build(icosphere(r, 5));  // 20480 triangles
+  REQUIRE(surface);
+  CHECK(surface->topology().closed());
+  const Eigen::Isometry3d T = test::pose(0.4, {0.1, 0.02, 0.0}, {0.3, 0.5, 0.1});
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.5, 0.3, 0.4), Eigen::Vector3d(-0.2, -0.6, -0.3)}) {
+    double max_dz;
+    Index both, only_one;
+    compare_renders(Shape::mesh(surface, T), Shape::sphere(r, T), look_at(T * eye, T.translation()), max_dz, both,
+                    only_one);
+    INFO("pixels seen by both " << both << ", by one " << only_one << ", max |dz| " << max_dz);
+    CHECK(both > 1000);
+    CHECK(max_dz < 0.5e-3);
+    CHECK(only_one < both / 100);  // the silhouette only: the mesh is inscribed
+  }
+}
+
+TEST_CASE("a rendered box mesh is the analytic box, and no ray leaks between its triangles", "[sim][mesh]") {
+  const auto surface = MeshSurface::build(box_mesh(0.12, 0.08, 0.2));
+  REQUIRE(surface);
+  const Eigen::Isometry3d T = test::pose(1.1, {0.0, 0.0, 0.1}, {0.2, -0.3, 0.4});
+  // Looking at a corner: the diagonals of three faces split the view.
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(0.4, 0.4, 0.4), Eigen::Vector3d(0.5, 0.0, 0.1)}) {
+    double max_dz;
+    Index both, only_one;
+    compare_renders(Shape::mesh(surface, T), Shape::box(0.12, 0.08, 0.2, T), look_at(T * eye, T.translation()),
+                    max_dz, both, only_one);
+    INFO("pixels seen by both " << both << ", by one " << only_one << ", max |dz| " << max_dz);
+    CHECK(both > 1000);
+    CHECK(max_dz < 1e-9);
+    CHECK(only_one <= 2);  // rays that graze the silhouette exactly
+  }
+}
+
+TEST_CASE("an open mesh is rendered like the uncapped cylinder, its inside seen through the rim",
+          "[sim][mesh]") {
+  const double r = 0.04, h = 0.12;
+  const auto surface = MeshSurface::build(open_tube(r, h, 512));
+  REQUIRE(surface);
+  CHECK_FALSE(surface->topology().closed());
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // From above and to the side: the inner wall shows through the open top.
+  double max_dz;
+  Index both, only_one;
+  compare_renders(Shape::mesh(surface, T), Shape::cylinder(r, h, false, T),
+                  look_at(Eigen::Vector3d(0.25, 0.1, 0.35), Eigen::Vector3d::Zero()), max_dz, both, only_one);
+  INFO("pixels seen by both " << both << ", by one " << only_one << ", max |dz| " << max_dz);
+  CHECK(both > 1000);
+  CHECK(max_dz < 0.5e-3);
+  CHECK(only_one < both / 100);
+}
+
+TEST_CASE("the scanned household meshes read, closed and outward (Google Scanned Objects, CC BY 4.0)",
+          "[sim][mesh][data]") {
+  // A few meshes across the set: a box, a jar, the ball and an open pot (labels.json's classes).
+  for (const char* name : {"Beetle_Adventure_Racing_Nintendo_64", "Ecoforms_Plant_Container_Urn_55_Avocado",
+                           "Toys_R_Us_Treat_Dispenser_Smart_Puzzle_Foobler", "Threshold_Ramekin_White_Porcelain"}) {
+    const std::string path = test::shared_mesh_path(std::string(name) + ".obj");
+    if (!test::present(path)) continue;
+    TriangleMesh m;
+    const io::IoResult r = read_obj(path, m);
+    INFO(r.message);
+    REQUIRE(r.ok);
+    const auto surface = MeshSurface::build(m);
+    REQUIRE(surface);
+    CHECK(surface->topology().closed());
+    CHECK(mesh_volume(m) > 0.0);
+    // It rests on z = 0 (the scan's frame), and a ray down its middle hits its top.
+    CHECK(surface->bounds().min().z() == Approx(0.0).margin(2e-3));
+    const Eigen::Vector3d c = surface->bounds().center();
+    double t;
+    Eigen::Vector3d n;
+    REQUIRE(surface->intersect(Eigen::Vector3d(c.x(), c.y(), 1.0), -Eigen::Vector3d::UnitZ(), 0.0, t, n));
+    CHECK(1.0 - t <= surface->bounds().max().z() + 1e-12);
+    CHECK(n.z() > 0.0);  // outward: the top faces up
+  }
+}
