@@ -126,13 +126,16 @@ add_library(surfgrasp_sim STATIC
   src/sim/implicit.cpp
   src/sim/mesh.cpp
   src/sim/bvh.cpp
+  src/sim/scanned.cpp
   src/sim/objects.cpp
   src/sim/dataset.cpp
   src/sim/scenes.cpp
   src/sim/umbrella.cpp)
 add_library(surfgrasp::sim ALIAS surfgrasp_sim)
 set_target_properties(surfgrasp_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(surfgrasp_sim PUBLIC surfgrasp)
+# labels.json of the scanned meshes: nlohmann's JSON, header-only, not part of the interface.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(surfgrasp_sim PUBLIC surfgrasp PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_options(surfgrasp_sim PRIVATE -Wall -Wextra -Wpedantic)
 
 # --- surfgrasp::openni2: the optional capture adapter (OpenNI2 has pkg-config, no CMake config) ----

@@ -11,5 +11,6 @@
 #include "surfgrasp/sim/mesh.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/random.hpp"
+#include "surfgrasp/sim/scanned.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 #include "surfgrasp/sim/shapes.hpp"

@@ -12,6 +12,7 @@ namespace surfgrasp::sim {
 namespace {
 
 constexpr double kPi = 3.141592653589793238462643383279502884;
+constexpr std::uint64_t kProbeStream = 0x9e3779b97f4a7c15ULL;  // the points that find an object's height
 
 // Sizes in metres, from common household objects (ranges, not one product).
 const ObjectFamily kFamilies[] = {
@@ -136,17 +137,18 @@ bool make_object(Index family, Rng& rng, Shape& out) {
   return true;
 }
 
-Status capture_object(Index family, const View& view, std::uint64_t seed, const CaptureParams& params,
-                      ObjectCapture& out) {
-  out = ObjectCapture{};
-  Rng rng(seed);
-  if (!make_object(family, rng, out.object)) return Status::invalid_argument;
-  out.family = family;
-  out.cls = object_families()[static_cast<std::size_t>(family)].cls;
+namespace {
+
+// Render `out.object` on the table from `view` and segment it; `probe_seed` draws the points that
+// find its height, `render_seed` the sensor's noise.
+Status capture(const View& view, std::uint64_t probe_seed, std::uint64_t render_seed, const CaptureParams& params,
+               ObjectCapture& out) {
   out.view = view;
-  // Look at the middle of the object's height above its foot.
-  const Eigen::Vector3d foot = out.object.T_world_shape.translation();
-  Rng probe(seed ^ 0x9e3779b97f4a7c15ULL);  // the object's height, from points on its surface
+  // Look at the middle of the object's height above its foot (a mesh's: the centre of its bounds).
+  Eigen::Vector3d foot = out.object.T_world_shape.translation();
+  if (out.object.type == ShapeType::mesh && out.object.surface)
+    foot = out.object.T_world_shape * out.object.surface->bounds().center();
+  Rng probe(probe_seed);  // the object's height, from points on its surface
   const SurfaceSample surface = sample_surface(out.object, 256, 0.0, probe);
   const double top = surface.points.row(2).maxCoeff();
   const Eigen::Vector3d target(foot.x(), foot.y(), std::max(0.02, top / 2));
@@ -171,7 +173,7 @@ Status capture_object(Index family, const View& view, std::uint64_t seed, const 
     cam.cy -= double(v0);
   }
   const std::vector<Shape> shapes = {table_top(), out.object};
-  const DepthFrame frame = render_depth(shapes, cam, out.T_world_camera, params.noise, rng.next());
+  const DepthFrame frame = render_depth(shapes, cam, out.T_world_camera, params.noise, render_seed);
 
   // Segment as a table-top pipeline would: above the table, then the largest cluster.
   std::vector<Index> above;
@@ -193,6 +195,26 @@ Status capture_object(Index family, const View& view, std::uint64_t seed, const 
   out.cluster.resize(3, static_cast<Index>(best.size()));
   for (std::size_t k = 0; k < best.size(); ++k) out.cluster.col(static_cast<Index>(k)) = cand.col(best[k]);
   return static_cast<Index>(best.size()) >= params.min_cluster ? Status::ok : Status::too_few_points;
+}
+
+}  // namespace
+
+Status capture_object(Index family, const View& view, std::uint64_t seed, const CaptureParams& params,
+                      ObjectCapture& out) {
+  out = ObjectCapture{};
+  Rng rng(seed);
+  if (!make_object(family, rng, out.object)) return Status::invalid_argument;
+  out.family = family;
+  out.cls = object_families()[static_cast<std::size_t>(family)].cls;
+  return capture(view, seed ^ kProbeStream, rng.next(), params, out);
+}
+
+Status capture_shape(const Shape& object, PrimitiveClass cls, const View& view, std::uint64_t seed,
+                     const CaptureParams& params, ObjectCapture& out) {
+  out = ObjectCapture{};
+  out.object = object;
+  out.cls = cls;
+  return capture(view, seed ^ kProbeStream, Rng(seed).next(), params, out);
 }
 
 }  // namespace surfgrasp::sim

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <string>
@@ -16,6 +17,8 @@
 #include "support/surfaces.hpp"
 #include "surfgrasp/sim/kinect.hpp"
 #include "surfgrasp/sim/mesh.hpp"
+#include "surfgrasp/sim/objects.hpp"
+#include "surfgrasp/sim/scanned.hpp"
 
 using namespace surfgrasp;
 using namespace surfgrasp::sim;
@@ -350,5 +353,94 @@ TEST_CASE("the scanned household meshes read, closed and outward (Google Scanned
     REQUIRE(surface->intersect(Eigen::Vector3d(c.x(), c.y(), 1.0), -Eigen::Vector3d::UnitZ(), 0.0, t, n));
     CHECK(1.0 - t <= surface->bounds().max().z() + 1e-12);
     CHECK(n.z() > 0.0);  // outward: the top faces up
+  }
+}
+
+TEST_CASE("the scanned catalogue reads labels.json, and a malformed one is rejected naming the entry",
+          "[sim][mesh]") {
+  const std::string dir = std::string(P_tmpdir) + "/surfgrasp_catalogue_test";
+  std::system(("mkdir -p '" + dir + "'").c_str());
+  const auto write = [&](const std::string& text) { std::ofstream(dir + "/labels.json") << text; };
+  const std::string good =
+      R"({"objects": {"Jar": {"class": "cylinder", "extents_m": [0.1, 0.1, 0.08], "family": "jars",
+          "stats": {"fill": 0.78, "circularity": 0.99, "sphericity": 0.8}},
+        "Bowl": {"class": "other", "extents_m": [0.2, 0.2, 0.07], "note": "open",
+          "stats": {"fill": 0.3, "circularity": 0.98, "sphericity": 0.7}}}})";
+  write(good);
+  std::vector<ScannedObject> cat;
+  io::IoResult r = read_scanned_catalogue(dir, cat);
+  INFO(r.message);
+  REQUIRE(r.ok);
+  REQUIRE(cat.size() == 2);
+  CHECK(cat[0].name == "Bowl");  // name order
+  CHECK(cat[0].label == MeshLabel::other);
+  CHECK(cat[0].nearest_primitive() == PrimitiveClass::cylinder);
+  CHECK(cat[0].group() == "Bowl");
+  CHECK(cat[1].group() == "jars");
+  PrimitiveClass cls;
+  CHECK(cat[1].primitive(cls));
+  CHECK(cls == PrimitiveClass::cylinder);
+  CHECK(cat[1].extents == Eigen::Vector3d(0.1, 0.1, 0.08));
+  const struct {
+    std::string text, reason;
+  } bad[] = {
+      {"{", "labels.json: not JSON"},
+      {R"({"things": {}})", "no \"objects\""},
+      {R"({"objects": {"A": {"class": "cone", "extents_m": [1, 1, 1], "stats": {"fill": 1, "circularity": 1, "sphericity": 1}}}})",
+       "object 'A' has no class"},
+      {R"({"objects": {"A": {"class": "box", "extents_m": [1, -1, 1], "stats": {"fill": 1, "circularity": 1, "sphericity": 1}}}})",
+       "object 'A' has an extent that is not a positive number"},
+      {R"({"objects": {"A": {"class": "box", "extents_m": [1, 1], "stats": {"fill": 1, "circularity": 1, "sphericity": 1}}}})",
+       "object 'A' has no three extents_m"},
+      {R"({"objects": {"A": {"class": "box", "extents_m": [1, 1, 1], "stats": {"fill": 1}}}})",
+       "object 'A' has no stats"},
+      {R"({"objects": {"../A": {"class": "box", "extents_m": [1, 1, 1], "stats": {"fill": 1, "circularity": 1, "sphericity": 1}}}})",
+       "is not a file stem"},
+  };
+  for (const auto& b : bad) {
+    write(b.text);
+    std::vector<ScannedObject> kept = cat;
+    r = read_scanned_catalogue(dir, kept);
+    INFO(b.text);
+    CHECK_FALSE(r.ok);
+    CHECK(r.message.rfind(dir + "/labels.json: ", 0) == 0);
+    CHECK(r.message.find(b.reason) != std::string::npos);
+    CHECK(kept.size() == 2);  // untouched
+  }
+  std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+TEST_CASE("a mesh rests on the table in each pose, and is captured like the analytic objects", "[sim][mesh]") {
+  const auto surface = MeshSurface::build(box_mesh(0.16, 0.08, 0.04));
+  REQUIRE(surface);
+  Rng rng(11);
+  for (const RestPose pose : {RestPose::upright, RestPose::lying, RestPose::tilted}) {
+    INFO(to_string(pose));
+    const Eigen::Isometry3d T = rest_on_table(*surface, pose, Eigen::Vector2d(0.02, -0.01), rng);
+    Eigen::AlignedBox3d world;
+    for (Index i = 0; i < surface->mesh().vertices.cols(); ++i) world.extend(T * surface->mesh().vertices.col(i));
+    CHECK(world.min().z() == Approx(0.0).margin(1e-12));  // touching the table, not in it
+    CHECK(world.center().head<2>().isApprox(Eigen::Vector2d(0.02, -0.01), 1e-12));
+    const double up = (T.linear() * Eigen::Vector3d::UnitZ()).z();
+    if (pose == RestPose::upright) CHECK(world.sizes().z() == Approx(0.04).epsilon(1e-12));
+    if (pose == RestPose::lying) {
+      CHECK(std::abs(up) < 1e-12);  // turned onto a side face: 16 or 8 cm tall
+      CHECK((world.sizes().z() == Approx(0.16).epsilon(1e-9) || world.sizes().z() == Approx(0.08).epsilon(1e-9)));
+    }
+    if (pose == RestPose::tilted) {
+      CHECK(up < std::cos(10.0 * kPi / 180) + 1e-12);
+      CHECK(up > std::cos(25.0 * kPi / 180) - 1e-12);
+    }
+    ObjectCapture cap;
+    View view;
+    view.distance = 1.0;
+    view.elevation = 0.6;
+    REQUIRE(capture_shape(Shape::mesh(surface, T), PrimitiveClass::box, view, 5, CaptureParams{}, cap) == Status::ok);
+    CHECK(cap.family == -1);
+    CHECK(cap.cls == PrimitiveClass::box);
+    CHECK(cap.cluster.cols() > 200);
+    // Every point of the cluster is on the box (the sensor's noise aside: a few mm at 1 m).
+    for (Index i = 0; i < cap.cluster.cols(); ++i)
+      CHECK(std::abs(signed_distance(cap.object, cap.T_world_camera * cap.cluster.col(i).cast<double>())) < 0.012);
   }
 }

@@ -68,6 +68,12 @@ struct ObjectCapture {
 Status capture_object(Index family, const View& view, std::uint64_t seed, const CaptureParams& params,
                       ObjectCapture& out);
 
+/// Capture any `object` resting on the table (a scanned mesh placed by rest_on_table, say) of
+/// class `cls` from `view`, as capture_object does; `seed` fixes the noise. `out.family` is -1.
+/// @return ok; too_few_points when the segmented cluster is smaller than params.min_cluster.
+Status capture_shape(const Shape& object, PrimitiveClass cls, const View& view, std::uint64_t seed,
+                     const CaptureParams& params, ObjectCapture& out);
+
 /// The table the objects stand on: a 1.6 x 1.0 m slab whose top is z = 0.
 Shape table_top();
 
