@@ -8,7 +8,7 @@
 // against the truth: centre, radius (spheres, cylinders), sides (boxes), in mm. Prints a Markdown
 // table (docs/scene.md quotes it).
 //
-//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [held_out]
+//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [others]
 
 #include <algorithm>
 #include <cstdio>
@@ -57,11 +57,11 @@ void print_row(const char* name, const Tally& t) {
 int main(int argc, char** argv) {
   const int scenes = argc > 1 ? std::atoi(argv[1]) : 40;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
-  const bool held_out = argc > 3 && std::strcmp(argv[3], "held_out") == 0;
+  const bool others = argc > 3 && std::strcmp(argv[3], "others") == 0;  // the families scenes do not draw
   sim::TableSceneParams sp;
-  if (held_out)
+  if (others)
     for (const auto& f : sim::object_families())
-      if (f.held_out) sp.families.emplace_back(f.name);
+      if (!f.in_scenes) sp.families.emplace_back(f.name);
   const Index min_visible = 300;  // objects seen by fewer pixels are not counted (hidden behind others)
   std::map<std::string, Tally> by_family;
   Tally all;
@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   }
   std::printf("%d scenes (seed %llu%s), %d objects seen by >= %d pixels (%d more hidden behind others); "
               "%d clusters of no object, %d clusters of two; %.0f ms per frame on average\n\n",
-              scenes, static_cast<unsigned long long>(seed), held_out ? ", held-out families" : "", all.objects,
+              scenes, static_cast<unsigned long long>(seed), others ? ", the families default scenes do not draw" : "", all.objects,
               static_cast<int>(min_visible), hidden, phantom, merged, total_ms / std::max(1, scenes));
   std::printf("| family | objects | found | one cluster | class right | MLP right | vetoes | centre mm (median / 95 %%) | "
               "radius mm | worst side mm |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");

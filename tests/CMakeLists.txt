@@ -164,8 +164,9 @@ if(SURFGRASP_BUILD_CLI)
     if(NOT SURFGRASP_SANITIZE)
       add_test(NAME models:reproduce
                COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_models.py
-                       $<TARGET_FILE:surfgrasp_cli> ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/docs)
-      set_tests_properties(models:reproduce PROPERTIES TIMEOUT 1800)
+                       $<TARGET_FILE:surfgrasp_cli> ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/docs
+                       ${SURFGRASP_SHARED_MESH_DIR} ${data_flags})
+      set_tests_properties(models:reproduce PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE ${SURFGRASP_SKIP_CODE})
     endif()
   else()
     surfgrasp_missing_peer(python3 "Python 3 not found: the command-line contract and the model check do not run")

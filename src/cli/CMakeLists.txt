@@ -6,7 +6,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
-add_executable(surfgrasp_cli main.cpp commands.cpp classify_commands.cpp fit_command.cpp scene_command.cpp scene_picture.cpp demo_scene.cpp demo_command.cpp image.cpp)
+add_executable(surfgrasp_cli main.cpp commands.cpp classify_commands.cpp train_command.cpp fit_command.cpp scene_command.cpp scene_picture.cpp demo_scene.cpp demo_command.cpp image.cpp)
 set_target_properties(surfgrasp_cli PROPERTIES OUTPUT_NAME surfgrasp)
 target_link_libraries(surfgrasp_cli PRIVATE surfgrasp::sim CLI11::CLI11 nlohmann_json::nlohmann_json
                                             PkgConfig::STB)

@@ -60,7 +60,11 @@ struct ClassifyOptions {
 /// Options of `surfgrasp train`.
 struct TrainOptions {
   std::string descriptor = "both";  ///< grsd | gpcsd | both
-  int views = 60;                   ///< captures per family and distance
+  int objects = 24;                 ///< procedural objects per family
+  int views = 4;                    ///< captures per procedural object
+  std::string meshes;               ///< scanned catalogue folder (labels.json + OBJ); empty: none
+  int mesh_views = 9;               ///< captures per scanned object (upright, lying, tilted in turn)
+  int threads = 0;                  ///< capture threads (0: every core); the data do not depend on it
   std::uint64_t seed = 1;
   std::string out_dir = "models";
   std::string report;               ///< markdown report path (empty: none)

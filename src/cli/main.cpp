@@ -149,7 +149,12 @@ int main(int argc, char** argv) {
   auto* train = app.add_subcommand("train", "train the MLP on simulated objects; reproduces models/*.txt");
   train->add_option("--descriptor", to.descriptor, "grsd, gpcsd or both (default)")
       ->check(CLI::IsMember({"grsd", "gpcsd", "both"}));
-  train->add_option("--views", to.views, "captures per family and distance (default 60)")->check(CLI::Range(1, 100000));
+  train->add_option("--objects", to.objects, "procedural objects per family (default 24)")->check(CLI::Range(1, 100000));
+  train->add_option("--views", to.views, "captures per procedural object (default 4)")->check(CLI::Range(1, 1000));
+  train->add_option("--meshes", to.meshes, "also the scanned objects of this folder (labels.json + OBJ files)");
+  train->add_option("--mesh-views", to.mesh_views, "captures per scanned object (default 9)")->check(CLI::Range(1, 1000));
+  train->add_option("--threads", to.threads, "capture threads (default 0: every core; the data do not depend on it)")
+      ->check(CLI::Range(0, 64));
   train->add_option("--seed", to.seed, "seed of the data and the training (default 1)")->check(kSeed);
   train->add_option("--out-dir", to.out_dir, "where the models go (default models)");
   train->add_option("--report", to.report, "write the classification report (markdown) here");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <string_view>
 #include <utility>
 
@@ -140,6 +141,38 @@ io::IoResult read_obj(const std::string& path, TriangleMesh& out) {
   io::IoResult r = io::detail::read_file(path, bytes);
   if (!r) return r;
   return parse_obj(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path, out);
+}
+
+TriangleMesh make_icosphere(double radius, int levels) {
+  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (auto& p : v) p.normalize();
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    const auto middle = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> next;
+    for (const auto& t : f) {
+      const int a = middle(t(0), t(1)), b = middle(t(1), t(2)), c = middle(t(2), t(0));
+      next.insert(next.end(), {{t(0), a, c}, {t(1), b, a}, {t(2), c, b}, {a, b, c}});
+    }
+    f.swap(next);
+  }
+  TriangleMesh m;
+  m.vertices.resize(3, static_cast<Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<Index>(i)) = radius * v[i];
+  m.triangles = f;
+  return m;
 }
 
 MeshSurface::MeshSurface() = default;

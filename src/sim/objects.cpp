@@ -16,23 +16,32 @@ constexpr std::uint64_t kProbeStream = 0x9e3779b97f4a7c15ULL;  // the points tha
 
 // Sizes in metres, from common household objects (ranges, not one product).
 const ObjectFamily kFamilies[] = {
-    {"carton", PrimitiveClass::box, false},          // milk / juice carton, standing
-    {"cereal_box", PrimitiveClass::box, false},      // tall and thin, standing or lying flat
-    {"cube_box", PrimitiveClass::box, false},        // cube-like boxes
-    {"soft_box", PrimitiveClass::box, false},        // strongly rounded edges (soap, food tubs)
-    {"flat_box", PrimitiveClass::box, true},         // tissue / shoe boxes lying flat
-    {"can", PrimitiveClass::cylinder, false},        // drink and food cans
-    {"bottle", PrimitiveClass::cylinder, false},     // body, shoulder and neck
-    {"jar", PrimitiveClass::cylinder, false},        // wide, short, with a lid step
-    {"tube", PrimitiveClass::cylinder, false},       // tall crisp tubes
-    {"lying_can", PrimitiveClass::cylinder, false},  // a can on its side
-    {"tapered_cup", PrimitiveClass::cylinder, true}, // solid, wider at the top
-    {"open_mug", PrimitiveClass::cylinder, true},    // hollow, open at the top
-    {"ball", PrimitiveClass::sphere, false},         // balls of all sizes
-    {"orange", PrimitiveClass::sphere, false},       // slightly irregular fruit
-    {"apple", PrimitiveClass::sphere, false},        // squashed along its axis
-    {"melon", PrimitiveClass::sphere, false},        // big, irregular
-    {"lemon", PrimitiveClass::sphere, true},         // elongated, lying
+    {"carton", PrimitiveClass::box, true},            // milk / juice carton, standing
+    {"cereal_box", PrimitiveClass::box, true},        // tall and thin, standing or lying flat
+    {"cube_box", PrimitiveClass::box, true},          // cube-like boxes
+    {"soft_box", PrimitiveClass::box, true},          // strongly rounded edges (soap, food tubs)
+    {"flat_box", PrimitiveClass::box, false},         // tissue / shoe boxes lying flat
+    {"can", PrimitiveClass::cylinder, true},          // drink and food cans
+    {"bottle", PrimitiveClass::cylinder, true},       // body, shoulder and neck
+    {"jar", PrimitiveClass::cylinder, true},          // wide, short, with a lid step
+    {"tube", PrimitiveClass::cylinder, true},         // tall crisp tubes
+    {"lying_can", PrimitiveClass::cylinder, true},    // a can on its side
+    {"tapered_cup", PrimitiveClass::cylinder, false}, // solid, wider at the top
+    {"open_mug", PrimitiveClass::cylinder, false},    // hollow, open at the top
+    {"ball", PrimitiveClass::sphere, true},           // balls of all sizes
+    {"orange", PrimitiveClass::sphere, true},         // slightly irregular fruit
+    {"apple", PrimitiveClass::sphere, true},          // squashed along its axis
+    {"melon", PrimitiveClass::sphere, true},          // big, irregular
+    {"lemon", PrimitiveClass::sphere, false},         // elongated, lying
+    // The shapes of real kitchens that the first families missed (docs/sim.md):
+    {"flat_can", PrimitiveClass::cylinder, false},    // tuna / cat-food cans: height / diameter 0.3-0.5
+    {"disc", PrimitiveClass::cylinder, false},        // lids, pucks, shoe-polish tins: height / diameter 0.2-0.3
+    {"rod", PrimitiveClass::cylinder, false},         // markers, glue sticks, 1-2.5 cm across, standing
+    {"lying_rod", PrimitiveClass::cylinder, false},   // the same lying on the table
+    {"thin_box", PrimitiveClass::box, false},         // gelatin / pudding boxes, game cases: 1.5-4 cm tall
+    {"small_cube", PrimitiveClass::box, false},       // 4-6 cm cubes: stock cubes, dice, small cartons
+    {"small_ball", PrimitiveClass::sphere, false},    // golf and ping-pong balls, 3-5 cm
+    {"fruit", PrimitiveClass::sphere, false},         // lumpy, flattened spheres (a mesh): apples, tomatoes, peaches
 };
 
 Eigen::Isometry3d resting(double x, double y, double z, double yaw, bool lying) {
@@ -49,6 +58,30 @@ using Profile = std::vector<Eigen::Vector2d>;
 Profile centred(Profile p, double h) {
   for (auto& v : p) v.y() -= h / 2;
   return p;
+}
+
+// A fruit-like sphere: an icosphere of radius r (5120 triangles), squashed along z by `squash`,
+// its radius modulated by three smooth bumps or dents (+-6 %, about 35 degrees wide) and a dimple
+// at the top (the stalk).
+TriangleMesh lumpy_sphere(double r, double squash, Rng& rng) {
+  TriangleMesh m = make_icosphere(1.0, 4);
+  Eigen::Vector3d centre[3];
+  double amplitude[3];
+  for (int k = 0; k < 3; ++k) {
+    const double z = rng.uniform(-1.0, 1.0);
+    const double phi = rng.uniform(0.0, 2 * kPi);
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    centre[k] = Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
+    amplitude[k] = rng.uniform(-0.06, 0.06);
+  }
+  const double dimple = rng.uniform(0.0, 0.08);
+  for (Index i = 0; i < m.vertices.cols(); ++i) {
+    const Eigen::Vector3d u = m.vertices.col(i);
+    double scale = 1.0 - dimple * std::exp(-(u - Eigen::Vector3d::UnitZ()).squaredNorm() / 0.08);
+    for (int k = 0; k < 3; ++k) scale += amplitude[k] * std::exp(-(u - centre[k]).squaredNorm() / 0.35);
+    m.vertices.col(i) = r * scale * Eigen::Vector3d(u.x(), u.y(), squash * u.z());
+  }
+  return m;
 }
 
 }  // namespace
@@ -131,6 +164,32 @@ bool make_object(Index family, Rng& rng, Shape& out) {
   } else if (name == "lemon") {
     const double r = U(0.025, 0.035), l = r * U(1.2, 1.35);
     out = Shape::ellipsoid(l, r, r * U(0.95, 1.0), resting(x, y, r, yaw, false));
+  } else if (name == "flat_can" || name == "disc") {
+    const bool disc = name == "disc";
+    const double r = disc ? U(0.045, 0.08) : U(0.03, 0.05);
+    const double h = 2 * r * (disc ? U(0.2, 0.3) : U(0.3, 0.5));
+    out = Shape::revolved(round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, std::min(0.003, h / 6)),
+                          resting(x, y, 0.0, yaw, false));
+  } else if (name == "rod" || name == "lying_rod") {
+    const double r = U(0.005, 0.0125), h = U(0.1, 0.2);
+    const Profile p = round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, 0.3 * r);
+    if (name == "lying_rod") out = Shape::revolved(centred(p, h), resting(x, y, r, yaw, true));
+    else out = Shape::revolved(p, resting(x, y, 0.0, yaw, false));
+  } else if (name == "thin_box") {
+    const double sx = U(0.08, 0.25), sy = sx * U(0.45, 0.95), sz = U(0.015, 0.04);
+    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.004), resting(x, y, sz / 2, yaw, false));
+  } else if (name == "small_cube") {
+    const double e = U(0.04, 0.06);
+    const double sx = e * U(0.92, 1.08), sy = e * U(0.92, 1.08), sz = e * U(0.92, 1.08);
+    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.005), resting(x, y, sz / 2, yaw, false));
+  } else if (name == "small_ball") {
+    const double r = U(0.015, 0.025);
+    out = Shape::sphere(r, resting(x, y, r, yaw, false));
+  } else if (name == "fruit") {
+    const double r = U(0.03, 0.05), squash = U(0.82, 1.0);
+    auto surface = MeshSurface::build(lumpy_sphere(r, squash, rng));
+    const double bottom = -surface->bounds().min().z();
+    out = Shape::mesh(std::move(surface), resting(x, y, bottom, yaw, false));
   } else {
     return false;
   }

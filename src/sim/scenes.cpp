@@ -64,11 +64,13 @@ ObjectTruth primitive_truth(const Shape& s) {
       t.dimensions = s.size;
       break;
     case ShapeType::mesh:
-      // A mesh knows no class (its catalogue entry does): its axis-aligned bounds, as a box.
+      // A mesh knows no class (its catalogue entry does): its axis-aligned bounds, and the radius
+      // of its cross-section (half the mean of the bounds' x and y sizes).
       t.cls = PrimitiveClass::box;
       if (s.surface) {
         t.center = T * s.surface->bounds().center();
         t.dimensions = s.surface->bounds().sizes();
+        t.radius = 0.25 * (t.dimensions.x() + t.dimensions.y());
       }
       break;
   }
@@ -85,7 +87,7 @@ Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScen
   if (p.families.empty()) {
     const auto all = object_families();
     for (std::size_t i = 0; i < all.size(); ++i)
-      if (!all[i].held_out) families.push_back(static_cast<Index>(i));
+      if (all[i].in_scenes) families.push_back(static_cast<Index>(i));
   } else {
     for (const auto& name : p.families) {
       const Index f = find_object_family(name);

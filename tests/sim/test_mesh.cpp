@@ -31,40 +31,6 @@ io::IoResult parse(const std::string& text, TriangleMesh& out) {
   return parse_obj(text.data(), text.size(), "t.obj", out);
 }
 
-// An icosahedron subdivided `levels` times, its vertices on the sphere of radius r: closed and
-// outward-oriented.
-TriangleMesh icosphere(double r, int levels) {
-  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-  std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : v) p.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    const auto middle = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
-      return mid[key] = static_cast<int>(v.size()) - 1;
-    };
-    std::vector<Eigen::Vector3i> next;
-    for (const auto& t : f) {
-      const int a = middle(t(0), t(1)), b = middle(t(1), t(2)), c = middle(t(2), t(0));
-      next.insert(next.end(), {{t(0), a, c}, {t(1), b, a}, {t(2), c, b}, {a, b, c}});
-    }
-    f.swap(next);
-  }
-  TriangleMesh m;
-  m.vertices.resize(3, static_cast<Index>(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.col(static_cast<Index>(i)) = r * v[i];
-  m.triangles = f;
-  return m;
-}
-
 // The box |x| <= sx/2, |y| <= sy/2, |z| <= sz/2 as 12 outward triangles.
 TriangleMesh box_mesh(double sx, double sy, double sz) {
   TriangleMesh m;
@@ -205,7 +171,7 @@ TEST_CASE("read_obj names the file it cannot read, and reads a file whose name i
 }
 
 TEST_CASE("mesh topology tells closed meshes from open and non-manifold ones", "[sim][mesh]") {
-  const TriangleMesh sphere = icosphere(1.0, 2);
+  const TriangleMesh sphere = make_icosphere(1.0, 2);
   const MeshTopology closed = mesh_topology(sphere);
   CHECK(closed.closed());
   CHECK(closed.edges == 3 * static_cast<Index>(sphere.triangles.size()) / 2);
@@ -224,7 +190,7 @@ TEST_CASE("mesh topology tells closed meshes from open and non-manifold ones", "
   CHECK(mesh_area(box) == Approx(2 * (0.02 + 0.03 + 0.06)).epsilon(1e-12));
   CHECK(mesh_volume(box) == Approx(0.006).epsilon(1e-12));
   // Inscribed in the unit sphere: a little less than 4 pi / 3.
-  const double v = mesh_volume(icosphere(1.0, 4));
+  const double v = mesh_volume(make_icosphere(1.0, 4));
   CHECK(v < 4 * kPi / 3);
   CHECK(v > 0.99 * 4 * kPi / 3);
 }
@@ -279,7 +245,7 @@ TEST_CASE("mesh samples are uniform by area and lie on the surface; the distance
 
 TEST_CASE("a rendered sphere mesh has the analytic sphere's depth within 0.5 mm", "[sim][mesh]") {
   const double r = 0.06;
-  const auto surface = MeshSurface::build(icosphere(r, 5));  // 20480 triangles
+  const auto surface = MeshSurface::build(make_icosphere(r, 5));  // 20480 triangles
   REQUIRE(surface);
   CHECK(surface->topology().closed());
   const Eigen::Isometry3d T = test::pose(0.4, {0.1, 0.02, 0.0}, {0.3, 0.5, 0.1});

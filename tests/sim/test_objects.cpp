@@ -5,8 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
 
 #include "support/catch.hpp"
+#include "support/shared_data.hpp"
 #include "surfgrasp/sim/dataset.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 
@@ -87,9 +93,9 @@ TEST_CASE("round_profile: fillets stay inside the polygon and are tangent", "[si
 TEST_CASE("object families: every family captures, at every distance", "[sim][objects]") {
   const auto families = object_families();
   REQUIRE(families.size() >= 12);
-  int held[3] = {}, trained[3] = {};
+  int in_scenes[3] = {}, others[3] = {};
   for (std::size_t f = 0; f < families.size(); ++f) {
-    (families[f].held_out ? held : trained)[static_cast<int>(families[f].cls)]++;
+    (families[f].in_scenes ? in_scenes : others)[static_cast<int>(families[f].cls)]++;
     CHECK(find_object_family(families[f].name) == static_cast<Index>(f));
     for (const double d : {1.0, 1.5}) {
       View v;
@@ -99,7 +105,8 @@ TEST_CASE("object families: every family captures, at every distance", "[sim][ob
       ObjectCapture cap;
       INFO(families[f].name << " at " << d << " m");
       REQUIRE(capture_object(static_cast<Index>(f), v, 77 + f, CaptureParams{}, cap) == Status::ok);
-      CHECK(cap.cluster.cols() > 200);
+      const ObjectKinds kinds = object_kinds(primitive_truth(cap.object).dimensions);
+      CHECK(cap.cluster.cols() > (kinds.small || kinds.thin ? 100 : 200));  // rods and golf balls are small
       CHECK(cap.cls == families[f].cls);
       // The cluster is the object: every point close to its surface (noise and quantisation
       // at 1.5 m stay within ~2 cm), none on the table.
@@ -107,14 +114,14 @@ TEST_CASE("object families: every family captures, at every distance", "[sim][ob
       for (Index i = 0; i < cap.cluster.cols(); ++i) {
         const Eigen::Vector3d w = cap.T_world_camera * cap.cluster.col(i).cast<double>();
         near += std::abs(signed_distance(cap.object, w)) < 0.02;
-        CHECK(w.z() > 0.012);
+        CHECK(w.z() > CaptureParams{}.min_height);
       }
       CHECK(near >= cap.cluster.cols() * 99 / 100);
     }
   }
   for (int c = 0; c < 3; ++c) {
-    CHECK(held[c] >= 1);     // every class has a held-out family
-    CHECK(trained[c] >= 3);  // and at least three for training
+    CHECK(in_scenes[c] >= 3);  // every class has three families in the default scenes
+    CHECK(others[c] >= 2);     // and two more, for the data sets and named scenes
   }
   ObjectCapture cap;
   CHECK(capture_object(-1, View{}, 1, CaptureParams{}, cap) == Status::invalid_argument);
@@ -122,20 +129,141 @@ TEST_CASE("object families: every family captures, at every distance", "[sim][ob
   CHECK(find_object_family("teapot") == -1);
 }
 
-TEST_CASE("data sets are deterministic", "[sim][objects]") {
+namespace {
+
+DatasetParams small_dataset() {
   DatasetParams p;
-  p.views = 1;
-  p.distances = {1.25};
-  Index fa = 0, fb = 0;
-  const auto a = make_dataset(p, DescriptorSettings{}, fa);
-  const auto b = make_dataset(p, DescriptorSettings{}, fb);
-  REQUIRE(a.size() == b.size());
-  REQUIRE(a.size() + static_cast<std::size_t>(fa) == object_families().size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    CHECK(a[i].grsd.bins == b[i].grsd.bins);
-    CHECK(a[i].gpcsd.bins == b[i].gpcsd.bins);
-    CHECK(a[i].points == b[i].points);
+  p.objects_per_family = 2;
+  p.views_per_object = 2;
+  p.validation_every = 2;  // object #1 of each family validates
+  return p;
+}
+
+// No object and no group on both sides of the split.
+void check_split(const std::vector<DatasetSample>& samples) {
+  std::map<std::string, bool> side;
+  for (const auto& s : samples) {
+    const auto [it, fresh] = side.emplace(s.group, s.validation);
+    if (!fresh) CHECK(it->second == s.validation);
   }
+}
+
+}  // namespace
+
+TEST_CASE("data sets are deterministic and split by object", "[sim][objects]") {
+  const DatasetParams p = small_dataset();
+  Dataset a, b;
+  REQUIRE(make_dataset(p, DescriptorSettings{}, a).ok);
+  REQUIRE(make_dataset(p, DescriptorSettings{}, b).ok);
+  REQUIRE(a.samples.size() == b.samples.size());
+  CHECK(a.objects == 2 * static_cast<Index>(object_families().size()));
+  CHECK(static_cast<Index>(a.samples.size()) + a.failed == 2 * a.objects);
+  for (std::size_t i = 0; i < a.samples.size(); ++i) {
+    CHECK(a.samples[i].grsd.bins == b.samples[i].grsd.bins);
+    CHECK(a.samples[i].gpcsd.bins == b.samples[i].gpcsd.bins);
+    CHECK(a.samples[i].points == b.samples[i].points);
+    const auto& s = a.samples[i];
+    CHECK(s.family >= 0);
+    CHECK_FALSE(s.other);
+    CHECK(s.cls == object_families()[static_cast<std::size_t>(s.family)].cls);
+    CHECK(s.validation == (s.object.back() == '1'));  // "family#1"
+    CHECK(s.view.distance >= p.min_distance);
+    CHECK(s.view.distance < p.max_distance);
+    CHECK(s.view.elevation >= p.min_elevation);
+    CHECK(s.view.elevation < p.max_elevation);
+  }
+  check_split(a.samples);
+  // The two views of one object are of the same object (the same kinds), from other places.
+  CHECK(a.samples[0].object == a.samples[1].object);
+  CHECK(a.samples[0].view.azimuth != a.samples[1].view.azimuth);
+  DatasetParams bad = p;
+  bad.validation_every = 1;
+  CHECK_FALSE(make_dataset(bad, DescriptorSettings{}, a).ok);
+}
+
+TEST_CASE("data sets do not depend on the number of threads", "[sim][objects][threads]") {
+  DatasetParams p = small_dataset();
+  p.objects_per_family = 1;
+  Dataset one, two;
+  REQUIRE(make_dataset(p, DescriptorSettings{}, one).ok);
+  p.threads = 2;
+  REQUIRE(make_dataset(p, DescriptorSettings{}, two).ok);
+  REQUIRE(one.samples.size() == two.samples.size());
+  for (std::size_t i = 0; i < one.samples.size(); ++i) {
+    CHECK(one.samples[i].object == two.samples[i].object);
+    CHECK(one.samples[i].grsd.bins == two.samples[i].grsd.bins);
+    CHECK(one.samples[i].gpcsd.bins == two.samples[i].gpcsd.bins);
+  }
+}
+
+TEST_CASE("object kinds: flat, thin and small by the sorted extents", "[sim][objects]") {
+  const ObjectKinds tuna = object_kinds({0.086, 0.033, 0.086});  // any order
+  CHECK(tuna.flat);
+  CHECK_FALSE(tuna.thin);
+  CHECK_FALSE(tuna.small);
+  const ObjectKinds marker = object_kinds({0.019, 0.019, 0.13});
+  CHECK(marker.thin);
+  CHECK_FALSE(marker.flat);  // c = b: round, not flat
+  const ObjectKinds golf = object_kinds({0.043, 0.043, 0.043});
+  CHECK(golf.small);
+  CHECK_FALSE(golf.flat);
+  CHECK_FALSE(golf.thin);
+  const ObjectKinds carton = object_kinds({0.07, 0.07, 0.22});
+  CHECK_FALSE((carton.flat || carton.thin || carton.small));
+}
+
+TEST_CASE("data sets with scanned meshes: families kept together, other objects marked", "[sim][objects][data]") {
+  // A small catalogue of the real meshes (Google Scanned Objects, CC BY 4.0): two boxes of one
+  // family, a box, a jar, the ball and an open pot, linked into a folder with its own labels.json.
+  const std::string real = test::shared_mesh_path("labels.json");
+  if (!test::present(real)) return;
+  const std::string dir = std::string(P_tmpdir) + "/surfgrasp_dataset_meshes";
+  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  const char* names[] = {"Perricone_MD_No_Bronzer_Bronzer", "Perricone_MD_No_Lipstick_Lipstick",
+                         "Beetle_Adventure_Racing_Nintendo_64", "Threshold_Ramekin_White_Porcelain",
+                         "Toys_R_Us_Treat_Dispenser_Smart_Puzzle_Foobler", "Ecoforms_Plant_Container_Urn_55_Avocado"};
+  std::vector<ScannedObject> all;
+  REQUIRE(read_scanned_catalogue(SURFGRASP_SHARED_MESH_DIR, all).ok);
+  std::ofstream labels(dir + "/labels.json");
+  labels << "{\"objects\": {";
+  for (std::size_t i = 0; i < 6; ++i) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const ScannedObject& o) { return o.name == names[i]; });
+    REQUIRE(it != all.end());
+    std::system(("ln -s '" + test::shared_mesh_path(std::string(names[i]) + ".obj") + "' '" + dir + "/'").c_str());
+    labels << (i ? ", " : "") << "\"" << it->name << "\": {\"class\": \"" << to_string(it->label)
+           << "\", \"extents_m\": [" << it->extents.x() << ", " << it->extents.y() << ", " << it->extents.z()
+           << "], \"stats\": {\"fill\": " << it->fill << ", \"circularity\": " << it->circularity
+           << ", \"sphericity\": " << it->sphericity << "}" << (i < 2 ? ", \"family\": \"perricone\"" : "") << "}";
+  }
+  labels << "}}";
+  labels.close();
+  DatasetParams p;
+  p.objects_per_family = 0;
+  p.mesh_dir = dir;
+  p.views_per_mesh = 3;
+  p.validation_every = 2;
+  Dataset d;
+  const io::IoResult r = make_dataset(p, DescriptorSettings{}, d);
+  INFO(r.message);
+  REQUIRE(r.ok);
+  CHECK(d.objects == 6);
+  CHECK(static_cast<Index>(d.samples.size()) + d.failed == 18);
+  check_split(d.samples);
+  std::map<std::string, int> poses;
+  for (const auto& s : d.samples) {
+    CHECK(s.family == -1);
+    CHECK(s.other == (s.object == "Ecoforms_Plant_Container_Urn_55_Avocado"));
+    if (s.object.rfind("Perricone", 0) == 0) CHECK(s.group == "perricone");
+    if (s.object == "Threshold_Ramekin_White_Porcelain") CHECK(s.cls == PrimitiveClass::cylinder);
+    ++poses[to_string(s.pose)];
+  }
+  CHECK(poses.size() == 3);  // upright, lying and tilted
+  // A catalogue that names a mesh that is not there is rejected, naming the file.
+  std::system(("rm '" + dir + "/Beetle_Adventure_Racing_Nintendo_64.obj'").c_str());
+  const io::IoResult missing = make_dataset(p, DescriptorSettings{}, d);
+  CHECK_FALSE(missing.ok);
+  CHECK(missing.message.find("Beetle_Adventure_Racing_Nintendo_64.obj: cannot open file") != std::string::npos);
+  std::system(("rm -rf '" + dir + "'").c_str());
 }
 
 TEST_CASE("make_object: every family's object rests on the table; primitive_truth bounds it", "[sim][objects]") {
@@ -167,6 +295,8 @@ TEST_CASE("make_object: every family's object rests on the table; primitive_trut
       outside += (local.cwiseAbs() - 0.5 * truth.dimensions).maxCoeff() > 0.001;
     }
     CHECK(outside == 0);
+    if (s.type == ShapeType::mesh) CHECK(truth.radius > 0.0);  // a mesh's truth is its bounds
+    else CHECK(truth.cls == families[f].cls);
     if (truth.cls != PrimitiveClass::box) CHECK(truth.radius > 0.0);
   }
   Rng rng(1);

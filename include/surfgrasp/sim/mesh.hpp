@@ -48,6 +48,10 @@ double mesh_area(const TriangleMesh& mesh);
 /// Signed volume (m^3): positive for a closed, outward-oriented mesh; meaningless when open.
 double mesh_volume(const TriangleMesh& mesh);
 
+/// An icosahedron subdivided `levels` times (20 * 4^levels triangles), its vertices on the sphere
+/// of `radius` about the origin: closed and outward-oriented.
+TriangleMesh make_icosphere(double radius, int levels);
+
 /// The most vertices or triangles an OBJ file may hold (2^24 each): far above any scanned object.
 inline constexpr Index kMaxMeshElements = Index(1) << 24;
 

@@ -23,7 +23,7 @@ namespace surfgrasp::sim {
 struct ObjectFamily {
   const char* name;
   PrimitiveClass cls;
-  bool held_out;  ///< not used for training: the families of the held-out test split
+  bool in_scenes;  ///< drawn by make_table_scene when no family is named
 };
 
 /// Every family, in a fixed order (a family's index is its id).
@@ -46,7 +46,7 @@ struct View {
 struct CaptureParams {
   PinholeCamera camera{};
   KinectNoise noise{};
-  double min_height = 0.012;        ///< points this far above the table are the object's (m)
+  double min_height = 0.01;         ///< points this far above the table are the object's (m): SupportPlaneParams's
   double cluster_tolerance = 0.015; ///< Euclidean clustering step (m)
   Index min_cluster = 50;           ///< smaller captures count as failed
 };

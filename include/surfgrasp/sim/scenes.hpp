@@ -18,7 +18,7 @@ namespace surfgrasp::sim {
 struct TableSceneParams {
   int min_objects = 3;
   int max_objects = 6;
-  /// Families to draw from (names of object_families()); empty: every family that is not held out.
+  /// Families to draw from (names of object_families()); empty: every family with `in_scenes`.
   std::vector<std::string> families{};
   double min_gap = 0.04;          ///< between the objects' footprints (m); the paper assumes 3 cm
   double table_height = 0.75;     ///< of the top above the floor (m)
@@ -58,7 +58,8 @@ struct TableScene {
 Status make_table_scene(std::uint64_t seed, const TableSceneParams& params, TableScene& out);
 
 /// The ground truth's primitive of one object shape (see ObjectTruth), world frame. A mesh knows no
-/// class: its truth is its axis-aligned bounds as a box, and the caller sets the class it knows.
+/// class: its truth is its axis-aligned bounds (in its own frame) as a box, with the radius of its
+/// cross-section (half the mean of the x and y sizes), and the caller sets the class it knows.
 ObjectTruth primitive_truth(const Shape& shape);
 
 }  // namespace surfgrasp::sim
