@@ -134,7 +134,7 @@ namespace {
 DatasetParams small_dataset() {
   DatasetParams p;
   p.objects_per_family = 2;
-  p.views_per_object = 2;
+  p.views_per_object = 1;
   p.validation_every = 2;  // object #1 of each family validates
   return p;
 }
@@ -157,7 +157,7 @@ TEST_CASE("data sets are deterministic and split by object", "[sim][objects]") {
   REQUIRE(make_dataset(p, DescriptorSettings{}, b).ok);
   REQUIRE(a.samples.size() == b.samples.size());
   CHECK(a.objects == 2 * static_cast<Index>(object_families().size()));
-  CHECK(static_cast<Index>(a.samples.size()) + a.failed == 2 * a.objects);
+  CHECK(static_cast<Index>(a.samples.size()) + a.failed == a.objects);
   for (std::size_t i = 0; i < a.samples.size(); ++i) {
     CHECK(a.samples[i].grsd.bins == b.samples[i].grsd.bins);
     CHECK(a.samples[i].gpcsd.bins == b.samples[i].gpcsd.bins);
@@ -173,9 +173,6 @@ TEST_CASE("data sets are deterministic and split by object", "[sim][objects]") {
     CHECK(s.view.elevation < p.max_elevation);
   }
   check_split(a.samples);
-  // The two views of one object are of the same object (the same kinds), from other places.
-  CHECK(a.samples[0].object == a.samples[1].object);
-  CHECK(a.samples[0].view.azimuth != a.samples[1].view.azimuth);
   DatasetParams bad = p;
   bad.validation_every = 1;
   CHECK_FALSE(make_dataset(bad, DescriptorSettings{}, a).ok);
@@ -184,6 +181,7 @@ TEST_CASE("data sets are deterministic and split by object", "[sim][objects]") {
 TEST_CASE("data sets do not depend on the number of threads", "[sim][objects][threads]") {
   DatasetParams p = small_dataset();
   p.objects_per_family = 1;
+  p.views_per_object = 2;
   Dataset one, two;
   REQUIRE(make_dataset(p, DescriptorSettings{}, one).ok);
   p.threads = 2;
@@ -194,6 +192,9 @@ TEST_CASE("data sets do not depend on the number of threads", "[sim][objects][th
     CHECK(one.samples[i].grsd.bins == two.samples[i].grsd.bins);
     CHECK(one.samples[i].gpcsd.bins == two.samples[i].gpcsd.bins);
   }
+  // The two views of one object are of the same object, from other places.
+  CHECK(one.samples[0].object == one.samples[1].object);
+  CHECK(one.samples[0].view.azimuth != one.samples[1].view.azimuth);
 }
 
 TEST_CASE("object kinds: flat, thin and small by the sorted extents", "[sim][objects]") {
