@@ -8,7 +8,9 @@
 // against the truth: centre, radius (spheres, cylinders), sides (boxes), in mm. Prints a Markdown
 // table (docs/scene.md quotes it).
 //
-//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [others]
+//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [others | all] [meshes=DIR]
+// (others: the families default scenes do not draw; all: every family; meshes=DIR: half the objects from the scanned
+// catalogue DIR, ../shared/meshes/gso: Google Scanned Objects, CC BY 4.0)
 
 #include <algorithm>
 #include <cstdio>
@@ -57,14 +59,24 @@ void print_row(const char* name, const Tally& t) {
 int main(int argc, char** argv) {
   const int scenes = argc > 1 ? std::atoi(argv[1]) : 40;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
-  const bool others = argc > 3 && std::strcmp(argv[3], "others") == 0;  // the families scenes do not draw
+  bool others = false, every = false, meshes = false;
   sim::TableSceneParams sp;
-  if (others)
-    for (const auto& f : sim::object_families())
-      if (!f.in_scenes) sp.families.emplace_back(f.name);
+  for (int a = 3; a < argc; ++a) {
+    others = others || std::strcmp(argv[a], "others") == 0;  // the families default scenes do not draw
+    every = every || std::strcmp(argv[a], "all") == 0;       // every family
+    if (std::strncmp(argv[a], "meshes=", 7) == 0) {          // and half the objects scanned
+      meshes = true;
+      if (const io::IoResult r = sim::load_scene_meshes(argv[a] + 7, /*with_other=*/true, sp.meshes); !r) {
+        std::fprintf(stderr, "%s\n", r.message.c_str());
+        return 1;
+      }
+    }
+  }
+  for (const auto& f : sim::object_families())
+    if (every || (others && !f.in_scenes)) sp.families.emplace_back(f.name);
   const Index min_visible = 300;  // objects seen by fewer pixels are not counted (hidden behind others)
   std::map<std::string, Tally> by_family;
-  Tally all;
+  Tally all, primitives;  // primitives: all but the scanned objects that are none of the three
   int phantom = 0, merged = 0, hidden = 0;
   double total_ms = 0.0;
   sim::Rng rng(seed);
@@ -108,12 +120,17 @@ int main(int argc, char** argv) {
         ++hidden;
         continue;
       }
-      const std::string family = sim::object_families()[static_cast<std::size_t>(t.family)].name;
+      // A scanned object is counted by its class: its truth's geometry is its mesh's bounds only.
+      const std::string family = t.mesh >= 0 ? std::string(t.other ? "scanned other (nearest " : "scanned ") +
+                                                   to_string(t.cls) + (t.other ? ")" : "")
+                                             : sim::object_families()[static_cast<std::size_t>(t.family)].name;
       Tally& f = by_family[family];
       std::vector<std::size_t> mine;
       for (std::size_t c = 0; c < r.objects.size(); ++c)
         if (owner[c] == static_cast<int>(k)) mine.push_back(c);
-      for (Tally* x : {&f, &all}) {
+      Tally* prim = t.other ? nullptr : &primitives;
+      for (Tally* x : {&f, &all, prim}) {
+        if (!x) continue;
         ++x->objects;
         x->found += !mine.empty();
         x->one_cluster += mine.size() == 1;
@@ -122,7 +139,8 @@ int main(int argc, char** argv) {
       // The largest cluster of the object speaks for it.
       const SceneObject& o = r.objects[mine.front()];
       const bool right = o.fit_status == Status::ok && o.cls == t.cls;
-      for (Tally* x : {&f, &all}) {
+      for (Tally* x : {&f, &all, prim}) {
+        if (!x) continue;
         x->class_right += right;
         x->mlp_right += o.classification.status == Status::ok && o.classification.cls == t.cls;
         x->vetoes += o.veto != Veto::none;
@@ -131,7 +149,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "scene %d: %s (%ld px) seen as %s, the MLP said %s (%.2f), veto %s\n", s, family.c_str(),
                      static_cast<long>(t.visible_points), to_string(o.cls), to_string(o.classification.cls),
                      o.classification.scores[static_cast<std::size_t>(o.classification.cls)], to_string(o.veto));
-      if (!right) continue;
+      if (!right || t.mesh >= 0) continue;
       const Eigen::Vector3d c_true = T_cw * t.center;
       const double center = 1e3 * (o.pose.center - c_true).norm();
       double radius = std::nan(""), side = std::nan("");
@@ -143,20 +161,25 @@ int main(int argc, char** argv) {
         side = 1e3 * std::max({std::abs(o.box.extents(0) - a), std::abs(o.box.extents(1) - b),
                                std::abs(o.box.extents(2) - t.dimensions.z())});
       }
-      for (Tally* x : {&f, &all}) {
+      for (Tally* x : {&f, &all, prim}) {
+        if (!x) continue;
         x->center_mm.push_back(center);
         if (std::isfinite(radius)) x->radius_mm.push_back(radius);
         if (std::isfinite(side)) x->side_mm.push_back(side);
       }
     }
   }
-  std::printf("%d scenes (seed %llu%s), %d objects seen by >= %d pixels (%d more hidden behind others); "
+  std::printf("%d scenes (seed %llu%s%s), %d objects seen by >= %d pixels (%d more hidden behind others); "
               "%d clusters of no object, %d clusters of two; %.0f ms per frame on average\n\n",
-              scenes, static_cast<unsigned long long>(seed), others ? ", the families default scenes do not draw" : "", all.objects,
+              scenes, static_cast<unsigned long long>(seed),
+              every ? ", every family" : others ? ", the families default scenes do not draw" : "",
+              meshes ? ", half the objects scanned meshes" : "",
+              all.objects,
               static_cast<int>(min_visible), hidden, phantom, merged, total_ms / std::max(1, scenes));
   std::printf("| family | objects | found | one cluster | class right | MLP right | vetoes | centre mm (median / 95 %%) | "
               "radius mm | worst side mm |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const auto& [name, t] : by_family) print_row(name.c_str(), t);
+  if (meshes) print_row("**all but other**", primitives);
   print_row("**all**", all);
   return 0;
 }

@@ -77,12 +77,39 @@ ObjectTruth primitive_truth(const Shape& s) {
   return t;
 }
 
+std::string object_name(const TableSceneParams& p, const ObjectTruth& t) {
+  if (t.mesh >= 0 && t.mesh < static_cast<Index>(p.meshes.size())) return p.meshes[static_cast<std::size_t>(t.mesh)].name;
+  if (t.family >= 0 && t.family < static_cast<Index>(object_families().size()))
+    return object_families()[static_cast<std::size_t>(t.family)].name;
+  return "unknown";
+}
+
+io::IoResult load_scene_meshes(const std::string& dir, bool with_other, std::vector<SceneMesh>& out) {
+  std::vector<ScannedObject> catalogue;
+  if (io::IoResult r = read_scanned_catalogue(dir, catalogue); !r) return r;
+  std::vector<SceneMesh> meshes;
+  for (const ScannedObject& o : catalogue) {
+    SceneMesh m;
+    m.name = o.name;
+    m.other = o.label == MeshLabel::other;
+    m.cls = o.nearest_primitive();
+    if (m.other && !with_other) continue;
+    if (io::IoResult r = load_scanned_mesh(dir, o, m.surface); !r) return r;
+    meshes.push_back(std::move(m));
+  }
+  out = std::move(meshes);
+  return {};
+}
+
 Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {
   out = TableScene{};
   if (p.min_objects < 1 || p.max_objects < p.min_objects || !(p.min_gap >= 0.0) || !(p.table_height > 0.1) ||
       !(p.min_distance > 0.3) || p.max_distance < p.min_distance || !(p.min_elevation > 0.0) ||
-      p.max_elevation < p.min_elevation || !(p.max_elevation < 1.5708))
+      p.max_elevation < p.min_elevation || !(p.max_elevation < 1.5708) ||
+      !(p.mesh_fraction >= 0.0 && p.mesh_fraction <= 1.0))
     return Status::invalid_argument;
+  for (const SceneMesh& m : p.meshes)
+    if (!m.surface) return Status::invalid_argument;
   std::vector<Index> families;
   if (p.families.empty()) {
     const auto all = object_families();
@@ -113,9 +140,20 @@ Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScen
   int attempts = 0;
   while (static_cast<int>(placed.size()) < count) {
     if (++attempts > 400) return Status::degenerate;
-    const Index family = families[static_cast<std::size_t>(rng.next() % families.size())];
+    // A scanned object, or one of a family (no draw for this when there are no meshes).
+    Index mesh = -1;
+    if (!p.meshes.empty() && rng.uniform() < p.mesh_fraction)
+      mesh = static_cast<Index>(rng.next() % p.meshes.size());
+    const Index family = mesh >= 0 ? -1 : families[static_cast<std::size_t>(rng.next() % families.size())];
     Shape s;
-    if (!make_object(family, rng, s)) return Status::invalid_argument;
+    if (mesh >= 0) {
+      const MeshSurface& surface = *p.meshes[static_cast<std::size_t>(mesh)].surface;
+      const RestPose pose = rng.uniform() < 1.0 / 3.0 ? RestPose::lying : RestPose::upright;
+      s = Shape::mesh(p.meshes[static_cast<std::size_t>(mesh)].surface,
+                      rest_on_table(surface, pose, Eigen::Vector2d::Zero(), rng));
+    } else if (!make_object(family, rng, s)) {
+      return Status::invalid_argument;
+    }
     Eigen::Vector2d c;
     double r = 0.0;
     footprint(s, rng.next(), c, r);
@@ -132,7 +170,13 @@ Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScen
     placed.emplace_back(at.x(), at.y(), r);
     ObjectTruth t = primitive_truth(s);
     t.family = family;
-    t.cls = object_families()[static_cast<std::size_t>(family)].cls;
+    t.mesh = mesh;
+    if (mesh >= 0) {
+      t.cls = p.meshes[static_cast<std::size_t>(mesh)].cls;
+      t.other = p.meshes[static_cast<std::size_t>(mesh)].other;
+    } else {
+      t.cls = object_families()[static_cast<std::size_t>(family)].cls;
+    }
     t.shape = static_cast<Index>(out.shapes.size());
     out.shapes.push_back(std::move(s));
     out.objects.push_back(t);

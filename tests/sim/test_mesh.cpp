@@ -19,6 +19,7 @@
 #include "surfgrasp/sim/mesh.hpp"
 #include "surfgrasp/sim/objects.hpp"
 #include "surfgrasp/sim/scanned.hpp"
+#include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;
 using namespace surfgrasp::sim;
@@ -409,4 +410,70 @@ TEST_CASE("a mesh rests on the table in each pose, and is captured like the anal
     for (Index i = 0; i < cap.cluster.cols(); ++i)
       CHECK(std::abs(signed_distance(cap.object, cap.T_world_camera * cap.cluster.col(i).cast<double>())) < 0.012);
   }
+}
+
+TEST_CASE("table-top scenes place scanned meshes beside the families, with their truth", "[sim][mesh]") {
+  TableSceneParams p;
+  p.min_objects = p.max_objects = 5;
+  p.mesh_fraction = 0.6;
+  p.camera.width = 320;  // a quarter of the rays: the placement is what is tested
+  p.camera.height = 240;
+  p.camera.fx = p.camera.fy = 262.5;
+  p.camera.cx = 159.5;
+  p.camera.cy = 119.5;
+  p.meshes.push_back({"flat_box_mesh", MeshSurface::build(box_mesh(0.14, 0.09, 0.03)), PrimitiveClass::box, false});
+  p.meshes.push_back({"ball_mesh", MeshSurface::build(make_icosphere(0.04, 3)), PrimitiveClass::sphere, false});
+  int scanned = 0, seen = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    TableScene s;
+    REQUIRE(make_table_scene(seed, p, s) == Status::ok);
+    REQUIRE(s.objects.size() == 5);
+    for (const ObjectTruth& t : s.objects) {
+      const Shape& shape = s.shapes[static_cast<std::size_t>(t.shape)];
+      CHECK((t.mesh >= 0) == (shape.type == ShapeType::mesh));
+      CHECK((t.mesh >= 0) == (t.family < 0));
+      if (t.mesh < 0) continue;
+      ++scanned;
+      seen += t.visible_points > 0;
+      CHECK(t.cls == p.meshes[static_cast<std::size_t>(t.mesh)].cls);
+      CHECK(object_name(p, t) == p.meshes[static_cast<std::size_t>(t.mesh)].name);
+      // Resting on the table top, not in it.
+      double lowest = 1e9;
+      const auto& v = shape.surface->mesh().vertices;
+      for (Index i = 0; i < v.cols(); ++i) lowest = std::min(lowest, (shape.T_world_shape * v.col(i)).z());
+      CHECK(lowest == Approx(0.0).margin(1e-9));
+    }
+  }
+  CHECK(scanned >= 6);  // about 60 % of 20
+  CHECK(seen >= scanned - 2);  // a few may hide behind others
+  // Without meshes nothing is drawn for them: the scene is the one the families alone give.
+  TableSceneParams plain;
+  plain.camera = p.camera;
+  TableScene a, b;
+  p.meshes.clear();
+  p.min_objects = plain.min_objects;
+  p.max_objects = plain.max_objects;
+  REQUIRE(make_table_scene(7, plain, a) == Status::ok);
+  REQUIRE(make_table_scene(7, p, b) == Status::ok);
+  CHECK(a.frame.shape_id == b.frame.shape_id);
+  // A scene mesh without a surface is refused.
+  p.meshes.push_back({"none", nullptr, PrimitiveClass::box, false});
+  CHECK(make_table_scene(7, p, a) == Status::invalid_argument);
+}
+
+TEST_CASE("the scanned catalogue loads as scene meshes, with or without its other objects", "[sim][mesh][data]") {
+  if (!test::present(test::shared_mesh_path("labels.json"))) return;
+  std::vector<SceneMesh> all;
+  REQUIRE(load_scene_meshes(SURFGRASP_SHARED_MESH_DIR, true, all).ok);
+  CHECK(all.size() == 200);
+  int primitives = 0;
+  for (const SceneMesh& m : all) {
+    primitives += !m.other;
+    CHECK(m.surface->topology().closed());
+  }
+  CHECK(primitives == 160);  // 148 boxes, 11 cylinders, 1 sphere (its README)
+  std::vector<SceneMesh> none;
+  const io::IoResult r = load_scene_meshes("/nonexistent", true, none);
+  CHECK_FALSE(r.ok);
+  CHECK(r.message.rfind("/nonexistent/labels.json: cannot open file", 0) == 0);
 }

@@ -9,17 +9,37 @@
 /// ground truth: every object's family, class, primitive parameters and pose, in the world frame
 /// and the camera's.
 
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "surfgrasp/sim/objects.hpp"
+#include "surfgrasp/sim/scanned.hpp"
 
 namespace surfgrasp::sim {
+
+/// A scanned object that scenes may place: its surface and its class.
+struct SceneMesh {
+  std::string name;
+  std::shared_ptr<const MeshSurface> surface{};
+  PrimitiveClass cls = PrimitiveClass::box;  ///< the label, or an "other" object's nearest primitive
+  bool other = false;                        ///< none of the three
+};
+
+/// The scanned objects of the catalogue in `dir` as scene meshes; "other" ones too when
+/// `with_other`. Fails, naming the file, when the catalogue or a mesh does not read.
+io::IoResult load_scene_meshes(const std::string& dir, bool with_other, std::vector<SceneMesh>& out);
 
 struct TableSceneParams {
   int min_objects = 3;
   int max_objects = 6;
   /// Families to draw from (names of object_families()); empty: every family with `in_scenes`.
   std::vector<std::string> families{};
+  /// Scanned objects to place too: each object is one of them with probability `mesh_fraction`
+  /// (upright, or lying one time in three), else of a family. Empty: families only, and the
+  /// scenes are what they were without this field.
+  std::vector<SceneMesh> meshes{};
+  double mesh_fraction = 0.5;
   double min_gap = 0.04;          ///< between the objects' footprints (m); the paper assumes 3 cm
   double table_height = 0.75;     ///< of the top above the floor (m)
   double min_distance = 0.9;      ///< camera to the middle of the table's object area (m)
@@ -35,7 +55,9 @@ struct TableSceneParams {
 /// height: a bottle's neck included),
 /// an ellipsoid's sphere of the mean radius.
 struct ObjectTruth {
-  Index family = -1;
+  Index family = -1;                                 ///< -1 for a scanned object
+  Index mesh = -1;                                   ///< index into TableSceneParams::meshes, or -1
+  bool other = false;                                ///< a scanned object that is none of the three
   PrimitiveClass cls = PrimitiveClass::box;
   Index shape = -1;                                  ///< index into TableScene::shapes
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< world frame (m)
@@ -51,6 +73,9 @@ struct TableScene {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
   DepthFrame frame;                   ///< organized, camera frame
 };
+
+/// The name of a scene object: its family's, or its scanned mesh's.
+std::string object_name(const TableSceneParams& params, const ObjectTruth& truth);
 
 /// Draw and render one scene; `seed` fixes everything.
 /// @return ok; invalid_argument for bad parameters or an unknown family name; degenerate when the
