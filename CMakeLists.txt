@@ -110,6 +110,7 @@ add_library(surfgrasp STATIC
   src/classify/train.cpp
   src/fit/primitives.cpp
   src/fit/box.cpp
+  src/fit/footprint.cpp
   src/segment/support_plane.cpp
   ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp
   src/umbrella.cpp)

@@ -83,7 +83,7 @@ surfgrasp_add_test(test_sim sim/test_sim.cpp sim/test_objects.cpp sim/test_mesh.
 surfgrasp_add_test(test_io io/test_pcd.cpp io/test_ply.cpp)
 surfgrasp_add_test(test_labels labels/test_labels.cpp)
 surfgrasp_add_test(test_mlp classify/test_mlp.cpp)
-surfgrasp_add_test(test_fit fit/test_primitives.cpp fit/test_box.cpp fit/test_msac.cpp)
+surfgrasp_add_test(test_fit fit/test_primitives.cpp fit/test_box.cpp fit/test_msac.cpp fit/test_footprint.cpp)
 surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_pipeline test_pipeline.cpp)

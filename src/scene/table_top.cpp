@@ -69,6 +69,65 @@ bool rests_on_support(const ClusterShape& shape, double height) {
   return !(shape.lowest > 0.03 && shape.lowest > 0.5 * height);
 }
 
+// The points within `threshold` of the standing cylinder's side (between its foot and its top)
+// or of its top disc, and their rms distance.
+template <class Scalar>
+Index cylinder_inliers(PointSpan<Scalar> pts, const Cylinder& cy, double threshold, double& rms) {
+  Index count = 0;
+  double sum = 0.0;
+  const double half = 0.5 * cy.height;
+  for (Index i = 0; i < pts.cols(); ++i) {
+    if (!is_valid_point(pts.col(i))) continue;
+    const Eigen::Vector3d d = pts.col(i).template cast<double>() - cy.center;
+    const double h = d.dot(cy.axis);
+    const double rho = (d - h * cy.axis).norm();
+    const double side = h >= -half && h <= half ? std::abs(rho - cy.radius) : 1e300;
+    const double top = rho <= cy.radius ? std::abs(h - half) : 1e300;
+    const double e = std::min(side, top);
+    if (e < threshold) {
+      ++count;
+      sum += e * e;
+    }
+  }
+  rms = count ? std::sqrt(sum / double(count)) : 0.0;
+  return count;
+}
+
+// A flat cylinder (a disc, a tuna can) shows its top and a side band too short for the side fit:
+// the cylinder standing on its footprint's circle, when that footprint is round.
+template <class Scalar>
+bool footprint_cylinder(PointSpan<Scalar> pts, const SupportPlane& sp, const SceneParams& prm,
+                        SceneWorkspace<Scalar>& ws, Cylinder& cy, Index& inliers, double& rms) {
+  Footprint& fp = ws.footprint;
+  footprint(pts, sp.plane, ws.footprint_ws, fp);
+  if (fp.status != Status::ok || fp.circularity < prm.round_footprint || fp.radius < prm.radius_limits.min ||
+      fp.radius > prm.radius_limits.max || !(fp.top > 0.0))
+    return false;
+  cy.axis = sp.plane.normal;
+  cy.radius = fp.radius;
+  cy.height = fp.top;
+  cy.center = fp.center + 0.5 * fp.top * cy.axis;
+  cy.point = cy.center;
+  inliers = cylinder_inliers(pts, cy, prm.fit_threshold, rms);
+  return true;
+}
+
+// The footprint's standing cylinder replaces the side fit's candidate when it explains more.
+template <class Scalar>
+void try_footprint_cylinder(PointSpan<Scalar> pts, const SupportPlane& sp, const ClusterShape& shape,
+                            const SceneParams& prm, SceneWorkspace<Scalar>& ws, Candidate& c) {
+  Cylinder cy;
+  Index inliers = 0;
+  double rms = 0.0;
+  if (!footprint_cylinder(pts, sp, prm, ws, cy, inliers, rms)) return;
+  if (c.status == Status::ok && c.plausible && inliers <= c.inliers) return;
+  c.status = Status::ok;
+  c.cylinder = cy;
+  c.inliers = inliers;
+  c.rms = rms;
+  c.plausible = rests_on_support(shape, cy.height) && cy.radius <= shape.extent;
+}
+
 template <class Scalar>
 Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
                     const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed, SceneWorkspace<Scalar>& ws) {
@@ -130,7 +189,10 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
       c.cylinder = f.model;
       c.inliers = static_cast<Index>(f.inliers.size());
       c.rms = f.rms;
-      if (f.status != Status::ok) break;
+      if (f.status != Status::ok) {
+        try_footprint_cylinder(pts, sp, shape, prm, ws, c);
+        break;
+      }
       c.plausible = c.plausible && f.model.radius <= extent;
       Cylinder& cy = c.cylinder;
       if (tilt < prm.upright_max_angle) {
@@ -161,6 +223,8 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
         if (rho < cy.radius - prm.fit_threshold && std::abs(std::abs(h) - half) < prm.fit_threshold) ++caps;
       }
       c.inliers += caps;
+      if (!c.plausible || double(c.inliers) < prm.veto_min_inlier_fraction * double(pts.cols()))
+        try_footprint_cylinder(pts, sp, shape, prm, ws, c);
       break;
     }
     case PrimitiveClass::box: {
@@ -393,6 +457,19 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
         o.veto = veto;
       } else if (best.status != Status::ok) {
         best.status = first;
+      }
+    }
+    // A flat box with a round footprint is a disc or a flat can seen from above, whatever the
+    // descriptor said: the cylinder standing on the footprint, when it explains as much.
+    if (best.status == Status::ok && best.cls == PrimitiveClass::box &&
+        best.box.extents(2) <= 0.5 * std::min(best.box.extents(0), best.box.extents(1))) {
+      Candidate round = best;
+      round.cls = PrimitiveClass::cylinder;
+      round.status = Status::degenerate;
+      try_footprint_cylinder(pts, out.support, shape, prm, ws, round);
+      if (round.status == Status::ok && round.plausible && round.inliers >= best.inliers) {
+        best = round;
+        o.veto = Veto::round_footprint;
       }
     }
     out.timing.fit += ms_since(t0);

@@ -89,6 +89,44 @@ TEST_CASE("simulated table tops: every object found once, its class and primitiv
   CHECK(checked >= 12);
 }
 
+TEST_CASE("flat cylinders are cylinders: discs and flat cans by their round footprint", "[scene]") {
+  // Their side band is too short for a side fit (the segmentation cuts the lowest centimetre),
+  // and the descriptor sees mostly a plane: the footprint decides (docs/scene.md).
+  sim::TableSceneParams sp;
+  sp.families = {"disc", "flat_can", "thin_box"};
+  int cylinders = 0, right = 0, boxes = 0, boxes_right = 0;
+  for (const std::uint64_t seed : {21u, 22u, 23u, 24u, 25u}) {
+    sim::TableScene scene;
+    REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
+    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
+    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
+    REQUIRE(r.status == Status::ok);
+    const Eigen::Isometry3d T_cw = scene.T_world_camera.inverse();
+    for (const SceneObject& o : r.objects) {
+      const int k = owner_of(o, scene);
+      REQUIRE(k >= 0);
+      const sim::ObjectTruth& t = scene.objects[static_cast<std::size_t>(k)];
+      if (t.visible_points < 300) continue;
+      CAPTURE(seed, sim::object_name(sp, t), t.visible_points, to_string(o.veto));
+      if (t.cls == PrimitiveClass::box) {
+        ++boxes;
+        boxes_right += o.cls == PrimitiveClass::box;
+        CHECK(o.veto != Veto::round_footprint);  // a thin box's footprint is a rectangle
+        continue;
+      }
+      ++cylinders;
+      right += o.cls == PrimitiveClass::cylinder;
+      if (o.cls != PrimitiveClass::cylinder) continue;
+      CHECK(std::abs(o.cylinder.radius - t.radius) < 0.005);
+      CHECK(std::abs(o.cylinder.height - t.dimensions.z()) < 0.01);
+      CHECK((o.pose.center - T_cw * t.center).norm() < 0.01);
+    }
+  }
+  CHECK(cylinders >= 10);
+  CHECK(right >= cylinders - 1);
+  CHECK(boxes_right == boxes);
+}
+
 TEST_CASE("the scene stage: float and double, organized and unorganized agree", "[scene]") {
   sim::TableScene scene;
   REQUIRE(sim::make_table_scene(21, regular_families(), scene) == Status::ok);

@@ -26,6 +26,7 @@
 #include "surfgrasp/classify/mlp.hpp"
 #include "surfgrasp/descriptors/cluster_describer.hpp"
 #include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/fit/footprint.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
 #include "surfgrasp/segment/support_plane.hpp"
 
@@ -44,6 +45,10 @@ struct SceneParams {
   RadiusLimits radius_limits{0.01, 0.3};
   double veto_min_inlier_fraction = 0.5;
   double upright_max_angle = 0.2;   ///< rad: a cylinder this close to the plane normal stands; this close to the plane, lies
+  /// A footprint at least this round (4 pi area / perimeter^2 of its hull on the support) makes a
+  /// standing cylinder of its circle where the side fit fails or explains too little: discs and
+  /// flat cans, whose side band is short (a square scores 0.785, a disc 1).
+  double round_footprint = 0.92;
   std::uint64_t seed = 1;           ///< RANSAC seeds derive from it
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor, for the normals
   /// The kd-trees (the normals', the clusters' of an unorganized frame): the cell grid by default.
@@ -85,6 +90,7 @@ enum class Veto : std::uint8_t {
   fit_failed,       ///< the class's model could not be fitted
   few_inliers,      ///< it explained too little of the cluster
   implausible_pose, ///< a cylinder neither standing nor lying, a sphere not resting on the table
+  round_footprint,  ///< a flat box whose footprint is round: the standing cylinder on it explains as much
 };
 
 constexpr const char* to_string(Veto v) noexcept {
@@ -92,6 +98,7 @@ constexpr const char* to_string(Veto v) noexcept {
     case Veto::none: return "none";
     case Veto::fit_failed: return "fit_failed";
     case Veto::few_inliers: return "few_inliers";
+    case Veto::round_footprint: return "round_footprint";
     case Veto::implausible_pose: return "implausible_pose";
   }
   return "unknown";
@@ -169,6 +176,8 @@ struct SceneWorkspace {
   SphereFit sphere;
   CylinderFit cylinder, standing;
   BoxFit box_fit;
+  Footprint footprint;
+  FootprintWorkspace footprint_ws;
   std::vector<double> heights;
   std::vector<SceneObject> spare_objects;
 };
