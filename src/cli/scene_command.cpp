@@ -153,6 +153,7 @@ int run_scene(const SceneOptions& o) {
     }
     jo["veto"] = to_string(ob.veto);
     jo["plausible"] = ob.plausible;
+    jo["confident"] = ob.confident;
     jo["fit_status"] = to_string(ob.fit_status);
     if (ob.fit_status == Status::ok) {
       jo["primitive"] = primitive_json(ob);

@@ -336,8 +336,8 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
       !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
       !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0) ||
-      !(prm.layout_max_slack >= 0.0) ||
-      prm.grid_normal_stride < 1) {
+      !(prm.layout_max_slack >= 0.0) || !(prm.round_footprint > 0.0) || !(prm.confident_min_inliers >= 0.0) ||
+      !(prm.confident_min_score >= 0.0) || prm.grid_normal_stride < 1) {
     reset(out, ws.spare_objects, Status::invalid_argument);  // as the value-returning form gave
     return;
   }
@@ -477,6 +477,8 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
     o.fit_status = best.status;
     o.plausible = best.status == Status::ok && best.plausible &&
                   double(best.inliers) >= prm.veto_min_inlier_fraction * count;
+    o.confident = o.plausible && double(best.inliers) >= prm.confident_min_inliers * count &&
+                  o.classification.scores[static_cast<std::size_t>(best.cls)] >= prm.confident_min_score;
     o.sphere = best.sphere;
     o.cylinder = best.cylinder;
     o.box = best.box;

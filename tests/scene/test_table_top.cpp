@@ -42,7 +42,7 @@ sim::TableSceneParams regular_families() {
 
 TEST_CASE("simulated table tops: every object found once, its class and primitive right", "[scene]") {
   const sim::TableSceneParams sp = regular_families();
-  int checked = 0;
+  int checked = 0, confident = 0;
   for (const std::uint64_t seed : {11u, 12u, 13u, 14u}) {
     sim::TableScene scene;
     REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
@@ -82,11 +82,41 @@ TEST_CASE("simulated table tops: every object found once, its class and primitiv
       // The pose's frame is a rotation and its z is the primitive's up axis.
       CHECK(std::abs(o.pose.orientation.norm() - 1.0) < 1e-9);
       ++checked;
+      confident += o.confident;
     }
     for (std::size_t k = 0; k < scene.objects.size(); ++k)
       if (scene.objects[k].visible_points >= 300) CHECK(clusters_of[k] == 1);
   }
   CHECK(checked >= 12);
+  CHECK(confident >= checked * 9 / 10);  // the descriptor and the fit agree on clean primitives
+}
+
+TEST_CASE("objects that are none of the three are mostly not confident, and keep a class", "[scene][data]") {
+  // Scanned mugs, shoes, pots, toys (Google Scanned Objects, CC BY 4.0) alone on the table.
+  if (!test::present(test::shared_mesh_path("labels.json"))) return;
+  sim::TableSceneParams sp;
+  std::vector<sim::SceneMesh> all;
+  REQUIRE(sim::load_scene_meshes(SURFGRASP_SHARED_MESH_DIR, true, all).ok);
+  for (sim::SceneMesh& m : all)
+    if (m.other) sp.meshes.push_back(std::move(m));
+  sp.mesh_fraction = 1.0;
+  int seen = 0, unconfident = 0;
+  for (const std::uint64_t seed : {31u, 32u, 33u, 34u, 35u, 36u}) {
+    sim::TableScene scene;
+    REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
+    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
+    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
+    REQUIRE(r.status == Status::ok);
+    for (const SceneObject& o : r.objects) {
+      const int k = owner_of(o, scene);
+      if (k < 0 || scene.objects[static_cast<std::size_t>(k)].visible_points < 300) continue;
+      ++seen;
+      unconfident += !o.confident;
+      CHECK(o.fit_status == Status::ok);  // it keeps its nearest class and that class's primitive
+    }
+  }
+  CHECK(seen >= 15);
+  CHECK(unconfident >= seen / 2);  // 14 of 24 when written; primitives: under 1 in 10 (above)
 }
 
 TEST_CASE("flat cylinders are cylinders: discs and flat cans by their round footprint", "[scene]") {

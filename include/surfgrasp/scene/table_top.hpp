@@ -49,6 +49,8 @@ struct SceneParams {
   /// standing cylinder of its circle where the side fit fails or explains too little: discs and
   /// flat cans, whose side band is short (a square scores 0.785, a disc 1).
   double round_footprint = 0.92;
+  double confident_min_inliers = 0.6;  ///< SceneObject::confident: of the cluster's points
+  double confident_min_score = 0.7;    ///< SceneObject::confident: the MLP's score of the final class
   std::uint64_t seed = 1;           ///< RANSAC seeds derive from it
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor, for the normals
   /// The kd-trees (the normals', the clusters' of an unorganized frame): the cell grid by default.
@@ -112,6 +114,11 @@ struct SceneObject {
   PrimitiveClass cls = PrimitiveClass::box;  ///< the class the primitive was fitted for
   Veto veto = Veto::none;                    ///< not none: cls is the best other fit's, not the MLP's
   bool plausible = true;                     ///< false: the fit fails the veto's checks and nothing better passed
+  /// The descriptor and the fit agree that this is a box, a cylinder or a sphere: plausible, the
+  /// primitive explains `confident_min_inliers` of the cluster and the MLP gives its class
+  /// `confident_min_score`. False for most objects that are none of the three (a mug, a shoe),
+  /// which keep their nearest class (docs/scene.md).
+  bool confident = false;
   Status fit_status = Status::ok;
   Sphere sphere{};      ///< when cls == sphere
   Cylinder cylinder{};  ///< when cls == cylinder; axis pointing away from the table; a standing one spans
