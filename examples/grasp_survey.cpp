@@ -6,11 +6,14 @@
 // collision-free, whether the selected grasp's IK solution really reaches it, and the stage's
 // time per scene. Prints Markdown rows (docs/grasps.md quotes them).
 //
-//   build/release/examples/grasp_survey [scenes (default 40)] [seed (default 1)] [cloud.pcd ...]
+//   build/release/examples/grasp_survey [scenes (default 40)] [seed (default 1)] [all] [meshes=DIR] [cloud.pcd ...]
+// (all: scenes of every family; meshes=DIR: half the objects from the scanned catalogue DIR,
+// ../shared/meshes/gso: Google Scanned Objects, CC BY 4.0)
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -48,6 +51,14 @@ void add(Tally& t, const SceneResult& scene, const Eigen::Matrix3Xf& pts, const 
       reachable = reachable || (g.gripper_free && g.reachable);
     }
     t.graspable += any;
+    if (!any && std::getenv("GRASP_SURVEY_WHY")) {
+      const SceneObject& o = scene.objects[k];
+      std::fprintf(stderr, "%s: %s %s, %zu candidates: %s\n", arm.name, to_string(o.cls),
+                   o.cls == PrimitiveClass::box ? (std::to_string(o.box.extents(0)) + " x " + std::to_string(o.box.extents(1)) + " x " + std::to_string(o.box.extents(2))).c_str()
+                   : o.cls == PrimitiveClass::cylinder ? ("r " + std::to_string(o.cylinder.radius) + " h " + std::to_string(o.cylinder.height)).c_str()
+                   : ("r " + std::to_string(o.sphere.radius)).c_str(),
+                   plan.ranked[k].size(), plan.ranked[k].empty() ? "no candidate" : !gripper_free ? "gripper collides" : !reachable ? "out of reach" : "links on the table");
+    }
     if (!any) {
       if (plan.ranked[k].empty()) ++t.no_candidate;
       else if (!gripper_free) ++t.gripper_collides;
@@ -84,17 +95,31 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 1;
   const SerialChain arms[2] = {jaco2_arm(), ur5_arm()};
   Tally sim_t[2], real_t[2];
+  sim::TableSceneParams sp;
+  std::vector<const char*> files;
+  for (int i = 3; i < argc; ++i) {
+    if (std::strcmp(argv[i], "all") == 0) {
+      for (const auto& f : sim::object_families()) sp.families.emplace_back(f.name);
+    } else if (std::strncmp(argv[i], "meshes=", 7) == 0) {
+      if (const io::IoResult r = sim::load_scene_meshes(argv[i] + 7, /*with_other=*/true, sp.meshes); !r) {
+        std::fprintf(stderr, "%s\n", r.message.c_str());
+        return 1;
+      }
+    } else {
+      files.push_back(argv[i]);
+    }
+  }
   for (int s = 0; s < scenes; ++s) {
     sim::TableScene scene;
-    if (sim::make_table_scene(seed + static_cast<std::uint64_t>(s), {}, scene) != Status::ok) continue;
+    if (sim::make_table_scene(seed + static_cast<std::uint64_t>(s), sp, scene) != Status::ok) continue;
     const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
     const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
     if (r.status != Status::ok) continue;
     for (int a = 0; a < 2; ++a) add(sim_t[a], r, pts, arms[a]);
   }
-  for (int i = 3; i < argc; ++i) {
+  for (const char* file : files) {
     io::Cloud c;
-    if (const io::IoResult res = io::read_cloud(argv[i], c); !res) {
+    if (const io::IoResult res = io::read_cloud(file, c); !res) {
       std::fprintf(stderr, "%s\n", res.message.c_str());
       return 1;
     }
@@ -108,7 +133,7 @@ int main(int argc, char** argv) {
               "selected that reach / selected | ms per scene (median / max) |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (int a = 0; a < 2; ++a) print("simulated", arms[a].name, sim_t[a]);
-  if (argc > 3)
+  if (!files.empty())
     for (int a = 0; a < 2; ++a) print("real (files given)", arms[a].name, real_t[a]);
   return 0;
 }

@@ -9,6 +9,7 @@ namespace surfgrasp {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kMinTopRoom = 0.002;  // m of the object a top grasp's fingers need to close on
 
 // A horizontal unit vector (orthogonal to `axis`) pointing from `at` towards `viewpoint`.
 Eigen::Vector3d towards(const Eigen::Vector3d& viewpoint, const Eigen::Vector3d& at, const Eigen::Vector3d& axis) {
@@ -44,6 +45,16 @@ struct Builder {
     out.push_back(g);
     ++added;
   }
+
+  // A grasp from above onto a contact `height` above the table: it goes down no further than
+  // leaves the fingertips table_clearance above the table, and there is none where that leaves
+  // under 2 mm of the object to close on.
+  void add_top(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach,
+               const Eigen::Vector3d& closing, double width, double half_depth, double height) {
+    const double room = height - prm.gripper.tip_past_grasp - prm.table_clearance;
+    if (room < kMinTopRoom) return;
+    add(type, contact, approach, closing, width, std::min(half_depth, room));
+  }
 };
 
 // Height above the table of a side grasp on an object `height` tall: its middle, raised so that the
@@ -77,7 +88,9 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
       const Box& x = o.box;
       const Eigen::Vector3d top = x.center + 0.5 * x.extents(2) * x.axes.col(2);
       // Top grasps, closing across either horizontal side.
-      for (int k : {1, 0}) b.add(GraspType::top, top, -x.axes.col(2), x.axes.col(k), x.extents(k) + clear, 0.5 * x.extents(2));
+      for (int k : {1, 0})
+        b.add_top(GraspType::top, top, -x.axes.col(2), x.axes.col(k), x.extents(k) + clear, 0.5 * x.extents(2),
+                  x.extents(2));
       // Side grasps onto the faces the sensor sees, closing across the other horizontal side.
       const double lift = side_height(prm, x.extents(2)) - 0.5 * x.extents(2);
       for (int k : {0, 1})
@@ -103,21 +116,23 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
           b.add(GraspType::side, at + r * d, -d, z.cross(d), 2.0 * r + clear, r);
         }
         const Eigen::Vector3d top = c.center + 0.5 * h * z;
-        b.add(GraspType::top, top, -z, e2, 2.0 * r + clear, 0.5 * h);
-        if (2.0 * r + clear > prm.gripper.max_width || r < prm.small_radius)
-          b.add(GraspType::pinch, top + r * e1, -z, e1, prm.gripper.pinch_width, 0.5 * h);
+        b.add_top(GraspType::top, top, -z, e2, 2.0 * r + clear, 0.5 * h, h);
+        // A rim pinch where the whole cylinder is too wide or too thin, or too low for much of a
+        // top grasp (a tuna can, a disc).
+        if (2.0 * r + clear > prm.gripper.max_width || r < prm.small_radius || h < prm.low_height)
+          b.add_top(GraspType::pinch, top + r * e1, -z, e1, prm.gripper.pinch_width, 0.5 * h, h);
       } else {
         // Lying: from above at three places along the axis, closing across it.
         const Eigen::Vector3d across = up.cross(c.axis);
         for (const double t : {0.0, -0.25, 0.25})
-          b.add(GraspType::top, c.center + t * h * c.axis + r * up, -up, across, 2.0 * r + clear, r);
+          b.add_top(GraspType::top, c.center + t * h * c.axis + r * up, -up, across, 2.0 * r + clear, r, 2.0 * r);
       }
       break;
     }
     case PrimitiveClass::sphere: {
       const Sphere& s = o.sphere;
       const Eigen::Vector3d e1 = towards(viewpoint, s.center, up), e2 = up.cross(e1);
-      b.add(GraspType::top, s.center + s.radius * up, -up, e2, 2.0 * s.radius + clear, s.radius);
+      b.add_top(GraspType::top, s.center + s.radius * up, -up, e2, 2.0 * s.radius + clear, s.radius, 2.0 * s.radius);
       // From the side at the equator, or up to half a radius above it when the palm would
       // otherwise touch the table; the fingers then close on a chord.
       const double dh = std::clamp(side_height(prm, 2.0 * s.radius) - s.radius, 0.0, 0.5 * s.radius);

@@ -15,9 +15,9 @@ struct LocalBox {
 };
 
 // Palm and fingers in the gripper frame (x closing, z approach, origin the grasp point). The
-// fingertips reach 1 cm past the grasp point.
+// fingertips reach tip_past_grasp past the grasp point.
 std::array<LocalBox, 3> gripper_boxes(const GripperModel& m, double width) {
-  const double tip = 0.01;
+  const double tip = m.tip_past_grasp;
   const double f0 = tip - m.finger_length;  // the fingers' base, where the palm's front is
   const double fx = 0.5 * width + 0.5 * m.finger_thickness;
   std::array<LocalBox, 3> b;
@@ -34,7 +34,7 @@ double plane_height(const Plane& p, const Eigen::Vector3d& x) { return p.normal.
 
 }  // namespace
 
-double gripper_tool_length(const GripperModel& m) { return m.palm_depth + m.finger_length - 0.01; }
+double gripper_tool_length(const GripperModel& m) { return m.palm_depth + m.finger_length - m.tip_past_grasp; }
 
 Eigen::Isometry3d default_camera_pose(const Plane& table, const Eigen::Vector3d& objects, double distance) {
   const Eigen::Vector3d z = table.normal.normalized();

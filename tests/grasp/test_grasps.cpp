@@ -75,6 +75,55 @@ TEST_CASE("box grasps: top ones along the table normal, side ones onto the faces
   CHECK(g.size() == 2);  // the top and the side grasp across 7 cm
 }
 
+TEST_CASE("top grasps on flat objects stop short of the table; low cans get a rim pinch", "[grasp]") {
+  GraspParams p;
+  // Fingertips: tip_past_grasp past the grasp point, along the approach (down).
+  const auto tip_height = [&p](const Grasp& g) { return (g.position + p.gripper.tip_past_grasp * g.approach).z(); };
+  for (const double h : {0.1, 0.04, 0.03, 0.022}) {
+    CAPTURE(h);
+    std::vector<Grasp> g;
+    grasp_candidates(box_object(0.12, 0.07, h, 0.3), kUp, kEye, p, g);
+    int tops = 0;
+    for (const Grasp& x : g) {
+      if (x.type != GraspType::top) continue;
+      ++tops;
+      CHECK(tip_height(x) >= p.table_clearance - 1e-12);  // never into the table
+      CHECK(x.position.z() < h);                          // below the top: the fingers close on it
+      // As deep as the gripper's grip where the object is tall enough, less where it is not.
+      CHECK(x.position.z() ==
+            Approx(h - std::min({p.gripper.grip_depth, 0.5 * h, h - p.gripper.tip_past_grasp - p.table_clearance})));
+    }
+    CHECK(tops == 2);
+  }
+  // Lower than the fingertips' reach and the clearance leave room for: no top grasp.
+  std::vector<Grasp> g;
+  grasp_candidates(box_object(0.12, 0.07, 0.019, 0.3), kUp, kEye, p, g);
+  for (const Grasp& x : g) CHECK(x.type != GraspType::top);
+  // A tuna can, 3.3 cm tall and 8.6 cm across: its top grasp and a rim pinch, both above the table.
+  SceneObject tuna;
+  tuna.cls = PrimitiveClass::cylinder;
+  tuna.cylinder.axis = kUp;
+  tuna.cylinder.radius = 0.043;
+  tuna.cylinder.height = 0.033;
+  tuna.cylinder.center = Eigen::Vector3d(0.0, 0.0, 0.0165);
+  g.clear();
+  grasp_candidates(tuna, kUp, kEye, p, g);
+  int tops = 0, pinches = 0;
+  for (const Grasp& x : g) {
+    if (x.type == GraspType::side) continue;
+    tops += x.type == GraspType::top;
+    pinches += x.type == GraspType::pinch;
+    CHECK(tip_height(x) >= p.table_clearance - 1e-12);
+  }
+  CHECK(tops == 1);
+  CHECK(pinches == 1);  // under low_height: a pinch on the rim too
+  tuna.cylinder.height = 0.05;
+  tuna.cylinder.center.z() = 0.025;
+  g.clear();
+  grasp_candidates(tuna, kUp, kEye, p, g);
+  for (const Grasp& x : g) CHECK(x.type != GraspType::pinch);  // 5 cm: not low, fits, not thin
+}
+
 TEST_CASE("cylinder and sphere grasps", "[grasp]") {
   GraspParams p;
   SceneObject can;

@@ -47,6 +47,7 @@ struct GripperModel {
   double palm_depth = 0.06;       ///< along z, behind the fingers' base
   double palm_width = 0.09;       ///< along x and y
   double grip_depth = 0.03;       ///< how far past the first contact the grasp point sits (m)
+  double tip_past_grasp = 0.01;   ///< how far the fingertips reach past the grasp point (m)
   double pinch_width = 0.025;     ///< the opening of a rim pinch (m)
 };
 
@@ -55,6 +56,11 @@ struct GraspParams {
   int azimuths = 8;          ///< side grasps around cylinders and spheres
   double standoff = 0.10;    ///< pre-grasp distance back along the approach (m)
   double small_radius = 0.025;  ///< cylinders thinner than this also get a pinch (m)
+  /// A top grasp goes down no further than leaves its fingertips this far above the table (m),
+  /// more than RankParams::table_margin: on a flat object the fingers close higher, not in the
+  /// table. Where not 2 mm of the object is left above that, there is no top grasp.
+  double table_clearance = 0.008;
+  double low_height = 0.04;     ///< standing cylinders lower than this also get a rim pinch (m)
 };
 
 struct Grasp {
