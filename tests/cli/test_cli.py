@@ -154,16 +154,20 @@ with tempfile.TemporaryDirectory() as tmp:
     check(rc != 0 and len(got) == 3 and "missing.pcd" in err and got[1]["class"] is None and "error" in got[1]
           and got[2]["class"] is not None, "classify: bad file among good ones (its own line, class null, error)")
 
-    # train: a small run writes both models and is deterministic; classify takes the file.
+    # train: a small run (2 objects of each family, 2 views each) writes both models and is
+    # deterministic, on one capture thread or two; classify takes the file.
     mdir = os.path.join(tmp, "models")
-    rc, out, err = run("train", "--views", "2", "--out-dir", mdir, "--report", os.path.join(tmp, "rep", "report.md"))
+    rc, out, err = run("train", "--objects", "2", "--views", "2", "--threads", "1", "--out-dir", mdir,
+                       "--report", os.path.join(tmp, "rep", "report.md"))
     j = json.loads(out) if rc == 0 else {}
     check(rc == 0 and set(j) >= {"grsd", "gpcsd", "samples"}, f"train exits 0 ({err})")
     check(err == "", "train is quiet when stderr is not a terminal")
     first = open(os.path.join(mdir, "grsd.txt")).read()
     check(os.path.exists(os.path.join(tmp, "rep", "confusion_gpcsd.png")), "train writes the confusion PNGs")
-    rc, out, err = run("train", "--views", "2", "--descriptor", "grsd", "--out-dir", mdir)
-    check(rc == 0 and open(os.path.join(mdir, "grsd.txt")).read() == first, "train is deterministic")
+    rc, out, err = run("train", "--objects", "2", "--views", "2", "--threads", "2", "--descriptor", "grsd",
+                       "--out-dir", mdir)
+    check(rc == 0 and open(os.path.join(mdir, "grsd.txt")).read() == first,
+          "train is deterministic, on any number of threads")
     rc, out, err = run("classify", "--model", os.path.join(mdir, "gpcsd.txt"), files[0])
     check(rc == 0 and json.loads(out)["descriptor"] == "gpcsd", "classify --model")
     rc, out, err = run("classify", "--model", os.path.join(mdir, "gpcsd.txt"), "--descriptor", "grsd", files[0])
