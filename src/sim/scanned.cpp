@@ -2,16 +2,15 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "surfgrasp/sim/scanned.hpp"
 
+#include "surfgrasp/sim/scenes.hpp"
+
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 namespace surfgrasp::sim {
 namespace {
-
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 bool parse_label(const std::string& s, MeshLabel& out) {
   for (const MeshLabel l : {MeshLabel::box, MeshLabel::cylinder, MeshLabel::sphere, MeshLabel::other})
@@ -74,15 +73,6 @@ const char* to_string(MeshLabel label) {
   return "other";
 }
 
-const char* to_string(RestPose pose) {
-  switch (pose) {
-    case RestPose::upright: return "upright";
-    case RestPose::lying: return "lying";
-    case RestPose::tilted: return "tilted";
-  }
-  return "upright";
-}
-
 bool ScannedObject::primitive(PrimitiveClass& cls) const {
   switch (label) {
     case MeshLabel::box: cls = PrimitiveClass::box; return true;
@@ -137,44 +127,21 @@ io::IoResult load_scanned_mesh(const std::string& dir, const ScannedObject& obje
   return {};
 }
 
-Eigen::Isometry3d rest_on_table(const MeshSurface& surface, RestPose pose, const Eigen::Vector2d& xy, Rng& rng) {
-  const TriangleMesh& m = surface.mesh();
-  const double yaw = rng.uniform(0.0, 2 * kPi);
-  const double toss = rng.uniform();
-  const double tilt = rng.uniform(10.0, 25.0) * kPi / 180.0;
-  const double tilt_axis = rng.uniform(0.0, 2 * kPi);
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  if (pose == RestPose::lying) {
-    // The horizontal principal axes of the surface: its exact second moments, triangle by
-    // triangle (the integral of x x^T over a triangle is A/12 (sum v_i v_i^T + s s^T), s = sum v_i).
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-    double total = 0.0;
-    for (const Eigen::Vector3i& f : m.triangles) {
-      const Eigen::Vector3d a = m.vertices.col(f(0)), b = m.vertices.col(f(1)), c = m.vertices.col(f(2));
-      const double w = 0.5 * (b - a).cross(c - a).norm();
-      const Eigen::Vector2d s = (a + b + c).head<2>();
-      total += w;
-      mean += w * s / 3.0;
-      cov += w / 12.0 *
-             (a.head<2>() * a.head<2>().transpose() + b.head<2>() * b.head<2>().transpose() +
-              c.head<2>() * c.head<2>().transpose() + s * s.transpose());
-    }
-    mean /= total;
-    cov = cov / total - mean * mean.transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-    const Eigen::Vector2d axis = eig.eigenvectors().col(toss < 0.5 ? 1 : 0);  // the longer, or the other
-    R = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d(axis.x(), axis.y(), 0.0)).toRotationMatrix();
-  } else if (pose == RestPose::tilted) {
-    R = Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(tilt_axis), std::sin(tilt_axis), 0.0)).toRotationMatrix();
+io::IoResult load_scene_meshes(const std::string& dir, bool with_other, std::vector<SceneMesh>& out) {
+  std::vector<ScannedObject> catalogue;
+  if (io::IoResult r = read_scanned_catalogue(dir, catalogue); !r) return r;
+  std::vector<SceneMesh> meshes;
+  for (const ScannedObject& o : catalogue) {
+    SceneMesh m;
+    m.name = o.name;
+    m.other = o.label == MeshLabel::other;
+    m.cls = o.nearest_primitive();
+    if (m.other && !with_other) continue;
+    if (io::IoResult r = load_scanned_mesh(dir, o, m.surface); !r) return r;
+    meshes.push_back(std::move(m));
   }
-  R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R;
-  Eigen::AlignedBox3d box;
-  for (Index i = 0; i < m.vertices.cols(); ++i) box.extend(R * m.vertices.col(i));
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = Eigen::Vector3d(xy.x() - box.center().x(), xy.y() - box.center().y(), -box.min().z());
-  return T;
+  out = std::move(meshes);
+  return {};
 }
 
 }  // namespace surfgrasp::sim

@@ -84,23 +84,6 @@ std::string object_name(const TableSceneParams& p, const ObjectTruth& t) {
   return "unknown";
 }
 
-io::IoResult load_scene_meshes(const std::string& dir, bool with_other, std::vector<SceneMesh>& out) {
-  std::vector<ScannedObject> catalogue;
-  if (io::IoResult r = read_scanned_catalogue(dir, catalogue); !r) return r;
-  std::vector<SceneMesh> meshes;
-  for (const ScannedObject& o : catalogue) {
-    SceneMesh m;
-    m.name = o.name;
-    m.other = o.label == MeshLabel::other;
-    m.cls = o.nearest_primitive();
-    if (m.other && !with_other) continue;
-    if (io::IoResult r = load_scanned_mesh(dir, o, m.surface); !r) return r;
-    meshes.push_back(std::move(m));
-  }
-  out = std::move(meshes);
-  return {};
-}
-
 Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {
   out = TableScene{};
   if (p.min_objects < 1 || p.max_objects < p.min_objects || !(p.min_gap >= 0.0) || !(p.table_height > 0.1) ||

@@ -57,18 +57,4 @@ io::IoResult read_scanned_catalogue(const std::string& dir, std::vector<ScannedO
 io::IoResult load_scanned_mesh(const std::string& dir, const ScannedObject& object,
                                std::shared_ptr<const MeshSurface>& out);
 
-/// How an object rests on the table.
-enum class RestPose : std::uint8_t {
-  upright,  ///< the scan's own pose (z up): bottles stand, boxes lie on their largest face as scanned
-  lying,    ///< turned 90 degrees about its longer horizontal axis or the other one (a coin toss)
-  tilted,   ///< leaning 10-25 degrees about a random horizontal axis
-};
-
-/// "upright", "lying", "tilted".
-const char* to_string(RestPose pose);
-
-/// The pose of a mesh resting on the table top z = 0 in `pose`, with a random yaw, its bounds'
-/// centre over `xy`: rotated, then lowered until its lowest vertex touches z = 0.
-Eigen::Isometry3d rest_on_table(const MeshSurface& surface, RestPose pose, const Eigen::Vector2d& xy, Rng& rng);
-
 }  // namespace surfgrasp::sim
