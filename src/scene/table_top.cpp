@@ -128,6 +128,23 @@ void try_footprint_cylinder(PointSpan<Scalar> pts, const SupportPlane& sp, const
   c.plausible = rests_on_support(shape, cy.height) && cy.radius <= shape.extent;
 }
 
+// A flat box with a round footprint is a disc or a flat can seen from above, whatever the
+// descriptor said: `best` becomes the cylinder standing on the footprint when it explains as much.
+template <class Scalar>
+bool prefer_round_footprint(PointSpan<Scalar> pts, const SupportPlane& sp, const ClusterShape& shape,
+                            const SceneParams& prm, SceneWorkspace<Scalar>& ws, Candidate& best) {
+  if (best.status != Status::ok || best.cls != PrimitiveClass::box ||
+      best.box.extents(2) > 0.5 * std::min(best.box.extents(0), best.box.extents(1)))
+    return false;
+  Candidate round = best;
+  round.cls = PrimitiveClass::cylinder;
+  round.status = Status::degenerate;
+  try_footprint_cylinder(pts, sp, shape, prm, ws, round);
+  if (round.status != Status::ok || !round.plausible || round.inliers < best.inliers) return false;
+  best = round;
+  return true;
+}
+
 template <class Scalar>
 Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
                     const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed, SceneWorkspace<Scalar>& ws) {
@@ -459,19 +476,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
         best.status = first;
       }
     }
-    // A flat box with a round footprint is a disc or a flat can seen from above, whatever the
-    // descriptor said: the cylinder standing on the footprint, when it explains as much.
-    if (best.status == Status::ok && best.cls == PrimitiveClass::box &&
-        best.box.extents(2) <= 0.5 * std::min(best.box.extents(0), best.box.extents(1))) {
-      Candidate round = best;
-      round.cls = PrimitiveClass::cylinder;
-      round.status = Status::degenerate;
-      try_footprint_cylinder(pts, out.support, shape, prm, ws, round);
-      if (round.status == Status::ok && round.plausible && round.inliers >= best.inliers) {
-        best = round;
-        o.veto = Veto::round_footprint;
-      }
-    }
+    if (prefer_round_footprint(pts, out.support, shape, prm, ws, best)) o.veto = Veto::round_footprint;
     out.timing.fit += ms_since(t0);
     o.cls = best.cls;
     o.fit_status = best.status;

@@ -38,6 +38,15 @@ sim::TableSceneParams regular_families() {
   return p;
 }
 
+// Scene `seed` of `sp`, rendered into `scene` and analysed with the defaults (a support plane found).
+SceneResult analyzed_scene(std::uint64_t seed, const sim::TableSceneParams& sp, sim::TableScene& scene) {
+  REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
+  const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
+  SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
+  REQUIRE(r.status == Status::ok);
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("simulated table tops: every object found once, its class and primitive right", "[scene]") {
@@ -45,10 +54,7 @@ TEST_CASE("simulated table tops: every object found once, its class and primitiv
   int checked = 0, confident = 0;
   for (const std::uint64_t seed : {11u, 12u, 13u, 14u}) {
     sim::TableScene scene;
-    REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
-    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
-    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
-    REQUIRE(r.status == Status::ok);
+    const SceneResult r = analyzed_scene(seed, sp, scene);
     // The table: its normal is world z seen from the camera, its offset the camera's height.
     const Eigen::Isometry3d T_cw = scene.T_world_camera.inverse();
     const Eigen::Vector3d up = T_cw.linear() * Eigen::Vector3d::UnitZ();
@@ -103,10 +109,7 @@ TEST_CASE("objects that are none of the three are mostly not confident, and keep
   int seen = 0, unconfident = 0;
   for (const std::uint64_t seed : {31u, 32u, 33u, 34u, 35u, 36u}) {
     sim::TableScene scene;
-    REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
-    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
-    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
-    REQUIRE(r.status == Status::ok);
+    const SceneResult r = analyzed_scene(seed, sp, scene);
     for (const SceneObject& o : r.objects) {
       const int k = owner_of(o, scene);
       if (k < 0 || scene.objects[static_cast<std::size_t>(k)].visible_points < 300) continue;
@@ -127,10 +130,7 @@ TEST_CASE("flat cylinders are cylinders: discs and flat cans by their round foot
   int cylinders = 0, right = 0, boxes = 0, boxes_right = 0;
   for (const std::uint64_t seed : {21u, 22u, 23u, 24u, 25u}) {
     sim::TableScene scene;
-    REQUIRE(sim::make_table_scene(seed, sp, scene) == Status::ok);
-    const Eigen::Matrix3Xf pts = scene.frame.points.cast<float>();
-    const SceneResult r = analyze_table_top(make_point_span(pts), scene.frame.width, scene.frame.height);
-    REQUIRE(r.status == Status::ok);
+    const SceneResult r = analyzed_scene(seed, sp, scene);
     const Eigen::Isometry3d T_cw = scene.T_world_camera.inverse();
     for (const SceneObject& o : r.objects) {
       const int k = owner_of(o, scene);
