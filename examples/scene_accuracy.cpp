@@ -8,9 +8,10 @@
 // against the truth: centre, radius (spheres, cylinders), sides (boxes), in mm. Prints a Markdown
 // table (docs/scene.md quotes it).
 //
-//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [others | all] [meshes=DIR]
+//   build/release/examples/scene_accuracy [scenes (default 40)] [seed (default 1)] [others | all] [meshes=DIR] [artefacts]
 // (others: the families default scenes do not draw; all: every family; meshes=DIR: half the objects from the scanned
-// catalogue DIR, ../shared/meshes/gso: Google Scanned Objects, CC BY 4.0)
+// catalogue DIR, ../shared/meshes/gso: Google Scanned Objects, CC BY 4.0; artefacts: every sensor artefact of
+// docs/sim.md, with dark and shiny objects)
 
 #include <algorithm>
 #include <cstdio>
@@ -64,6 +65,10 @@ int main(int argc, char** argv) {
   for (int a = 3; a < argc; ++a) {
     others = others || std::strcmp(argv[a], "others") == 0;  // the families default scenes do not draw
     every = every || std::strcmp(argv[a], "all") == 0;       // every family
+    if (std::strcmp(argv[a], "artefacts") == 0) {              // the real sensor's artefacts, varied materials
+      sp.noise = sim::KinectNoise::with_artefacts();
+      sp.varied_materials = true;
+    }
     if (std::strncmp(argv[a], "meshes=", 7) == 0) {          // and half the objects scanned
       meshes = true;
       if (const io::IoResult r = sim::load_scene_meshes(argv[a] + 7, /*with_other=*/true, sp.meshes); !r) {
@@ -169,13 +174,15 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("%d scenes (seed %llu%s%s), %d objects seen by >= %d pixels (%d more hidden behind others); "
+  std::printf("%d scenes (seed %llu%s%s%s), %d objects seen by >= %d pixels (%d more %s); "
               "%d clusters of no object, %d clusters of two; %.0f ms per frame on average\n\n",
               scenes, static_cast<unsigned long long>(seed),
               every ? ", every family" : others ? ", the families default scenes do not draw" : "",
               meshes ? ", half the objects scanned meshes" : "",
+              sp.varied_materials ? ", every sensor artefact, dark and shiny objects" : "",
               all.objects,
-              static_cast<int>(min_visible), hidden, phantom, merged, total_ms / std::max(1, scenes));
+              static_cast<int>(min_visible), hidden,
+              sp.varied_materials ? "hidden behind others or too dark" : "hidden behind others", phantom, merged, total_ms / std::max(1, scenes));
   std::printf("| family | objects | found | one cluster | class right | MLP right | vetoes | centre mm (median / 95 %%) | "
               "radius mm | worst side mm |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
   for (const auto& [name, t] : by_family) print_row(name.c_str(), t);

@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
   render->add_flag("--scene", ro.scene, "table-top scenes of 3-6 objects (organized 640x480 frames) instead of single objects");
   render->add_option("--objects", ro.objects, "scenes: a,b objects per scene (default 3,6)");
   render->add_flag("--artefacts", ro.artefacts,
-                   "also the real sensor's artefacts: projector shadows, grazing dropouts, flying pixels, ragged edges");
+                   "also the real sensor's artefacts: projector shadows, grazing, dark and specular dropouts, flying pixels, ragged edges (scenes: with dark and shiny objects)");
 
   SceneOptions so;
   auto* scene = app.add_subcommand("scene", "a table-top frame: support plane, objects, classes, primitives, poses");

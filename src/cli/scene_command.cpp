@@ -270,7 +270,10 @@ int run_intent(const IntentOptions& o) {
 int run_render_scenes(const RenderOptions& o) {
   sim::TableSceneParams p;
   p.families = o.families;
-  if (o.artefacts) p.noise = sim::KinectNoise::with_artefacts();
+  if (o.artefacts) {
+    p.noise = sim::KinectNoise::with_artefacts();
+    p.varied_materials = true;  // dark and shiny objects, for the material dropouts
+  }
   for (const auto& name : p.families)
     if (sim::find_object_family(name) < 0) throw CommandError{"--family: unknown family '" + name + "'"};
   if (o.objects) {

@@ -18,7 +18,34 @@ constexpr double kAxialQuadCentre = 0.4;
 constexpr double kAxialAngle = 0.0001;
 
 // The artefacts' own random streams: a stream per artefact, from the frame's seed.
-constexpr std::uint64_t kDropoutStream = 0x5A17D809ull, kFlyingStream = 0xF1A7F1A7ull, kLateralStream = 0x1A7E2A1ull;
+constexpr std::uint64_t kDropoutStream = 0x5A17D809ull, kFlyingStream = 0xF1A7F1A7ull, kLateralStream = 0x1A7E2A1ull,
+                        kMaterialStream = 0xDA2C5BECull;
+
+// The nearest shape a ray meets: its index (-1 for none), ray parameter and normal.
+struct RayHit {
+  Index id = -1;
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+RayHit cast(const std::vector<Shape>& shapes, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
+  RayHit hit;
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    double t;
+    Eigen::Vector3d nrm;
+    if (intersect(shapes[s], origin, dir, 1e-9, t, nrm) && t < hit.t) {
+      hit.t = t;
+      hit.normal = nrm;
+      hit.id = static_cast<Index>(s);
+    }
+  }
+  return hit;
+}
+
+// The uniforms a pixel draws for its dropouts, hit or not, each from its artefact's stream.
+struct DropoutDraws {
+  double grazing = 1.0, dark = 1.0, specular = 1.0;
+};
 
 // Whether the segment from the projector to `p` (world) is blocked by a shape before reaching p.
 bool shadowed(const std::vector<Shape>& shapes, const Eigen::Vector3d& projector, const Eigen::Vector3d& p) {
@@ -32,6 +59,14 @@ bool shadowed(const std::vector<Shape>& shapes, const Eigen::Vector3d& projector
     if (intersect(s, projector, dir, 1e-9, t, nrm) && t < length - 1e-4) return true;
   }
   return false;
+}
+
+// Whether a shiny surface at `p` (normal n) mirrors the projector into the camera: its normal is
+// within the lobe of the half-way vector between the directions to the two.
+bool in_highlight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& camera,
+                  const Eigen::Vector3d& projector, double lobe) {
+  const Eigen::Vector3d half = ((camera - p).normalized() + (projector - p).normalized()).normalized();
+  return std::abs(n.dot(half)) >= std::cos(lobe);
 }
 
 // A depth image's pixel is on an edge when a 4-neighbour is edge_jump deeper or has no return.
@@ -126,6 +161,43 @@ double kinect_axial_sigma(double z, double theta) {
   return sigma;
 }
 
+double kinect_dark_loss(const SurfaceMaterial& m, double z, double theta, const KinectNoise& noise) {
+  const double zr = noise.signal_reference_depth / z;
+  const double signal = m.ir_albedo * (1.0 - m.specular) * std::cos(theta) * zr * zr;
+  if (signal >= noise.signal_start) return 0.0;
+  if (signal <= noise.signal_end) return 1.0;
+  return (noise.signal_start - signal) / (noise.signal_start - noise.signal_end);
+}
+
+namespace {
+
+// Whether a return at `depth` and incidence `theta` is lost to the incidence cut-off, the grazing
+// dropout or the dark dropout (the specular and shadow tests need the geometry).
+bool return_lost(const KinectNoise& noise, const SurfaceMaterial& m, double depth, double theta,
+                 const DropoutDraws& draws) {
+  if (theta > noise.max_incidence) return true;
+  if (noise.grazing_dropout && theta > noise.dropout_start &&
+      draws.grazing < (theta - noise.dropout_start) / std::max(1e-12, noise.dropout_end - noise.dropout_start))
+    return true;
+  return noise.dark_dropout && draws.dark < kinect_dark_loss(m, depth, theta, noise);
+}
+
+// The depth the sensor reports for a true `depth`: axial noise, then disparity quantisation
+// (NaN when the disparity rounds to zero).
+double measured_depth(const PinholeCamera& cam, const KinectNoise& noise, double depth, double theta, double g) {
+  double z = depth;
+  if (noise.axial) z += kinect_axial_sigma(z, theta) * g;
+  if (noise.quantize && z > 0.0) {
+    const double disparity = cam.fx * noise.baseline / z;
+    const double q = std::round(disparity / noise.disparity_step) * noise.disparity_step;
+    if (q <= 0.0) return std::numeric_limits<double>::quiet_NaN();
+    z = cam.fx * noise.baseline / q;
+  }
+  return z;
+}
+
+}  // namespace
+
 DepthFrame render_depth(const std::vector<Shape>& shapes, const PinholeCamera& cam,
                         const Eigen::Isometry3d& T_world_camera, const KinectNoise& noise,
                         std::uint64_t seed) {
@@ -135,7 +207,8 @@ DepthFrame render_depth(const std::vector<Shape>& shapes, const PinholeCamera& c
   const Index n = cam.width * cam.height;
   f.points.setConstant(3, n, std::numeric_limits<double>::quiet_NaN());
   f.shape_id.assign(static_cast<std::size_t>(n), -1);
-  Rng rng(seed), dropout_rng(seed ^ kDropoutStream);
+  Rng rng(seed), dropout_rng(seed ^ kDropoutStream), material_rng(seed ^ kMaterialStream);
+  const bool material_dropouts = noise.dark_dropout || noise.specular_dropout;
   const Eigen::Vector3d origin = T_world_camera.translation();
   const Eigen::Matrix3d R = T_world_camera.linear();
   const Eigen::Vector3d projector = T_world_camera * Eigen::Vector3d(noise.projector_x, 0.0, 0.0);
@@ -143,42 +216,31 @@ DepthFrame render_depth(const std::vector<Shape>& shapes, const PinholeCamera& c
     for (Index u = 0; u < cam.width; ++u) {
       const Eigen::Vector3d ray_c((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
       const Eigen::Vector3d ray_w = R * ray_c;
-      double best = std::numeric_limits<double>::infinity();
-      Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
-      Index best_id = -1;
-      for (std::size_t s = 0; s < shapes.size(); ++s) {
-        double t;
-        Eigen::Vector3d nrm;
-        if (intersect(shapes[s], origin, ray_w, 1e-9, t, nrm) && t < best) {
-          best = t;
-          best_n = nrm;
-          best_id = static_cast<Index>(s);
-        }
-      }
+      const RayHit hit = cast(shapes, origin, ray_w);
       // Draw the noise for every pixel, hit or not, so one pixel's noise does not depend on
       // what the others see.
       const double g = rng.gaussian();
-      const double drop = noise.grazing_dropout ? dropout_rng.uniform() : 1.0;
-      if (best_id < 0) continue;
-      double z = best;  // ray_c has unit z: the ray parameter is the depth
-      const double cos_inc = std::abs(best_n.dot(ray_w.normalized()));
-      const double theta = std::acos(std::min(1.0, cos_inc));
-      if (theta > noise.max_incidence) continue;
-      if (noise.grazing_dropout && theta > noise.dropout_start &&
-          drop < (theta - noise.dropout_start) / std::max(1e-12, noise.dropout_end - noise.dropout_start))
-        continue;
-      if (noise.projector_shadows && shadowed(shapes, projector, origin + best * ray_w)) continue;
-      if (noise.axial) z += kinect_axial_sigma(z, theta) * g;
-      if (noise.quantize && z > 0.0) {
-        const double disparity = cam.fx * noise.baseline / z;
-        const double q = std::round(disparity / noise.disparity_step) * noise.disparity_step;
-        if (q <= 0.0) continue;
-        z = cam.fx * noise.baseline / q;
+      DropoutDraws draws;
+      if (noise.grazing_dropout) draws.grazing = dropout_rng.uniform();
+      if (material_dropouts) {
+        draws.dark = material_rng.uniform();
+        draws.specular = material_rng.uniform();
       }
-      if (z < noise.min_depth || z > noise.max_depth) continue;
+      if (hit.id < 0) continue;
+      const double depth = hit.t;  // ray_c has unit z: the ray parameter is the depth
+      const double theta = std::acos(std::min(1.0, std::abs(hit.normal.dot(ray_w.normalized()))));
+      const Eigen::Vector3d p = origin + depth * ray_w;
+      const SurfaceMaterial& material = shapes[static_cast<std::size_t>(hit.id)].material;
+      if (return_lost(noise, material, depth, theta, draws) ||
+          (noise.specular_dropout && draws.specular < material.specular &&
+           in_highlight(p, hit.normal, origin, projector, noise.specular_lobe)) ||
+          (noise.projector_shadows && shadowed(shapes, projector, p)))
+        continue;
+      const double z = measured_depth(cam, noise, depth, theta, g);
+      if (!(z >= noise.min_depth && z <= noise.max_depth)) continue;
       const Index i = v * cam.width + u;
       f.points.col(i) = ray_c * z;
-      f.shape_id[static_cast<std::size_t>(i)] = best_id;
+      f.shape_id[static_cast<std::size_t>(i)] = hit.id;
     }
   }
   if (noise.flying_pixels || noise.lateral_edge_noise) edge_artefacts(cam, noise, seed, f);

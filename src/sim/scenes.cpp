@@ -165,6 +165,16 @@ Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScen
     out.objects.push_back(t);
   }
 
+  if (p.varied_materials) {
+    Rng materials(seed ^ 0x3A7E21A1ull);
+    for (std::size_t i = first_object; i < out.shapes.size(); ++i) {
+      SurfaceMaterial& m = out.shapes[i].material;
+      const double albedo = materials.uniform(), shiny = materials.uniform(), specular = materials.uniform();
+      m.ir_albedo = 0.02 * std::pow(0.9 / 0.02, albedo);
+      m.specular = shiny < 0.25 ? 0.3 + 0.6 * specular : 0.0;
+    }
+  }
+
   // The camera at the table's near edge (world -y), looking at the middle of the object area.
   const double dist = rng.uniform(p.min_distance, p.max_distance);
   const double el = rng.uniform(p.min_elevation, p.max_elevation);

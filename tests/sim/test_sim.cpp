@@ -8,6 +8,7 @@
 
 #include "support/surfaces.hpp"
 #include "surfgrasp/sim/kinect.hpp"
+#include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;
 using namespace surfgrasp::sim;
@@ -234,6 +235,83 @@ TEST_CASE("sensor artefacts: grazing returns drop out between 65 and 75 degrees"
   CHECK(std::abs(double(middle_kept) / middle - 0.5) < 0.1);
 }
 
+TEST_CASE("sensor artefacts: dark surfaces lose their returns as the signal falls", "[sim][artefacts]") {
+  // The model's own numbers: s = albedo (1 - specular) cos(theta) (2 m / z)^2, lost below 0.15,
+  // all lost below 0.05.
+  const KinectNoise n0;
+  SurfaceMaterial white, grey{0.1, 0.0}, black{0.02, 0.0}, shiny{0.2, 0.5};
+  CHECK(kinect_dark_loss(white, 2.0, 0.0, n0) == 0.0);
+  CHECK(kinect_dark_loss(grey, 2.0, 0.0, n0) == Approx(0.5));          // s = 0.1
+  CHECK(kinect_dark_loss(grey, 1.0, 0.0, n0) == 0.0);                  // s = 0.4
+  CHECK(kinect_dark_loss(grey, 1.0, std::acos(0.25), n0) == Approx(0.5));  // s = 0.1 again
+  CHECK(kinect_dark_loss(black, 1.0, 0.0, n0) == Approx(0.7));        // s = 0.08
+  CHECK(kinect_dark_loss(black, 1.5, 0.0, n0) == 1.0);                // s = 0.036
+  CHECK(kinect_dark_loss(shiny, 2.0, 0.0, n0) == Approx(0.5));         // half the light mirrored away
+  CHECK(kinect_dark_loss(white, 4.0, 1.3, n0) == 1.0);                 // far and grazing: s = 0.047
+
+  // A wall 1.5 m ahead: each pixel is lost with its own probability, and only then.
+  const PinholeCamera cam;
+  for (const double albedo : {0.7, 0.06, 0.02}) {
+    Shape wall = Shape::plane(4, 4, pose(0, {0, 0, 1}, {0, 0, 1.5}));
+    wall.material.ir_albedo = albedo;
+    KinectNoise n = exact_depth();
+    const DepthFrame clean = render_depth({wall}, cam, Eigen::Isometry3d::Identity(), n, 8);
+    n.dark_dropout = true;
+    const DepthFrame dark = render_depth({wall}, cam, Eigen::Isometry3d::Identity(), n, 8);
+    double expected = 0.0;
+    Index seen = 0, lost = 0, moved = 0;
+    for (Index i = 0; i < clean.points.cols(); ++i) {
+      if (!std::isfinite(clean.points(2, i))) continue;
+      ++seen;
+      const Eigen::Vector3d p = clean.points.col(i);
+      expected += kinect_dark_loss(wall.material, p.z(), std::acos(p.normalized().z()), n);
+      if (!std::isfinite(dark.points(2, i))) ++lost;
+      else moved += dark.points.col(i) != clean.points.col(i);
+    }
+    INFO("albedo " << albedo);
+    REQUIRE(seen == cam.width * cam.height);
+    CHECK(moved == 0);
+    CHECK(std::abs(double(lost) - expected) <= 0.01 * seen);
+    if (albedo == 0.7) CHECK(lost == 0);
+    if (albedo == 0.02) CHECK(lost == seen);
+    if (albedo == 0.06) CHECK((lost > seen / 4 && lost < 3 * seen / 4));
+  }
+}
+
+TEST_CASE("sensor artefacts: a shiny surface loses its mirror highlight, and nothing else", "[sim][artefacts]") {
+  const PinholeCamera cam;
+  const Eigen::Vector3d centre(0, 0, 1.2), camera = Eigen::Vector3d::Zero(), projector(0.075, 0, 0);
+  for (const double specular : {0.0, 0.5, 1.0}) {
+    Shape ball = Shape::sphere(0.2, pose(0, {0, 0, 1}, centre));
+    ball.material.specular = specular;
+    ball.material.ir_albedo = 1.0;  // bright enough that the dark dropout, were it on, would not matter
+    KinectNoise n = exact_depth();
+    const DepthFrame clean = render_depth({ball}, cam, Eigen::Isometry3d::Identity(), n, 9);
+    n.specular_dropout = true;
+    const DepthFrame shiny = render_depth({ball}, cam, Eigen::Isometry3d::Identity(), n, 9);
+    Index highlight = 0, highlight_lost = 0, elsewhere_lost = 0;
+    for (Index i = 0; i < clean.points.cols(); ++i) {
+      if (!std::isfinite(clean.points(2, i))) continue;
+      const Eigen::Vector3d p = clean.points.col(i);
+      const Eigen::Vector3d normal = (p - centre).normalized();
+      const Eigen::Vector3d half = ((camera - p).normalized() + (projector - p).normalized()).normalized();
+      const bool in = std::acos(std::min(1.0, normal.dot(half))) <= n.specular_lobe;
+      const bool lost = !std::isfinite(shiny.points(2, i));
+      highlight += in;
+      highlight_lost += in && lost;
+      elsewhere_lost += !in && lost;
+    }
+    INFO("specular " << specular);
+    // A point d off the ball's front (1 m away) turns its normal by d / 0.2 m and its view of the
+    // camera by d / 1 m the other way: the lobe is a disc of d = 0.1 / 6 m, about
+    // pi (525 d)^2 = 240 px.
+    CHECK(highlight > 200);
+    CHECK(highlight < 290);
+    CHECK(elsewhere_lost == 0);
+    CHECK(std::abs(double(highlight_lost) / highlight - specular) < 0.1);
+  }
+}
+
 TEST_CASE("sensor artefacts: flying pixels mix the two depths at an edge, and only there", "[sim][artefacts]") {
   const BoxFrames frames = render_box(&KinectNoise::flying_pixels, 5);
   const DepthFrame &clean = frames.clean, &fly = frames.with;
@@ -293,6 +371,8 @@ TEST_CASE("sensor artefacts: seeded, off by default, and independent of one anot
   CHECK_FALSE(plain.grazing_dropout);
   CHECK_FALSE(plain.flying_pixels);
   CHECK_FALSE(plain.lateral_edge_noise);
+  CHECK_FALSE(plain.dark_dropout);
+  CHECK_FALSE(plain.specular_dropout);
   const KinectNoise all = KinectNoise::with_artefacts();
   const DepthFrame a = render_depth(box_before_wall(), cam, Eigen::Isometry3d::Identity(), all, 7);
   const DepthFrame b = render_depth(box_before_wall(), cam, Eigen::Isometry3d::Identity(), all, 7);
@@ -300,13 +380,57 @@ TEST_CASE("sensor artefacts: seeded, off by default, and independent of one anot
   for (Index i = 0; i < a.points.cols(); ++i)
     same += (std::isnan(a.points(2, i)) && std::isnan(b.points(2, i))) || a.points.col(i) == b.points.col(i);
   CHECK(same == a.points.cols());
-  // The axial noise is drawn the same with the dropouts on: a kept pixel is unchanged.
+  // The axial noise is drawn the same with the dropouts on: a kept pixel is unchanged. A dark,
+  // shiny box, so that each dropout loses some of the frame.
+  std::vector<Shape> shapes = box_before_wall();
+  shapes[0].material = SurfaceMaterial{0.03, 0.8};
   KinectNoise dropout = plain;
-  dropout.grazing_dropout = true;
-  const DepthFrame p = render_depth(box_before_wall(), cam, Eigen::Isometry3d::Identity(), plain, 7);
-  const DepthFrame d = render_depth(box_before_wall(), cam, Eigen::Isometry3d::Identity(), dropout, 7);
-  Index differ = 0;
-  for (Index i = 0; i < p.points.cols(); ++i)
+  dropout.grazing_dropout = dropout.dark_dropout = dropout.specular_dropout = true;
+  const DepthFrame p = render_depth(shapes, cam, Eigen::Isometry3d::Identity(), plain, 7);
+  const DepthFrame d = render_depth(shapes, cam, Eigen::Isometry3d::Identity(), dropout, 7);
+  Index differ = 0, lost = 0;
+  for (Index i = 0; i < p.points.cols(); ++i) {
     if (std::isfinite(d.points(2, i))) differ += p.points.col(i) != d.points.col(i);
+    else lost += std::isfinite(p.points(2, i));
+  }
   CHECK(differ == 0);
+  CHECK(lost > 1000);
+}
+
+TEST_CASE("table-top scenes: varied materials change the objects' materials and nothing else", "[sim][artefacts]") {
+  TableSceneParams plain;
+  plain.noise = KinectNoise::with_artefacts();
+  plain.noise.dark_dropout = plain.noise.specular_dropout = false;
+  TableSceneParams varied = plain;
+  varied.varied_materials = true;
+  int objects = 0, dark = 0, shiny = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    TableScene a, b;
+    REQUIRE(make_table_scene(seed, plain, a) == Status::ok);
+    REQUIRE(make_table_scene(seed, varied, b) == Status::ok);
+    REQUIRE(a.shapes.size() == b.shapes.size());
+    CHECK(a.T_world_camera.isApprox(b.T_world_camera, 0.0));
+    // Without the material dropouts the frames are the same.
+    Index differ = 0;
+    for (Index i = 0; i < a.frame.points.cols(); ++i)
+      differ += !(a.frame.points.col(i) == b.frame.points.col(i) ||
+                  (std::isnan(a.frame.points(2, i)) && std::isnan(b.frame.points(2, i))));
+    CHECK(differ == 0);
+    for (std::size_t i = 0; i < a.shapes.size(); ++i) {
+      CHECK(a.shapes[i].material.ir_albedo == SurfaceMaterial{}.ir_albedo);
+      CHECK(a.shapes[i].T_world_shape.isApprox(b.shapes[i].T_world_shape, 0.0));
+    }
+    for (const ObjectTruth& t : b.objects) {
+      const SurfaceMaterial& m = b.shapes[static_cast<std::size_t>(t.shape)].material;
+      CHECK((m.ir_albedo >= 0.02 && m.ir_albedo <= 0.9));
+      CHECK((m.specular == 0.0 || (m.specular >= 0.3 && m.specular <= 0.9)));
+      ++objects;
+      dark += m.ir_albedo < 0.1;
+      shiny += m.specular > 0.0;
+    }
+  }
+  // Log-uniform albedo: P(< 0.1) = ln 5 / ln 45 = 0.42; one in four shiny.
+  CHECK(dark > objects / 6);
+  CHECK(shiny > 0);
+  CHECK(shiny < objects / 2 + 2);
 }

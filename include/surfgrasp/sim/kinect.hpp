@@ -24,7 +24,13 @@
 ///   becomes z_near + a (z_far - z_near), a uniform in (0, 1), along its own ray;
 /// - lateral edge noise: a pixel within one pixel of a depth jump takes the depth the sensor
 ///   measured a Gaussian lateral_sigma_px (0.8-3 px on a Kinect v1) away, rounded to a pixel, so
-///   silhouettes are ragged.
+///   silhouettes are ragged;
+/// - dark dropouts: the speckle's return signal s = albedo (1 - specular) cos(theta) (z_ref / z)^2
+///   of the shape's SurfaceMaterial falls with depth and incidence; below signal_start a return
+///   is lost with a probability rising linearly to 1 at signal_end;
+/// - specular dropouts: where a shiny surface's normal is within specular_lobe of the half-way
+///   vector between the directions to the camera and to the projector, the mirrored pattern
+///   saturates the camera and the return is lost with probability `specular`.
 
 #include <vector>
 
@@ -61,17 +67,28 @@ struct KinectNoise {
   double flying_fraction = 0.5;   ///< of the near-side edge pixels
   bool lateral_edge_noise = false;
   double lateral_sigma_px = 1.0;  ///< px
+  bool dark_dropout = false;
+  double signal_reference_depth = 2.0;  ///< z_ref (m): a white surface facing the sensor there has s = 1
+  double signal_start = 0.15;           ///< no dark dropout above this signal
+  double signal_end = 0.05;             ///< every return lost below it
+  bool specular_dropout = false;
+  double specular_lobe = 0.1;  ///< rad (5.7 deg): half-width of the saturated highlight
 
   /// Every artefact on, with the defaults above.
   static KinectNoise with_artefacts() {
     KinectNoise n;
     n.projector_shadows = n.grazing_dropout = n.flying_pixels = n.lateral_edge_noise = true;
+    n.dark_dropout = n.specular_dropout = true;
     return n;
   }
 };
 
 /// Axial noise standard deviation (m) at depth z (m) and incidence angle theta (rad).
 double kinect_axial_sigma(double z, double theta);
+
+/// The probability that a return from `material` at depth z (m) and incidence theta (rad) is lost
+/// to a weak signal (the dark dropout above), whether or not `noise.dark_dropout` is on.
+double kinect_dark_loss(const SurfaceMaterial& material, double z, double theta, const KinectNoise& noise);
 
 /// One rendered frame.
 struct DepthFrame {

@@ -48,6 +48,11 @@ struct TableSceneParams {
   double max_elevation = 0.9;
   PinholeCamera camera{};
   KinectNoise noise{};
+  /// Draw each object's SurfaceMaterial, for the dark and specular dropouts: IR albedo
+  /// log-uniform in [0.02, 0.9], and one object in four shiny (specular uniform in [0.3, 0.9]).
+  /// The draws come from a stream of their own, so the scene is otherwise the same. Off: every
+  /// object has the default (matte, light) material.
+  bool varied_materials = false;
 };
 
 /// The ground truth of one object. "Primitive" means the shape a fit should find: a rounded box's

@@ -24,6 +24,14 @@ namespace surfgrasp::sim {
 /// (real scanned objects, ray-cast through a bounding-volume hierarchy).
 enum class ShapeType : std::uint8_t { plane, sphere, cylinder, box, rounded_box, ellipsoid, revolved, mesh };
 
+/// How a surface returns the IR projector's light: what the sensor's dark and specular dropouts
+/// (sim/kinect.hpp) look at. The defaults are a matte, light surface (card, wood, plastic), which
+/// neither dropout touches within the table-top range.
+struct SurfaceMaterial {
+  double ir_albedo = 0.7;  ///< diffuse reflectance at 830 nm, 0 (black velvet) to 1 (white paper)
+  double specular = 0.0;   ///< fraction reflected as a mirror would: 0 matte, 1 polished metal
+};
+
 /// An analytic surface in its own frame, placed in the world by `T_world_shape`.
 /// - plane: the rectangle |x| <= size.x/2, |y| <= size.y/2 of z = 0, normal +z
 /// - sphere: radius size.x about the origin
@@ -43,6 +51,7 @@ struct Shape {
   double rounding = 0.0;                   ///< rounded_box only (m)
   std::vector<Eigen::Vector2d> profile{};  ///< revolved only: (rho, z) polygon (m)
   std::shared_ptr<const MeshSurface> surface{};  ///< mesh only: shared, immutable
+  SurfaceMaterial material{};
 
   static Shape plane(double sx, double sy, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
   static Shape sphere(double r, const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
