@@ -28,12 +28,30 @@ namespace {
 
 struct Tally {
   int scenes = 0, objects = 0, graspable = 0, selected = 0, selected_reaches = 0;
-  // Why an object has none: no candidate (wider than the gripper every way), every gripper
+  // Why an object has none: too wide (no candidate: wider than the gripper every way; or a
+  // standing cylinder wider than it opens, whose only candidate is a rim pinch), every gripper
   // collides, no gripper-free grasp is reachable, every reachable one puts a link on the table.
-  int no_candidate = 0, gripper_collides = 0, out_of_reach = 0, links_hit_table = 0;
+  int too_wide = 0, gripper_collides = 0, out_of_reach = 0, links_hit_table = 0;
   long candidates = 0, free = 0;
   std::vector<double> ms;
 };
+
+// Whether the gripper cannot close across the object any way: no candidate, or only rim pinches
+// (which need a hollow object) on a cylinder wider than the gripper opens.
+bool too_wide(const SceneObject& o, const std::vector<RankedGrasp>& ranked) {
+  const GripperModel gripper;
+  bool pinches_only = true;
+  for (const RankedGrasp& g : ranked) pinches_only = pinches_only && g.grasp.type == GraspType::pinch;
+  return ranked.empty() ||
+         (pinches_only && o.cls == PrimitiveClass::cylinder && 2.0 * o.cylinder.radius + gripper.clearance > gripper.max_width);
+}
+
+// Whether the gripper at g clears the table (the scene's points aside).
+bool gripper_free_of_table(const Grasp& g, const SceneResult& scene) {
+  const KdTree<float> no_points;
+  const Eigen::Matrix3Xf none(3, 0);
+  return gripper_free(g, GripperModel{}, make_point_span(none), no_points, scene.support.plane);
+}
 
 void add(Tally& t, const SceneResult& scene, const Eigen::Matrix3Xf& pts, const SerialChain& arm) {
   const GraspPlan plan = plan_grasps(scene, make_point_span(pts), arm);
@@ -57,10 +75,16 @@ void add(Tally& t, const SceneResult& scene, const Eigen::Matrix3Xf& pts, const 
                    o.cls == PrimitiveClass::box ? (std::to_string(o.box.extents(0)) + " x " + std::to_string(o.box.extents(1)) + " x " + std::to_string(o.box.extents(2))).c_str()
                    : o.cls == PrimitiveClass::cylinder ? ("r " + std::to_string(o.cylinder.radius) + " h " + std::to_string(o.cylinder.height)).c_str()
                    : ("r " + std::to_string(o.sphere.radius)).c_str(),
-                   plan.ranked[k].size(), plan.ranked[k].empty() ? "no candidate" : !gripper_free ? "gripper collides" : !reachable ? "out of reach" : "links on the table");
+                   plan.ranked[k].size(), too_wide(scene.objects[k], plan.ranked[k]) ? "too wide for the gripper" : !gripper_free ? "gripper collides" : !reachable ? "out of reach" : "links on the table");
+      // Each candidate: its type, and what its gripper meets (the table, or the scene's points).
+      for (const RankedGrasp& g : plan.ranked[k])
+        std::fprintf(stderr, "  %s width %.3f at (%.3f %.3f %.3f): %s%s\n", to_string(g.grasp.type), g.grasp.width,
+                     g.grasp.position.x(), g.grasp.position.y(), g.grasp.position.z(),
+                     g.gripper_free ? "gripper free" : gripper_free_of_table(g.grasp, scene) ? "meets points" : "meets the table",
+                     g.gripper_free && !g.reachable ? (", out of reach, " + std::to_string(g.base_position.norm()) + " m from the base").c_str() : "");
     }
     if (!any) {
-      if (plan.ranked[k].empty()) ++t.no_candidate;
+      if (too_wide(scene.objects[k], plan.ranked[k])) ++t.too_wide;
       else if (!gripper_free) ++t.gripper_collides;
       else if (!reachable) ++t.out_of_reach;
       else ++t.links_hit_table;
@@ -80,10 +104,10 @@ void print(const char* what, const char* arm, const Tally& t) {
   std::vector<double> ms = t.ms;
   std::sort(ms.begin(), ms.end());
   const double med = ms.empty() ? 0.0 : ms[ms.size() / 2], mx = ms.empty() ? 0.0 : ms.back();
-  const int fit = t.objects - t.no_candidate;
+  const int fit = t.objects - t.too_wide;
   std::printf("| %s | %s | %d | %d | %d (%.0f %%; %.0f %% of the %d that fit the gripper) | %d / %d / %d / %d | %.1f | %.1f | %d / %d | %.1f / %.1f |\n", what, arm,
               t.scenes, t.objects, t.graspable, t.objects ? 100.0 * t.graspable / t.objects : 0.0,
-              fit ? 100.0 * t.graspable / fit : 0.0, fit, t.no_candidate,
+              fit ? 100.0 * t.graspable / fit : 0.0, fit, t.too_wide,
               t.gripper_collides, t.out_of_reach, t.links_hit_table, t.objects ? double(t.candidates) / t.objects : 0.0,
               t.objects ? double(t.free) / t.objects : 0.0, t.selected_reaches, t.selected, med, mx);
 }
@@ -128,7 +152,7 @@ int main(int argc, char** argv) {
     if (r.status != Status::ok) continue;
     for (int a = 0; a < 2; ++a) add(real_t[a], r, pts, arms[a]);
   }
-  std::printf("| frames | arm | scenes | objects | with a collision-free reachable grasp | without: no candidate / gripper "
+  std::printf("| frames | arm | scenes | objects | with a collision-free reachable grasp | without: too wide for the gripper / gripper "
               "collides / out of reach / links on the table | candidates / object | collision-free / object | "
               "selected that reach / selected | ms per scene (median / max) |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");

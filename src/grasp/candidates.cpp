@@ -26,8 +26,26 @@ struct Builder {
 
   // `contact`: where the gripper first meets the object along `approach`; `half_depth`: how
   // deep the object is from there (the grasp point goes grip_depth past the contact, at most that).
-  void add(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach, Eigen::Vector3d closing,
+  void add(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach, const Eigen::Vector3d& closing,
            double width, double half_depth) {
+    add_at(type, contact, approach, closing, width, std::min(prm.gripper.grip_depth, std::max(0.0, half_depth)));
+  }
+
+  // A grasp from above onto a contact `height` above the table. It goes as deep as add() would,
+  // but no further than leaves the fingertips table_clearance above the table; on an object
+  // lower than the fingertips' reach the grasp point stays above its top and the fingertips
+  // close on its sides. There is none where under 2 mm of the object is left above the tips.
+  void add_top(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach,
+               const Eigen::Vector3d& closing, double width, double half_depth, double height) {
+    if (height - prm.table_clearance < kMinTopRoom) return;
+    const double deepest = height - prm.gripper.tip_past_grasp - prm.table_clearance;  // < 0: above the top
+    add_at(type, contact, approach, closing, width,
+           std::min({prm.gripper.grip_depth, std::max(0.0, half_depth), deepest}));
+  }
+
+  // The grasp point `depth` past `contact` along `approach` (negative: short of it).
+  void add_at(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach, Eigen::Vector3d closing,
+              double width, double depth) {
     if (!(width > 0.0) || width > prm.gripper.max_width) return;
     const Eigen::Vector3d a = approach.normalized();
     closing -= closing.dot(a) * a;
@@ -39,21 +57,11 @@ struct Builder {
     g.approach = a;
     g.closing = closing;
     g.width = width;
-    g.position = contact + std::min(prm.gripper.grip_depth, std::max(0.0, half_depth)) * a;
+    g.position = contact + depth * a;
     g.pregrasp = contact - prm.standoff * a;
     g.orientation = Eigen::Quaterniond(grasp_frame(g).linear()).normalized();
     out.push_back(g);
     ++added;
-  }
-
-  // A grasp from above onto a contact `height` above the table: it goes down no further than
-  // leaves the fingertips table_clearance above the table, and there is none where that leaves
-  // under 2 mm of the object to close on.
-  void add_top(GraspType type, const Eigen::Vector3d& contact, const Eigen::Vector3d& approach,
-               const Eigen::Vector3d& closing, double width, double half_depth, double height) {
-    const double room = height - prm.gripper.tip_past_grasp - prm.table_clearance;
-    if (room < kMinTopRoom) return;
-    add(type, contact, approach, closing, width, std::min(half_depth, room));
   }
 };
 

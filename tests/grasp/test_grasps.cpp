@@ -79,7 +79,7 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
   GraspParams p;
   // Fingertips: tip_past_grasp past the grasp point, along the approach (down).
   const auto tip_height = [&p](const Grasp& g) { return (g.position + p.gripper.tip_past_grasp * g.approach).z(); };
-  for (const double h : {0.1, 0.04, 0.03, 0.022}) {
+  for (const double h : {0.1, 0.04, 0.03, 0.022, 0.016, 0.0105}) {
     CAPTURE(h);
     std::vector<Grasp> g;
     grasp_candidates(box_object(0.12, 0.07, h, 0.3), kUp, kEye, p, g);
@@ -88,16 +88,18 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
       if (x.type != GraspType::top) continue;
       ++tops;
       CHECK(tip_height(x) >= p.table_clearance - 1e-12);  // never into the table
-      CHECK(x.position.z() < h);                          // below the top: the fingers close on it
-      // As deep as the gripper's grip where the object is tall enough, less where it is not.
+      CHECK(tip_height(x) <= h - 0.002 + 1e-12);          // at least 2 mm of the object between the fingertips
+      // As deep as the gripper's grip where the object is tall enough, less where it is not; on
+      // an object lower than the fingertips' reach (1.8 cm) the grasp point is above its top.
       CHECK(x.position.z() ==
             Approx(h - std::min({p.gripper.grip_depth, 0.5 * h, h - p.gripper.tip_past_grasp - p.table_clearance})));
+      CHECK((x.position.z() < h) == (h > p.gripper.tip_past_grasp + p.table_clearance));
     }
     CHECK(tops == 2);
   }
-  // Lower than the fingertips' reach and the clearance leave room for: no top grasp.
+  // Lower than the clearance and 2 mm: no top grasp.
   std::vector<Grasp> g;
-  grasp_candidates(box_object(0.12, 0.07, 0.019, 0.3), kUp, kEye, p, g);
+  grasp_candidates(box_object(0.12, 0.07, 0.0095, 0.3), kUp, kEye, p, g);
   for (const Grasp& x : g) CHECK(x.type != GraspType::top);
   // A tuna can, 3.3 cm tall and 8.6 cm across: its top grasp and a rim pinch, both above the table.
   SceneObject tuna;

@@ -58,7 +58,9 @@ struct GraspParams {
   double small_radius = 0.025;  ///< cylinders thinner than this also get a pinch (m)
   /// A top grasp goes down no further than leaves its fingertips this far above the table (m),
   /// more than RankParams::table_margin: on a flat object the fingers close higher, not in the
-  /// table. Where not 2 mm of the object is left above that, there is no top grasp.
+  /// table. On an object lower than tip_past_grasp + table_clearance the grasp point stays above
+  /// its top and the fingertips close on its sides; where not 2 mm of the object is left above
+  /// the tips (objects under 1 cm), there is no top grasp.
   double table_clearance = 0.008;
   double low_height = 0.04;     ///< standing cylinders lower than this also get a rim pinch (m)
 };
