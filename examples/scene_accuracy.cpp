@@ -102,22 +102,10 @@ int main(int argc, char** argv) {
     // Which object does each cluster see? (the shape most of its pixels hit)
     std::vector<int> owner(r.objects.size(), -1);
     for (std::size_t c = 0; c < r.objects.size(); ++c) {
-      std::map<Index, Index> votes;
-      for (const Index i : r.objects[c].indices) ++votes[scene.frame.shape_id[static_cast<std::size_t>(i)]];
-      Index best = -1, best_votes = 0, second = 0;
-      for (const auto& [id, v] : votes) {
-        if (v > best_votes) {
-          second = best_votes;
-          best_votes = v;
-          best = id;
-        } else {
-          second = std::max(second, v);
-        }
-      }
-      for (std::size_t k = 0; k < scene.objects.size(); ++k)
-        if (scene.objects[k].shape == best) owner[c] = static_cast<int>(k);
+      const sim::TruthMatch m = sim::match_truth(scene, r.objects[c].indices);
+      owner[c] = static_cast<int>(m.object);
       if (owner[c] < 0) ++phantom;
-      if (second > best_votes / 5) ++merged;
+      if (m.runner_up > m.votes / 5) ++merged;
     }
     for (std::size_t k = 0; k < scene.objects.size(); ++k) {
       const sim::ObjectTruth& t = scene.objects[k];

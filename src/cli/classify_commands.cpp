@@ -190,7 +190,7 @@ int run_render(const RenderOptions& o) {
       sim::View v;
       v.distance = o.distance;
       v.elevation = o.elevation ? *o.elevation : rng.uniform(0.35, 1.05);
-      v.azimuth = o.azimuth ? *o.azimuth : rng.uniform(0.0, 2 * 3.141592653589793);
+      v.azimuth = o.azimuth ? *o.azimuth : rng.uniform(0.0, 2 * constants::pi<double>);
       const std::uint64_t seed = rng.next();
       sim::ObjectCapture cap;
       const Status st = sim::capture_object(f, v, seed, cp, cap);

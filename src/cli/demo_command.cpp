@@ -7,7 +7,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <string>
 
 #include "commands.hpp"
@@ -18,21 +17,6 @@
 
 namespace surfgrasp::cli {
 namespace {
-
-// The truth object most of a cluster's pixels see, or -1.
-int owner_of(const SceneObject& o, const sim::TableScene& scene) {
-  std::map<Index, Index> votes;
-  for (const Index i : o.indices) ++votes[scene.frame.shape_id[static_cast<std::size_t>(i)]];
-  Index best = -1, count = 0;
-  for (const auto& [shape, n] : votes)
-    if (n > count) {
-      best = shape;
-      count = n;
-    }
-  for (std::size_t k = 0; k < scene.objects.size(); ++k)
-    if (scene.objects[k].shape == best) return static_cast<int>(k);
-  return -1;
-}
 
 std::string primitive_text(const SceneObject& o) {
   char buf[160];
@@ -78,7 +62,7 @@ int run_demo(const DemoOptions& o) {
   std::printf("objects (largest first; truth from the simulator):\n");
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const SceneObject& ob = scene.objects[k];
-    const int t = owner_of(ob, sim_scene);
+    const int t = static_cast<int>(sim::match_truth(sim_scene, ob.indices).object);
     std::printf("  #%ld %6zu points  %-8s (MLP %.2f)  %-34s", static_cast<long>(ob.id), ob.indices.size(), to_string(ob.cls),
                 ob.classification.status == Status::ok
                     ? ob.classification.scores[static_cast<std::size_t>(ob.classification.cls)]

@@ -102,7 +102,7 @@ void polyline(Image& img, const View& v, const std::vector<Eigen::Vector3d>& pts
 std::vector<Eigen::Vector3d> circle(const Eigen::Vector3d& c, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
   std::vector<Eigen::Vector3d> out;
   for (int k = 0; k < 48; ++k) {
-    const double t = 2.0 * 3.141592653589793 * k / 48.0;
+    const double t = 2.0 * constants::pi<double> * k / 48.0;
     out.push_back(c + r * (std::cos(t) * a + std::sin(t) * b));
   }
   return out;

@@ -151,13 +151,13 @@ void hull_yaws(BoxWorkspace& ws, std::size_t count) {
   std::sort(rects.begin(), rects.end());
   std::vector<double>& yaws = ws.starts;
   yaws.clear();
-  constexpr double kQuarter = 0.5 * 3.141592653589793;
+  constexpr double kQuarter = 0.5 * constants::pi<double>;
   for (const auto& r : rects) {
     if (yaws.size() == count) break;
     bool distinct = true;
     for (const double y : yaws) {
       const double d = std::remainder(r.second - y, kQuarter);
-      distinct = distinct && std::abs(d) > 2.0 * 3.141592653589793 / 180.0;
+      distinct = distinct && std::abs(d) > 2.0 * constants::pi<double> / 180.0;
     }
     if (distinct) yaws.push_back(r.second);
   }

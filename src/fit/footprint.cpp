@@ -12,7 +12,6 @@
 namespace surfgrasp {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 constexpr double kTopQuantile = 0.998;
 constexpr double kTopBand = 0.012;  // m
 
@@ -89,7 +88,7 @@ void footprint(PointSpan<Scalar> points, const Plane& support, FootprintWorkspac
   Eigen::Vector2d c;
   if (!(area > 0.0) || !kasa_circle(h, c, out.radius, out.rms)) return;
   out.area = area;
-  out.circularity = 4.0 * kPi * area / (perimeter * perimeter);
+  out.circularity = 4.0 * constants::pi<double> * area / (perimeter * perimeter);
   // The centre in 3-D, on the plane: the plane's point nearest the origin plus the 2-D offset.
   out.center = -support.d * n + c.x() * e1 + c.y() * e2;
   out.status = Status::ok;

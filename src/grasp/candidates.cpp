@@ -8,7 +8,6 @@
 namespace surfgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinTopRoom = 0.002;  // m of the object a top grasp's fingers need to close on
 
 // A horizontal unit vector (orthogonal to `axis`) pointing from `at` towards `viewpoint`.
@@ -119,7 +118,7 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
         const Eigen::Vector3d e1 = towards(viewpoint, c.center, z), e2 = z.cross(e1);
         const Eigen::Vector3d at = c.center + (side_height(prm, h) - 0.5 * h) * z;
         for (int k = 0; k < prm.azimuths; ++k) {
-          const double phi = 2.0 * kPi * k / prm.azimuths;
+          const double phi = 2.0 * constants::pi<double> * k / prm.azimuths;
           const Eigen::Vector3d d = std::cos(phi) * e1 + std::sin(phi) * e2;
           b.add(GraspType::side, at + r * d, -d, z.cross(d), 2.0 * r + clear, r);
         }
@@ -146,7 +145,7 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
       const double dh = std::clamp(side_height(prm, 2.0 * s.radius) - s.radius, 0.0, 0.5 * s.radius);
       const double chord = std::sqrt(s.radius * s.radius - dh * dh);
       for (int k = 0; k < prm.azimuths; ++k) {
-        const double phi = 2.0 * kPi * k / prm.azimuths;
+        const double phi = 2.0 * constants::pi<double> * k / prm.azimuths;
         const Eigen::Vector3d d = std::cos(phi) * e1 + std::sin(phi) * e2;
         b.add(GraspType::side, s.center + dh * up + chord * d, -d, up.cross(d), 2.0 * chord + clear, chord);
       }

@@ -13,7 +13,6 @@
 namespace surfgrasp {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The twists' cosines and sines, once per chain walk or per IK solve rather than per joint
 // transform (the same values: std::cos and std::sin of the same twist).
@@ -39,9 +38,9 @@ Eigen::Isometry3d dh_transform(const DhJoint& j, double q, double ca, double sa)
 }
 
 double wrap(double x) {
-  x = std::fmod(x + kPi, 2.0 * kPi);
-  if (x < 0.0) x += 2.0 * kPi;
-  return x - kPi;
+  x = std::fmod(x + constants::pi<double>, 2.0 * constants::pi<double>);
+  if (x < 0.0) x += 2.0 * constants::pi<double>;
+  return x - constants::pi<double>;
 }
 
 // Orientation error: the rotation vector taking R to Rt, in the parent frame.
@@ -92,12 +91,12 @@ SerialChain jaco2_arm() {
   c.name = "jaco2";
   c.dof = 6;
   const double D1 = 0.2755, D2 = 0.41, D3 = 0.2073, D4 = 0.0741, D5 = 0.0741, D6 = 0.16, e2 = 0.0098;
-  const double aa = 30.0 * kPi / 180.0, sa = std::sin(aa), s2a = std::sin(2.0 * aa);
+  const double aa = 30.0 * constants::pi<double> / 180.0, sa = std::sin(aa), s2a = std::sin(2.0 * aa);
   const double a[6] = {0, D2, 0, 0, 0, 0};
-  const double alpha[6] = {kPi / 2, kPi, kPi / 2, 2 * aa, 2 * aa, kPi};
+  const double alpha[6] = {constants::pi<double> / 2, constants::pi<double>, constants::pi<double> / 2, 2 * aa, 2 * aa, constants::pi<double>};
   const double d[6] = {D1, 0, -e2, -(D3 + sa / s2a * D4), -(sa / s2a * D4 + sa / s2a * D5), -(sa / s2a * D5 + D6)};
   const double sign[6] = {-1, 1, 1, 1, 1, 1};
-  const double offset[6] = {0, -kPi / 2, kPi / 2, 0, -kPi, kPi / 2};
+  const double offset[6] = {0, -constants::pi<double> / 2, constants::pi<double> / 2, 0, -constants::pi<double>, constants::pi<double> / 2};
   for (int i = 0; i < 6; ++i) {
     DhJoint& j = c.joints[static_cast<std::size_t>(i)];
     j.a = a[i];
@@ -108,10 +107,10 @@ SerialChain jaco2_arm() {
     j.continuous = true;
   }
   c.joints[1].continuous = c.joints[2].continuous = false;
-  c.joints[1].lower = 47.0 * kPi / 180.0;
-  c.joints[1].upper = 313.0 * kPi / 180.0;
-  c.joints[2].lower = 19.0 * kPi / 180.0;
-  c.joints[2].upper = 341.0 * kPi / 180.0;
+  c.joints[1].lower = 47.0 * constants::pi<double> / 180.0;
+  c.joints[1].upper = 313.0 * constants::pi<double> / 180.0;
+  c.joints[2].lower = 19.0 * constants::pi<double> / 180.0;
+  c.joints[2].upper = 341.0 * constants::pi<double> / 180.0;
   c.reach = 0.9;
   return c;
 }
@@ -122,17 +121,17 @@ SerialChain ur5_arm() {
   c.dof = 6;
   const double d[6] = {0.089159, 0, 0, 0.10915, 0.09465, 0.0823};
   const double a[6] = {0, -0.425, -0.39225, 0, 0, 0};
-  const double alpha[6] = {kPi / 2, 0, 0, kPi / 2, -kPi / 2, 0};
+  const double alpha[6] = {constants::pi<double> / 2, 0, 0, constants::pi<double> / 2, -constants::pi<double> / 2, 0};
   for (int i = 0; i < 6; ++i) {
     DhJoint& j = c.joints[static_cast<std::size_t>(i)];
     j.a = a[i];
     j.alpha = alpha[i];
     j.d = d[i];
-    j.lower = -2.0 * kPi;
-    j.upper = 2.0 * kPi;
+    j.lower = -2.0 * constants::pi<double>;
+    j.upper = 2.0 * constants::pi<double>;
   }
-  c.joints[2].lower = -kPi;  // the elbow, for planning
-  c.joints[2].upper = kPi;
+  c.joints[2].lower = -constants::pi<double>;  // the elbow, for planning
+  c.joints[2].upper = constants::pi<double>;
   c.reach = 0.85;
   return c;
 }
@@ -268,7 +267,7 @@ int inverse_kinematics_all(const SerialChain& chain, const Eigen::Isometry3d& ta
     } else {
       for (int i = 0; i < n; ++i) {
         const DhJoint& j = chain.joints[static_cast<std::size_t>(i)];
-        const double lo = j.continuous ? -kPi : j.lower, hi = j.continuous ? kPi : j.upper;
+        const double lo = j.continuous ? -constants::pi<double> : j.lower, hi = j.continuous ? constants::pi<double> : j.upper;
         seed(i) = lo + (hi - lo) * halton(s + 1, kPrimes[i]);
       }
     }

@@ -184,7 +184,7 @@ Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar>
         if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
         tilt = std::acos(std::min(1.0, f.model.axis.dot(n)));
         // Standing, or lying with its axis one radius above the table (within 1 cm + 20 %).
-        const bool lying = tilt > 0.5 * 3.141592653589793 - prm.upright_max_angle;
+        const bool lying = tilt > 0.5 * constants::pi<double> - prm.upright_max_angle;
         c.plausible = tilt < prm.upright_max_angle ||
                       (lying && std::abs(n.dot(f.model.center) + sp.plane.d - f.model.radius) <
                                     0.01 + 0.2 * f.model.radius);

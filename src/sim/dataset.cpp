@@ -12,7 +12,6 @@
 namespace surfgrasp::sim {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 // SplitMix64 finaliser: one well-mixed seed per (data-set seed, object, view).
 std::uint64_t mix(std::uint64_t x) {
@@ -80,7 +79,7 @@ void run_job(const DatasetParams& p, const DescriptorSettings& settings, Cluster
     DatasetSample s = base;
     s.view.distance = rng.uniform(p.min_distance, p.max_distance);
     s.view.elevation = rng.uniform(p.min_elevation, p.max_elevation);
-    s.view.azimuth = rng.uniform(0.0, 2.0 * kPi);
+    s.view.azimuth = rng.uniform(0.0, 2.0 * constants::pi<double>);
     if (job.scanned) {
       s.pose = static_cast<RestPose>(v % 3);
       object = Shape::mesh(job.surface, rest_on_table(*job.surface, s.pose, Eigen::Vector2d::Zero(), rng));

@@ -9,7 +9,6 @@
 
 namespace surfgrasp::sim {
 namespace {
-constexpr double kHalfPi = 1.5707963267948966192313216916398;
 // Nguyen, Izadi & Lovell (2012), axial noise fit: constant, quadratic-in-depth and
 // incidence-angle terms (m).
 constexpr double kAxialConst = 0.0012;
@@ -154,8 +153,9 @@ void edge_artefacts(const PinholeCamera& cam, const KinectNoise& noise, std::uin
 double kinect_axial_sigma(double z, double theta) {
   const double dz = z - kAxialQuadCentre;
   double sigma = kAxialConst + kAxialQuad * dz * dz;
-  if (theta > 0.0 && theta < kHalfPi) {
-    const double g = theta / (kHalfPi - theta);
+  const double half_pi = 0.5 * constants::pi<double>;
+  if (theta > 0.0 && theta < half_pi) {
+    const double g = theta / (half_pi - theta);
     sigma += kAxialAngle / std::sqrt(z) * g * g;
   }
   return sigma;

@@ -17,7 +17,6 @@
 namespace surfgrasp::sim {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 std::string on_line(std::size_t line) { return " on line " + std::to_string(line); }
 
@@ -257,10 +256,10 @@ const char* to_string(RestPose pose) {
 
 Eigen::Isometry3d rest_on_table(const MeshSurface& surface, RestPose pose, const Eigen::Vector2d& xy, Rng& rng) {
   const TriangleMesh& m = surface.mesh();
-  const double yaw = rng.uniform(0.0, 2 * kPi);
+  const double yaw = rng.uniform(0.0, 2 * constants::pi<double>);
   const double toss = rng.uniform();
-  const double tilt = rng.uniform(10.0, 25.0) * kPi / 180.0;
-  const double tilt_axis = rng.uniform(0.0, 2 * kPi);
+  const double tilt = rng.uniform(10.0, 25.0) * constants::pi<double> / 180.0;
+  const double tilt_axis = rng.uniform(0.0, 2 * constants::pi<double>);
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (pose == RestPose::lying) {
     // The horizontal principal axes of the surface: its exact second moments, triangle by
@@ -282,7 +281,7 @@ Eigen::Isometry3d rest_on_table(const MeshSurface& surface, RestPose pose, const
     cov = cov / total - mean * mean.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
     const Eigen::Vector2d axis = eig.eigenvectors().col(toss < 0.5 ? 1 : 0);  // the longer, or the other
-    R = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d(axis.x(), axis.y(), 0.0)).toRotationMatrix();
+    R = Eigen::AngleAxisd(constants::pi<double> / 2, Eigen::Vector3d(axis.x(), axis.y(), 0.0)).toRotationMatrix();
   } else if (pose == RestPose::tilted) {
     R = Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(tilt_axis), std::sin(tilt_axis), 0.0)).toRotationMatrix();
   }

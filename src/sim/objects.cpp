@@ -11,7 +11,6 @@
 namespace surfgrasp::sim {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 constexpr std::uint64_t kProbeStream = 0x9e3779b97f4a7c15ULL;  // the points that find an object's height
 
 // Sizes in metres, from common household objects (ranges, not one product).
@@ -48,7 +47,7 @@ Eigen::Isometry3d resting(double x, double y, double z, double yaw, bool lying) 
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translate(Eigen::Vector3d(x, y, z));
   T.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-  if (lying) T.rotate(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()));
+  if (lying) T.rotate(Eigen::AngleAxisd(constants::pi<double> / 2, Eigen::Vector3d::UnitX()));
   return T;
 }
 
@@ -69,7 +68,7 @@ TriangleMesh lumpy_sphere(double r, double squash, Rng& rng) {
   double amplitude[3];
   for (int k = 0; k < 3; ++k) {
     const double z = rng.uniform(-1.0, 1.0);
-    const double phi = rng.uniform(0.0, 2 * kPi);
+    const double phi = rng.uniform(0.0, 2 * constants::pi<double>);
     const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
     centre[k] = Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
     amplitude[k] = rng.uniform(-0.06, 0.06);
@@ -105,7 +104,7 @@ bool make_object(Index family, Rng& rng, Shape& out) {
   if (family < 0 || family >= static_cast<Index>(object_families().size())) return false;
   const std::string_view name = object_families()[static_cast<std::size_t>(family)].name;
   const double x = rng.uniform(-0.05, 0.05), y = rng.uniform(-0.05, 0.05);
-  const double yaw = rng.uniform(0.0, 2 * kPi);
+  const double yaw = rng.uniform(0.0, 2 * constants::pi<double>);
   const auto U = [&rng](double lo, double hi) { return rng.uniform(lo, hi); };
   if (name == "carton") {
     const double w = U(0.065, 0.1), d = U(0.065, 0.1), h = U(0.18, 0.26);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace surfgrasp::sim {
 namespace {
@@ -82,6 +83,26 @@ std::string object_name(const TableSceneParams& p, const ObjectTruth& t) {
   if (t.family >= 0 && t.family < static_cast<Index>(object_families().size()))
     return object_families()[static_cast<std::size_t>(t.family)].name;
   return "unknown";
+}
+
+TruthMatch match_truth(const TableScene& scene, const std::vector<Index>& pixels) {
+  std::map<Index, Index> votes;  // shape id (-1: no return) -> pixels
+  for (const Index i : pixels)
+    if (i >= 0 && static_cast<std::size_t>(i) < scene.frame.shape_id.size()) ++votes[scene.frame.shape_id[static_cast<std::size_t>(i)]];
+  TruthMatch m;
+  Index best = -1;
+  for (const auto& [shape, n] : votes) {
+    if (n > m.votes) {
+      m.runner_up = m.votes;
+      m.votes = n;
+      best = shape;
+    } else {
+      m.runner_up = std::max(m.runner_up, n);
+    }
+  }
+  for (std::size_t k = 0; k < scene.objects.size() && m.votes > 0; ++k)
+    if (scene.objects[k].shape == best) m.object = static_cast<Index>(k);
+  return m;
 }
 
 Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {

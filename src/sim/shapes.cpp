@@ -11,7 +11,6 @@
 namespace surfgrasp::sim {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 // A uniform point and its normal on the shape, in the shape's frame.
 void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d& n) {
@@ -36,7 +35,7 @@ void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d&
     case ShapeType::sphere: {
       // Uniform on the sphere: z uniform in [-1, 1], azimuth uniform (Archimedes).
       const double z = rng.uniform(-1.0, 1.0);
-      const double phi = rng.uniform(0.0, 2.0 * kPi);
+      const double phi = rng.uniform(0.0, 2.0 * constants::pi<double>);
       const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
       n = Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z);
       p = s.size.x() * n;
@@ -44,16 +43,16 @@ void sample_local(const Shape& s, Rng& rng, Eigen::Vector3d& p, Eigen::Vector3d&
     }
     case ShapeType::cylinder: {
       const double r = s.size.x(), h = s.size.y();
-      const double side = 2.0 * kPi * r * h;
-      const double cap = s.capped ? kPi * r * r : 0.0;
+      const double side = 2.0 * constants::pi<double> * r * h;
+      const double cap = s.capped ? constants::pi<double> * r * r : 0.0;
       const double pick = rng.uniform(0.0, side + 2.0 * cap);
       if (pick < side) {
-        const double phi = rng.uniform(0.0, 2.0 * kPi);
+        const double phi = rng.uniform(0.0, 2.0 * constants::pi<double>);
         n = Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
         p = Eigen::Vector3d(r * n.x(), r * n.y(), rng.uniform(-0.5, 0.5) * h);
       } else {
         const double rad = r * std::sqrt(rng.uniform());
-        const double phi = rng.uniform(0.0, 2.0 * kPi);
+        const double phi = rng.uniform(0.0, 2.0 * constants::pi<double>);
         const double sign = pick < side + cap ? 1.0 : -1.0;
         n = Eigen::Vector3d(0.0, 0.0, sign);
         p = Eigen::Vector3d(rad * std::cos(phi), rad * std::sin(phi), sign * 0.5 * h);
@@ -264,7 +263,7 @@ std::vector<Eigen::Vector2d> round_profile(const std::vector<Eigen::Vector2d>& p
     const Eigen::Vector2d b = (next - cur).normalized();
     const double cos_t = std::clamp(a.dot(b), -1.0, 1.0);
     const double theta = std::acos(cos_t);  // interior angle at the corner
-    if (theta > kPi - 1e-6) {
+    if (theta > constants::pi<double> - 1e-6) {
       out.push_back(cur);
       continue;
     }
@@ -280,8 +279,8 @@ std::vector<Eigen::Vector2d> round_profile(const std::vector<Eigen::Vector2d>& p
     const double a0 = std::atan2(p0.y() - centre.y(), p0.x() - centre.x());
     double a1 = std::atan2(p1.y() - centre.y(), p1.x() - centre.x());
     double sweep = a1 - a0;
-    while (sweep > kPi) sweep -= 2 * kPi;
-    while (sweep < -kPi) sweep += 2 * kPi;
+    while (sweep > constants::pi<double>) sweep -= 2 * constants::pi<double>;
+    while (sweep < -constants::pi<double>) sweep += 2 * constants::pi<double>;
     for (int k = 0; k <= segments; ++k) {
       const double ang = a0 + sweep * k / segments;
       out.emplace_back(centre.x() + r * std::cos(ang), centre.y() + r * std::sin(ang));
@@ -294,9 +293,9 @@ double Shape::area() const {
   if (implicit()) return std::numeric_limits<double>::quiet_NaN();
   switch (type) {
     case ShapeType::plane: return size.x() * size.y();
-    case ShapeType::sphere: return 4.0 * kPi * size.x() * size.x();
+    case ShapeType::sphere: return 4.0 * constants::pi<double> * size.x() * size.x();
     case ShapeType::cylinder:
-      return 2.0 * kPi * size.x() * size.y() + (capped ? 2.0 * kPi * size.x() * size.x() : 0.0);
+      return 2.0 * constants::pi<double> * size.x() * size.y() + (capped ? 2.0 * constants::pi<double> * size.x() * size.x() : 0.0);
     case ShapeType::box:
       return 2.0 * (size.x() * size.y() + size.x() * size.z() + size.y() * size.z());
     case ShapeType::mesh: return surface ? surface->area() : 0.0;

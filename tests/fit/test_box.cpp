@@ -20,7 +20,6 @@ using namespace surfgrasp;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793;
 
 struct View {
   Eigen::Matrix3Xd pts, nrm;
@@ -69,7 +68,7 @@ Eigen::Isometry3d camera_looking_at(const Eigen::Vector3d& eye, const Eigen::Vec
 
 // Yaw difference between two horizontal axes, modulo 180 deg (a box's axis has no sign).
 double yaw_error_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / kPi;
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / constants::pi<double>;
 }
 
 }  // namespace
@@ -78,11 +77,11 @@ TEMPLATE_TEST_CASE("fit_box recovers planted boxes from one view", "[fit][box]",
   sim::Rng rng(7);
   for (int trial = 0; trial < 12; ++trial) {
     const double sx = rng.uniform(0.06, 0.25), sy = rng.uniform(0.04, 0.12), sz = rng.uniform(0.05, 0.3);
-    const double yaw = rng.uniform(0.0, kPi);
+    const double yaw = rng.uniform(0.0, constants::pi<double>);
     const Eigen::Vector3d c(rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), 0.5 * sz);
     Eigen::Isometry3d pose = Eigen::Translation3d(c) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
     const sim::Shape box = sim::Shape::box(sx, sy, sz, pose);
-    const double az = rng.uniform(0.0, 2 * kPi), el = rng.uniform(0.5, 0.9), dist = rng.uniform(0.8, 1.4);
+    const double az = rng.uniform(0.0, 2 * constants::pi<double>), el = rng.uniform(0.5, 0.9), dist = rng.uniform(0.8, 1.4);
     const Eigen::Vector3d eye = dist * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     const Eigen::Isometry3d T_cam_world = camera_looking_at(eye, c);
     const View v = see_box(box, eye, T_cam_world, 4000, 0.001, 0.05, rng);

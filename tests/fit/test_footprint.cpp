@@ -15,7 +15,6 @@ using namespace surfgrasp;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 // Points of `shape` (sampled on its surface) above z = 0, as floats, in the frame `T`.
 Eigen::Matrix3Xf sampled(const sim::Shape& shape, const Eigen::Isometry3d& T, Index count, double noise) {
@@ -45,7 +44,7 @@ TEST_CASE("footprint: a flat can's circle, roundness and top, in any frame", "[f
   CHECK(f.circularity > 0.99);
   CHECK(f.rms < 1e-4);
   CHECK(f.top == Approx(0.03).margin(1e-6));  // the top disc, exactly
-  CHECK(f.area == Approx(kPi * 0.04 * 0.04).epsilon(0.01));
+  CHECK(f.area == Approx(constants::pi<double> * 0.04 * 0.04).epsilon(0.01));
 }
 
 TEST_CASE("footprint: boxes are not round; noise does not move the top", "[fit][footprint]") {
@@ -56,10 +55,10 @@ TEST_CASE("footprint: boxes are not round; noise does not move the top", "[fit][
   const Eigen::Matrix3Xf square = sampled(sim::Shape::box(0.08, 0.08, 0.03, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.015))), I, 6000, 0.0);
   footprint(make_point_span(square), table, ws, f);
   REQUIRE(f.status == Status::ok);
-  CHECK(f.circularity == Approx(kPi / 4).epsilon(0.01));
+  CHECK(f.circularity == Approx(constants::pi<double> / 4).epsilon(0.01));
   const Eigen::Matrix3Xf oblong = sampled(sim::Shape::box(0.16, 0.08, 0.03, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.015))), I, 6000, 0.0);
   footprint(make_point_span(oblong), table, ws, f);
-  CHECK(f.circularity == Approx(kPi * 2.0 / 9.0).epsilon(0.01));  // 4 pi 2 a^2 / (6 a)^2
+  CHECK(f.circularity == Approx(constants::pi<double> * 2.0 / 9.0).epsilon(0.01));  // 4 pi 2 a^2 / (6 a)^2
   // 2 mm of noise along the normals: the top face's height stays within a millimetre.
   const Eigen::Matrix3Xf noisy = sampled(sim::Shape::box(0.16, 0.08, 0.03, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.015))), I, 6000, 0.002);
   footprint(make_point_span(noisy), table, ws, f);

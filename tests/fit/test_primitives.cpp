@@ -56,7 +56,7 @@ Sample partial(const sim::Shape& shape, Index n, double noise, double outliers, 
 }
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / constants::pi<double>;
 }
 
 // One of the cylinder tests' planted cylinders: r 2.5-8 cm, h 10-25 cm, a random pose, seen from

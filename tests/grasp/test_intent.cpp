@@ -18,7 +18,7 @@ namespace {
 
 Eigen::Isometry3d pose(const Eigen::Vector3d& p, double yaw = 0.0) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(3.14159265, Eigen::Vector3d::UnitX()))
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(constants::pi<double>, Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();  // pointing down
   T.translation() = p;
   return T;

@@ -93,7 +93,7 @@ TEST_CASE("KDL parity: our IK's solutions put KDL's flange on the target", "[gra
     // Targets in front of the arm, gripper pointing down.
     for (const double x : {0.35, 0.5}) {
       Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-      target.linear() = Eigen::AngleAxisd(3.141592653589793, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      target.linear() = Eigen::AngleAxisd(constants::pi<double>, Eigen::Vector3d::UnitX()).toRotationMatrix();
       target.translation() = Eigen::Vector3d(x, 0.15, 0.2);
       IkResult sols[4];
       const int n = inverse_kinematics_all(arm, target, 8, sols, 4);

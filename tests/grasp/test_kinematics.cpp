@@ -15,13 +15,12 @@ using namespace surfgrasp;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 JointVector random_q(const SerialChain& c, sim::Rng& rng) {
   JointVector q(c.dof);
   for (int i = 0; i < c.dof; ++i) {
     const DhJoint& j = c.joints[static_cast<std::size_t>(i)];
-    const double lo = j.continuous ? -kPi : std::max(j.lower, -kPi), hi = j.continuous ? kPi : std::min(j.upper, kPi);
+    const double lo = j.continuous ? -constants::pi<double> : std::max(j.lower, -constants::pi<double>), hi = j.continuous ? constants::pi<double> : std::min(j.upper, constants::pi<double>);
     q(i) = rng.uniform(lo, hi);
   }
   // The JACO2's limited joints live in [47, 313] and [19, 341] degrees.
@@ -42,7 +41,7 @@ TEST_CASE("UR5: the flange at zero and the manipulability of the reference pose"
   CHECK(p.x() == Approx(-0.81725).margin(1e-9));
   CHECK(p.y() == Approx(-0.19145).margin(1e-9));
   CHECK(p.z() == Approx(-0.005491).margin(1e-9));
-  q << 0, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;
+  q << 0, -constants::pi<double> / 2, constants::pi<double> / 2, -constants::pi<double> / 2, -constants::pi<double> / 2, 0;
   CHECK(manipulability(geometric_jacobian(ur5, q), 1.0) == Approx(0.122).margin(0.001));  // REFERENCE.md
   // The wrist singularity (joints 4 and 6 aligned when q5 = 0).
   q << 0.3, -1.0, 1.2, -0.4, 0.0, 0.7;
@@ -61,7 +60,7 @@ TEST_CASE("JACO2: the flange where Kinova's table puts it, worked out by hand", 
   // sideways |d5| sin 60 = (D4 + D5) / 2, less e2.
   const double wrist = D3 + D6 + (D4 + D5) * std::sqrt(3.0) / 2.0, side = (D4 + D5) / 2.0 - e2;
   JointVector q = JointVector::Zero(6);
-  q << 0, kPi, kPi, 0, 0, 0;  // the candle: upper arm and forearm straight up
+  q << 0, constants::pi<double>, constants::pi<double>, 0, 0, 0;  // the candle: upper arm and forearm straight up
   Eigen::Isometry3d T = forward_kinematics(jaco, q);
   CHECK(T.translation().x() == Approx(0.0).margin(1e-9));
   CHECK(T.translation().y() == Approx(side).margin(1e-9));   // 0.0643
@@ -76,11 +75,11 @@ TEST_CASE("JACO2: the flange where Kinova's table puts it, worked out by hand", 
   // JACO sample controller, 2019) gives the home pose as (0.2116, -0.2648, 0.5054) m with the
   // quaternion (w, x, y, z) = (0.5511, 0.6452, 0.3175, 0.4234): the table's pose is 9.4 mm and
   // 1.1 deg from it, about what 1 deg of difference in the real home angles makes at 0.5 m.
-  for (int i = 0; i < 6; ++i) q(i) = std::array<double, 6>{275, 167.5, 57.5, 240, 82.5, 75}[std::size_t(i)] * kPi / 180.0;
+  for (int i = 0; i < 6; ++i) q(i) = std::array<double, 6>{275, 167.5, 57.5, 240, 82.5, 75}[std::size_t(i)] * constants::pi<double> / 180.0;
   T = forward_kinematics(jaco, q);
   CHECK((T.translation() - Eigen::Vector3d(0.2116, -0.2648, 0.5054)).norm() < 0.012);
   const Eigen::Quaterniond published(0.5511, 0.6452, 0.3175, 0.4234);
-  CHECK(Eigen::Quaterniond(T.linear()).angularDistance(published.normalized()) < 2.0 * kPi / 180.0);
+  CHECK(Eigen::Quaterniond(T.linear()).angularDistance(published.normalized()) < 2.0 * constants::pi<double> / 180.0);
 }
 
 TEST_CASE("link_points: the base, each joint frame's origin, the flange and the tool point", "[grasp][kinematics]") {

@@ -5,7 +5,6 @@
 // (and shuffled), PCL's mug and milk scenes, and bad input.
 
 #include <algorithm>
-#include <map>
 #include <numeric>
 #include <string>
 
@@ -18,17 +17,6 @@
 using namespace surfgrasp;
 
 namespace {
-
-// The truth object most of a cluster's pixels see, or -1.
-int owner_of(const SceneObject& o, const sim::TableScene& scene) {
-  std::map<Index, Index> votes;
-  for (const Index i : o.indices) ++votes[scene.frame.shape_id[static_cast<std::size_t>(i)]];
-  const auto best = std::max_element(votes.begin(), votes.end(),
-                                     [](const auto& a, const auto& b) { return a.second < b.second; });
-  for (std::size_t k = 0; k < scene.objects.size(); ++k)
-    if (scene.objects[k].shape == best->first) return static_cast<int>(k);
-  return -1;
-}
 
 sim::TableSceneParams regular_families() {
   sim::TableSceneParams p;
@@ -62,7 +50,7 @@ TEST_CASE("simulated table tops: every object found once, its class and primitiv
     CHECK(r.support.plane.d == Approx(scene.T_world_camera.translation().z()).margin(0.004));
     std::vector<int> clusters_of(scene.objects.size(), 0);
     for (const SceneObject& o : r.objects) {
-      const int k = owner_of(o, scene);
+      const Index k = sim::match_truth(scene, o.indices).object;
       REQUIRE(k >= 0);  // no cluster of the table, the floor or the legs
       ++clusters_of[static_cast<std::size_t>(k)];
       const sim::ObjectTruth& t = scene.objects[static_cast<std::size_t>(k)];
@@ -111,7 +99,7 @@ TEST_CASE("objects that are none of the three are mostly not confident, and keep
     sim::TableScene scene;
     const SceneResult r = analyzed_scene(seed, sp, scene);
     for (const SceneObject& o : r.objects) {
-      const int k = owner_of(o, scene);
+      const Index k = sim::match_truth(scene, o.indices).object;
       if (k < 0 || scene.objects[static_cast<std::size_t>(k)].visible_points < 300) continue;
       ++seen;
       unconfident += !o.confident;
@@ -133,7 +121,7 @@ TEST_CASE("flat cylinders are cylinders: discs and flat cans by their round foot
     const SceneResult r = analyzed_scene(seed, sp, scene);
     const Eigen::Isometry3d T_cw = scene.T_world_camera.inverse();
     for (const SceneObject& o : r.objects) {
-      const int k = owner_of(o, scene);
+      const Index k = sim::match_truth(scene, o.indices).object;
       REQUIRE(k >= 0);
       const sim::ObjectTruth& t = scene.objects[static_cast<std::size_t>(k)];
       if (t.visible_points < 300) continue;
@@ -203,7 +191,7 @@ TEST_CASE("PCL's mug scene: a cylinder of radius about 4 cm standing on the tabl
   CHECK(mug.cls == PrimitiveClass::cylinder);
   REQUIRE(mug.fit_status == Status::ok);
   CHECK(mug.cylinder.radius == Approx(0.0396).margin(0.004));  // PCL's tutorial: 0.0396 m
-  CHECK(mug.cylinder.axis.dot(r.support.plane.normal) > std::cos(5.0 * 3.14159265 / 180.0));
+  CHECK(mug.cylinder.axis.dot(r.support.plane.normal) > std::cos(5.0 * constants::pi<double> / 180.0));
   // PCL's axis passes through (0.0452, 0.0925, 0.7902); it leans 14 deg off the table's normal
   // (one RANSAC run with a 5 cm threshold), ours stands: 1.5 cm apart at that point.
   const Eigen::Vector3d q(0.0452105, 0.0924601, 0.790215);

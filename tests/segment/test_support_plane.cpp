@@ -18,7 +18,7 @@ using namespace surfgrasp;
 namespace {
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / 3.141592653589793;
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / constants::pi<double>;
 }
 
 constexpr double kTableHeight = 0.75;

@@ -26,7 +26,6 @@ using namespace surfgrasp::sim;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 io::IoResult parse(const std::string& text, TriangleMesh& out) {
   return parse_obj(text.data(), text.size(), "t.obj", out);
@@ -48,7 +47,7 @@ TriangleMesh open_tube(double r, double h, int n) {
   TriangleMesh m;
   m.vertices.resize(3, 2 * n);
   for (int i = 0; i < n; ++i) {
-    const double a = 2 * kPi * i / n;
+    const double a = 2 * constants::pi<double> * i / n;
     m.vertices.col(2 * i) = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), -h / 2);
     m.vertices.col(2 * i + 1) = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), h / 2);
   }
@@ -192,8 +191,8 @@ TEST_CASE("mesh topology tells closed meshes from open and non-manifold ones", "
   CHECK(mesh_volume(box) == Approx(0.006).epsilon(1e-12));
   // Inscribed in the unit sphere: a little less than 4 pi / 3.
   const double v = mesh_volume(make_icosphere(1.0, 4));
-  CHECK(v < 4 * kPi / 3);
-  CHECK(v > 0.99 * 4 * kPi / 3);
+  CHECK(v < 4 * constants::pi<double> / 3);
+  CHECK(v > 0.99 * 4 * constants::pi<double> / 3);
 }
 
 TEST_CASE("MeshSurface refuses meshes it cannot use", "[sim][mesh]") {
@@ -241,7 +240,7 @@ TEST_CASE("mesh samples are uniform by area and lie on the surface; the distance
   }
   // Open: unsigned.
   const Shape tube = Shape::mesh(MeshSurface::build(open_tube(0.04, 0.1, 64)));
-  CHECK(signed_distance(tube, Eigen::Vector3d::Zero()) == Approx(0.04 * std::cos(kPi / 64)).epsilon(1e-9));
+  CHECK(signed_distance(tube, Eigen::Vector3d::Zero()) == Approx(0.04 * std::cos(constants::pi<double> / 64)).epsilon(1e-9));
 }
 
 TEST_CASE("a rendered sphere mesh has the analytic sphere's depth within 0.5 mm", "[sim][mesh]") {
@@ -395,8 +394,8 @@ TEST_CASE("a mesh rests on the table in each pose, and is captured like the anal
       CHECK((world.sizes().z() == Approx(0.16).epsilon(1e-9) || world.sizes().z() == Approx(0.08).epsilon(1e-9)));
     }
     if (pose == RestPose::tilted) {
-      CHECK(up < std::cos(10.0 * kPi / 180) + 1e-12);
-      CHECK(up > std::cos(25.0 * kPi / 180) - 1e-12);
+      CHECK(up < std::cos(10.0 * constants::pi<double> / 180) + 1e-12);
+      CHECK(up > std::cos(25.0 * constants::pi<double> / 180) - 1e-12);
     }
     ObjectCapture cap;
     View view;

@@ -104,7 +104,7 @@ TEST_CASE("the simulated Kinect sees a sphere where it is, with the noise model'
     CHECK((f.points.col(i) - Eigen::Vector3d(0, 0, 1.0)).norm() == Approx(0.1).epsilon(1e-6));
   }
   // Apparent disc radius ~ f r / sqrt(d^2 - r^2) = 52.8 px: ~8760 pixels.
-  CHECK(sphere_px == Approx(3.14159 * 52.8 * 52.8).epsilon(0.03));
+  CHECK(sphere_px == Approx(constants::pi<double> * 52.8 * 52.8).epsilon(0.03));
 
   // With noise: the wall at 2 m is flat; its depths scatter by sigma_z(2) = 6.06 mm and land
   // on disparity steps.
@@ -133,7 +133,7 @@ TEST_CASE("the simulated Kinect sees a sphere where it is, with the noise model'
 TEST_CASE("the Kinect's axial noise is Nguyen, Izadi & Lovell's (2012) model", "[sim]") {
   // sigma_z(z, theta) = 0.0012 + 0.0019 (z - 0.4)^2 + 0.0001 / sqrt(z) * theta^2 / (pi/2 - theta)^2
   // (m), the paper's fit, evaluated by hand.
-  const double pi = 3.14159265358979323846;
+  const double pi = constants::pi<double>;
   CHECK(kinect_axial_sigma(0.4, 0.0) == Approx(0.0012).margin(1e-12));    // the constant alone
   CHECK(kinect_axial_sigma(1.0, 0.0) == Approx(0.001884).margin(1e-12));  // 1.2 + 1.9 * 0.36 mm
   CHECK(kinect_axial_sigma(2.0, 0.0) == Approx(0.006064).margin(1e-12));  // 1.2 + 1.9 * 2.56 mm
@@ -433,4 +433,33 @@ TEST_CASE("table-top scenes: varied materials change the objects' materials and 
   CHECK(dark > objects / 6);
   CHECK(shiny > 0);
   CHECK(shiny < objects / 2 + 2);
+}
+
+TEST_CASE("table-top scenes: pixels are matched to the object most of them see", "[sim]") {
+  TableScene scene;
+  REQUIRE(make_table_scene(3, TableSceneParams{}, scene) == Status::ok);
+  const Index table = 0;  // the table top is the first shape
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    std::vector<Index> mine, table_px;
+    for (std::size_t i = 0; i < scene.frame.shape_id.size(); ++i) {
+      if (scene.frame.shape_id[i] == scene.objects[k].shape) mine.push_back(static_cast<Index>(i));
+      if (scene.frame.shape_id[i] == table && table_px.size() < mine.size() / 3) table_px.push_back(static_cast<Index>(i));
+    }
+    if (mine.empty()) continue;
+    const TruthMatch m = match_truth(scene, mine);
+    CHECK(m.object == static_cast<Index>(k));
+    CHECK(m.votes == static_cast<Index>(mine.size()));
+    CHECK(m.runner_up == 0);
+    // With some of the table's pixels too, and indices outside the frame: still this object.
+    std::vector<Index> mixed = mine;
+    mixed.insert(mixed.end(), table_px.begin(), table_px.end());
+    mixed.push_back(-1);
+    mixed.push_back(scene.frame.width * scene.frame.height);
+    const TruthMatch n = match_truth(scene, mixed);
+    CHECK(n.object == static_cast<Index>(k));
+    CHECK(n.runner_up == static_cast<Index>(table_px.size()));
+    // Mostly table: no object.
+    CHECK(match_truth(scene, table_px).object == -1);
+  }
+  CHECK(match_truth(scene, {}).object == -1);
 }

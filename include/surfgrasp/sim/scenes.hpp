@@ -82,6 +82,17 @@ struct TableScene {
 /// The name of a scene object: its family's, or its scanned mesh's.
 std::string object_name(const TableSceneParams& params, const ObjectTruth& truth);
 
+/// Which object of `scene` a set of its frame's pixels (a cluster's indices, say) sees.
+struct TruthMatch {
+  Index object = -1;    ///< into TableScene::objects; -1 when most pixels see no object (the table, nothing)
+  Index votes = 0;      ///< pixels on the most-seen shape
+  Index runner_up = 0;  ///< pixels on the next most-seen shape, an object or not
+};
+
+/// The shape most of `pixels` (indices into scene.frame) hit, and the object it is. Indices
+/// outside the frame are not counted.
+TruthMatch match_truth(const TableScene& scene, const std::vector<Index>& pixels);
+
 /// Draw and render one scene; `seed` fixes everything.
 /// @return ok; invalid_argument for bad parameters or an unknown family name; degenerate when the
 /// objects could not be placed apart (too many, too big)
