@@ -103,22 +103,15 @@ int main(int argc, char** argv) {
   // the fit carried from the frame before (measure() runs the stage twice, the second counted: a
   // steady-state frame measures the carried fit's slack on the points above the support, and fits
   // the whole frame afresh only when it no longer holds).
-  GridProjection projection;
-  bool carries = false;  // the fit held: the next frame re-measures it
+  CarriedProjection projection;
   measure("features", [&] {
-    bool on_grid = false;
-    if (sp.grid_normals) {
-      const auto holds = [&sp](const GridProjection& g) { return g.status == Status::ok && g.slack <= sp.grid_max_slack; };
-      if (carries)
-        projection = measure_grid_projection(pts, width, height, projection, Span<const Index>(support.above));
-      if (!holds(projection)) projection = fit_grid_projection(pts, width, height);
-      on_grid = carries = holds(projection);
-    }
+    const bool on_grid = sp.grid_normals && carry_grid_projection(pts, width, height, Span<const Index>(support.above),
+                                                                  sp.grid_max_slack, projection);
     for (std::size_t k = 0; k < ws.clusters.clusters.size(); ++k) {
       const std::vector<Index>& idx = ws.clusters.clusters[k].indices;
       ws.local.resize(idx.size());
       for (std::size_t j = 0; j < idx.size(); ++j) ws.local[j] = points.col(idx[j]);
-      if (on_grid && ws.grid.build(pts, width, height, Span<const Index>(idx), projection) == Status::ok) {
+      if (on_grid && ws.grid.build(pts, width, height, Span<const Index>(idx), projection.fit) == Status::ok) {
         (void)ws.describer.describe(make_point_span(ws.local), model.settings, model.descriptor, descriptors[k],
                                     sp.viewpoint.cast<float>(), ws.grid);
       } else {

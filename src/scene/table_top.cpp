@@ -315,25 +315,20 @@ namespace {
 // only when its points sit on a pinhole grid of that width x height, since the grid's clusters
 // and normals need pixel neighbours to be neighbours in space. The fit (ws.projection) carries
 // from frame to frame for a fixed sensor, re-measured on the points above the support (those the
-// grid's clusters and windows use: they need their slack, no other); the whole frame is fitted
-// afresh (two passes over every point) when there is no fit to carry or it no longer holds.
-// ws.projection_carries: the fit holds within grid_max_slack (the normals may use the grid).
+// grid's clusters and windows use: they need their slack, no other); see carry_grid_projection.
+// ws.projection.holds: the fit holds within grid_max_slack (the normals may use the grid).
 template <class Scalar>
 bool organized_layout(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
                       SceneWorkspace<Scalar>& ws, SceneResult& out) {
   const std::vector<Index>& above = out.support.above;
   bool organized = width > 0 && height > 1 && width * height == static_cast<Index>(points.cols());
-  GridProjection& projection = ws.projection;
-  const auto holds = [&prm](const GridProjection& g) { return g.status == Status::ok && g.slack <= prm.grid_max_slack; };
   if (organized && (prm.use_grid || prm.grid_normals) && !above.empty()) {
-    if (ws.projection_carries)
-      projection = measure_grid_projection(points, width, height, projection, Span<const Index>(above));
-    if (!holds(projection)) projection = fit_grid_projection(points, width, height);
-    if (!(projection.status == Status::ok && projection.slack <= prm.layout_max_slack)) {
+    carry_grid_projection(points, width, height, Span<const Index>(above), prm.grid_max_slack, ws.projection);
+    const GridProjection& fit = ws.projection.fit;
+    if (!(fit.status == Status::ok && fit.slack <= prm.layout_max_slack)) {
       organized = false;  // a transposed frame, a wrong width: analysed as unorganized
       out.layout = Status::invalid_argument;
     }
-    ws.projection_carries = holds(projection);
   }
   out.organized = organized;
   return organized;
@@ -380,7 +375,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   Clusters& clusters = ws.clusters;
   const std::vector<Index>& above = out.support.above;
   const bool organized = organized_layout(points, width, height, prm, ws, out);
-  const GridProjection& projection = ws.projection;
+  const GridProjection& projection = ws.projection.fit;
   if (above.empty()) {
     detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
     clusters.status = Status::empty_input;
@@ -404,7 +399,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   // The normals on the image grid when the frame is a pinhole grid within grid_max_slack (the
   // fit above). Either way the windows hold every neighbour, so the neighbourhoods do not depend
   // on which search finds them.
-  out.normals_on_grid = organized && prm.grid_normals && !clusters.clusters.empty() && ws.projection_carries;
+  out.normals_on_grid = organized && prm.grid_normals && !clusters.clusters.empty() && ws.projection.holds;
 
   ClusterDescriber<Scalar>& describer = ws.describer;
   describer.set_tree_params(tree_params);

@@ -501,3 +501,33 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid
     CHECK(mismatched == 0);
   }
 }
+
+TEST_CASE("a carried projection is re-measured on the pixels, and fitted afresh when it no longer holds", "[grid]") {
+  const GridFrame<float> a = sim_objects<float>(3);
+  sim::PinholeCamera other;
+  other.fx = other.fy = 570.0;  // another sensor
+  const GridFrame<float> b = sim_objects<float>(4, other);
+  const double max_slack = 0.5;
+  CarriedProjection carried;
+  // Nothing to carry: the whole frame's fit.
+  REQUIRE(carry_grid_projection(make_point_span(a.points), a.width, a.height, Span<const Index>(a.pixels), max_slack, carried));
+  const GridProjection whole = fit_grid_projection(make_point_span(a.points), a.width, a.height);
+  CHECK(carried.fit.fx == whole.fx);
+  CHECK(carried.fit.points == whole.points);
+  // The same sensor again: the intrinsics carry, measured on the pixels only.
+  REQUIRE(carry_grid_projection(make_point_span(a.points), a.width, a.height, Span<const Index>(a.pixels), max_slack, carried));
+  CHECK(carried.fit.fx == whole.fx);
+  CHECK(carried.fit.cy == whole.cy);
+  CHECK(carried.fit.points == static_cast<Index>(a.pixels.size()));
+  CHECK(carried.fit.slack <= whole.slack);
+  // Another sensor: the carried fit does not hold there, so the frame is fitted afresh.
+  REQUIRE(carry_grid_projection(make_point_span(b.points), b.width, b.height, Span<const Index>(b.pixels), max_slack, carried));
+  CHECK(carried.fit.fx == Approx(570.0).epsilon(1e-3));
+  CHECK(carried.fit.points == fit_grid_projection(make_point_span(b.points), b.width, b.height).points);
+  // A frame that is no pinhole grid (rows shuffled): no fit holds.
+  GridFrame<float> c = a;
+  for (Index v = 0; v + 1 < c.height; v += 2)
+    for (Index u = 0; u < c.width; ++u) c.points.col(v * c.width + u).swap(c.points.col((v + 1) * c.width + u));
+  CHECK_FALSE(carry_grid_projection(make_point_span(c.points), c.width, c.height, Span<const Index>(c.pixels), max_slack, carried));
+  CHECK_FALSE(carried.holds);
+}

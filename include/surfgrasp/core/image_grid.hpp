@@ -73,6 +73,20 @@ template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics, Span<const Index> pixels);
 
+/// A pinhole fit carried from frame to frame for a fixed sensor.
+struct CarriedProjection {
+  GridProjection fit{};  ///< the last frame's fit
+  bool holds = false;    ///< it was within the slack asked for on its frame: the next frame re-measures it
+};
+
+/// The projection of the frame's pixels `pixels`, carried: the carried fit re-measured on those
+/// pixels (one pass over them), or the whole frame fitted afresh (two passes over every point)
+/// when there is none to carry or it no longer holds within `max_slack` (px). Updates `carried`
+/// and returns whether its fit holds.
+template <class Scalar>
+bool carry_grid_projection(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+                           double max_slack, CarriedProjection& carried);
+
 namespace detail {
 // floor(x) and ceil(x) clamped to [lo, hi], clamped before the conversion (a far-off window edge
 // can exceed Index's range). Without -msse4.1, std::floor and std::ceil are library calls.
@@ -829,6 +843,16 @@ template <class S>
 struct is_neighbor_source<GridRadiusSearch<S>> : std::true_type {};
 
 }  // namespace detail
+template <class Scalar>
+bool carry_grid_projection(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+                           double max_slack, CarriedProjection& carried) {
+  const auto within = [max_slack](const GridProjection& g) { return g.status == Status::ok && g.slack <= max_slack; };
+  if (carried.holds) carried.fit = measure_grid_projection(frame, width, height, carried.fit, pixels);
+  if (!within(carried.fit)) carried.fit = fit_grid_projection(frame, width, height);
+  carried.holds = within(carried.fit);
+  return carried.holds;
+}
+
 }  // namespace surfgrasp
 
 #undef SURFGRASP_GRID_X86

@@ -176,8 +176,7 @@ struct SceneWorkspace {
   ClusterDescriber<Scalar> describer;
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
   GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
-  GridProjection projection;           ///< the last organized frame's pinhole fit (re-measured on the next)
-  bool projection_carries = false;     ///< it held on its frame, so the next re-measures it
+  CarriedProjection projection;        ///< the last organized frame's pinhole fit (re-measured on the next)
   FitWorkspace fit;
   BoxWorkspace box;
   SphereFit sphere;
