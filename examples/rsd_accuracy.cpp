@@ -58,7 +58,7 @@ int main() {
         const Rsd<float> r = estimate_rsd(span, make_point_span(n.normals), RadiusSearch<float>{tree, 0.02f}, p);
         std::vector<double> lo, hi;
         for (Index i = 0; i < pts.cols(); ++i) {
-          if (r.status[i] != PointStatus::ok) continue;
+          if (r.point_status[i] != PointStatus::ok) continue;
           if (std::abs(s.points(2, i)) > c.keep_half_height) continue;
           lo.push_back(r.r_min(i));
           hi.push_back(r.r_max(i));

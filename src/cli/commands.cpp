@@ -100,7 +100,7 @@ int run_features(const FeaturesOptions& o) {
   const Normals<float> normals =
       o.radius ? estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(*o.radius), o.max_neighbors}, np)
                : estimate_normals(span, KnnSearch<float>{tree, o.k.value_or(30)}, np);
-  check(normals.result, "normals");
+  check(normals.status, "normals");
   timing["normals"] = ms_since(t0);
   const PointSpan<float> nspan = make_point_span(normals.normals);
 
@@ -112,7 +112,7 @@ int run_features(const FeaturesOptions& o) {
   rp.subdivisions = o.rsd_subdivisions;
   const Rsd<float> rsd =
       estimate_rsd(span, nspan, RadiusSearch<float>{tree, rp.radius, o.max_neighbors}, rp);
-  check(rsd.result, "RSD");
+  check(rsd.status, "RSD");
   timing["rsd"] = ms_since(t0);
 
   t0 = Clock::now();
@@ -121,7 +121,7 @@ int run_features(const FeaturesOptions& o) {
              : estimate_principal_curvatures(
                    span, nspan,
                    RadiusSearch<float>{tree, static_cast<float>(o.pc_radius.value_or(0.02)), o.max_neighbors});
-  check(pc.result, "principal curvatures");
+  check(pc.status, "principal curvatures");
   timing["pc"] = ms_since(t0);
 
   if (!o.out.empty()) write_csv(o.out, span, normals, rsd, pc);

@@ -284,14 +284,14 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
     GridRadiusSearch<S> gs{grid, S(0.02), cap};
     const Normals<S> a = estimate_normals(make_point_span(pts), ts);
     const Normals<S> b = estimate_normals(make_point_span(pts), gs);
-    REQUIRE(a.result == Status::ok);
-    REQUIRE(b.result == Status::ok);
+    REQUIRE(a.status == Status::ok);
+    REQUIRE(b.status == Status::ok);
     CHECK(a.valid == b.valid);
     CHECK(a.valid > pts.cols() * 9 / 10);
     double worst = 0.0;
     for (Index i = 0; i < pts.cols(); ++i) {
-      REQUIRE(a.status[static_cast<std::size_t>(i)] == b.status[static_cast<std::size_t>(i)]);
-      if (a.status[static_cast<std::size_t>(i)] != PointStatus::ok) continue;
+      REQUIRE(a.point_status[static_cast<std::size_t>(i)] == b.point_status[static_cast<std::size_t>(i)]);
+      if (a.point_status[static_cast<std::size_t>(i)] != PointStatus::ok) continue;
       worst = std::max(worst, double((a.normals.col(i) - b.normals.col(i)).norm()));
       worst = std::max(worst, double(std::abs(a.curvature(i) - b.curvature(i))));
     }
@@ -307,7 +307,7 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
   CHECK(ra.valid > pts.cols() / 2);
   Index rsd_differences = 0;
   for (Index i = 0; i < pts.cols(); ++i)
-    if (ra.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+    if (ra.point_status[static_cast<std::size_t>(i)] == PointStatus::ok &&
         (ra.r_min(i) != rb.r_min(i) || ra.r_max(i) != rb.r_max(i)))
       ++rsd_differences;
   CHECK(rsd_differences == 0);  // PCL's RSD is a histogram of the list: order does not matter
@@ -318,12 +318,12 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
   REQUIRE(ca.valid == cb.valid);
   double pc_worst = 0.0;
   for (Index i = 0; i < pts.cols(); ++i)
-    if (ca.status[static_cast<std::size_t>(i)] == PointStatus::ok)
+    if (ca.point_status[static_cast<std::size_t>(i)] == PointStatus::ok)
       pc_worst = std::max(pc_worst, double(std::abs(ca.pc1(i) - cb.pc1(i)) + std::abs(ca.pc2(i) - cb.pc2(i))));
   CHECK(pc_worst < (std::is_same<S, float>::value ? 1e-3 : 1e-9));
   // A source over another subset's size is refused.
   const Matrix3X<S> fewer = pts.leftCols(pts.cols() - 1);
-  CHECK(estimate_normals(make_point_span(fewer), GridRadiusSearch<S>{grid, S(0.02)}).result == Status::invalid_argument);
+  CHECK(estimate_normals(make_point_span(fewer), GridRadiusSearch<S>{grid, S(0.02)}).status == Status::invalid_argument);
 }
 
 TEST_CASE("grid index: bad input", "[image_grid]") {
@@ -412,13 +412,13 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
   const GridIndex<S>& grid = og.grid;
   NormalParams<S> np;  // viewpoint: the camera
   const Normals<S> exact = estimate_normals(make_point_span(pts), GridRadiusSearch<S>{grid, S(0.02)}, np);
-  REQUIRE(exact.result == Status::ok);
+  REQUIRE(exact.status == Status::ok);
   for (const Index stride : {Index(2), Index(3)}) {
     INFO("stride " << stride);
     GridRadiusSearch<S> src{grid, S(0.02)};
     src.stride = stride;
     const Normals<S> a = estimate_normals(make_point_span(pts), src, np);
-    REQUIRE(a.result == Status::ok);
+    REQUIRE(a.status == Status::ok);
     Index anchored = 0, own = 0, unanchored = 0, wrong = 0, differ = 0;
     std::vector<double> angle;
     for (Index i = 0; i < pts.cols(); ++i) {
@@ -429,18 +429,18 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
       if (k == i) {
         ++own;
         if (px[0] % stride != 0 || px[1] % stride != 0) ++unanchored;
-        if (a.status[st] != exact.status[st] || (exact.status[st] == PointStatus::ok && a.normals.col(i) != exact.normals.col(i)))
+        if (a.point_status[st] != exact.point_status[st] || (exact.point_status[st] == PointStatus::ok && a.normals.col(i) != exact.normals.col(i)))
           ++wrong;
         continue;
       }
       ++anchored;
       CHECK(px[0] % stride == 0);
       CHECK(px[1] % stride == 0);
-      if (a.status[st] != exact.status[sk]) {
+      if (a.point_status[st] != exact.point_status[sk]) {
         ++wrong;
         continue;
       }
-      if (exact.status[sk] != PointStatus::ok) continue;
+      if (exact.point_status[sk] != PointStatus::ok) continue;
       const Vector3<S> n = exact.normals.col(k);
       const Vector3<S> to_view = np.viewpoint - pts.col(i);
       const Vector3<S> expected = to_view.dot(n) < S(0) ? Vector3<S>(-n) : n;
@@ -463,13 +463,13 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
   REQUIRE(e1.status == exact.status);
   Index unequal = 0;
   for (Index i = 0; i < pts.cols(); ++i)
-    if (exact.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+    if (exact.point_status[static_cast<std::size_t>(i)] == PointStatus::ok &&
         (e1.normals.col(i) != exact.normals.col(i) || e1.curvature(i) != exact.curvature(i)))
       ++unequal;
   CHECK(unequal == 0);
   GridRadiusSearch<S> zero{grid, S(0.02)};
   zero.stride = 0;
-  CHECK(estimate_normals(make_point_span(pts), zero, np).result == Status::invalid_argument);
+  CHECK(estimate_normals(make_point_span(pts), zero, np).status == Status::invalid_argument);
 }
 
 // Threads (each with its own anchor-row cache) give the serial strided normals, bit for bit.
@@ -483,7 +483,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid
     GridRadiusSearch<S> src{grid, S(0.02)};
     src.stride = stride;
     const Normals<S> a = estimate_normals(make_point_span(pts), src);
-    REQUIRE(a.result == Status::ok);
+    REQUIRE(a.status == Status::ok);
     Matrix3X<S> tn(3, pts.cols());
     VectorX<S> tc(pts.cols());
     std::vector<PointStatus> ts(static_cast<std::size_t>(pts.cols()));
@@ -494,8 +494,8 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid
     CHECK(t.valid > pts.cols() / 2);
     Index mismatched = 0;
     for (Index i = 0; i < pts.cols(); ++i)
-      if (ts[static_cast<std::size_t>(i)] != a.status[static_cast<std::size_t>(i)] ||
-          (a.status[static_cast<std::size_t>(i)] == PointStatus::ok &&
+      if (ts[static_cast<std::size_t>(i)] != a.point_status[static_cast<std::size_t>(i)] ||
+          (a.point_status[static_cast<std::size_t>(i)] == PointStatus::ok &&
            (tn.col(i) != a.normals.col(i) || tc(i) != a.curvature(i))))
         ++mismatched;
     CHECK(mismatched == 0);

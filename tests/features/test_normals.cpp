@@ -16,7 +16,7 @@ template <class S>
 double max_angle_error(const Normals<S>& n, const Matrix3X<S>& truth, bool oriented) {
   double worst = 0.0;
   for (Index i = 0; i < truth.cols(); ++i) {
-    if (n.status[i] != PointStatus::ok) continue;
+    if (n.point_status[i] != PointStatus::ok) continue;
     const Eigen::Vector3d a = n.normals.col(i).template cast<double>();
     const Eigen::Vector3d b = truth.col(i).template cast<double>();
     double c = a.dot(b);
@@ -72,8 +72,8 @@ TEMPLATE_TEST_CASE("normals are rigid-motion equivariant and point-order invaria
   const double tol = sizeof(S) == 4 ? 2e-3 : 1e-7;
   Index close = 0, valid = 0;
   for (Index i = 0; i < 6000; ++i) {
-    REQUIRE(a.normals.status[i] == b.normals.status[i]);
-    if (a.normals.status[i] != PointStatus::ok) continue;
+    REQUIRE(a.normals.point_status[i] == b.normals.point_status[i]);
+    if (a.normals.point_status[i] != PointStatus::ok) continue;
     ++valid;
     const Eigen::Vector3d na = R * a.normals.normals.col(i).template cast<double>();
     close += (na - b.normals.normals.col(i).template cast<double>()).norm() < tol ? 1 : 0;
@@ -84,7 +84,7 @@ TEMPLATE_TEST_CASE("normals are rigid-motion equivariant and point-order invaria
   const Matrix3X<S> reversed = cyl.points.rowwise().reverse();
   test::compute_normals<S>(reversed, S(0.012), Vector3<S>(0, 0, 0), c);
   for (Index i = 0; i < 6000; ++i) {
-    if (a.normals.status[i] != PointStatus::ok) continue;
+    if (a.normals.point_status[i] != PointStatus::ok) continue;
     CHECK((a.normals.normals.col(i) - c.normals.normals.col(5999 - i)).norm() < S(tol));
   }
 }
@@ -116,7 +116,7 @@ TEMPLATE_TEST_CASE("normals report NaN input, small and degenerate neighbourhood
   pts.col(12) << nan, 0, 0;
   test::Features<S> f;
   test::compute_normals<S>(pts, S(0.01), Vector3<S>::Zero(), f);
-  const auto& st = f.normals.status;
+  const auto& st = f.normals.point_status;
   CHECK(st[0] == PointStatus::too_few_neighbors);
   CHECK(st[1] == PointStatus::too_few_neighbors);
   CHECK(st[2] == PointStatus::too_few_neighbors);
@@ -155,10 +155,10 @@ TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]",
   const Normals<S> b = estimate_normals(span, RadiusSearch<S>{tree, S(0.01), 512, true});
   REQUIRE(a.valid == b.valid);
   CHECK(a.valid == 2999);
-  CHECK(b.status[17] == PointStatus::invalid_point);
+  CHECK(b.point_status[17] == PointStatus::invalid_point);
   for (Index i = 0; i < pts.cols(); ++i) {
-    REQUIRE(a.status[i] == b.status[i]);
-    if (a.status[i] == PointStatus::ok) CHECK(a.normals.col(i) == b.normals.col(i));
+    REQUIRE(a.point_status[i] == b.point_status[i]);
+    if (a.point_status[i] == PointStatus::ok) CHECK(a.normals.col(i) == b.normals.col(i));
   }
   // k nearest: the on-demand search bounds each query by the previous one's k-th distance
   // (triangle inequality) and must still give exactly knn_all's lists.
@@ -168,9 +168,9 @@ TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]",
   const Normals<S> d = estimate_normals(span, KnnSearch<S>{tree, 24});
   REQUIRE(c.valid == d.valid);
   for (Index i = 0; i < pts.cols(); ++i)
-    if (c.status[i] == PointStatus::ok) CHECK(c.normals.col(i) == d.normals.col(i));
+    if (c.point_status[i] == PointStatus::ok) CHECK(c.normals.col(i) == d.normals.col(i));
   // A source over another cloud is refused.
   Matrix3X<S> other = pts.leftCols(100);
-  CHECK(estimate_normals(make_point_span(other), RadiusSearch<S>{tree, S(0.01)}).result ==
+  CHECK(estimate_normals(make_point_span(other), RadiusSearch<S>{tree, S(0.01)}).status ==
         Status::invalid_argument);
 }

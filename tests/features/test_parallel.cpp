@@ -114,13 +114,13 @@ void check_all_stages(const Matrix3X<S>& pts, S radius, KdTreeBackend backend,
     p2.k1.setZero();
     p2.k2.setZero();
     p2.direction.setZero();
-    std::fill(p2.status.begin(), p2.status.end(), PointStatus::ok);
+    std::fill(p2.point_status.begin(), p2.point_status.end(), PointStatus::ok);
     Execution e = Execution::parallel(threads);
     e.min_points_per_thread = 64;
     const BatchResult b = estimate_principal_curvatures(
         span, nspan, src,
         PrincipalCurvatureOut<S>{p2.pc1, p2.pc2, make_mutable_point_span(p2.direction), p2.k1, p2.k2,
-                                 Span<PointStatus>(p2.status)},
+                                 Span<PointStatus>(p2.point_status)},
         e);
     CHECK(b.threads == expected_threads(threads));
     CHECK(b.valid == p1.valid);

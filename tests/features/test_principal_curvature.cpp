@@ -45,7 +45,7 @@ TEMPLATE_TEST_CASE("principal curvatures of a sphere, a cylinder and a plane", "
     const auto pc = pc_of<S>(c.points, rho, Vector3<S>::Zero());
     std::vector<double> k1, k2, along;
     for (Index i = 0; i < c.points.cols(); ++i) {
-      if (std::abs(double(c.points(2, i))) > 0.07 || pc.status[i] != PointStatus::ok) continue;
+      if (std::abs(double(c.points(2, i))) > 0.07 || pc.point_status[i] != PointStatus::ok) continue;
       k1.push_back(pc.k1(i));
       k2.push_back(pc.k2(i));
       along.push_back(std::abs(double(pc.direction(2, i))));  // direction vs the axis (z)
@@ -78,7 +78,7 @@ TEMPLATE_TEST_CASE("principal curvatures are rigid-motion invariant", "[pc]", SU
   const auto b = pc_of<S>(test::transform<S>(T, s.points), 0.015, (T * Eigen::Vector3d::Zero()).cast<S>());
   Index agree = 0;
   for (Index i = 0; i < 8000; ++i) {
-    if (a.status[i] != PointStatus::ok) continue;
+    if (a.point_status[i] != PointStatus::ok) continue;
     const double rel = std::abs(double(a.pc1(i)) - double(b.pc1(i))) / double(a.pc1(i));
     if (rel < (sizeof(S) == 4 ? 1e-3 : 1e-9)) ++agree;
   }
@@ -97,10 +97,10 @@ TEMPLATE_TEST_CASE("principal curvatures report bad input", "[pc]", SURFGRASP_SC
   Neighborhoods<S> nb;
   REQUIRE(tree.radius_all(make_point_span(pts), S(0.01), 16, nb) == Status::ok);
   const auto pc = estimate_principal_curvatures(make_point_span(pts), make_point_span(nrm), nb);
-  CHECK(pc.status[0] == PointStatus::ok);
+  CHECK(pc.point_status[0] == PointStatus::ok);
   CHECK(pc.pc1(0) == S(0));  // identical normals: zero curvature, defined
-  CHECK(pc.status[3] == PointStatus::too_few_neighbors);
-  CHECK(pc.status[4] == PointStatus::invalid_point);
+  CHECK(pc.point_status[3] == PointStatus::too_few_neighbors);
+  CHECK(pc.point_status[4] == PointStatus::invalid_point);
   CHECK(std::isnan(pc.pc1(3)));
   CHECK(std::isnan(pc.k1(4)));
 }

@@ -50,7 +50,7 @@ TEMPLATE_TEST_CASE("exact RSD of a clean sphere is its radius", "[rsd]", SURFGRA
   // 12000 points on r = 5 cm (~ 480 neighbours per 2 cm ball).
   const auto sphere = test::sample<S>(sim::Shape::sphere(0.05), 12000, 0.0, 21);
   const Rsd<S> r = rsd_of<S>(sphere.points, RsdMethod::exact, Vector3<S>::Zero());
-  REQUIRE(r.result == Status::ok);
+  REQUIRE(r.status == Status::ok);
   REQUIRE(r.valid == 12000);
   // Measured: every point within 2.8 %, the median within 0.4 %.
   CHECK(test::quantile_rel_error(r.r_min, 0.05, 0.5) < 0.01);
@@ -71,7 +71,7 @@ TEMPLATE_TEST_CASE("exact RSD of a clean cylinder: r_min is its radius, r_max th
   std::vector<double> rmin, rmax;
   for (Index i = 0; i < pts.cols(); ++i) {
     if (std::abs(static_cast<double>(local(2, i))) > 0.07) continue;
-    REQUIRE(r.status[i] == PointStatus::ok);
+    REQUIRE(r.point_status[i] == PointStatus::ok);
     rmin.push_back(r.r_min(i));
     rmax.push_back(r.r_max(i));
   }
@@ -92,7 +92,7 @@ TEMPLATE_TEST_CASE("exact RSD with 0.3 mm noise stays within 10 %", "[rsd]", SUR
   const Rsd<S> rc = rsd_of<S>(cyl.points, RsdMethod::exact, Vector3<S>::Zero());
   std::vector<double> rmin;
   for (Index i = 0; i < cyl.points.cols(); ++i)
-    if (std::abs(static_cast<double>(cyl.points(2, i))) < 0.07 && rc.status[i] == PointStatus::ok)
+    if (std::abs(static_cast<double>(cyl.points(2, i))) < 0.07 && rc.point_status[i] == PointStatus::ok)
       rmin.push_back(rc.r_min(i));
   std::nth_element(rmin.begin(), rmin.begin() + static_cast<std::ptrdiff_t>(rmin.size() / 2), rmin.end());
   CHECK(rmin[rmin.size() / 2] == Approx(0.03).epsilon(0.10));
@@ -165,19 +165,19 @@ TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", SURFGRASP_SC
   for (RsdMethod m : {RsdMethod::exact, RsdMethod::pcl}) {
     p.method = m;
     const Rsd<S> r = estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, p);
-    CHECK(r.status[3] == PointStatus::too_few_neighbors);  // alone
-    CHECK(r.status[1] == PointStatus::invalid_point);  // its own normal is NaN
+    CHECK(r.point_status[3] == PointStatus::too_few_neighbors);  // alone
+    CHECK(r.point_status[1] == PointStatus::invalid_point);  // its own normal is NaN
     CHECK(std::isnan(r.r_min(3)));
     CHECK(std::isnan(r.r_max(1)));
   }
   // exact needs 3 usable neighbours: point 0 has two (one without a normal): too few.
   p.method = RsdMethod::exact;
   const Rsd<S> r = estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, p);
-  CHECK(r.status[0] == PointStatus::too_few_neighbors);
+  CHECK(r.point_status[0] == PointStatus::too_few_neighbors);
   for (auto bad : {RsdParams<S>{RsdMethod::exact, S(0)}, RsdParams<S>{RsdMethod::pcl, S(0.02), S(-1)},
                    RsdParams<S>{RsdMethod::pcl, S(0.02), S(0.2), 0},
                    RsdParams<S>{RsdMethod::pcl, S(0.02), S(0.2), 65}}) {
-    CHECK(estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, bad).result ==
+    CHECK(estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, bad).status ==
           Status::invalid_argument);
   }
 }

@@ -392,7 +392,7 @@ TEST_CASE("pcl parity: normals match pcl::NormalEstimation", "[pcl][normals]") {
       const PclNormals::Ptr pn = pcl_normals(c, q, param);
       const Neighborhoods<float> nb = pcl_lists(c, q, param);
       const Normals<float> sg = estimate_normals(make_point_span(c.pts), nb);
-      REQUIRE(sg.result == Status::ok);
+      REQUIRE(sg.status == Status::ok);
 
       Tally angle, curvature;
       std::size_t both_undefined = 0, defined_only_by_pcl = 0, defined_only_by_sg = 0;
@@ -405,7 +405,7 @@ TEST_CASE("pcl parity: normals match pcl::NormalEstimation", "[pcl][normals]") {
         const pcl::Normal& p = (*pn)[static_cast<std::size_t>(i)];
         const bool p_def =
             finite3(p.normal_x, p.normal_y, p.normal_z) && std::isfinite(p.curvature);
-        const PointStatus st = sg.status[static_cast<std::size_t>(i)];
+        const PointStatus st = sg.point_status[static_cast<std::size_t>(i)];
         const bool s_def = st == PointStatus::ok;
         if (!p_def && !s_def) {
           ++both_undefined;
@@ -490,8 +490,8 @@ TEST_CASE("pcl parity: RsdMethod::pcl matches pcl::RSDEstimation", "[pcl][rsd]")
       const Rsd<float> with_pcl_lists = estimate_rsd(span, nspan, nb, params);
       const Rsd<float> on_demand =
           estimate_rsd(span, nspan, RadiusSearch<float>{tree, radius, kRadiusCap, false}, params);
-      REQUIRE(with_pcl_lists.result == Status::ok);
-      REQUIRE(on_demand.result == Status::ok);
+      REQUIRE(with_pcl_lists.status == Status::ok);
+      REQUIRE(on_demand.status == Status::ok);
 
       const struct {
         const char* what;
@@ -502,7 +502,7 @@ TEST_CASE("pcl parity: RsdMethod::pcl matches pcl::RSDEstimation", "[pcl][rsd]")
         std::size_t pcl_zero = 0, zero_matched = 0, sg_nan_elsewhere = 0;
         for (Index i = 0; i < c.pts.cols(); ++i) {
           const auto& p = out[static_cast<std::size_t>(i)];
-          const PointStatus st = run.sg.status[static_cast<std::size_t>(i)];
+          const PointStatus st = run.sg.point_status[static_cast<std::size_t>(i)];
           if (p.r_min == 0.0f && p.r_max == 0.0f) {  // PCL: fewer than 2 neighbours
             ++pcl_zero;
             zero_matched += st == PointStatus::too_few_neighbors && std::isnan(run.sg.r_min(i)) &&
@@ -595,7 +595,7 @@ TEST_CASE("pcl parity: a NaN neighbour normal is left out by RSD and curvatures"
   params.subdivisions = kRsdSubdivisions;
   const Neighborhoods<float> nb = pcl_lists(with, Query::radius, static_cast<double>(radius));
   const Rsd<float> sg = estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, params);
-  REQUIRE(sg.result == Status::ok);
+  REQUIRE(sg.status == Status::ok);
 
   Tally skip_semantics;
   std::size_t pcl_changed = 0, has_bad = 0;
@@ -618,11 +618,11 @@ TEST_CASE("pcl parity: a NaN neighbour normal is left out by RSD and curvatures"
        << describe(skip_semantics, kRsdRelTol) << "; PCL with the NaN differs from it at "
        << pcl_changed << " points; at the NaN point (by design) PCL gives r_min " << at_bad.r_min
        << ", r_max " << at_bad.r_max << ", surfgrasp " << sg.r_min(bad) << " / "
-       << to_string(sg.status[static_cast<std::size_t>(bad)]));
+       << to_string(sg.point_status[static_cast<std::size_t>(bad)]));
   CHECK(has_bad > 0);
   CHECK(skip_semantics.fraction() == 1.0);
   CHECK(pcl_changed == 0);
-  CHECK(sg.status[static_cast<std::size_t>(bad)] == PointStatus::invalid_point);
+  CHECK(sg.point_status[static_cast<std::size_t>(bad)] == PointStatus::invalid_point);
   CHECK(std::isnan(sg.r_min(bad)));
 
   // Principal curvatures on the same patch and the same lists.
@@ -703,14 +703,14 @@ TEST_CASE("pcl parity: principal curvatures match pcl::PrincipalCurvaturesEstima
         pcl_lists(c, Query::radius, static_cast<double>(kCurvatureRadius));
     const PrincipalCurvatures<float> sg =
         estimate_principal_curvatures(span, make_point_span(normals.sg), nb);
-    REQUIRE(sg.result == Status::ok);
+    REQUIRE(sg.status == Status::ok);
 
     Tally pc1, pc2, dir, trace, pc1_model, pc2_model;
     Tally pcl_oracle1, pcl_oracle2, sg_oracle1, sg_oracle2;
     std::size_t too_few = 0, pcl_nan = 0;
     for (Index i = 0; i < c.pts.cols(); ++i) {
       const auto& p = out[static_cast<std::size_t>(i)];
-      const PointStatus st = sg.status[static_cast<std::size_t>(i)];
+      const PointStatus st = sg.point_status[static_cast<std::size_t>(i)];
       if (st == PointStatus::too_few_neighbors) {  // surfgrasp needs 3, PCL computes anyway
         ++too_few;
         continue;

@@ -53,7 +53,7 @@ TEST_CASE("no return as (0,0,0): the search, the normals and the clusters leave 
   const Normals<float> n = estimate_normals(make_point_span(pts), KnnSearch<float>{tree, 8});
   CHECK(n.valid == 200);
   for (Index i = 0; i < 300; i += 3) {
-    CHECK(n.status[static_cast<std::size_t>(i)] == PointStatus::invalid_point);
+    CHECK(n.point_status[static_cast<std::size_t>(i)] == PointStatus::invalid_point);
     CHECK(std::isnan(n.normals(0, i)));
   }
   ClusterParams<float> cp;

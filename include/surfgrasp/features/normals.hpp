@@ -32,9 +32,9 @@ template <class Scalar>
 struct Normals {
   Matrix3X<Scalar> normals;            ///< unit normal per point, NaN where undefined
   VectorX<Scalar> curvature;           ///< surface variation in [0, 1/3], NaN where undefined
-  std::vector<PointStatus> status;     ///< why a value is NaN
-  Index valid = 0;                     ///< number of points with status ok
-  Status result = Status::ok;          ///< call-level status (mismatched neighbour source)
+  std::vector<PointStatus> point_status;  ///< why a value is NaN
+  Index valid = 0;                        ///< number of points with status ok
+  Status status = Status::ok;             ///< call-level status (mismatched neighbour source)
 };
 
 /// Minimum neighbourhood size (query included) for a normal.

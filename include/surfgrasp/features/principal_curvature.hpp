@@ -42,9 +42,9 @@ struct PrincipalCurvatures {
   VectorX<Scalar> pc1, pc2;         ///< PCL's values, NaN where undefined
   Matrix3X<Scalar> direction;       ///< principal direction per point, NaN where undefined
   VectorX<Scalar> k1, k2;           ///< curvatures (1/m), NaN where undefined
-  std::vector<PointStatus> status;  ///< why a value is NaN
-  Index valid = 0;                  ///< number of points with status ok
-  Status result = Status::ok;       ///< call-level status (mismatched neighbour source)
+  std::vector<PointStatus> point_status;  ///< why a value is NaN
+  Index valid = 0;                        ///< number of points with status ok
+  Status status = Status::ok;             ///< call-level status (mismatched neighbour source)
 };
 
 /// Minimum neighbourhood size (query included) for principal curvatures.
@@ -72,7 +72,7 @@ struct PrincipalCurvatureOut {
   MutablePointSpan<Scalar> direction;
   Eigen::Ref<VectorX<Scalar>> k1;
   Eigen::Ref<VectorX<Scalar>> k2;
-  Span<PointStatus> status;
+  Span<PointStatus> point_status;
 };
 
 /// Principal curvatures of every point. The neighbour source is a Neighborhoods (list i belongs

@@ -55,9 +55,9 @@ template <class Scalar>
 struct Rsd {
   VectorX<Scalar> r_min;            ///< minimum radius (m), NaN where undefined
   VectorX<Scalar> r_max;            ///< maximum radius (m), NaN where undefined
-  std::vector<PointStatus> status;  ///< why a value is NaN
-  Index valid = 0;                  ///< number of points with status ok
-  Status result = Status::ok;       ///< call-level status (invalid parameters)
+  std::vector<PointStatus> point_status;  ///< why a value is NaN
+  Index valid = 0;                        ///< number of points with status ok
+  Status status = Status::ok;             ///< call-level status (invalid parameters)
 };
 
 /// Scratch of the `exact` estimator: one row of the chord-relation fit y = x . (a11, a12, a22)

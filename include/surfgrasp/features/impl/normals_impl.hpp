@@ -213,12 +213,12 @@ Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& source,
   const Index n = static_cast<Index>(points.cols());
   out.normals.setConstant(3, n, constants::nan<Scalar>);
   out.curvature.setConstant(n, constants::nan<Scalar>);
-  out.status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
+  out.point_status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
   const BatchResult r = estimate_normals(points, source, params, make_mutable_point_span(out.normals),
                                          Eigen::Ref<VectorX<Scalar>>(out.curvature),
-                                         Span<PointStatus>(out.status));
+                                         Span<PointStatus>(out.point_status));
   out.valid = r.valid;
-  out.result = r.status;
+  out.status = r.status;
   return out;
 }
 

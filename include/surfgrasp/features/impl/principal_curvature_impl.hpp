@@ -148,7 +148,7 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
   const Index n = static_cast<Index>(points.cols());
   SURFGRASP_ASSERT(out.pc1.size() == n && out.pc2.size() == n && out.direction.cols() == n &&
                    out.k1.size() == n && out.k2.size() == n &&
-                   static_cast<Index>(out.status.size()) == n);
+                   static_cast<Index>(out.point_status.size()) == n);
   const auto mark_invalid = [&] {
     const Scalar nan = constants::nan<Scalar>;
     out.pc1.setConstant(nan);
@@ -156,7 +156,7 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
     out.direction.setConstant(nan);
     out.k1.setConstant(nan);
     out.k2.setConstant(nan);
-    for (auto& st : out.status) st = PointStatus::invalid_point;
+    for (auto& st : out.point_status) st = PointStatus::invalid_point;
   };
   return detail::visit_points(source, n, normals.cols() == n, exec, mark_invalid,
                               [&](detail::NeighborCursor<Source>& cur) {
@@ -171,7 +171,7 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
                                   out.direction.col(i) = pc.direction;
                                   out.k1(i) = pc.k1;
                                   out.k2(i) = pc.k2;
-                                  out.status[static_cast<std::size_t>(i)] = st;
+                                  out.point_status[static_cast<std::size_t>(i)] = st;
                                   return st;
                                 };
                               });
@@ -189,13 +189,13 @@ PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> poin
   r.direction.setConstant(3, n, nan);
   r.k1.setConstant(n, nan);
   r.k2.setConstant(n, nan);
-  r.status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
+  r.point_status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
   const BatchResult b = estimate_principal_curvatures(
       points, normals, source,
       PrincipalCurvatureOut<Scalar>{r.pc1, r.pc2, make_mutable_point_span(r.direction), r.k1, r.k2,
-                                    Span<PointStatus>(r.status)});
+                                    Span<PointStatus>(r.point_status)});
   r.valid = b.valid;
-  r.result = b.status;
+  r.status = b.status;
   return r;
 }
 

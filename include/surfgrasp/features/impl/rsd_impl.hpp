@@ -307,13 +307,13 @@ Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
   const Index n = static_cast<Index>(points.cols());
   out.r_min = VectorX<Scalar>::Constant(n, constants::nan<Scalar>);
   out.r_max = VectorX<Scalar>::Constant(n, constants::nan<Scalar>);
-  out.status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
+  out.point_status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
   const BatchResult r = estimate_rsd(points, normals, source, params,
                                      Eigen::Ref<VectorX<Scalar>>(out.r_min),
                                      Eigen::Ref<VectorX<Scalar>>(out.r_max),
-                                     Span<PointStatus>(out.status));
+                                     Span<PointStatus>(out.point_status));
   out.valid = r.valid;
-  out.result = r.status;
+  out.status = r.status;
   return out;
 }
 
