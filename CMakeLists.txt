@@ -59,6 +59,12 @@ endif()
 # PCD binary_compressed: Debian's liblzf (a private dependency of the compiled library).
 find_package(liblzf CONFIG REQUIRED)
 
+# The same numbers on every machine for this project's own sources (the library, the tests, the
+# tools): no fused multiply-add contraction (GCC contracts by default where the target has FMA,
+# aarch64 among them; then RANSAC takes other paths than on x86-64). Not an interface option:
+# consumers keep their own flags (docs/firmware.md says when to add it).
+add_compile_options($<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
+
 # --- surfgrasp::headers: the header-only core -------------------------------------------------
 add_library(surfgrasp_headers INTERFACE)
 add_library(surfgrasp::headers ALIAS surfgrasp_headers)
@@ -68,9 +74,6 @@ target_include_directories(surfgrasp_headers INTERFACE
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(surfgrasp_headers INTERFACE cxx_std_17)
-# The same numbers on every machine: no fused multiply-add contraction (GCC contracts by default
-# where the target has FMA, aarch64 among them; then RANSAC takes other paths than on x86-64).
-target_compile_options(surfgrasp_headers INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 # std::thread for the opt-in parallelism (core/parallel.hpp).
 set(THREADS_PREFER_PTHREAD_FLAG ON)
 find_package(Threads REQUIRED)
@@ -117,6 +120,8 @@ add_library(surfgrasp STATIC
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)
 set_target_properties(surfgrasp PROPERTIES EXPORT_NAME surfgrasp POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(surfgrasp PUBLIC surfgrasp_headers PRIVATE liblzf::liblzf)
+# Its users link the float and double templates of src/instantiate.cpp instead of compiling them.
+target_compile_definitions(surfgrasp PUBLIC SURFGRASP_EXTERN_TEMPLATES=1)
 target_compile_options(surfgrasp PRIVATE -Wall -Wextra -Wpedantic)
 
 # --- surfgrasp::sim: the simulator (shapes, meshes, the Kinect v1 model, objects, scenes) ---------

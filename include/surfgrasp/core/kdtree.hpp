@@ -391,3 +391,17 @@ Status for_each_neighborhood(PointSpan<Scalar> points, const Source& source, Vis
 }
 
 }  // namespace surfgrasp
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_TREE(S) extern template class KdTree<S>;
+SURFGRASP_EXTERN_TREE(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_TREE(double)
+#endif
+#undef SURFGRASP_EXTERN_TREE
+}  // namespace surfgrasp
+#endif

@@ -69,3 +69,19 @@ inline void network_input(const Descriptor& d, float* x) noexcept {
 }
 
 }  // namespace surfgrasp
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_DESCRIBE(S)                                                                 \
+  extern template Status describe<S>(VoxelLabeler<S>&, PointSpan<S>, PointSpan<S>, DescriptorKind, \
+                                     VoxelLabelParams<S>, Descriptor&);
+SURFGRASP_EXTERN_DESCRIBE(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_DESCRIBE(double)
+#endif
+#undef SURFGRASP_EXTERN_DESCRIBE
+}  // namespace surfgrasp
+#endif

@@ -82,3 +82,22 @@ Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
 }  // namespace surfgrasp
 
 #include "surfgrasp/features/impl/normals_impl.hpp"
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_NORMALS(S)                                                                       \
+  extern template Normals<S> estimate_normals<S, Neighborhoods<S>>(PointSpan<S>, const Neighborhoods<S>&,     \
+                                                                   const NormalParams<S>&);                   \
+  extern template Normals<S> estimate_normals<S, RadiusSearch<S>>(PointSpan<S>, const RadiusSearch<S>&,       \
+                                                                  const NormalParams<S>&);                    \
+  extern template Normals<S> estimate_normals<S, KnnSearch<S>>(PointSpan<S>, const KnnSearch<S>&, const NormalParams<S>&);
+SURFGRASP_EXTERN_NORMALS(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_NORMALS(double)
+#endif
+#undef SURFGRASP_EXTERN_NORMALS
+}  // namespace surfgrasp
+#endif

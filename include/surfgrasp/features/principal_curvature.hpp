@@ -95,3 +95,23 @@ PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> poin
 }  // namespace surfgrasp
 
 #include "surfgrasp/features/impl/principal_curvature_impl.hpp"
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_PC(S)                                                                                   \
+  extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, Neighborhoods<S>>(PointSpan<S>, PointSpan<S>, \
+                                                                                            const Neighborhoods<S>&);   \
+  extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, RadiusSearch<S>>(PointSpan<S>, PointSpan<S>,  \
+                                                                                           const RadiusSearch<S>&);     \
+  extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, KnnSearch<S>>(PointSpan<S>, PointSpan<S>,     \
+                                                                                        const KnnSearch<S>&);
+SURFGRASP_EXTERN_PC(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_PC(double)
+#endif
+#undef SURFGRASP_EXTERN_PC
+}  // namespace surfgrasp
+#endif

@@ -119,3 +119,23 @@ Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 }  // namespace surfgrasp
 
 #include "surfgrasp/features/impl/rsd_impl.hpp"
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_RSD(S)                                                                            \
+  extern template Rsd<S> estimate_rsd<S, Neighborhoods<S>>(PointSpan<S>, PointSpan<S>, const Neighborhoods<S>&, \
+                                                           const RsdParams<S>&);                               \
+  extern template Rsd<S> estimate_rsd<S, RadiusSearch<S>>(PointSpan<S>, PointSpan<S>, const RadiusSearch<S>&,   \
+                                                          const RsdParams<S>&);                                \
+  extern template Rsd<S> estimate_rsd<S, KnnSearch<S>>(PointSpan<S>, PointSpan<S>, const KnnSearch<S>&,         \
+                                                       const RsdParams<S>&);
+SURFGRASP_EXTERN_RSD(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_RSD(double)
+#endif
+#undef SURFGRASP_EXTERN_RSD
+}  // namespace surfgrasp
+#endif

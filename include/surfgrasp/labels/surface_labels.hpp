@@ -225,3 +225,17 @@ Status VoxelLabeler<Scalar>::label(PointSpan<Scalar> points, PointSpan<Scalar> n
 }
 
 }  // namespace surfgrasp
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_LABELER(S) extern template class VoxelLabeler<S>;
+SURFGRASP_EXTERN_LABELER(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_LABELER(double)
+#endif
+#undef SURFGRASP_EXTERN_LABELER
+}  // namespace surfgrasp
+#endif

@@ -310,3 +310,17 @@ void VoxelGrid<Scalar>::radius(PointSpan<Scalar> points, const Vector3<Scalar>& 
 }
 
 }  // namespace surfgrasp
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_VOXELS(S) extern template class VoxelGrid<S>;
+SURFGRASP_EXTERN_VOXELS(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_VOXELS(double)
+#endif
+#undef SURFGRASP_EXTERN_VOXELS
+}  // namespace surfgrasp
+#endif

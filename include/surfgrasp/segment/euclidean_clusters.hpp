@@ -394,3 +394,18 @@ Clusters grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span
 }
 
 }  // namespace surfgrasp
+
+// Compiled in the library for float and double (src/instantiate.cpp, the same list): a user of
+// surfgrasp::surfgrasp (which defines SURFGRASP_EXTERN_TEMPLATES) links these rather than compiles
+// them again; a user of the header-only surfgrasp::headers compiles them.
+#if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
+namespace surfgrasp {
+#define SURFGRASP_EXTERN_CLUSTERS(S) \
+  extern template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&);
+SURFGRASP_EXTERN_CLUSTERS(float)
+#if SURFGRASP_WITH_DOUBLE
+SURFGRASP_EXTERN_CLUSTERS(double)
+#endif
+#undef SURFGRASP_EXTERN_CLUSTERS
+}  // namespace surfgrasp
+#endif
