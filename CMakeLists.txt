@@ -95,7 +95,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/models/grsd.txt ${PROJECT_SOURCE_DIR}/models/gpcsd.txt)
 
 # --- surfgrasp::surfgrasp: headers + the compiled parts ----------------------------------------
-add_library(surfgrasp STATIC
+add_library(surfgrasp
   src/core/memory.cpp
   src/io/cloud.cpp
   src/io/pcd.cpp
@@ -126,7 +126,7 @@ target_compile_options(surfgrasp PRIVATE -Wall -Wextra -Wpedantic)
 
 # --- surfgrasp::sim: the simulator (shapes, meshes, the Kinect v1 model, objects, scenes) ---------
 # Test and training data, outside the core that firmware links.
-add_library(surfgrasp_sim STATIC
+add_library(surfgrasp_sim
   src/sim/kinect.cpp
   src/sim/shapes.cpp
   src/sim/implicit.cpp
@@ -138,7 +138,8 @@ add_library(surfgrasp_sim STATIC
   src/sim/scenes.cpp
   src/sim/umbrella.cpp)
 add_library(surfgrasp::sim ALIAS surfgrasp_sim)
-set_target_properties(surfgrasp_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+# INSTALL_RPATH: a shared build's installed libraries find libsurfgrasp beside them.
+set_target_properties(surfgrasp_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON INSTALL_RPATH "$ORIGIN")
 # labels.json of the scanned meshes: nlohmann's JSON, header-only, not part of the interface.
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(surfgrasp_sim PUBLIC surfgrasp PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
@@ -151,9 +152,10 @@ if(SURFGRASP_WITH_OPENNI2)
     pkg_check_modules(OpenNI2 QUIET IMPORTED_TARGET libopenni2)
   endif()
   if(OpenNI2_FOUND)
-    add_library(surfgrasp_openni2 STATIC src/capture/openni2.cpp)
+    add_library(surfgrasp_openni2 src/capture/openni2.cpp)
     add_library(surfgrasp::openni2 ALIAS surfgrasp_openni2)
-    set_target_properties(surfgrasp_openni2 PROPERTIES EXPORT_NAME openni2 POSITION_INDEPENDENT_CODE ON)
+    set_target_properties(surfgrasp_openni2 PROPERTIES EXPORT_NAME openni2 POSITION_INDEPENDENT_CODE ON
+                                                       INSTALL_RPATH "$ORIGIN")
     target_link_libraries(surfgrasp_openni2 PUBLIC surfgrasp PRIVATE PkgConfig::OpenNI2)
     target_compile_options(surfgrasp_openni2 PRIVATE -Wall -Wextra)
     message(STATUS "surfgrasp: OpenNI2 ${OpenNI2_VERSION} found, building surfgrasp::openni2")

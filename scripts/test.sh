@@ -76,6 +76,20 @@ c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pk
   -o build/consumer/consumer_pkgconfig
 build/consumer/consumer_pkgconfig
 
+step "shared libraries (BUILD_SHARED_LIBS) + consumer project"
+shared_prefix=$(mktemp -d)
+trap 'rm -rf "$prefix" "$shared_prefix"' EXIT
+cmake -S . -B build/shared -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON -DSURFGRASP_BUILD_TESTS=OFF \
+  -DSURFGRASP_BUILD_BENCH=OFF -DSURFGRASP_BUILD_EXAMPLES=OFF -DSURFGRASP_BUILD_CLI=OFF >/dev/null
+cmake --build build/shared -j $jobs
+cmake --install build/shared --prefix "$shared_prefix" >/dev/null
+cmake -S tests/install_consumer -B build/consumer_shared -G Ninja -DCMAKE_PREFIX_PATH="$shared_prefix" \
+  -DCONSUMER_WITH_OPENNI2=$openni2 >/dev/null
+cmake --build build/consumer_shared -j $jobs
+ldd build/consumer_shared/consumer | grep -q "libsurfgrasp.so" || { echo "the consumer did not link libsurfgrasp.so"; exit 1; }
+build/consumer_shared/consumer
+if [ $openni2 = ON ]; then LD_LIBRARY_PATH=$oni_root build/consumer_shared/consumer_openni2 "$synthetic"; fi
+
 if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
   step "firmware profile, cross-built for aarch64"
   cmake --preset aarch64 -DSURFGRASP_REQUIRE_DATA=$require_data >/dev/null
