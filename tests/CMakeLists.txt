@@ -138,6 +138,13 @@ else()
   endif()
 endif()
 
+# The module arrows of docs/architecture.md, on the sources (one tree checks them: the release one).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND NOT CMAKE_CROSSCOMPILING AND NOT SURFGRASP_SANITIZE)
+  add_test(NAME architecture:arrows
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_arrows.py ${PROJECT_SOURCE_DIR})
+endif()
+
 if(SURFGRASP_BUILD_CLI)
   # The command-line contract, end to end (JSON keys, CSV rows, exit codes).
   # The Python tests report absent data as support/shared_data.py says (exit 77: Skipped).
