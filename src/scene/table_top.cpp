@@ -336,6 +336,149 @@ bool organized_layout(PointSpan<Scalar> points, Index width, Index height, const
 
 }  // namespace
 
+namespace {
+
+bool valid_scene_params(const SceneParams& prm) {
+  return prm.cluster_tolerance > 0.0 && prm.min_cluster >= 1 && prm.max_cluster >= prm.min_cluster &&
+         prm.fit_threshold > 0.0 && prm.grid_window >= 1 && prm.veto_min_inlier_fraction >= 0.0 &&
+         prm.viewpoint.allFinite() && detail::thread_count(prm.execution, 1) != 0 && prm.grid_max_slack >= 0.0 &&
+         prm.layout_max_slack >= 0.0 && prm.round_footprint > 0.0 && prm.confident_min_inliers >= 0.0 &&
+         prm.confident_min_score >= 0.0 && prm.grid_normal_stride >= 1;
+}
+
+// The objects standing on the support: clusters of its `above` points, on the image grid when
+// the frame is organized (out.organized, out.layout), else through a kd-tree over those points.
+template <class Scalar>
+void cluster_objects(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
+                     const KdTreeParams& tree_params, SceneWorkspace<Scalar>& ws, SceneResult& out) {
+  ClusterParams<Scalar> cp;
+  cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
+  cp.min_size = prm.min_cluster;
+  cp.max_size = prm.max_cluster;
+  Clusters& clusters = ws.clusters;
+  const std::vector<Index>& above = out.support.above;
+  const bool organized = organized_layout(points, width, height, prm, ws, out);
+  if (above.empty()) {
+    detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
+    clusters.status = Status::empty_input;
+    return;
+  }
+  if (organized && prm.use_grid) {
+    grid_clusters(points, width, height, Span<const Index>(above), cp, prm.grid_window, ws.cluster, clusters);
+    return;
+  }
+  ws.above.resize(above.size());
+  for (std::size_t k = 0; k < above.size(); ++k) ws.above[k] = points.col(above[k]);
+  const Status built = ws.tree.build(make_point_span(ws.above), tree_params);
+  if (built != Status::ok) {
+    detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
+    clusters.status = built;
+    return;
+  }
+  euclidean_clusters(make_point_span(ws.above), ws.tree, cp, ws.cluster, clusters);
+  for (auto& c : clusters.clusters)
+    for (Index& i : c.indices) i = above[static_cast<std::size_t>(i)];
+}
+
+// The object's descriptor, its normals on the image grid when out.normals_on_grid.
+template <class Scalar>
+Status describe_object(PointSpan<Scalar> points, Index width, Index height, const SceneObject& o,
+                       PointSpan<Scalar> pts, const MlpModel& model, const SceneParams& prm, bool on_grid,
+                       SceneWorkspace<Scalar>& ws, Descriptor& d) {
+  const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
+  if (!on_grid) return ws.describer.describe(pts, model.settings, model.descriptor, d, viewpoint);
+  const Status built = ws.grid.build(points, width, height, Span<const Index>(o.indices), ws.projection.fit);
+  if (built != Status::ok) return built;
+  return ws.describer.describe(pts, model.settings, model.descriptor, d, viewpoint, ws.grid);
+}
+
+// The primitive of the MLP's class, or, when its fit fails, explains too little or cannot stand
+// on the support (the veto), the best plausible fit of the other classes: the one with the most
+// inliers, and with more than the vetoed one when that one only explained too little.
+template <class Scalar>
+Candidate fit_with_veto(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> nrm, const ClusterShape& shape,
+                        const SupportPlane& support, const SceneParams& prm, std::uint64_t seed,
+                        SceneWorkspace<Scalar>& ws, Veto& veto_out) {
+  const double min_inliers = prm.veto_min_inlier_fraction * double(pts.cols());
+  Candidate best = fit_class(cls, pts, nrm, shape, support, prm, seed, ws);
+  const Veto veto = best.status != Status::ok         ? Veto::fit_failed
+                    : double(best.inliers) < min_inliers ? Veto::few_inliers
+                    : !best.plausible                   ? Veto::implausible_pose
+                                                        : Veto::none;
+  if (veto == Veto::none) return best;
+  Candidate alt_best;
+  bool any = false;
+  for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
+    if (c == cls) continue;
+    const Candidate alt = fit_class(c, pts, nrm, shape, support, prm, seed, ws);
+    if (alt.status == Status::ok && alt.plausible && double(alt.inliers) >= min_inliers &&
+        (!any || alt.inliers > alt_best.inliers)) {
+      alt_best = alt;
+      any = true;
+    }
+  }
+  if (any && (veto != Veto::few_inliers || alt_best.inliers > best.inliers)) {
+    veto_out = veto;
+    return alt_best;
+  }
+  return best;
+}
+
+// The chosen primitive into the scene object: its class, fit, plausibility, confidence and pose.
+void adopt(const Candidate& best, const SupportPlane& support, const SceneParams& prm, SceneObject& o) {
+  const double count = double(o.indices.size());
+  o.cls = best.cls;
+  o.fit_status = best.status;
+  o.plausible = best.status == Status::ok && best.plausible && double(best.inliers) >= prm.veto_min_inlier_fraction * count;
+  o.confident = o.plausible && double(best.inliers) >= prm.confident_min_inliers * count &&
+                o.classification.scores[static_cast<std::size_t>(best.cls)] >= prm.confident_min_score;
+  o.sphere = best.sphere;
+  o.cylinder = best.cylinder;
+  o.box = best.box;
+  o.inliers = best.inliers;
+  o.rms = best.rms;
+  if (o.fit_status == Status::ok) set_pose(o, support, prm.viewpoint);
+}
+
+// One cluster: its descriptor, class, primitive and pose.
+template <class Scalar>
+void analyze_object(PointSpan<Scalar> points, Index width, Index height, std::size_t ci, const MlpModel& model,
+                    const SceneParams& prm, SceneWorkspace<Scalar>& ws, SceneResult& out) {
+  SceneObject& o = out.objects[ci];
+  reset_object(o);
+  o.id = static_cast<Index>(ci);
+  const std::vector<Index>& members = ws.clusters.clusters[ci].indices;
+  o.indices.assign(members.begin(), members.end());
+  ws.local.resize(o.indices.size());
+  for (std::size_t k = 0; k < o.indices.size(); ++k) ws.local[k] = points.col(o.indices[k]);
+  const PointSpan<Scalar> pts = make_point_span(ws.local);
+  o.centroid = pts.template cast<double>().rowwise().mean();
+
+  auto t0 = Clock::now();
+  Descriptor d;
+  const Status ds = describe_object(points, width, height, o, pts, model, prm, out.normals_on_grid, ws, d);
+  out.timing.features += ms_since(t0);
+  t0 = Clock::now();
+  if (ds == Status::ok) o.classification = classify(model, d);
+  else o.classification.status = ds;
+  out.timing.classify += ms_since(t0);
+  if (o.classification.status != Status::ok) {
+    o.fit_status = o.classification.status;
+    return;
+  }
+
+  t0 = Clock::now();
+  const PointSpan<Scalar> nrm = ws.describer.last_normals();
+  const std::uint64_t seed = prm.seed + 7919u * static_cast<std::uint64_t>(ci);
+  const ClusterShape shape = shape_of(pts, out.support.plane, ws.heights);
+  Candidate best = fit_with_veto(o.classification.cls, pts, nrm, shape, out.support, prm, seed, ws, o.veto);
+  if (prefer_round_footprint(pts, out.support, shape, prm, ws, best)) o.veto = Veto::round_footprint;
+  out.timing.fit += ms_since(t0);
+  adopt(best, out.support, prm, o);
+}
+
+}  // namespace
+
 template <class Scalar>
 void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
                        SceneWorkspace<Scalar>& ws, SceneResult& out) {
@@ -345,11 +488,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   out.normals_on_grid = false;
   out.organized = false;
   out.layout = Status::ok;
-  if (!(prm.cluster_tolerance > 0.0) || prm.min_cluster < 1 || prm.max_cluster < prm.min_cluster ||
-      !(prm.fit_threshold > 0.0) || prm.grid_window < 1 || !(prm.veto_min_inlier_fraction >= 0.0) ||
-      !prm.viewpoint.allFinite() || detail::thread_count(prm.execution, 1) == 0 || !(prm.grid_max_slack >= 0.0) ||
-      !(prm.layout_max_slack >= 0.0) || !(prm.round_footprint > 0.0) || !(prm.confident_min_inliers >= 0.0) ||
-      !(prm.confident_min_score >= 0.0) || prm.grid_normal_stride < 1) {
+  if (!valid_scene_params(prm)) {
     reset(out, ws.spare_objects, Status::invalid_argument);  // as the value-returning form gave
     return;
   }
@@ -368,124 +507,19 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   }
 
   t0 = Clock::now();
-  ClusterParams<Scalar> cp;
-  cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
-  cp.min_size = prm.min_cluster;
-  cp.max_size = prm.max_cluster;
-  Clusters& clusters = ws.clusters;
-  const std::vector<Index>& above = out.support.above;
-  const bool organized = organized_layout(points, width, height, prm, ws, out);
-  const GridProjection& projection = ws.projection.fit;
-  if (above.empty()) {
-    detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
-    clusters.status = Status::empty_input;
-  } else if (organized && prm.use_grid) {
-    grid_clusters(points, width, height, Span<const Index>(above), cp, prm.grid_window, ws.cluster, clusters);
-  } else {
-    ws.above.resize(above.size());
-    for (std::size_t k = 0; k < above.size(); ++k) ws.above[k] = points.col(above[k]);
-    const Status built = ws.tree.build(make_point_span(ws.above), tree_params);
-    if (built == Status::ok) {
-      euclidean_clusters(make_point_span(ws.above), ws.tree, cp, ws.cluster, clusters);
-      for (auto& c : clusters.clusters)
-        for (Index& i : c.indices) i = above[static_cast<std::size_t>(i)];
-    } else {
-      detail::resize_clusters(clusters.clusters, 0, ws.cluster.spare);
-      clusters.status = built;
-    }
-  }
+  cluster_objects(points, width, height, prm, tree_params, ws, out);
   out.timing.clusters = ms_since(t0);
-
   // The normals on the image grid when the frame is a pinhole grid within grid_max_slack (the
-  // fit above). Either way the windows hold every neighbour, so the neighbourhoods do not depend
-  // on which search finds them.
-  out.normals_on_grid = organized && prm.grid_normals && !clusters.clusters.empty() && ws.projection.holds;
+  // layout's fit). Either way the windows hold every neighbour, so the neighbourhoods do not
+  // depend on which search finds them.
+  out.normals_on_grid = out.organized && prm.grid_normals && !ws.clusters.clusters.empty() && ws.projection.holds;
 
-  ClusterDescriber<Scalar>& describer = ws.describer;
-  describer.set_tree_params(tree_params);
-  describer.set_execution(prm.execution);
-  describer.set_grid_stride(prm.grid_normal_stride);
-  std::vector<Vector3<Scalar>>& local = ws.local;
-  const Vector3<Scalar> viewpoint = prm.viewpoint.cast<Scalar>();
-  detail::resize_recycling(out.objects, clusters.clusters.size(), ws.spare_objects);
-  for (std::size_t ci = 0; ci < clusters.clusters.size(); ++ci) {
-    SceneObject& o = out.objects[ci];
-    reset_object(o);
-    o.id = static_cast<Index>(ci);
-    const std::vector<Index>& members = clusters.clusters[ci].indices;
-    o.indices.assign(members.begin(), members.end());
-    local.resize(o.indices.size());
-    for (std::size_t k = 0; k < o.indices.size(); ++k) local[k] = points.col(o.indices[k]);
-    const PointSpan<Scalar> pts = make_point_span(local);
-    o.centroid = pts.template cast<double>().rowwise().mean();
-
-    t0 = Clock::now();
-    Descriptor d;
-    Status ds = Status::ok;
-    if (out.normals_on_grid) {
-      ds = ws.grid.build(points, width, height, Span<const Index>(o.indices), projection);
-      if (ds == Status::ok) ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint, ws.grid);
-    } else {
-      ds = describer.describe(pts, model.settings, model.descriptor, d, viewpoint);
-    }
-    out.timing.features += ms_since(t0);
-    t0 = Clock::now();
-    if (ds == Status::ok) {
-      o.classification = classify(model, d);
-    } else {
-      o.classification.status = ds;
-    }
-    out.timing.classify += ms_since(t0);
-    if (o.classification.status != Status::ok) {
-      o.fit_status = o.classification.status;
-      continue;
-    }
-
-    t0 = Clock::now();
-    const PointSpan<Scalar> nrm = describer.last_normals();
-    const std::uint64_t seed = prm.seed + 7919u * static_cast<std::uint64_t>(ci);
-    const double count = double(o.indices.size());
-    const ClusterShape shape = shape_of(pts, out.support.plane, ws.heights);
-    Candidate best = fit_class(o.classification.cls, pts, nrm, shape, out.support, prm, seed, ws);
-    const Veto veto = best.status != Status::ok                                          ? Veto::fit_failed
-                      : double(best.inliers) < prm.veto_min_inlier_fraction * count ? Veto::few_inliers
-                      : !best.plausible                                                  ? Veto::implausible_pose
-                                                                                         : Veto::none;
-    if (veto != Veto::none) {
-      const Status first = best.status;
-      Candidate alt_best;
-      bool any = false;
-      for (const PrimitiveClass c : {PrimitiveClass::box, PrimitiveClass::cylinder, PrimitiveClass::sphere}) {
-        if (c == o.classification.cls) continue;
-        const Candidate alt = fit_class(c, pts, nrm, shape, out.support, prm, seed, ws);
-        if (alt.status == Status::ok && alt.plausible && double(alt.inliers) >= prm.veto_min_inlier_fraction * count &&
-            (!any || alt.inliers > alt_best.inliers)) {
-          alt_best = alt;
-          any = true;
-        }
-      }
-      if (any && (veto != Veto::few_inliers || alt_best.inliers > best.inliers)) {
-        best = alt_best;
-        o.veto = veto;
-      } else if (best.status != Status::ok) {
-        best.status = first;
-      }
-    }
-    if (prefer_round_footprint(pts, out.support, shape, prm, ws, best)) o.veto = Veto::round_footprint;
-    out.timing.fit += ms_since(t0);
-    o.cls = best.cls;
-    o.fit_status = best.status;
-    o.plausible = best.status == Status::ok && best.plausible &&
-                  double(best.inliers) >= prm.veto_min_inlier_fraction * count;
-    o.confident = o.plausible && double(best.inliers) >= prm.confident_min_inliers * count &&
-                  o.classification.scores[static_cast<std::size_t>(best.cls)] >= prm.confident_min_score;
-    o.sphere = best.sphere;
-    o.cylinder = best.cylinder;
-    o.box = best.box;
-    o.inliers = best.inliers;
-    o.rms = best.rms;
-    if (o.fit_status == Status::ok) set_pose(o, out.support, prm.viewpoint);
-  }
+  ws.describer.set_tree_params(tree_params);
+  ws.describer.set_execution(prm.execution);
+  ws.describer.set_grid_stride(prm.grid_normal_stride);
+  detail::resize_recycling(out.objects, ws.clusters.clusters.size(), ws.spare_objects);
+  for (std::size_t ci = 0; ci < ws.clusters.clusters.size(); ++ci)
+    analyze_object(points, width, height, ci, model, prm, ws, out);
   out.timing.total = ms_since(t_start);
 }
 

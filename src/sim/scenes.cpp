@@ -105,59 +105,73 @@ TruthMatch match_truth(const TableScene& scene, const std::vector<Index>& pixels
   return m;
 }
 
-Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {
-  out = TableScene{};
+namespace {
+
+bool valid_table_params(const TableSceneParams& p) {
   if (p.min_objects < 1 || p.max_objects < p.min_objects || !(p.min_gap >= 0.0) || !(p.table_height > 0.1) ||
       !(p.min_distance > 0.3) || p.max_distance < p.min_distance || !(p.min_elevation > 0.0) ||
       p.max_elevation < p.min_elevation || !(p.max_elevation < 1.5708) ||
       !(p.mesh_fraction >= 0.0 && p.mesh_fraction <= 1.0))
-    return Status::invalid_argument;
+    return false;
   for (const SceneMesh& m : p.meshes)
-    if (!m.surface) return Status::invalid_argument;
-  std::vector<Index> families;
+    if (!m.surface) return false;
+  return true;
+}
+
+// The families to draw from: the named ones, or every family with `in_scenes`; false for a name
+// that is no family.
+bool scene_families(const TableSceneParams& p, std::vector<Index>& families) {
   if (p.families.empty()) {
     const auto all = object_families();
     for (std::size_t i = 0; i < all.size(); ++i)
       if (all[i].in_scenes) families.push_back(static_cast<Index>(i));
-  } else {
-    for (const auto& name : p.families) {
-      const Index f = find_object_family(name);
-      if (f < 0) return Status::invalid_argument;
-      families.push_back(f);
-    }
+    return true;
   }
-  Rng rng(seed);
-  // World: z up, the table top at z = 0, the floor at -table_height.
-  const double H = p.table_height, top_x = 1.2, top_y = 0.8, thick = 0.04;
-  out.shapes.push_back(Shape::box(top_x, top_y, thick, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -thick / 2))));
+  for (const auto& name : p.families) {
+    const Index f = find_object_family(name);
+    if (f < 0) return false;
+    families.push_back(f);
+  }
+  return true;
+}
+
+// World: z up, the table top at z = 0 (1.2 x 0.8 m, 4 cm thick) on four legs, the floor at
+// -table_height.
+void add_table(double table_height, std::vector<Shape>& shapes) {
+  const double H = table_height, top_x = 1.2, top_y = 0.8, thick = 0.04;
+  shapes.push_back(Shape::box(top_x, top_y, thick, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -thick / 2))));
   const double leg = H - thick;
   for (const double sx : {-1.0, 1.0})
     for (const double sy : {-1.0, 1.0})
-      out.shapes.push_back(Shape::box(0.05, 0.05, leg, Eigen::Isometry3d(Eigen::Translation3d(
-                                                          sx * (top_x / 2 - 0.06), sy * (top_y / 2 - 0.06), -thick - leg / 2))));
-  out.shapes.push_back(Shape::plane(6.0, 6.0, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -H))));
-  const std::size_t first_object = out.shapes.size();
+      shapes.push_back(Shape::box(0.05, 0.05, leg, Eigen::Isometry3d(Eigen::Translation3d(
+                                                      sx * (top_x / 2 - 0.06), sy * (top_y / 2 - 0.06), -thick - leg / 2))));
+  shapes.push_back(Shape::plane(6.0, 6.0, Eigen::Isometry3d(Eigen::Translation3d(0, 0, -H))));
+}
 
-  // Objects on the area x in [-0.36, 0.36], y in [-0.22, 0.22], footprints min_gap apart.
+// A scanned object (with probability mesh_fraction, when there are meshes: upright, or lying one
+// time in three) or one of `families`, at the origin of the table; its family and mesh.
+bool draw_object(const TableSceneParams& p, const std::vector<Index>& families, Rng& rng, Shape& s, Index& family,
+                 Index& mesh) {
+  mesh = -1;
+  if (!p.meshes.empty() && rng.uniform() < p.mesh_fraction) mesh = static_cast<Index>(rng.next() % p.meshes.size());
+  family = mesh >= 0 ? -1 : families[static_cast<std::size_t>(rng.next() % families.size())];
+  if (mesh < 0) return make_object(family, rng, s);
+  const MeshSurface& surface = *p.meshes[static_cast<std::size_t>(mesh)].surface;
+  const RestPose pose = rng.uniform() < 1.0 / 3.0 ? RestPose::lying : RestPose::upright;
+  s = Shape::mesh(p.meshes[static_cast<std::size_t>(mesh)].surface, rest_on_table(surface, pose, Eigen::Vector2d::Zero(), rng));
+  return true;
+}
+
+// The objects, on the area x in [-0.36, 0.36], y in [-0.22, 0.22], footprints min_gap apart.
+Status place_objects(const TableSceneParams& p, const std::vector<Index>& families, Rng& rng, TableScene& out) {
   const int count = p.min_objects + static_cast<int>(rng.next() % static_cast<std::uint64_t>(p.max_objects - p.min_objects + 1));
   std::vector<Eigen::Vector3d> placed;  // x, y, radius
   int attempts = 0;
   while (static_cast<int>(placed.size()) < count) {
     if (++attempts > 400) return Status::degenerate;
-    // A scanned object, or one of a family (no draw for this when there are no meshes).
-    Index mesh = -1;
-    if (!p.meshes.empty() && rng.uniform() < p.mesh_fraction)
-      mesh = static_cast<Index>(rng.next() % p.meshes.size());
-    const Index family = mesh >= 0 ? -1 : families[static_cast<std::size_t>(rng.next() % families.size())];
     Shape s;
-    if (mesh >= 0) {
-      const MeshSurface& surface = *p.meshes[static_cast<std::size_t>(mesh)].surface;
-      const RestPose pose = rng.uniform() < 1.0 / 3.0 ? RestPose::lying : RestPose::upright;
-      s = Shape::mesh(p.meshes[static_cast<std::size_t>(mesh)].surface,
-                      rest_on_table(surface, pose, Eigen::Vector2d::Zero(), rng));
-    } else if (!make_object(family, rng, s)) {
-      return Status::invalid_argument;
-    }
+    Index family = -1, mesh = -1;
+    if (!draw_object(p, families, rng, s, family, mesh)) return Status::invalid_argument;
     Eigen::Vector2d c;
     double r = 0.0;
     footprint(s, rng.next(), c, r);
@@ -185,16 +199,31 @@ Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScen
     out.shapes.push_back(std::move(s));
     out.objects.push_back(t);
   }
+  return Status::ok;
+}
 
-  if (p.varied_materials) {
-    Rng materials(seed ^ 0x3A7E21A1ull);
-    for (std::size_t i = first_object; i < out.shapes.size(); ++i) {
-      SurfaceMaterial& m = out.shapes[i].material;
-      const double albedo = materials.uniform(), shiny = materials.uniform(), specular = materials.uniform();
-      m.ir_albedo = 0.02 * std::pow(0.9 / 0.02, albedo);
-      m.specular = shiny < 0.25 ? 0.3 + 0.6 * specular : 0.0;
-    }
+// Each object's material (TableSceneParams::varied_materials), from a stream of its own.
+void vary_materials(std::uint64_t seed, std::size_t first_object, std::vector<Shape>& shapes) {
+  Rng materials(seed ^ 0x3A7E21A1ull);
+  for (std::size_t i = first_object; i < shapes.size(); ++i) {
+    SurfaceMaterial& m = shapes[i].material;
+    const double albedo = materials.uniform(), shiny = materials.uniform(), specular = materials.uniform();
+    m.ir_albedo = 0.02 * std::pow(0.9 / 0.02, albedo);
+    m.specular = shiny < 0.25 ? 0.3 + 0.6 * specular : 0.0;
   }
+}
+
+}  // namespace
+
+Status make_table_scene(std::uint64_t seed, const TableSceneParams& p, TableScene& out) {
+  out = TableScene{};
+  std::vector<Index> families;
+  if (!valid_table_params(p) || !scene_families(p, families)) return Status::invalid_argument;
+  Rng rng(seed);
+  add_table(p.table_height, out.shapes);
+  const std::size_t first_object = out.shapes.size();
+  if (const Status placed = place_objects(p, families, rng, out); placed != Status::ok) return placed;
+  if (p.varied_materials) vary_materials(seed, first_object, out.shapes);
 
   // The camera at the table's near edge (world -y), looking at the middle of the object area.
   const double dist = rng.uniform(p.min_distance, p.max_distance);
