@@ -146,118 +146,155 @@ bool prefer_round_footprint(PointSpan<Scalar> pts, const SupportPlane& sp, const
 }
 
 template <class Scalar>
+Candidate sphere_candidate(PointSpan<Scalar> pts, const ClusterShape& shape, const SupportPlane& sp,
+                           const SceneParams& prm, const RansacParams& rp, SceneWorkspace<Scalar>& ws) {
+  Candidate c;
+  c.cls = PrimitiveClass::sphere;
+  SphereFit& f = ws.sphere;
+  fit_sphere(pts, rp, prm.radius_limits, ws.fit, f);
+  c.status = f.status;
+  c.sphere = f.model;
+  c.inliers = static_cast<Index>(f.inliers.size());
+  c.rms = f.rms;
+  // A ball rests on the table: its centre one radius above it (within 1 cm + 20 %).
+  if (f.status == Status::ok)
+    c.plausible = std::abs(sp.plane.normal.dot(f.model.center) + sp.plane.d - f.model.radius) <
+                      0.01 + 0.2 * f.model.radius &&
+                  f.model.radius <= shape.extent;
+  return c;
+}
+
+template <class Scalar>
+Candidate box_candidate(PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
+                        const SupportPlane& sp, const SceneParams& prm, SceneWorkspace<Scalar>& ws) {
+  Candidate c;
+  c.cls = PrimitiveClass::box;
+  BoxFitParams bp;
+  bp.threshold = prm.fit_threshold;
+  BoxFit& f = ws.box_fit;
+  fit_box(pts, normals, sp.plane, bp, ws.box, f);
+  c.status = f.status;
+  c.box = f.model;
+  c.inliers = static_cast<Index>(f.inliers.size());
+  c.rms = f.rms;
+  if (f.status == Status::ok) c.plausible = rests_on_support(shape, f.model.extents(2));
+  return c;
+}
+
+// The cylinder's axis: standing (the table's normal) or lying. A cylinder stands on its flat end,
+// so its axis is the table's normal; a free fit's few degrees off it come from a bottle's shoulder
+// or a cup's taper (and on such a shape, from the last bits of the arithmetic: RANSAC's path
+// differs between x86-64 and aarch64). A free fit whose rounds come out standing is straightened
+// from there (fit_cylinder_on_support), without sampling anew. A free fit that cannot rest on the
+// table (a tapered cup's side looks like a tilted cylinder's), or one that stands after its
+// polish, is fitted again standing, sampled. Leaves the fit in ws.cylinder; `tilt` is its axis's
+// angle from the normal (0 standing), `plausible` whether it can rest on the table.
+template <class Scalar>
+void fit_cylinder_axis(PointSpan<Scalar> pts, PointSpan<Scalar> normals, const SupportPlane& sp, const SceneParams& prm,
+                       const RansacParams& rp, SceneWorkspace<Scalar>& ws, double& tilt, bool& plausible) {
+  const Eigen::Vector3d& n = sp.plane.normal;
+  CylinderFit& f = ws.cylinder;
+  bool stands = false;
+  fit_cylinder_on_support(pts, normals, n, prm.upright_max_angle, rp, prm.radius_limits, 0.5, ws.fit, f, stands);
+  tilt = 0.0;
+  plausible = false;
+  if (f.status == Status::ok && !stands) {
+    if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
+    tilt = std::acos(std::min(1.0, f.model.axis.dot(n)));
+    // Standing, or lying with its axis one radius above the table (within 1 cm + 20 %).
+    const bool lying = tilt > 0.5 * constants::pi<double> - prm.upright_max_angle;
+    plausible = tilt < prm.upright_max_angle ||
+                (lying && std::abs(n.dot(f.model.center) + sp.plane.d - f.model.radius) < 0.01 + 0.2 * f.model.radius);
+  }
+  if (!stands && (f.status != Status::ok || !plausible || tilt < prm.upright_max_angle)) {
+    fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
+    if (ws.standing.status == Status::ok) {
+      f = ws.standing;  // f is ws.cylinder: a copy, each keeps its capacity
+      stands = true;
+    }
+  }
+  if (stands) {
+    tilt = 0.0;
+    plausible = true;
+  }
+}
+
+// A standing cylinder's finite extent, from the support to the object's top: the bottom is the
+// plane (the lowest centimetre is cut by the segmentation, and the foot is often hidden); the top
+// is the object's top (a bottle's neck included: the gripper has to clear it), robust to a few
+// stray points (the 99.8th percentile of the heights).
+template <class Scalar>
+void stand_on_support(PointSpan<Scalar> pts, const Plane& support, std::vector<double>& heights, Cylinder& cy) {
+  const Eigen::Vector3d& n = support.normal;
+  const double t = -(n.dot(cy.point) + support.d) / n.dot(cy.axis);
+  const Eigen::Vector3d foot = cy.point + t * cy.axis;
+  heights.clear();
+  for (Index i = 0; i < pts.cols(); ++i)
+    if (is_valid_point(pts.col(i))) heights.push_back((pts.col(i).template cast<double>() - foot).dot(cy.axis));
+  const auto k = static_cast<std::size_t>(0.998 * double(heights.size() - 1));
+  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(k), heights.end());
+  cy.height = std::max(heights[k], 1e-3);
+  cy.center = foot + 0.5 * cy.height * cy.axis;
+  cy.point = cy.center;
+}
+
+// Points on the end discs of the finite cylinder (within `threshold` of a cap, inside the rim).
+template <class Scalar>
+Index cap_inliers(PointSpan<Scalar> pts, const Cylinder& cy, double threshold) {
+  const double half = 0.5 * cy.height;
+  Index caps = 0;
+  for (Index i = 0; i < pts.cols(); ++i) {
+    if (!is_valid_point(pts.col(i))) continue;
+    const Eigen::Vector3d d = pts.col(i).template cast<double>() - cy.center;
+    const double h = d.dot(cy.axis);
+    const double rho = (d - h * cy.axis).norm();
+    if (rho < cy.radius - threshold && std::abs(std::abs(h) - half) < threshold) ++caps;
+  }
+  return caps;
+}
+
+// The cylinder: its axis, its extent on the support when it stands, its side's and caps'
+// inliers; the footprint's cylinder where the fit fails, is implausible or explains too little.
+template <class Scalar>
+Candidate cylinder_candidate(PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
+                             const SupportPlane& sp, const SceneParams& prm, const RansacParams& rp,
+                             SceneWorkspace<Scalar>& ws) {
+  Candidate c;
+  c.cls = PrimitiveClass::cylinder;
+  double tilt = 0.0;
+  fit_cylinder_axis(pts, normals, sp, prm, rp, ws, tilt, c.plausible);
+  const CylinderFit& f = ws.cylinder;
+  c.status = f.status;
+  c.cylinder = f.model;
+  c.inliers = static_cast<Index>(f.inliers.size());
+  c.rms = f.rms;
+  if (f.status != Status::ok) {
+    try_footprint_cylinder(pts, sp, shape, prm, ws, c);
+    return c;
+  }
+  c.plausible = c.plausible && f.model.radius <= shape.extent;
+  if (tilt < prm.upright_max_angle) {
+    stand_on_support(pts, sp.plane, ws.heights, c.cylinder);
+    c.plausible = c.plausible && rests_on_support(shape, c.cylinder.height);
+  }
+  c.inliers += cap_inliers(pts, c.cylinder, prm.fit_threshold);
+  if (!c.plausible || double(c.inliers) < prm.veto_min_inlier_fraction * double(pts.cols()))
+    try_footprint_cylinder(pts, sp, shape, prm, ws, c);
+  return c;
+}
+
+template <class Scalar>
 Candidate fit_class(PrimitiveClass cls, PointSpan<Scalar> pts, PointSpan<Scalar> normals, const ClusterShape& shape,
                     const SupportPlane& sp, const SceneParams& prm, std::uint64_t seed, SceneWorkspace<Scalar>& ws) {
-  Candidate c;
-  const double extent = shape.extent;
-  c.cls = cls;
   RansacParams rp;
   rp.threshold = prm.fit_threshold;
   rp.seed = seed;
   switch (cls) {
-    case PrimitiveClass::sphere: {
-      SphereFit& f = ws.sphere;
-      fit_sphere(pts, rp, prm.radius_limits, ws.fit, f);
-      c.status = f.status;
-      c.sphere = f.model;
-      c.inliers = static_cast<Index>(f.inliers.size());
-      c.rms = f.rms;
-      // A ball rests on the table: its centre one radius above it (within 1 cm + 20 %).
-      if (f.status == Status::ok)
-        c.plausible = std::abs(sp.plane.normal.dot(f.model.center) + sp.plane.d - f.model.radius) <
-                          0.01 + 0.2 * f.model.radius &&
-                      f.model.radius <= extent;
-      break;
-    }
-    case PrimitiveClass::cylinder: {
-      const Eigen::Vector3d& n = sp.plane.normal;
-      // A cylinder stands on its flat end, so its axis is the table's normal; a free fit's few
-      // degrees off it come from a bottle's shoulder or a cup's taper (and on such a shape, from
-      // the last bits of the arithmetic: RANSAC's path differs between x86-64 and aarch64). A
-      // free fit whose rounds come out standing is straightened from there
-      // (fit_cylinder_on_support), without sampling anew.
-      CylinderFit& f = ws.cylinder;
-      bool stands = false;
-      fit_cylinder_on_support(pts, normals, n, prm.upright_max_angle, rp, prm.radius_limits, 0.5, ws.fit, f, stands);
-      double tilt = 0.0;
-      if (f.status == Status::ok && !stands) {
-        if (f.model.axis.dot(n) < 0.0) f.model.axis = -f.model.axis;
-        tilt = std::acos(std::min(1.0, f.model.axis.dot(n)));
-        // Standing, or lying with its axis one radius above the table (within 1 cm + 20 %).
-        const bool lying = tilt > 0.5 * constants::pi<double> - prm.upright_max_angle;
-        c.plausible = tilt < prm.upright_max_angle ||
-                      (lying && std::abs(n.dot(f.model.center) + sp.plane.d - f.model.radius) <
-                                    0.01 + 0.2 * f.model.radius);
-      }
-      // A free fit that cannot rest on the table (a tapered cup's side looks like a tilted
-      // cylinder's), or one that stands after its polish: fit a standing one, sampled.
-      if (!stands && (f.status != Status::ok || !c.plausible || tilt < prm.upright_max_angle)) {
-        fit_cylinder_with_axis(pts, normals, n, rp, prm.radius_limits, 0.5, ws.fit, ws.standing);
-        if (ws.standing.status == Status::ok) {
-          f = ws.standing;  // f is ws.cylinder: a copy, each keeps its capacity
-          stands = true;
-        }
-      }
-      if (stands) {
-        tilt = 0.0;
-        c.plausible = true;
-      }
-      c.status = f.status;
-      c.cylinder = f.model;
-      c.inliers = static_cast<Index>(f.inliers.size());
-      c.rms = f.rms;
-      if (f.status != Status::ok) {
-        try_footprint_cylinder(pts, sp, shape, prm, ws, c);
-        break;
-      }
-      c.plausible = c.plausible && f.model.radius <= extent;
-      Cylinder& cy = c.cylinder;
-      if (tilt < prm.upright_max_angle) {
-        // Standing on the table: the bottom is the plane (the lowest centimetre is cut by the
-        // segmentation, and the foot is often hidden); the top is the object's top (a bottle's
-        // neck included: the gripper has to clear it), robust to a few stray points.
-        const double t = -(n.dot(cy.point) + sp.plane.d) / n.dot(cy.axis);
-        const Eigen::Vector3d foot = cy.point + t * cy.axis;
-        std::vector<double>& h = ws.heights;
-        h.clear();
-        for (Index i = 0; i < pts.cols(); ++i)
-          if (is_valid_point(pts.col(i))) h.push_back((pts.col(i).template cast<double>() - foot).dot(cy.axis));
-        const auto k = static_cast<std::size_t>(0.998 * double(h.size() - 1));
-        std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(k), h.end());
-        cy.height = std::max(h[k], 1e-3);
-        cy.center = foot + 0.5 * cy.height * cy.axis;
-        cy.point = cy.center;
-        c.plausible = c.plausible && rests_on_support(shape, cy.height);
-      }
-      // The whole primitive's inliers: the side's and those of the end discs.
-      const double half = 0.5 * cy.height;
-      Index caps = 0;
-      for (Index i = 0; i < pts.cols(); ++i) {
-        if (!is_valid_point(pts.col(i))) continue;
-        const Eigen::Vector3d d = pts.col(i).template cast<double>() - cy.center;
-        const double h = d.dot(cy.axis);
-        const double rho = (d - h * cy.axis).norm();
-        if (rho < cy.radius - prm.fit_threshold && std::abs(std::abs(h) - half) < prm.fit_threshold) ++caps;
-      }
-      c.inliers += caps;
-      if (!c.plausible || double(c.inliers) < prm.veto_min_inlier_fraction * double(pts.cols()))
-        try_footprint_cylinder(pts, sp, shape, prm, ws, c);
-      break;
-    }
-    case PrimitiveClass::box: {
-      BoxFitParams bp;
-      bp.threshold = prm.fit_threshold;
-      BoxFit& f = ws.box_fit;
-      fit_box(pts, normals, sp.plane, bp, ws.box, f);
-      c.status = f.status;
-      c.box = f.model;
-      c.inliers = static_cast<Index>(f.inliers.size());
-      c.rms = f.rms;
-      if (f.status == Status::ok) c.plausible = rests_on_support(shape, f.model.extents(2));
-      break;
-    }
+    case PrimitiveClass::sphere: return sphere_candidate(pts, shape, sp, prm, rp, ws);
+    case PrimitiveClass::cylinder: return cylinder_candidate(pts, normals, shape, sp, prm, rp, ws);
+    case PrimitiveClass::box: break;
   }
-  return c;
+  return box_candidate(pts, normals, shape, sp, prm, ws);
 }
 
 void set_pose(SceneObject& o, const SupportPlane& sp, const Eigen::Vector3d& viewpoint) {
