@@ -769,120 +769,90 @@ SphereFit fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const
 }
 
 namespace {
-// A free fit on a support (fit_cylinder_on_support): its normal and the standing tilt, and whether
-// the fit came out standing.
-struct Support {
-  Eigen::Vector3d up;
-  double max_tilt;
-  bool stands = false;
+// What a cylinder fit is told beyond its points: nothing (free); the axis (hypotheses sampled
+// along it); the axis and a start line (refined from there, nothing sampled); or a support (a
+// free fit, straightened when it comes out standing).
+struct CylinderMode {
+  enum class Kind { free, along_axis, from_line, on_support };
+  Kind kind = Kind::free;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // along_axis, from_line: the axis; on_support: the support's up
+  Cylinder start{};                                 // from_line
+  double max_tilt = 0.0;                            // on_support: tilts below this stand
+  bool stands = false;                              // on_support, out: the fit came out standing
+  bool fixed_axis() const { return kind == Kind::along_axis || kind == Kind::from_line; }
 };
 
+bool unit(const Eigen::Vector3d& v) { return v.allFinite() && std::abs(v.norm() - 1.0) < 1e-6; }
+
 template <class Scalar>
-void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
-                       const RadiusLimits& limits, double max_normal_angle, const Eigen::Vector3d* fixed_axis,
-                       const Cylinder* start, Support* support, FitWorkspace& ws, CylinderFit& out) {
-  reset(out);
+bool valid_cylinder_request(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                            const RadiusLimits& limits, double max_normal_angle, const CylinderMode& mode) {
   if (!valid_params(params) || !valid_limits(limits) || normals.cols() != points.cols() ||
-      !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708) ||
-      (fixed_axis && !(fixed_axis->allFinite() && std::abs(fixed_axis->norm() - 1.0) < 1e-6)) ||
-      (start && !(fixed_axis && start->point.allFinite() && std::isfinite(start->radius))) ||
-      (support && !(support->up.allFinite() && std::abs(support->up.norm() - 1.0) < 1e-6 && support->max_tilt >= 0.0))) {
-    out.status = Status::invalid_argument;
-    return;
+      !(max_normal_angle >= 0.0 && max_normal_angle < 1.5708))
+    return false;
+  switch (mode.kind) {
+    case CylinderMode::Kind::free: return true;
+    case CylinderMode::Kind::along_axis: return unit(mode.axis);
+    case CylinderMode::Kind::from_line:
+      return unit(mode.axis) && mode.start.point.allFinite() && std::isfinite(mode.start.radius);
+    case CylinderMode::Kind::on_support: return unit(mode.axis) && mode.max_tilt >= 0.0;
   }
-  const std::vector<Index>& cand = finite_indices(points, ws.candidates, &normals);
-  CylinderPlugin<Scalar> pl{points,    normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
-                            fixed_axis, &ws.scored};
-  if (start) {  // the line through the start's point along the given axis
-    out.model.point = start->point;
-    out.model.axis = *fixed_axis;
-    out.model.radius = std::clamp(start->radius, limits.min, limits.max);
-  } else {
-    const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
-    out.iterations = o.iterations;
-    if (o.status != Status::ok) {
-      out.status = o.status;
-      return;
-    }
-  }
-  // The step tilts the axis along a basis e1, e2 orthogonal to the axis of the model it starts
-  // from, so the linearisation is always the local one: the Jacobian of a model takes that
-  // model's basis (kept for the last axis seen: an LM pass evaluates one model), and a step from
-  // a model moves along the same basis.
-  Eigen::Vector3d e1, e2, basis_of = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-  const auto basis = [&e1, &e2, &basis_of](const Eigen::Vector3d& axis) {
+  return false;
+}
+
+// Levenberg-Marquardt on the cylinder's residuals. The step tilts the axis along a basis e1, e2
+// orthogonal to the axis of the model it starts from, so the linearisation is always the local
+// one: the Jacobian of a model takes that model's basis (kept for the last axis seen: an LM pass
+// evaluates one model), and a step from a model moves along the same basis. A radius at a limit
+// stays there while the step pushes it past: a flat patch of clutter takes the widest cylinder
+// allowed, and its axis then settles in a few steps. Along a fixed axis the tilt is left out.
+template <class Scalar>
+struct CylinderRefiner {
+  PointSpan<Scalar> points;
+  RadiusLimits limits;
+  bool fixed_axis = false;
+  FitWorkspace& ws;
+  Eigen::Vector3d e1{}, e2{}, basis_of = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix<double, 5, 5> JtJ{};  // of the last model refined, in its axis's basis
+
+  void basis(const Eigen::Vector3d& axis) {
     if (axis.x() == basis_of.x() && axis.y() == basis_of.y() && axis.z() == basis_of.z()) return;
     basis_of = axis;
     e1 = axis.unitOrthogonal();
     e2 = axis.cross(e1);
-  };
-  const auto apply = [&e1, &e2, &basis, &limits, fixed_axis](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
-    basis(c.axis);
-    c.point += s(0) * e1 + s(1) * e2;
-    if (!fixed_axis) c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
-    c.radius = std::clamp(c.radius + s(4), limits.min, limits.max);
-  };
-  // A radius at a limit stays there while the step pushes it past: a flat patch of clutter takes
-  // the widest cylinder allowed, and its axis then settles in a few steps.
-  const auto hold = [&limits](const Cylinder& c, int k, double s) {
-    return k == 4 && ((c.radius >= limits.max && s > 0.0) || (c.radius <= limits.min && s < 0.0));
-  };
-  Eigen::Matrix<double, 5, 5> JtJ;
-  // The points of a pass are copied out contiguously in double, and the normal equations summed
-  // four points at a time (fit_detail::cylinder_normal_equations: the row loop's sums bit for bit;
-  // along a given axis the tilt columns, zeros, are left out).
-  const auto fit_lm = [&](const std::vector<Index>& on) {
+  }
+
+  // Refine `model` on the points `on`; the sum of squared residuals. The points are copied out
+  // contiguously in double, and the normal equations summed four points at a time
+  // (fit_detail::cylinder_normal_equations).
+  double refine(Cylinder& model, const std::vector<Index>& on) {
     const std::size_t m = on.size();
     ws.refined.resize(3 * m);
     double* col = ws.refined.data();
     for (std::size_t k = 0; k < m; ++k)
       for (int d = 0; d < 3; ++d) col[std::size_t(d) * m + k] = double(points(d, on[k]));
-    const auto equations = [&](const Cylinder& c, Eigen::Matrix<double, 5, 5>& A, Eigen::Matrix<double, 5, 1>& g) {
+    const auto equations = [this, col, m](const Cylinder& c, Eigen::Matrix<double, 5, 5>& A, Eigen::Matrix<double, 5, 1>& g) {
       basis(c.axis);
-      return fit_detail::cylinder_normal_equations(c, e1, e2, col, m, fixed_axis != nullptr, A, g);
+      return fit_detail::cylinder_normal_equations(c, e1, e2, col, m, fixed_axis, A, g);
     };
-    return fit_internal::levenberg_marquardt_with<5>(out.model, equations, apply, JtJ, hold);
-  };
-  double ss = 0.0;
-  // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and
-  // refit on at most kRoundPoints of those inliers; then come the inliers among all candidates, and
-  // the polish on every one of them.
-  const std::vector<Index>& round_cand = strided_subset(cand, kRoundCandidates, ws.round_candidates);
-  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-  for (int round = 0; round <= params.refine_rounds; ++round) {
-    if (out.inliers.size() < 5) break;
-    const std::size_t before = out.inliers.size();
-    ss = fit_lm(strided_subset(out.inliers, kRoundPoints, ws.subset));
-    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-    if (out.inliers.size() == before) break;  // settled
+    const auto apply = [this](Cylinder& c, const Eigen::Matrix<double, 5, 1>& s) {
+      basis(c.axis);
+      c.point += s(0) * e1 + s(1) * e2;
+      if (!fixed_axis) c.axis = (c.axis + s(2) * e1 + s(3) * e2).normalized();
+      c.radius = std::clamp(c.radius + s(4), limits.min, limits.max);
+    };
+    const auto hold = [this](const Cylinder& c, int k, double s) {
+      return k == 4 && ((c.radius >= limits.max && s > 0.0) || (c.radius <= limits.min && s < 0.0));
+    };
+    return fit_internal::levenberg_marquardt_with<5>(model, equations, apply, JtJ, hold);
   }
-  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  if (out.inliers.size() < 5) {
-    out.status = Status::degenerate;
-    return;
-  }
-  if (support && std::acos(std::min(1.0, std::abs(out.model.axis.dot(support->up)))) < support->max_tilt) {
-    // Standing: the standing fit starts from the line along the support's normal through the
-    // axis's point at the inliers' middle, and replaces this one (unpolished: it would be dropped).
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const Index i : out.inliers) mean += points.col(i).template cast<double>();
-    mean /= double(out.inliers.size());
-    Cylinder from = out.model;
-    from.point += (mean - from.point).dot(from.axis) * from.axis;
-    const Eigen::Vector3d up = support->up;
-    const int drawn = out.iterations;  // the free fit's hypotheses: the standing fit draws none
-    fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &up, &from, nullptr, ws, out);
-    support->stands = out.status == Status::ok;
-    if (support->stands) out.iterations = drawn;
-    // It failed (too few inliers about that line): the free fit after all, whole.
-    if (!support->stands) fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
-    return;
-  }
-  // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
-  // model, in the final axis's basis (the covariance's tilt rows).
-  ss = fit_lm(out.inliers);
-  // Report the middle and the length of the inliers' longest gap-free run along the axis (a
-  // gap: more than 2 cm, or 20 times the median spacing, without an inlier), trimmed.
+};
+
+// The middle and the length of the inliers' longest gap-free run along the axis (a gap: more than
+// 2 cm, or 20 times the median spacing, without an inlier), trimmed: the finite cylinder the
+// fitted surface covers.
+template <class Scalar>
+void inlier_extent(PointSpan<Scalar> points, FitWorkspace& ws, CylinderFit& out) {
   std::vector<double>& along = ws.along;
   along.resize(out.inliers.size());
   for (std::size_t k = 0; k < out.inliers.size(); ++k)
@@ -910,15 +880,118 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   out.model.center = out.model.point + 0.5 * (lo + hi) * out.model.axis;
   out.model.point = out.model.center;
   out.model.height = hi - lo;
+}
+
+template <class Scalar>
+void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                       const RadiusLimits& limits, double max_normal_angle, CylinderMode& mode, FitWorkspace& ws,
+                       CylinderFit& out);
+
+// A free fit on a support that came out standing (unpolished): the standing fit from the line
+// along the support's normal through the axis's point at the inliers' middle replaces it, or,
+// when that fails (too few inliers about that line), the free fit after all, whole.
+template <class Scalar>
+void straighten_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                           const RadiusLimits& limits, double max_normal_angle, CylinderMode& mode, FitWorkspace& ws,
+                           CylinderFit& out) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Index i : out.inliers) mean += points.col(i).template cast<double>();
+  mean /= double(out.inliers.size());
+  CylinderMode line;
+  line.kind = CylinderMode::Kind::from_line;
+  line.axis = mode.axis;
+  line.start = out.model;
+  line.start.point += (mean - line.start.point).dot(line.start.axis) * line.start.axis;
+  const int drawn = out.iterations;  // the free fit's hypotheses: the standing fit draws none
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, line, ws, out);
+  mode.stands = out.status == Status::ok;
+  if (mode.stands) {
+    out.iterations = drawn;
+    return;
+  }
+  CylinderMode free;
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, free, ws, out);
+}
+
+template <class Scalar>
+void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
+                       const RadiusLimits& limits, double max_normal_angle, CylinderMode& mode, FitWorkspace& ws,
+                       CylinderFit& out) {
+  reset(out);
+  if (!valid_cylinder_request(points, normals, params, limits, max_normal_angle, mode)) {
+    out.status = Status::invalid_argument;
+    return;
+  }
+  const std::vector<Index>& cand = finite_indices(points, ws.candidates, &normals);
+  const Eigen::Vector3d* fixed_axis = mode.fixed_axis() ? &mode.axis : nullptr;
+  CylinderPlugin<Scalar> pl{points,    normals, limits, max_normal_angle > 0.0 ? std::cos(max_normal_angle) : -1.0,
+                            fixed_axis, &ws.scored};
+  if (mode.kind == CylinderMode::Kind::from_line) {  // the line through the start's point along the axis
+    out.model.point = mode.start.point;
+    out.model.axis = mode.axis;
+    out.model.radius = std::clamp(mode.start.radius, limits.min, limits.max);
+  } else {
+    const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
+    out.iterations = o.iterations;
+    if (o.status != Status::ok) {
+      out.status = o.status;
+      return;
+    }
+  }
+  CylinderRefiner<Scalar> lm{points, limits, fixed_axis != nullptr, ws};
+  double ss = 0.0;
+  // The rounds select among an evenly strided subset of at most kRoundCandidates candidates and
+  // refit on at most kRoundPoints of those inliers; then come the inliers among all candidates, and
+  // the polish on every one of them.
+  const std::vector<Index>& round_cand = strided_subset(cand, kRoundCandidates, ws.round_candidates);
+  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
+  for (int round = 0; round <= params.refine_rounds; ++round) {
+    if (out.inliers.size() < 5) break;
+    const std::size_t before = out.inliers.size();
+    ss = lm.refine(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset));
+    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
+    if (out.inliers.size() == before) break;  // settled
+  }
+  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  if (out.inliers.size() < 5) {
+    out.status = Status::degenerate;
+    return;
+  }
+  if (mode.kind == CylinderMode::Kind::on_support &&
+      std::acos(std::min(1.0, std::abs(out.model.axis.dot(mode.axis)))) < mode.max_tilt) {
+    straighten_on_support(points, normals, params, limits, max_normal_angle, mode, ws, out);
+    return;
+  }
+  // The polish on every inlier starts where the rounds settled. Its J^T J is that of the final
+  // model, in the final axis's basis (the covariance's tilt rows).
+  ss = lm.refine(out.model, out.inliers);
+  inlier_extent(points, ws, out);
   out.rms = std::sqrt(ss / double(out.inliers.size()));
-  out.covariance = covariance_from<5>(JtJ, ss, out.inliers.size());
+  out.covariance = covariance_from<5>(lm.JtJ, ss, out.inliers.size());
+}
+
+// The public forms' modes.
+CylinderMode free_cylinder() { return CylinderMode{}; }
+CylinderMode along_axis(const Eigen::Vector3d& axis) {
+  CylinderMode m;
+  m.kind = CylinderMode::Kind::along_axis;
+  m.axis = axis;
+  return m;
+}
+CylinderMode from_line(const Eigen::Vector3d& axis, const Cylinder& start) {
+  CylinderMode m;
+  m.kind = CylinderMode::Kind::from_line;
+  m.axis = axis;
+  m.start = start;
+  return m;
 }
 }  // namespace
 
 template <class Scalar>
 void fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, const RansacParams& params,
                   const RadiusLimits& limits, double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
+  CylinderMode mode = free_cylinder();
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, mode, ws, out);
 }
 
 template <class Scalar>
@@ -926,7 +999,7 @@ CylinderFit fit_cylinder(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
                          const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, nullptr, ws, out);
+  fit_cylinder(points, normals, params, limits, max_normal_angle, ws, out);
   return out;
 }
 
@@ -934,23 +1007,28 @@ template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const RansacParams& params, const RadiusLimits& limits, double max_normal_angle,
                             FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, nullptr, ws, out);
+  CylinderMode mode = along_axis(axis);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, mode, ws, out);
 }
 
 template <class Scalar>
 void fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& axis,
                             const Cylinder& start, const RansacParams& params, const RadiusLimits& limits,
                             double max_normal_angle, FitWorkspace& ws, CylinderFit& out) {
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, &start, nullptr, ws, out);
+  CylinderMode mode = from_line(axis, start);
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, mode, ws, out);
 }
 
 template <class Scalar>
 void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Eigen::Vector3d& up,
                              double max_tilt, const RansacParams& params, const RadiusLimits& limits,
                              double max_normal_angle, FitWorkspace& ws, CylinderFit& out, bool& stands) {
-  Support support{up, max_tilt};
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, nullptr, nullptr, &support, ws, out);
-  stands = support.stands;
+  CylinderMode mode;
+  mode.kind = CylinderMode::Kind::on_support;
+  mode.axis = up;
+  mode.max_tilt = max_tilt;
+  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, mode, ws, out);
+  stands = mode.stands;
 }
 
 template <class Scalar>
@@ -958,7 +1036,7 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
                                    const RansacParams& params, const RadiusLimits& limits, double max_normal_angle) {
   FitWorkspace ws;
   CylinderFit out;
-  fit_cylinder_impl(points, normals, params, limits, max_normal_angle, &axis, nullptr, nullptr, ws, out);
+  fit_cylinder_with_axis(points, normals, axis, params, limits, max_normal_angle, ws, out);
   return out;
 }
 
