@@ -171,11 +171,9 @@ void draw_grasp(Image& img, const View& v, const Grasp& g, int level) {
 
 }  // namespace
 
-void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::vector<Rgb>& colours,
-                     const SceneResult& r, const std::vector<std::vector<RankedGrasp>>& grasps, int selected,
-                     const std::string& title) {
-  const View v = frame_view(pts, r);
-  Image img(v.w, v.h, Rgb{250, 250, 250});
+// Every point at its pixel, nearest first: the objects in their class's colour, the table light
+// blue, the rest grey by depth (or the sensor's colour, faded).
+void splat_points(Image& img, const View& v, const Matrix3Xf& pts, const std::vector<Rgb>& colours, const SceneResult& r) {
   std::vector<float> depth(static_cast<std::size_t>(v.w * v.h), std::numeric_limits<float>::infinity());
   // 0 background, 1 table, 2 + object index
   std::vector<int> role(static_cast<std::size_t>(pts.cols()), 0);
@@ -219,12 +217,12 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
         img.set(x, y, c);
       }
   }
-  // The primitives of the objects that can rest on the table as fitted (an implausible one keeps
-  // its points' colour and its label's '?', not a wireframe that may span the room).
-  for (const SceneObject& o : r.objects)
-    if (o.plausible) draw_primitive(img, v, o, darker(class_colour(o.cls, static_cast<int>(o.id))));
-  // The plausible objects' collision-free grasps (as the paper's Fig. 5): the others faded
-  // first, then each object's best, the selected one strongest.
+}
+
+// The plausible objects' collision-free grasps (as the paper's Fig. 5): the others faded first,
+// then each object's best, the selected one strongest.
+void draw_grasps(Image& img, const View& v, const SceneResult& r, const std::vector<std::vector<RankedGrasp>>& grasps,
+                 int selected) {
   for (int level = 0; level < 2; ++level)
     for (std::size_t k = 0; k < grasps.size() && k < r.objects.size(); ++k) {
       if (!r.objects[k].plausible) continue;
@@ -232,6 +230,11 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
         if (grasps[k][g].collision_free)
           draw_grasp(img, v, grasps[k][g].grasp, level == 0 ? 0 : (static_cast<int>(k) == selected ? 2 : 1));
     }
+}
+
+// A label per object (id, class, score; "(fit)" when the fit vetoed the class, "?" when
+// implausible), just above its highest pixel, moved off the labels placed before it.
+void draw_labels(Image& img, const View& v, const Matrix3Xf& pts, const SceneResult& r) {
   std::vector<std::array<int, 4>> placed;  // label boxes x0, y0, x1, y1
   for (const SceneObject& o : r.objects) {
     // The label goes just above the object's highest pixel, centred on its centroid.
@@ -272,6 +275,9 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
     img.fill_rect(x - 2, y - 2, x + tw + 2, y + 16, Rgb{255, 255, 255});
     img.text(x, y, label.str(), Rgb{20, 20, 20}, 2);
   }
+}
+
+void draw_title_and_legend(Image& img, const View& v, const std::string& title) {
   img.fill_rect(0, 0, v.w, 22, Rgb{255, 255, 255});
   img.text(6, 4, title, Rgb{20, 20, 20}, 2);
   const char* names[] = {"box", "cylinder", "sphere", "table"};
@@ -284,6 +290,21 @@ void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::v
     img.text(x + 16, v.h - 20, names[k], Rgb{20, 20, 20}, 2);
     x += 30 + Image::text_width(names[k], 2);
   }
+}
+
+void write_scene_png(const std::string& path, const Matrix3Xf& pts, const std::vector<Rgb>& colours,
+                     const SceneResult& r, const std::vector<std::vector<RankedGrasp>>& grasps, int selected,
+                     const std::string& title) {
+  const View v = frame_view(pts, r);
+  Image img(v.w, v.h, Rgb{250, 250, 250});
+  splat_points(img, v, pts, colours, r);
+  // The primitives of the objects that can rest on the table as fitted (an implausible one keeps
+  // its points' colour and its label's '?', not a wireframe that may span the room).
+  for (const SceneObject& o : r.objects)
+    if (o.plausible) draw_primitive(img, v, o, darker(class_colour(o.cls, static_cast<int>(o.id))));
+  draw_grasps(img, v, r, grasps, selected);
+  draw_labels(img, v, pts, r);
+  draw_title_and_legend(img, v, title);
   img.write_png(path);
 }
 
