@@ -41,6 +41,7 @@
 #include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/grasp/planner.hpp"
 #include "surfgrasp/pipeline.hpp"
+#include "surfgrasp/helpers.hpp"
 #include "surfgrasp/capture/depth_image.hpp"
 #include "surfgrasp/core/random.hpp"
 

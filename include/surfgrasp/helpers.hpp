@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: 2026 surfgrasp contributors
+#pragma once
+
+/// @file
+/// One-call forms for downstream code: a 3xN matrix (or a span) in, a value out. Each builds
+/// what it needs (a kd-tree, a describer, the fits' scratch) and throws it away. They are for
+/// scripts, tools and tests; a frame loop should keep the workspace forms (or `Pipeline`), which
+/// allocate nothing after their first frame.
+///
+///     Matrix3Xf cloud = ...;                                  // one object's points, metres
+///     const auto normals = estimate_normals(cloud, Knn{30});  // or Within{0.02}
+///     const Classification c = classify_cluster(make_point_span(cloud));
+///     const PrimitiveFit fit = fit_primitive(make_point_span(cloud), c.cls, table);
+
+#include "surfgrasp/classify/mlp.hpp"
+#include "surfgrasp/classify/model_io.hpp"
+#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/descriptors/cluster_describer.hpp"
+#include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/rsd.hpp"
+#include "surfgrasp/fit/box.hpp"
+#include "surfgrasp/fit/primitives.hpp"
+
+namespace surfgrasp {
+
+/// Neighbourhoods of the k nearest points (the point itself included).
+struct Knn {
+  Index k = 30;
+};
+/// Neighbourhoods of every point within a radius (m).
+struct Within {
+  double radius = 0.02;
+};
+
+namespace detail {
+// The value form's result when the kd-tree could not be built: every point NaN with `status`.
+template <class Scalar>
+Normals<Scalar> normals_failed(Index n, Status status) {
+  Normals<Scalar> out;
+  out.normals.setConstant(3, n, constants::nan<Scalar>);
+  out.curvature.setConstant(n, constants::nan<Scalar>);
+  out.point_status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
+  out.status = status;
+  return out;
+}
+}  // namespace detail
+
+/// Normals (facing `viewpoint`, the sensor) and curvature of every point, from its k nearest
+/// neighbours. status: invalid_argument for k < 1; the kd-tree's status when it cannot be built
+/// (empty_input for no finite point): every point is then NaN.
+template <class Scalar>
+Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Knn n,
+                                 const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+  const Index count = static_cast<Index>(points.cols());
+  if (n.k < 1) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
+  KdTree<Scalar> tree;
+  const PointSpan<Scalar> span = make_point_span(points);
+  if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
+  NormalParams<Scalar> params;
+  params.viewpoint = viewpoint;
+  return estimate_normals(span, KnnSearch<Scalar>{tree, n.k}, params);
+}
+
+/// The same from every neighbour within a radius (invalid_argument unless it is finite and > 0).
+template <class Scalar>
+Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Within r,
+                                 const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+  const Index count = static_cast<Index>(points.cols());
+  if (!(r.radius > 0.0 && std::isfinite(r.radius))) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
+  KdTree<Scalar> tree;
+  const PointSpan<Scalar> span = make_point_span(points);
+  if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
+  NormalParams<Scalar> params;
+  params.viewpoint = viewpoint;
+  return estimate_normals(span, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
+}
+
+/// RSD radii [r_min, r_max] of every point from its neighbours within `r` (docs/features.md),
+/// with `normals` one per point (estimate_normals' above). status: invalid_argument for a bad
+/// radius or a normals matrix of another size; the kd-tree's status when it cannot be built.
+template <class Scalar>
+Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>& normals, Within r = {},
+                         RsdMethod method = RsdMethod::exact) {
+  const Index count = static_cast<Index>(points.cols());
+  const auto failed = [count](Status s) {
+    Rsd<Scalar> out;
+    out.r_min.setConstant(count, constants::nan<Scalar>);
+    out.r_max.setConstant(count, constants::nan<Scalar>);
+    out.point_status.assign(static_cast<std::size_t>(count), PointStatus::invalid_point);
+    out.status = s;
+    return out;
+  };
+  if (!(r.radius > 0.0 && std::isfinite(r.radius)) || normals.cols() != points.cols())
+    return failed(Status::invalid_argument);
+  KdTree<Scalar> tree;
+  const PointSpan<Scalar> span = make_point_span(points);
+  if (const Status built = tree.build(span); built != Status::ok) return failed(built);
+  RsdParams<Scalar> params;
+  params.method = method;
+  params.radius = static_cast<Scalar>(r.radius);
+  return estimate_rsd(span, make_point_span(normals), RadiusSearch<Scalar>{tree, params.radius}, params);
+}
+
+/// Box, cylinder or sphere of one object's points (the segmented cluster, seen from
+/// `viewpoint`), with the built-in model of `kind`. status: the describer's when the cluster
+/// cannot be described (too few points, no normals, not in metres: docs/classifier.md); the
+/// scores are NaN then.
+template <class Scalar>
+Classification classify_cluster(PointSpan<Scalar> cluster, DescriptorKind kind = DescriptorKind::grsd,
+                                const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+  const MlpModel& model = builtin_model(kind);
+  ClusterDescriber<Scalar> describer;
+  Descriptor d;
+  if (const Status s = describer.describe(cluster, model.settings, model.descriptor, d, viewpoint); s != Status::ok) {
+    Classification out;
+    out.status = s;
+    out.scores.fill(constants::nan<float>);
+    return out;
+  }
+  return classify(model, d);
+}
+
+/// The fitted primitive of one class: the sphere, the cylinder or the box.
+struct PrimitiveFit {
+  PrimitiveClass cls = PrimitiveClass::box;
+  Status status = Status::ok;  ///< the fit's (ok, too_few_points, degenerate, invalid_argument, ...)
+  Sphere sphere{};             ///< when cls is sphere
+  Cylinder cylinder{};         ///< when cls is cylinder: standing on the support when it stands
+  Box box{};                   ///< when cls is box: standing on the support
+  Index inliers = 0;
+  double rms = 0.0;            ///< of the inliers (m)
+};
+
+/// Fit the primitive of class `cls` to one object's points standing on `support` (normal up,
+/// towards the object): RANSAC + Levenberg-Marquardt for the sphere, the cylinder (straightened
+/// when it stands within `max_tilt` of the support's normal) and the box on the support
+/// (docs/fitting.md). The normals come from the neighbours within 2 cm, facing `viewpoint`.
+template <class Scalar>
+PrimitiveFit fit_primitive(PointSpan<Scalar> cluster, PrimitiveClass cls, const Plane& support,
+                           const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero(), double max_tilt = 0.35) {
+  PrimitiveFit out;
+  out.cls = cls;
+  if (cls == PrimitiveClass::sphere) {
+    const SphereFit f = fit_sphere(cluster);
+    out.status = f.status;
+    out.sphere = f.model;
+    out.inliers = static_cast<Index>(f.inliers.size());
+    out.rms = f.rms;
+    return out;
+  }
+  const Matrix3X<Scalar> points = cluster.eval();
+  const Normals<Scalar> n = estimate_normals(points, Within{0.02}, viewpoint);
+  const PointSpan<Scalar> normals = make_point_span(n.normals);
+  if (cls == PrimitiveClass::cylinder) {
+    FitWorkspace ws;
+    CylinderFit f;
+    bool stands = false;
+    fit_cylinder_on_support(cluster, normals, support.normal, max_tilt, RansacParams{}, RadiusLimits{}, 0.5, ws, f, stands);
+    out.status = f.status;
+    out.cylinder = f.model;
+    out.inliers = static_cast<Index>(f.inliers.size());
+    out.rms = f.rms;
+    return out;
+  }
+  const BoxFit f = fit_box(cluster, normals, support);
+  out.status = f.status;
+  out.box = f.model;
+  out.inliers = static_cast<Index>(f.inliers.size());
+  out.rms = f.rms;
+  return out;
+}
+
+}  // namespace surfgrasp
