@@ -13,10 +13,11 @@
 namespace surfgrasp {
 
 #define SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Src)                                                 \
-  template Normals<S> estimate_normals<S, Src>(PointSpan<S>, const Src&, const NormalParams<S>&); \
-  template Rsd<S> estimate_rsd<S, Src>(PointSpan<S>, PointSpan<S>, const Src&, const RsdParams<S>&); \
+  template Normals<S> estimate_normals<S, Src>(PointSpan<S>, const Src&, const NormalParams<S>&, const Execution&); \
+  template Rsd<S> estimate_rsd<S, Src>(PointSpan<S>, PointSpan<S>, const Src&, const RsdParams<S>&,      \
+                                       const Execution&);                                               \
   template PrincipalCurvatures<S> estimate_principal_curvatures<S, Src>(PointSpan<S>, PointSpan<S>, \
-                                                                        const Src&);
+                                                                        const Src&, const Execution&);
 
 #define SURFGRASP_INSTANTIATE(S)                                                                 \
   template class KdTree<S>;                                                                      \

@@ -97,9 +97,10 @@ int run_features(const FeaturesOptions& o) {
   t0 = Clock::now();
   NormalParams<float> np;
   np.viewpoint = vp;
+  const Execution exec = Execution::parallel(o.threads);
   const Normals<float> normals =
-      o.radius ? estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(*o.radius), o.max_neighbors}, np)
-               : estimate_normals(span, KnnSearch<float>{tree, o.k.value_or(30)}, np);
+      o.radius ? estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(*o.radius), o.max_neighbors}, np, exec)
+               : estimate_normals(span, KnnSearch<float>{tree, o.k.value_or(30)}, np, exec);
   check(normals.status, "normals");
   timing["normals"] = ms_since(t0);
   const PointSpan<float> nspan = make_point_span(normals.normals);
@@ -111,16 +112,16 @@ int run_features(const FeaturesOptions& o) {
   rp.plane_radius = static_cast<float>(o.plane_radius);
   rp.subdivisions = o.rsd_subdivisions;
   const Rsd<float> rsd =
-      estimate_rsd(span, nspan, RadiusSearch<float>{tree, rp.radius, o.max_neighbors}, rp);
+      estimate_rsd(span, nspan, RadiusSearch<float>{tree, rp.radius, o.max_neighbors}, rp, exec);
   check(rsd.status, "RSD");
   timing["rsd"] = ms_since(t0);
 
   t0 = Clock::now();
   const PrincipalCurvatures<float> pc =
-      o.pc_k ? estimate_principal_curvatures(span, nspan, KnnSearch<float>{tree, *o.pc_k})
+      o.pc_k ? estimate_principal_curvatures(span, nspan, KnnSearch<float>{tree, *o.pc_k}, exec)
              : estimate_principal_curvatures(
                    span, nspan,
-                   RadiusSearch<float>{tree, static_cast<float>(o.pc_radius.value_or(0.02)), o.max_neighbors});
+                   RadiusSearch<float>{tree, static_cast<float>(o.pc_radius.value_or(0.02)), o.max_neighbors}, exec);
   check(pc.status, "principal curvatures");
   timing["pc"] = ms_since(t0);
 
@@ -139,7 +140,7 @@ int run_features(const FeaturesOptions& o) {
              {"pc1_mean", number_or_null(mean_of(pc.pc1))},
              {"pc2_mean", number_or_null(mean_of(pc.pc2))}};
   j["timing_ms"] = timing;
-  j["threads"] = 1;
+  j["threads"] = detail::thread_count(exec, static_cast<Index>(pts.cols()));  // the per-point stages' threads
   print_json(j);
   return 0;
 }

@@ -27,6 +27,7 @@ struct FeaturesOptions {
   std::optional<double> pc_radius;   ///< principal curvatures: radius (m, default 0.02)
   std::string out;                   ///< CSV output path
   int max_neighbors = 4096;          ///< cap of every radius search
+  int threads = 1;                   ///< the per-point stages' threads (0: every core); the same results
 };
 
 /// Options of `surfgrasp clusters`.
@@ -100,6 +101,7 @@ struct SceneOptions {
   std::string clusters = "grid";     ///< grid | kdtree (organized clouds; unorganized ones use the kd-tree)
   int grid_window = 2;
   int normal_stride = 1;
+  int threads = 1;                   ///< each cluster's normals on this many threads (0: every core); the same results
 };
 
 /// Options of `surfgrasp fit`.
@@ -124,6 +126,7 @@ struct DemoOptions {
   std::string arm = "jaco2";
   std::uint64_t seed = 5;               ///< the built-in scene
   std::string png = "surfgrasp_demo.png";  ///< empty: no picture
+  int threads = 1;                         ///< each cluster's normals on this many threads (0: every core)
 };
 
 /// Thrown by commands for a user-facing error (bad file, bad option); main prints it.

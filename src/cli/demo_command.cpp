@@ -45,7 +45,9 @@ int run_demo(const DemoOptions& o) {
   check(sim::make_table_scene(o.seed, {}, sim_scene), "the built-in scene (seed " + std::to_string(o.seed) + ")");
   const double render_ms = ms_since(t_render);
   const Matrix3Xf pts = sim_scene.frame.points.cast<float>();
-  Pipeline<float> pipeline(arm);
+  PipelineParams params;
+  params.scene.execution = Execution::parallel(o.threads);
+  Pipeline<float> pipeline(arm, params);
   const Status ps = pipeline.process(make_point_span(pts), sim_scene.frame.width, sim_scene.frame.height);
   const SceneResult& scene = pipeline.scene();
   const GraspPlan& plan = pipeline.plan();
@@ -91,9 +93,13 @@ int run_demo(const DemoOptions& o) {
     std::printf("selected: none (no object can be grasped from the default mounting)\n");
   }
   const PipelineTiming& tm = pipeline.timing();
-  std::printf("time (ms, single-threaded): render %.1f | support plane %.1f, clusters %.1f, features %.1f, classify %.2f, "
+  const std::string threads =
+      o.threads == 1 ? std::string("single-threaded")
+                     : "each object's normals on " +
+                           std::to_string(detail::thread_count(params.scene.execution, Index(1) << 30)) + " threads";
+  std::printf("time (ms, %s): render %.1f | support plane %.1f, clusters %.1f, features %.1f, classify %.2f, "
               "fit %.1f, grasps %.1f | the pipeline %.1f\n",
-              render_ms, tm.scene.support_plane, tm.scene.clusters, tm.scene.features, tm.scene.classify, tm.scene.fit,
+              threads.c_str(), render_ms, tm.scene.support_plane, tm.scene.clusters, tm.scene.features, tm.scene.classify, tm.scene.fit,
               tm.grasps, tm.total);
   if (!o.png.empty()) {
     write_scene_png(o.png, pts, {}, scene, plan.ranked, plan.selected_object, "surfgrasp demo (seed " + std::to_string(o.seed) + ")");

@@ -75,6 +75,12 @@ void add_units_option(CLI::App* cmd) {
       ->check(CLI::IsMember({"m", "cm", "mm"}));
 }
 
+// --threads of a command whose per-point stages may run on threads (the same output either way).
+void add_threads_option(CLI::App* cmd, int& threads, const std::string& what) {
+  cmd->add_option("--threads", threads, what + " on N threads (default 1; 0: every core); the same output")
+      ->check(CLI::Range(0, 64));
+}
+
 void add_descriptor_options(CLI::App* cmd, DescriptorOptions& d) {
   cmd->add_option("--voxel", d.voxel, "voxel edge (m, default 0.025)")->check(positive_finite());
   cmd->add_option("--radius", d.radius, "per-voxel RSD / curvature radius (m, default 0.025)")
@@ -114,6 +120,7 @@ CLI::App* add_features(CLI::App& app, FeaturesOptions& o) {
   cmd->add_option("--max-neighbors", o.max_neighbors, "cap of each radius search (default 4096)")
       ->check(CLI::Range(3, 1000000));
   cmd->add_option("--out", o.out, "CSV x,y,z,nx,ny,nz,curvature,r_min,r_max,pc1,pc2");
+  add_threads_option(cmd, o.threads, "normals, RSD and curvatures");
   return cmd;
 }
 
@@ -207,6 +214,7 @@ CLI::App* add_scene(CLI::App& app, SceneOptions& o) {
                     "normals on the grid: every Nth pixel's neighbourhood only, the others take the nearest one's "
                     "(faster, approximate; default 1: exact)")
       ->check(CLI::Range(1, 8));
+  add_threads_option(cmd, o.threads, "each object's normals");
   return cmd;
 }
 
@@ -245,6 +253,7 @@ CLI::App* add_demo(CLI::App& app, DemoOptions& o) {
   cmd->add_option("--arm", o.arm, "jaco2 (default) or ur5")->check(CLI::IsMember({"jaco2", "ur5"}));
   cmd->add_option("--seed", o.seed, "which simulated table top (default 5)")->check(kSeed);
   cmd->add_option("--png", o.png, "the picture (default surfgrasp_demo.png; '' for none)");
+  add_threads_option(cmd, o.threads, "each object's normals");
   return cmd;
 }
 

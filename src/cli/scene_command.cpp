@@ -85,6 +85,7 @@ SceneRun compute_scene(const SceneOptions& o) {
   prm.use_grid = o.clusters == "grid";
   prm.grid_window = o.grid_window;
   prm.grid_normal_stride = o.normal_stride;
+  prm.execution = Execution::parallel(o.threads);
   MlpModel model;
   if (!o.model.empty()) {
     if (const ModelResult m = load_model(o.model, model); !m) throw CommandError{m.message};

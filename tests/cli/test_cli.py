@@ -87,6 +87,21 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, out, err = run("features", cloud, "--rsd-method", "pcl", "--k", "20", "--pc-k", "15")
     check(rc == 0 and json.loads(out)["rsd"]["method"] == "pcl", "features --rsd-method pcl")
 
+    # --threads: the per-point stages on two threads give the same JSON (but the times) and the
+    # same CSV, byte for byte; a negative count is refused.
+    out_csv2 = os.path.join(tmp, "f2.csv")
+    rc, out2, err = run("features", cloud, "--radius", "0.012", "--out", out_csv2, "--threads", "2")
+    j2 = json.loads(out2) if rc == 0 else {}
+    check(rc == 0 and j2.get("threads") == 2, f"features --threads 2 runs on two threads ({err})")
+    for d in (j, j2):
+        d.pop("timing_ms", None)
+        d.pop("threads", None)
+    check(j == j2, "features --threads 2: the same summary")
+    with open(out_csv, "rb") as a, open(out_csv2, "rb") as b:
+        check(a.read() == b.read(), "features --threads 2: the same CSV, byte for byte")
+    rc, out, err = run("features", cloud, "--threads", "-1")
+    check(rc != 0 and "--threads" in err, "features: a negative thread count")
+
     # clusters: two spheres 12 cm apart at a 1 cm tolerance, largest first.
     rc, out, err = run("clusters", cloud, "--tolerance", "0.01")
     check(rc == 0, f"clusters exits 0 ({err})")
@@ -286,6 +301,13 @@ with tempfile.TemporaryDirectory() as tmp:
               [o["class"] for o in json.loads(out2)["objects"]], f"scene --normal-stride 2 ({err2})")
         rc, out, err = run("scene", struth[0]["file"], "--normal-stride", "0")
         check(rc != 0 and "--normal-stride" in err, "scene: a stride of 0")
+        # --threads: each object's normals on two threads, the same scene (but the times).
+        rc, out, err = run("scene", struth[0]["file"])
+        rc2, out2, err2 = run("scene", struth[0]["file"], "--threads", "2")
+        a, b = json.loads(out) if rc == 0 else {}, json.loads(out2) if rc2 == 0 else {}
+        for d in (a, b):
+            d.pop("timing_ms", None)
+        check(rc2 == 0 and a == b, f"scene --threads 2: the same objects, fits and grasps ({err2})")
     # intent: a trajectory that heads for the selected grasp ends on it, one line per row.
     if struth:
         rc, out, err = run("scene", struth[0]["file"])
@@ -331,6 +353,11 @@ with tempfile.TemporaryDirectory() as tmp:
     check(rc == 0 and "selected for the ur5" in out and "picture:" not in out, f"demo --png '' --arm ur5 ({err})")
     rc, out, err = run("demo", "--arm", "kuka")
     check(rc != 0, "demo: unknown arm rejected")
+    # --threads: the same summary but the stage times.
+    rc, out1, err = run("demo", "--png", "")
+    rc2, out2, err2 = run("demo", "--png", "", "--threads", "2")
+    timeless = lambda text: [l for l in text.splitlines() if not l.startswith("time (ms")]
+    check(rc == 0 and rc2 == 0 and timeless(out1) == timeless(out2), f"demo --threads 2: the same summary ({err2})")
 
     if milk:
         rc, out, err = run("classify", milk, "--descriptor", "grsd")

@@ -74,10 +74,10 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
                              Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status,
                              const Execution& exec = {});
 
-/// Allocating form of estimate_normals().
+/// Allocating form of estimate_normals() (threads as `exec` says: the same results).
 template <class Scalar, class Source>
 Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
-                                 const NormalParams<Scalar>& params = {});
+                                 const NormalParams<Scalar>& params = {}, const Execution& exec = {});
 
 }  // namespace surfgrasp
 
@@ -90,10 +90,10 @@ Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_NORMALS(S)                                                                       \
   extern template Normals<S> estimate_normals<S, Neighborhoods<S>>(PointSpan<S>, const Neighborhoods<S>&,     \
-                                                                   const NormalParams<S>&);                   \
+                                                                   const NormalParams<S>&, const Execution&);                   \
   extern template Normals<S> estimate_normals<S, RadiusSearch<S>>(PointSpan<S>, const RadiusSearch<S>&,       \
-                                                                  const NormalParams<S>&);                    \
-  extern template Normals<S> estimate_normals<S, KnnSearch<S>>(PointSpan<S>, const KnnSearch<S>&, const NormalParams<S>&);
+                                                                  const NormalParams<S>&, const Execution&);                    \
+  extern template Normals<S> estimate_normals<S, KnnSearch<S>>(PointSpan<S>, const KnnSearch<S>&, const NormalParams<S>&, const Execution&);
 SURFGRASP_EXTERN_NORMALS(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_NORMALS(double)

@@ -90,7 +90,7 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
 template <class Scalar, class Source>
 PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> points,
                                                           PointSpan<Scalar> normals,
-                                                          const Source& nbrs);
+                                                          const Source& nbrs, const Execution& exec = {});
 
 }  // namespace surfgrasp
 
@@ -103,11 +103,11 @@ PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> poin
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_PC(S)                                                                                   \
   extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, Neighborhoods<S>>(PointSpan<S>, PointSpan<S>, \
-                                                                                            const Neighborhoods<S>&);   \
+                                                                                            const Neighborhoods<S>&, const Execution&);   \
   extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, RadiusSearch<S>>(PointSpan<S>, PointSpan<S>,  \
-                                                                                           const RadiusSearch<S>&);     \
+                                                                                           const RadiusSearch<S>&, const Execution&);     \
   extern template PrincipalCurvatures<S> estimate_principal_curvatures<S, KnnSearch<S>>(PointSpan<S>, PointSpan<S>,     \
-                                                                                        const KnnSearch<S>&);
+                                                                                        const KnnSearch<S>&, const Execution&);
 SURFGRASP_EXTERN_PC(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_PC(double)

@@ -114,7 +114,7 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 /// Allocating form of estimate_rsd().
 template <class Scalar, class Source>
 Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& nbrs,
-                         const RsdParams<Scalar>& params = {});
+                         const RsdParams<Scalar>& params = {}, const Execution& exec = {});
 
 }  // namespace surfgrasp
 
@@ -127,11 +127,11 @@ Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_RSD(S)                                                                            \
   extern template Rsd<S> estimate_rsd<S, Neighborhoods<S>>(PointSpan<S>, PointSpan<S>, const Neighborhoods<S>&, \
-                                                           const RsdParams<S>&);                               \
+                                                           const RsdParams<S>&, const Execution&);                               \
   extern template Rsd<S> estimate_rsd<S, RadiusSearch<S>>(PointSpan<S>, PointSpan<S>, const RadiusSearch<S>&,   \
-                                                          const RsdParams<S>&);                                \
+                                                          const RsdParams<S>&, const Execution&);                                \
   extern template Rsd<S> estimate_rsd<S, KnnSearch<S>>(PointSpan<S>, PointSpan<S>, const KnnSearch<S>&,         \
-                                                       const RsdParams<S>&);
+                                                       const RsdParams<S>&, const Execution&);
 SURFGRASP_EXTERN_RSD(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_RSD(double)

@@ -208,7 +208,7 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
 
 template <class Scalar, class Source>
 Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& source,
-                                 const NormalParams<Scalar>& params) {
+                                 const NormalParams<Scalar>& params, const Execution& exec) {
   Normals<Scalar> out;
   const Index n = static_cast<Index>(points.cols());
   out.normals.setConstant(3, n, constants::nan<Scalar>);
@@ -216,7 +216,7 @@ Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& source,
   out.point_status.assign(static_cast<std::size_t>(n), PointStatus::invalid_point);
   const BatchResult r = estimate_normals(points, source, params, make_mutable_point_span(out.normals),
                                          Eigen::Ref<VectorX<Scalar>>(out.curvature),
-                                         Span<PointStatus>(out.point_status));
+                                         Span<PointStatus>(out.point_status), exec);
   out.valid = r.valid;
   out.status = r.status;
   return out;

@@ -180,7 +180,7 @@ BatchResult estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Sc
 template <class Scalar, class Source>
 PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> points,
                                                           PointSpan<Scalar> normals,
-                                                          const Source& source) {
+                                                          const Source& source, const Execution& exec) {
   PrincipalCurvatures<Scalar> r;
   const Index n = static_cast<Index>(points.cols());
   const Scalar nan = constants::nan<Scalar>;
@@ -193,7 +193,8 @@ PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> poin
   const BatchResult b = estimate_principal_curvatures(
       points, normals, source,
       PrincipalCurvatureOut<Scalar>{r.pc1, r.pc2, make_mutable_point_span(r.direction), r.k1, r.k2,
-                                    Span<PointStatus>(r.point_status)});
+                                    Span<PointStatus>(r.point_status)},
+      exec);
   r.valid = b.valid;
   r.status = b.status;
   return r;

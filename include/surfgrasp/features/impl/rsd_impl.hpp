@@ -302,7 +302,7 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 
 template <class Scalar, class Source>
 Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& source,
-                         const RsdParams<Scalar>& params) {
+                         const RsdParams<Scalar>& params, const Execution& exec) {
   Rsd<Scalar> out;
   const Index n = static_cast<Index>(points.cols());
   out.r_min = VectorX<Scalar>::Constant(n, constants::nan<Scalar>);
@@ -311,7 +311,7 @@ Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
   const BatchResult r = estimate_rsd(points, normals, source, params,
                                      Eigen::Ref<VectorX<Scalar>>(out.r_min),
                                      Eigen::Ref<VectorX<Scalar>>(out.r_max),
-                                     Span<PointStatus>(out.point_status));
+                                     Span<PointStatus>(out.point_status), exec);
   out.valid = r.valid;
   out.status = r.status;
   return out;
