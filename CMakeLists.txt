@@ -115,6 +115,9 @@ add_library(surfgrasp
   src/fit/box.cpp
   src/fit/footprint.cpp
   src/segment/support_plane.cpp
+  src/simd/cpu.cpp
+  src/simd/plane_kernels.cpp
+  src/simd/cylinder_kernels.cpp
   ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)

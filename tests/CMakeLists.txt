@@ -88,6 +88,7 @@ surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_pipeline test_pipeline.cpp)
 surfgrasp_add_test(test_helpers test_helpers.cpp)
+surfgrasp_add_test(test_simd simd/test_plane_kernels.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 # The golden scenes (tests/golden/scenes.txt, rewritten by scripts/regen-golden.sh), checked by
 # every build: the x86 and the aarch64 figures against the same file.

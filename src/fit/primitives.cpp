@@ -10,11 +10,8 @@
 
 #include <Eigen/Dense>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#endif
-
 #include "surfgrasp/fit/ransac.hpp"
+#include "../simd/cylinder_kernels.hpp"
 #include "levenberg_marquardt.hpp"
 
 namespace surfgrasp {
@@ -354,124 +351,10 @@ double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, con
   return ransac_residual_inline(c, p, n, cos_max);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SURFGRASP_MSAC_AVX 1
-// Points [0, n4) (n4 a multiple of 4), four at a time: each lane computes the scalar terms'
-// expressions with the same operations in the same order (Eigen's 3-vector dot products and
-// squared norms add left to right; AVX has no fused multiply-add to contract them into), and adds
-// its term to its own partial sum. Returns the points done: n4, or fewer once the partial sums'
-// total reached the bound (tested every sixteen points).
-namespace {
-__attribute__((target("avx"))) std::size_t msac_score_avx(const Cylinder& c, const double* x, std::size_t n,
-                                                          std::size_t n4, double cos_max, double t2, double hi2,
-                                                          double lo2, double bound, double* lanes, Index& in) {
-  typedef double V __attribute__((vector_size(32)));
-  typedef std::int64_t M __attribute__((vector_size(32)));
-  // (No lambdas here: they would not inherit the AVX target, and pass the vectors another way.)
-#define SURFGRASP_ALL(v) V{(v), (v), (v), (v)}
-  const V cx = SURFGRASP_ALL(c.point.x()), cy = SURFGRASP_ALL(c.point.y()), cz = SURFGRASP_ALL(c.point.z());
-  const V ax = SURFGRASP_ALL(c.axis.x()), ay = SURFGRASP_ALL(c.axis.y()), az = SURFGRASP_ALL(c.axis.z());
-  const V radius = SURFGRASP_ALL(c.radius), t2v = SURFGRASP_ALL(t2), hi = SURFGRASP_ALL(hi2), lo = SURFGRASP_ALL(lo2),
-          cmax = SURFGRASP_ALL(cos_max);
-#undef SURFGRASP_ALL
-  const M sign = M{} + std::numeric_limits<std::int64_t>::min();
-  const bool normals = cos_max > -1.0;
-  V acc;
-  std::memcpy(&acc, lanes, sizeof acc);
-  M count = M{};
-  std::size_t k = 0;
-  while (k < n4) {
-    V col[6];  // this pack's x, y, z and normal x, y, z
-    for (int d = 0; d < (normals ? 6 : 3); ++d) std::memcpy(&col[d], x + std::size_t(d) * n + k, sizeof(V));
-    const V qx = col[0] - cx, qy = col[1] - cy, qz = col[2] - cz;
-    const V qd = qx * ax + qy * ay + qz * az;
-    const V wx = qx - qd * ax, wy = qy - qd * ay, wz = qz - qd * az;
-    const V s = wx * wx + wy * wy + wz * wz;
-    const M shell = (s <= hi) & (s >= lo);
-    V r2 = t2v;
-    if (_mm256_movemask_pd((__m256d)shell) != 0) {
-      const V rho = (V)_mm256_sqrt_pd((__m256d)s);
-      V r = rho - radius;
-      r = (V)((M)r & ~sign);  // |rho - radius|
-      M ok = shell;
-      if (normals) {
-        const V nd = col[3] * wx + col[4] * wy + col[5] * wz;
-        const V a = (V)((M)nd & ~sign);  // |n.w|
-        ok &= ~((rho > V{}) & (a < cmax * rho));  // a normal off the radial direction: +inf, an outlier
-      }
-      const V rr = r * r;
-      const M inlier = ok & (rr < t2v);
-      r2 = (V)(((M)rr & inlier) | ((M)t2v & ~inlier));
-      count -= inlier;  // -1 per inlier lane
-    }
-    acc += r2;
-    k += 4;
-    // The bound every fourth pack (the caller's loops test it after the last): a sum only grows,
-    // so a hypothesis that reached it loses either way, and one that did not is summed whole.
-    if ((k & 15) == 0 && (acc[0] + acc[1]) + (acc[2] + acc[3]) >= bound) break;
-  }
-  std::memcpy(lanes, &acc, sizeof acc);
-  in += static_cast<Index>(count[0] + count[1] + count[2] + count[3]);
-  return k;
-}
-}  // namespace
-#else
-#define SURFGRASP_MSAC_AVX 0
-#endif
-
-#if SURFGRASP_MSAC_AVX
-namespace {
-// Four residuals at a time, |sqrt((dx dx + dy dy) + dz dz) - r| with d = p - c (as
-// SpherePlugin::residual computes them); their terms then added one after the other, as the
-// generic loop adds them. Returns the points done.
-__attribute__((target("avx"))) std::size_t sphere_score_avx(const Sphere& s, const double* x, std::size_t n,
-                                                            double t2, double bound, double& score, Index& in) {
-  typedef double V __attribute__((vector_size(32)));
-  typedef std::int64_t M __attribute__((vector_size(32)));
-  const V cx = V{} + s.center.x(), cy = V{} + s.center.y(), cz = V{} + s.center.z(), rad = V{} + s.radius;
-  const M sign = M{} + std::numeric_limits<std::int64_t>::min();
-  std::size_t k = 0;
-  double sum = score;
-  Index inl = in;
-  for (; k + 4 <= n; k += 4) {
-    V px, py, pz;
-    std::memcpy(&px, x + k, sizeof px);
-    std::memcpy(&py, x + n + k, sizeof py);
-    std::memcpy(&pz, x + 2 * n + k, sizeof pz);
-    const V dx = px - cx, dy = py - cy, dz = pz - cz;
-    V r = (V)_mm256_sqrt_pd((__m256d)(dx * dx + dy * dy + dz * dz)) - rad;
-    r = (V)((M)r & ~sign);
-    const V r2 = r * r;
-    for (int j = 0; j < 4; ++j) {
-      if (r2[j] < t2) {
-        sum += r2[j];
-        ++inl;
-      } else {
-        sum += t2;
-      }
-      if (sum >= bound) {
-        score = sum;
-        in = inl;
-        return n;  // lost
-      }
-    }
-  }
-  score = sum;
-  in = inl;
-  return k;
-}
-}  // namespace
-#endif
-
 double sphere_msac_score(const Sphere& s, const double* x, std::size_t n, double t2, double bound, Index& inliers) {
   double score = 0.0;
   Index in = 0;
-  std::size_t k = 0;
-#if SURFGRASP_MSAC_AVX
-  static const bool avx = __builtin_cpu_supports("avx");
-  if (avx && cylinder_msac_wide.load(std::memory_order_relaxed)) k = sphere_score_avx(s, x, n, t2, bound, score, in);
-#endif
-  for (; k < n && score < bound; ++k) {
+  for (std::size_t k = 0; k < n && score < bound; ++k) {
     const double r = std::abs((Eigen::Vector3d(x[k], x[n + k], x[2 * n + k]) - s.center).norm() - s.radius);
     const double r2 = r * r;
     if (r2 < t2) {
@@ -509,23 +392,8 @@ double cylinder_msac_score(const Cylinder& c, const double* x, std::size_t n, do
     }
     return t2;
   };
-  // Four partial sums, point k's term into sum k % 4, over the whole packs of four; their total,
-  // then the last n % 4 points one by one.
-  const std::size_t n4 = n / 4 * 4;
-  double lanes[4] = {0.0, 0.0, 0.0, 0.0};
-  const auto total = [&lanes] { return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]); };
-  std::size_t k = 0;
-#if SURFGRASP_MSAC_AVX
-  static const bool avx = __builtin_cpu_supports("avx");
-  if (avx && cylinder_msac_wide.load(std::memory_order_relaxed))
-    k = msac_score_avx(c, x, n, n4, cos_max, t2, hi2, lo2, bound, lanes, in);
-#endif
-  while (k < n4 && total() < bound) {
-    for (int j = 0; j < 4; ++j) lanes[j] += term(k + std::size_t(j));
-    k += 4;
-  }
-  double sum = total();
-  for (k = n4; k < n && sum < bound; ++k) sum += term(k);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n && sum < bound; ++k) sum += term(k);
   inliers = in;
   return sum;
 }
@@ -547,89 +415,23 @@ inline void add_cylinder_row(const Cylinder& c, const Eigen::Vector3d& e1, const
   ss += r * r;
 }
 
-#if SURFGRASP_MSAC_AVX
-namespace {
-// Points [0, n - n % 4), four at a time. Each lane computes cylinder_residual_inline's expressions
-// with the same operations in the same order (no fused multiply-add); then the four points' rows
-// go into the sums one after the other, the sums held as vectors over the entries: acc[a] lane b
-// is entry (a, b) of J^T J for a, b < 4 (both triangles, the same products), acc[4] the column of
-// the radius, acc[5] J^T r's first four entries, acc[6] (J4 J4, J4 r, r r, 0). Returns the points
-// done.
-__attribute__((target("avx"))) std::size_t cylinder_rows_avx(const Cylinder& c, const Eigen::Vector3d& e1,
-                                                              const Eigen::Vector3d& e2, const double* x,
-                                                              std::size_t n, bool fixed_axis, double (*acc)[4]) {
-  typedef double V __attribute__((vector_size(32)));
-  typedef std::int64_t M __attribute__((vector_size(32)));
-#define SURFGRASP_ALL(v) V{(v), (v), (v), (v)}
-  const V cx = SURFGRASP_ALL(c.point.x()), cy = SURFGRASP_ALL(c.point.y()), cz = SURFGRASP_ALL(c.point.z());
-  const V ax = SURFGRASP_ALL(c.axis.x()), ay = SURFGRASP_ALL(c.axis.y()), az = SURFGRASP_ALL(c.axis.z());
-  const V f0 = SURFGRASP_ALL(e1.x()), f1 = SURFGRASP_ALL(e1.y()), f2 = SURFGRASP_ALL(e1.z());
-  const V g0 = SURFGRASP_ALL(e2.x()), g1 = SURFGRASP_ALL(e2.y()), g2 = SURFGRASP_ALL(e2.z());
-  const V radius = SURFGRASP_ALL(c.radius), minus_one = SURFGRASP_ALL(-1.0);
-#undef SURFGRASP_ALL
-  const V zero = V{};
-  const M lane1 = M{0, -1, 0, 0}, lane2 = M{0, 0, -1, 0};
-  const V j4_first = V{-1.0, -1.0, 0.0, 0.0}, j4_second = V{-1.0, 0.0, 0.0, 0.0};
-  V sum[7];
-  for (int e = 0; e < 7; ++e) std::memcpy(&sum[e], acc[e], sizeof(V));
-  std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    V px, py, pz;
-    std::memcpy(&px, x + k, sizeof px);
-    std::memcpy(&py, x + n + k, sizeof py);
-    std::memcpy(&pz, x + 2 * n + k, sizeof pz);
-    const V qx = px - cx, qy = py - cy, qz = pz - cz;
-    const V qd = (qx * ax + qy * ay) + qz * az;
-    const V wx = qx - qd * ax, wy = qy - qd * ay, wz = qz - qd * az;
-    const V rho = (V)_mm256_sqrt_pd((__m256d)((wx * wx + wy * wy) + wz * wz));
-    const M pos = rho > zero;  // else u = 0 (rho 0 or NaN)
-    const V ux = (V)((M)(wx / rho) & pos), uy = (V)((M)(wy / rho) & pos), uz = (V)((M)(wz / rho) & pos);
-    const V d1 = (ux * f0 + uy * f1) + uz * f2, d2 = (ux * g0 + uy * g1) + uz * g2;
-    const V nqd = -qd;
-    double J[4][4], r[4];  // J[a][lane]
-    const V j0 = -d1, j1 = -d2, j2 = fixed_axis ? zero : nqd * d1, j3 = fixed_axis ? zero : nqd * d2;
-    const V rr = rho - radius;
-    std::memcpy(J[0], &j0, sizeof j0);
-    std::memcpy(J[1], &j1, sizeof j1);
-    std::memcpy(J[2], &j2, sizeof j2);
-    std::memcpy(J[3], &j3, sizeof j3);
-    std::memcpy(r, &rr, sizeof rr);
-    for (int p = 0; p < 4; ++p) {
-      const V row = V{J[0][p], J[1][p], J[2][p], J[3][p]};
-      const V rb = V{r[p], r[p], r[p], r[p]};
-      for (int a = 0; a < 4; ++a) sum[a] += V{J[a][p], J[a][p], J[a][p], J[a][p]} * row;
-      sum[4] += row * minus_one;
-      sum[5] += row * rb;
-      // (J4, J4, r, 0) * (J4, r, r, 0)
-      sum[6] += (V)((M)j4_first | ((M)rb & lane2)) * (V)((M)j4_second | ((M)rb & (lane1 | lane2)));
-    }
-  }
-  for (int e = 0; e < 7; ++e) std::memcpy(acc[e], &sum[e], sizeof(V));
-  return k;
-}
-}  // namespace
-#endif
-
 double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                                  const double* x, std::size_t n, bool fixed_axis, Eigen::Matrix<double, 5, 5>& JtJ,
                                  Eigen::Matrix<double, 5, 1>& Jtr) {
   JtJ.setZero();
   Jtr.setZero();
   double ss = 0.0;
-  std::size_t k = 0;
-#if SURFGRASP_MSAC_AVX
-  static const bool avx = __builtin_cpu_supports("avx");
-  if (avx && cylinder_lm_wide.load(std::memory_order_relaxed) && n >= 4) {
-    double acc[7][4] = {};
-    k = cylinder_rows_avx(c, e1, e2, x, n, fixed_axis, acc);
-    for (int b = 0; b < 4; ++b) {
-      for (int a = 0; a <= b; ++a) JtJ(a, b) = acc[a][b];
-      JtJ(b, 4) = acc[4][b];
-      Jtr(b) = acc[5][b];
+  // The first rows through the wide kernel where the CPU has one (src/simd/), the rest here.
+  const double cyl[7] = {c.point.x(), c.point.y(), c.point.z(), c.axis.x(), c.axis.y(), c.axis.z(), c.radius};
+  const double a[3] = {e1.x(), e1.y(), e1.z()}, b[3] = {e2.x(), e2.y(), e2.z()};
+  simd::CylinderRowSums sums;
+  std::size_t k = simd::cylinder_rows(cyl, a, b, x, n, fixed_axis, sums);
+  if (k > 0) {
+    for (int j = 0; j < 5; ++j) {
+      for (int i = 0; i <= j; ++i) JtJ(i, j) = sums.JtJ[i][j];
+      Jtr(j) = sums.Jtr[j];
     }
-    JtJ(4, 4) = acc[6][0];
-    Jtr(4) = acc[6][1];
-    ss = acc[6][2];
+    ss = sums.ss;
     if (fixed_axis) {  // as the row loop, which never adds to them
       JtJ.row(2).setZero();
       JtJ.row(3).setZero();
@@ -638,7 +440,6 @@ double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, c
       Jtr(2) = Jtr(3) = 0.0;
     }
   }
-#endif
   for (; k < n; ++k) add_cylinder_row(c, e1, e2, Eigen::Vector3d(x[k], x[n + k], x[2 * n + k]), fixed_axis, JtJ, Jtr, ss);
   JtJ.triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
   return ss;

@@ -18,6 +18,8 @@ from pathlib import Path
 # simulator, the command line and the umbrella headers reaches sim/.
 ALLOWED = {
     "core": set(),
+    # src/simd/: the hand-vectorised kernels, included by the stages' sources (never installed).
+    "simd": {"core"},
     "io": {"core"},
     "capture": {"core"},
     "features": {"core"},

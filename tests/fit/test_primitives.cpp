@@ -15,6 +15,7 @@
 #include "surfgrasp/sim/shapes.hpp"
 
 #include "../../src/fit/levenberg_marquardt.hpp"  // the fits' LM, internal
+#include "../../src/simd/cpu.hpp"
 
 using namespace surfgrasp;
 
@@ -196,13 +197,8 @@ TEMPLATE_TEST_CASE("fit_cylinder_with_axis: sampled, and started from a free fit
 }
 
 TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[fit][cylinder]") {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the MSAC score is tested");
-#else
-  WARN("not x86-64: only the scalar path of the MSAC score is tested");
-#endif
   // The scorer skips the exact residual for points clearly off the threshold's shell; it must
-  // give the sum of the plain terms exactly (in its documented grouping), points on the shell's
+  // give the sum of the plain terms exactly (in order), points on the shell's
   // edges included.
   sim::Rng rng(23);
   std::vector<double> cols;
@@ -230,57 +226,33 @@ TEST_CASE("cylinder MSAC score: the plain sum of min(r^2, t^2), bit for bit", "[
         cols[(3 + d) * n + k] = nr(d);
       }
     }
-    // The plain terms, in the documented grouping: four interleaved partial sums over the whole
-    // packs of four, then the tail.
-    double lane[4] = {0.0, 0.0, 0.0, 0.0}, ref = 0.0;
+    // The plain terms, added in order.
+    double ref = 0.0;
     Index ref_in = 0;
-    const std::size_t n4 = n / 4 * 4;
     for (std::size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d p(cols[k], cols[n + k], cols[2 * n + k]);
       const Eigen::Vector3d nr(cols[3 * n + k], cols[4 * n + k], cols[5 * n + k]);
       const double r = fit_detail::cylinder_ransac_residual(c, p, nr, cos_max);
-      const double term = r * r < t2 ? r * r : t2;
+      ref += r * r < t2 ? r * r : t2;
       ref_in += r * r < t2;
-      if (k < n4) {
-        lane[k % 4] += term;
-      } else {
-        if (k == n4) ref = (lane[0] + lane[1]) + (lane[2] + lane[3]);
-        ref += term;
-      }
     }
-    if (n4 == n) ref = (lane[0] + lane[1]) + (lane[2] + lane[3]);
-    // Both paths: four lanes at a time (where the CPU has AVX) and one point at a time; the
-    // switch is back on however the loop ends.
-    struct Restore {
-      ~Restore() { fit_detail::cylinder_msac_wide = true; }
-    } restore;
-    for (const bool wide : {true, false}) {
-      fit_detail::cylinder_msac_wide = wide;
-      Index in = -1;
-      const double got = fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2,
-                                                         std::numeric_limits<double>::infinity(), in);
-      INFO("wide " << wide);
-      REQUIRE(got == ref);
-      REQUIRE(in == ref_in);
-      // With a bound under the sum, it stops at or above the bound.
-      CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
-    }
-
+    Index in = -1;
+    const double got =
+        fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, std::numeric_limits<double>::infinity(), in);
+    REQUIRE(got == ref);
+    REQUIRE(in == ref_in);
+    // With a bound under the sum, it stops at or above the bound.
+    CHECK(fit_detail::cylinder_msac_score(c, cols.data(), n, cos_max, t2, 0.5 * ref, in) >= 0.5 * ref);
   }
 }
 
-TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fit][cylinder]") {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the cylinder's normal equations is tested");
-#else
-  WARN("not x86-64: only the scalar path of the cylinder's normal equations is tested");
-#endif
+TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fit][cylinder][simd]") {
+  // Where the CPU has AVX, cylinder_normal_equations takes its first rows from the four-point
+  // kernel (src/simd/cylinder_kernels.cpp): this compares it with its specification, the row loop.
+  if (simd::isa() == simd::Isa::scalar) WARN("no AVX: only the row loop itself is tested");
   sim::Rng rng(29);
   std::vector<double> cols;
   std::vector<Index> idx;
-  struct Restore {
-    ~Restore() { fit_detail::cylinder_lm_wide = true; }
-  } restore;
   for (int trial = 0; trial < 200; ++trial) {
     Cylinder c;
     c.point = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2));
@@ -318,12 +290,11 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
       ref_ss += r * r;
     }
     ref_A.triangularView<Eigen::StrictlyLower>() = ref_A.transpose();
-    for (const bool wide : {true, false}) {
-      fit_detail::cylinder_lm_wide = wide;
+    {
       Eigen::Matrix<double, 5, 5> A;
       Eigen::Matrix<double, 5, 1> g;
       const double ss = fit_detail::cylinder_normal_equations(c, e1, e2, cols.data(), n, fixed, A, g);
-      INFO("trial " << trial << ", n " << n << ", fixed " << fixed << ", wide " << wide);
+      INFO("trial " << trial << ", n " << n << ", fixed " << fixed);
       REQUIRE(ss == ref_ss);
       for (int a = 0; a < 5; ++a) {
         REQUIRE(g(a) == ref_g(a));
@@ -366,7 +337,6 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
                                                                         fit_internal::Columns<0b10011>{})
                                  : fit_internal::levenberg_marquardt<5>(by_rows, idx, row, apply, JtJ_rows);
     basis_of.setConstant(std::numeric_limits<double>::quiet_NaN());
-    fit_detail::cylinder_lm_wide = true;
     const auto bulk = [&](const Cylinder& m, Eigen::Matrix<double, 5, 5>& A, Eigen::Matrix<double, 5, 1>& g) {
       basis(m.axis);
       return fit_detail::cylinder_normal_equations(m, b1, b2, cols.data(), n, fixed, A, g);
@@ -383,16 +353,8 @@ TEST_CASE("cylinder LM normal equations: the row loop's sums, bit for bit", "[fi
 }
 
 TEST_CASE("sphere MSAC score: the generic loop's sum, bit for bit", "[fit][sphere]") {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the scalar path of the sphere's MSAC score is tested");
-#else
-  WARN("not x86-64: only the scalar path of the sphere's MSAC score is tested");
-#endif
   sim::Rng rng(37);
   std::vector<double> cols;
-  struct Restore {
-    ~Restore() { fit_detail::cylinder_msac_wide = true; }
-  } restore;
   for (int trial = 0; trial < 200; ++trial) {
     Sphere sp{Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.5, 2)), rng.uniform(0.01, 0.3)};
     const double t = 0.006, t2 = t * t;
@@ -416,14 +378,11 @@ TEST_CASE("sphere MSAC score: the generic loop's sum, bit for bit", "[fit][spher
         ref += t2;
       }
     }
-    for (const bool wide : {true, false}) {
-      fit_detail::cylinder_msac_wide = wide;
-      Index in = -1;
-      INFO("trial " << trial << ", wide " << wide);
-      REQUIRE(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, std::numeric_limits<double>::infinity(), in) == ref);
-      REQUIRE(in == ref_in);
-      CHECK(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, 0.5 * ref, in) >= 0.5 * ref);
-    }
+    Index in = -1;
+    INFO("trial " << trial);
+    REQUIRE(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, std::numeric_limits<double>::infinity(), in) == ref);
+    REQUIRE(in == ref_in);
+    CHECK(fit_detail::sphere_msac_score(sp, cols.data(), n, t2, 0.5 * ref, in) >= 0.5 * ref);
   }
 }
 

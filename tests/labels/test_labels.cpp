@@ -89,12 +89,7 @@ TEST_CASE("VoxelGrid: cells, centroids and the grid radius search", "[labels][gr
   }
 }
 
-TEST_CASE("VoxelGrid: the radius search eight points at a time or one, the same list", "[labels][grid]") {
-#if defined(__x86_64__)
-  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the one-point path of the grid's radius search is tested");
-#else
-  WARN("not x86-64: only the one-point path of the grid's radius search is tested");
-#endif
+TEST_CASE("VoxelGrid: the radius search finds the brute-force set", "[labels][grid]") {
   // A float cloud with voxels of every size (a dense blob, a sparse shell, some NaN points), the
   // queries at points, at voxel centroids and off the cloud, with radii of one and two leaves.
   std::mt19937 rng(7);
@@ -107,26 +102,15 @@ TEST_CASE("VoxelGrid: the radius search eight points at a time or one, the same 
   }
   VoxelGrid<float> grid;
   REQUIRE(grid.build(make_point_span(p), 0.025f) == Status::ok);
-  struct Restore {
-    ~Restore() { detail::voxel_wide_scans = true; }
-  } restore;
-  std::vector<Neighbor<float>> wide, narrow;
+  std::vector<Neighbor<float>> found_list;
   Index found = 0;
   for (Index q = 0; q < 300; ++q) {
     const Eigen::Vector3f at = q % 3 == 0 ? grid.centroid(q % grid.size()) : q % 3 == 1 ? Eigen::Vector3f(p.col(q * 7 + 1)) : Eigen::Vector3f(0.3f * g(rng), 0.0f, 0.0f);
     if (!is_finite_point(at)) continue;
     const float r = q % 2 ? 0.025f : 0.05f;
-    detail::voxel_wide_scans = true;
-    grid.radius(make_point_span(p), at, r, wide);
-    detail::voxel_wide_scans = false;
-    grid.radius(make_point_span(p), at, r, narrow);
+    grid.radius(make_point_span(p), at, r, found_list);
     INFO("query " << q);
-    REQUIRE(wide.size() == narrow.size());
-    for (std::size_t k = 0; k < wide.size(); ++k) {
-      CHECK(wide[k].index == narrow[k].index);
-      CHECK(wide[k].sq_dist == narrow[k].sq_dist);
-    }
-    // And the brute-force set, with the scalar expression's distances.
+    // The brute-force set, each with its squared distance.
     std::vector<Index> want;
     for (Index i = 0; i < p.cols(); ++i) {
       if (!is_finite_point(p.col(i))) continue;
@@ -134,7 +118,10 @@ TEST_CASE("VoxelGrid: the radius search eight points at a time or one, the same 
       if (dx * dx + dy * dy + dz * dz < r * r) want.push_back(i);
     }
     std::vector<Index> got;
-    for (const auto& nb : wide) got.push_back(nb.index);
+    for (const auto& nb : found_list) {
+      got.push_back(nb.index);
+      CHECK(nb.sq_dist == Approx((p.col(nb.index) - at).squaredNorm()).epsilon(1e-5));
+    }
     std::sort(got.begin(), got.end());
     CHECK(got == want);
     found += static_cast<Index>(got.size());

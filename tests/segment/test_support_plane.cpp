@@ -199,15 +199,11 @@ TEST_CASE("support plane: bad input", "[segment][plane]") {
   CHECK(find_support_plane(make_point_span(wall_points), p).status == Status::invalid_argument);
 }
 
-TEST_CASE("support plane: four points at a time or not, over the band or not, the same plane bit for bit", "[segment][plane]") {
-#if defined(__x86_64__)
-  if (!__builtin_cpu_supports("avx")) WARN("no AVX: only the two-lane path of the plane's sums is tested");
-#else
-  WARN("not x86-64: only the two-lane path of the plane's sums is tested");
-#endif
+TEST_CASE("support plane: the same plane from float, padded float and double frames", "[segment][plane]") {
   // The rounds on the subset and the pass over every point in 4096-point slices, with the NaN
-  // padding of counts that need not be multiples of four. (Without AVX both runs take the
-  // two-lane path: it then checks only that the switch changes nothing.)
+  // padding of counts that need not be multiples of four. A float frame runs the wide kernels where
+  // the CPU has them; the same points in double run their specifications (src/simd/): the same
+  // expressions on the same values, so the same answer.
   Eigen::Isometry3d T;
   const sim::DepthFrame frame = table_floor_wall(T);
   Matrix3Xf pts = frame.points.cast<float>();
@@ -215,32 +211,17 @@ TEST_CASE("support plane: four points at a time or not, over the band or not, th
   SupportPlaneParams prm;
   prm.up = T.linear().transpose() * Eigen::Vector3d::UnitZ();
   prm.ransac_subset = 12345;
-  struct Restore {
-    ~Restore() { detail::support_plane_wide_sums = true, detail::support_plane_band = true; }
-  } restore;
-  // Wide and narrow, each with the rounds over the band and over the whole subset; the workspace's
-  // plane coordinates, cell keys and hull compared too (the extent's intermediate results).
   struct Run {
     SupportPlane out;
     SupportPlaneWorkspace ws;
   };
-  const auto run = [&](bool wide, bool band) {
-    detail::support_plane_wide_sums = wide;
-    detail::support_plane_band = band;
-    Run r;
-    find_support_plane(make_point_span(pts), prm, r.ws, r.out);
-    return r;
-  };
-  const long band_rounds = detail::support_plane_band_rounds.load();
-  const Run ref = run(true, true);
+  Run ref;
+  find_support_plane(make_point_span(pts), prm, ref.ws, ref.out);
   REQUIRE(ref.out.status == Status::ok);
-  CHECK(detail::support_plane_band_rounds.load() > band_rounds);  // the band was taken
   CHECK(ref.out.plane.d == Approx(1.6 - kTableHeight).margin(0.005));  // the table, not the floor
   CHECK(ref.out.inliers.size() > 1000);
   CHECK(ref.out.above.size() > 500);  // the two objects
-  for (const auto& [wide, band] : {std::pair(true, false), std::pair(false, true), std::pair(false, false)}) {
-    const Run other = run(wide, band);
-    INFO("wide " << wide << ", band " << band);
+  const auto same = [&ref](const Run& other) {
     REQUIRE(other.out.status == Status::ok);
     CHECK(other.out.plane.d == ref.out.plane.d);
     for (int j = 0; j < 3; ++j) CHECK(other.out.plane.normal(j) == ref.out.plane.normal(j));
@@ -249,26 +230,33 @@ TEST_CASE("support plane: four points at a time or not, over the band or not, th
     CHECK(other.out.above == ref.out.above);
     CHECK(other.ws.keys == ref.ws.keys);
     CHECK(other.ws.row_of == ref.ws.row_of);
-    REQUIRE(other.ws.uv.size() == ref.ws.uv.size());
-    CHECK(std::equal(other.ws.uv.begin(), other.ws.uv.end(), ref.ws.uv.begin()));
+    CHECK(other.ws.uv == ref.ws.uv);
     REQUIRE(other.ws.hull.size() == ref.ws.hull.size());
     CHECK(std::equal(other.ws.hull.begin(), other.ws.hull.end(), ref.ws.hull.begin()));
-  }
-  // The same frame with four floats a point (PCL's layout: x, y, z and a pad), both paths.
-  Eigen::Matrix4Xf padded = Eigen::Matrix4Xf::Zero(4, pts.cols());
-  padded.topRows<3>() = pts;
-  const PointSpan<float> strided(padded.data(), 3, pts.cols(), Eigen::OuterStride<>(4));
-  for (const bool wide : {true, false}) {
-    detail::support_plane_wide_sums = wide;
-    detail::support_plane_band = true;
+  };
+  {
+    INFO("four floats a point (PCL's layout: x, y, z and a pad)");
+    Eigen::Matrix4Xf padded = Eigen::Matrix4Xf::Zero(4, pts.cols());
+    padded.topRows<3>() = pts;
+    const PointSpan<float> strided(padded.data(), 3, pts.cols(), Eigen::OuterStride<>(4));
     Run other;
     find_support_plane(strided, prm, other.ws, other.out);
-    INFO("four floats a point, wide " << wide);
-    REQUIRE(other.out.status == Status::ok);
-    CHECK(other.out.plane.d == ref.out.plane.d);
-    for (int j = 0; j < 3; ++j) CHECK(other.out.plane.normal(j) == ref.out.plane.normal(j));
-    CHECK(other.out.inliers == ref.out.inliers);
-    CHECK(other.out.above == ref.out.above);
-    CHECK(other.ws.keys == ref.ws.keys);
+    same(other);
+  }
+#if SURFGRASP_WITH_DOUBLE
+  {
+    INFO("the same points in double");
+    const Matrix3Xd pd = pts.cast<double>();
+    Run other;
+    find_support_plane(make_point_span(pd), prm, other.ws, other.out);
+    same(other);
+  }
+#endif
+  {
+    INFO("the same workspace again: nothing carried over");
+    find_support_plane(make_point_span(pts), prm, ref.ws, ref.out);
+    Run other;
+    find_support_plane(make_point_span(pts), prm, other.ws, other.out);
+    same(other);
   }
 }

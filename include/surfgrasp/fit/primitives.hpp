@@ -19,7 +19,6 @@
 /// Residuals are distances, not squared distances, so the fits have no bias towards small
 /// radii. Radius limits are enforced inside the refinement too (PCL's refinement ignores them).
 
-#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -209,40 +208,29 @@ double cylinder_residual(const Cylinder& c, const Eigen::Vector3d& e1, const Eig
 double cylinder_ransac_residual(const Cylinder& c, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double cos_max);
 /// MSAC's score of a cylinder over n points stored as six contiguous columns of `cols` (x, y, z,
 /// then the normals' x, y, z): the sum of min(r^2, t2) for r = cylinder_ransac_residual, and the
-/// count of r^2 < t2. The sum is grouped so that four lanes can add it: point k's term goes to
-/// partial sum k % 4 over the first n - n % 4 points, in order; the total is (S0 + S1) + (S2 + S3),
-/// to which the last n % 4 terms are added in order. It stops once the sum reaches `bound` (the
+/// count of r^2 < t2, added point after point in order. It stops once the sum reaches `bound` (the
 /// value returned is then at least `bound`, the count unspecified). Points far outside the
-/// threshold's shell skip the exact residual, with the same terms bit for bit. Where the CPU has
-/// AVX (x86-64), four points at a time, each lane with the scalar expressions' operations: the same
-/// bits on every path.
+/// threshold's shell skip the exact residual (their term is t2 either way).
 double cylinder_msac_score(const Cylinder& c, const double* cols, std::size_t n, double cos_max, double t2,
                            double bound, Index& inliers);
 /// MSAC's score of a sphere over n points stored as three contiguous columns of `cols` (x, y, z):
 /// the sum of min(r^2, t2), r = |(p - c).norm() - radius|, added point after point in order (as
 /// RANSAC's generic loop adds them), and the count of r^2 < t2; it stops once the sum reaches
-/// `bound` (the value returned is then at least `bound`, the count unspecified). Where the CPU
-/// has AVX, the residuals four at a time, each lane with the scalar expression's operations.
+/// `bound` (the value returned is then at least `bound`, the count unspecified).
 double sphere_msac_score(const Sphere& s, const double* cols, std::size_t n, double t2, double bound,
                          Index& inliers);
-/// Whether cylinder_msac_score and sphere_msac_score may take the four-lane path (where the CPU has
-/// AVX): a switch for the tests, which compare both paths.
-inline std::atomic<bool> cylinder_msac_wide{true};
 /// The cylinder LM's normal equations over n points stored as three contiguous columns of `cols`
 /// (x, y, z), with r and J of cylinder_residual in the basis e1, e2: J^T J and J^T r, each entry
 /// of the upper triangle summed point after point in order (as the LM's row loop sums them),
 /// mirrored; with `fixed_axis` the tilt's rows and columns (2, 3) are zeros, left out of the sums.
-/// Returns the sum of r^2. Where the CPU has AVX (x86-64), four points at a time, each lane with
-/// the scalar expressions' operations, each entry's sum still in point order: the same bits on
-/// every path.
+/// Returns the sum of r^2. Where the CPU has AVX, the first rows through a kernel (src/simd/) that
+/// adds the same terms in the same order.
 double cylinder_normal_equations(const Cylinder& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
                                  const double* cols, std::size_t n, bool fixed_axis,
                                  Eigen::Matrix<double, 5, 5>& JtJ, Eigen::Matrix<double, 5, 1>& Jtr);
 /// Sort finite doubles ascending (an LSD radix sort on their bits, `buf` its scratch): the
 /// sequence std::sort gives, except that -0 comes before +0 (equal values, in no set order there).
 void sort_ascending(std::vector<double>& v, std::vector<std::uint64_t>& buf);
-/// Whether cylinder_normal_equations may take the four-lane path: a switch for the tests.
-inline std::atomic<bool> cylinder_lm_wide{true};
 }  // namespace fit_detail
 
 }  // namespace surfgrasp

@@ -14,16 +14,11 @@
 /// allocating.
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
 #include <vector>
-
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#endif
 
 #include <Eigen/Core>
 
@@ -209,12 +204,8 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
 }
 
 namespace detail {
-// Whether VoxelGrid<float>::radius tests eight points at a time (where the CPU has AVX): a switch
-// for the tests, which compare both paths.
-inline std::atomic<bool> voxel_wide_scans{true};
-
 // The entries [b, e) of a grid's coordinate arrays within r2 of q, appended to `out` in order as
-// {order[k], d^2}: d^2 = (dx dx + dy dy) + dz dz with d = p - q, the scalar scan's expression.
+// {order[k], d^2}, d = p - q.
 template <class Scalar>
 inline void scan_entries(const Scalar* xs, const Scalar* ys, const Scalar* zs, const Index* order, Index b, Index e,
                          Scalar qx, Scalar qy, Scalar qz, Scalar r2, std::vector<Neighbor<Scalar>>& out) {
@@ -224,31 +215,6 @@ inline void scan_entries(const Scalar* xs, const Scalar* ys, const Scalar* zs, c
     if (s < r2) out.push_back(Neighbor<Scalar>{order[k], s});
   }
 }
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-// Eight at a time (the same expression in each lane: AVX has no fused multiply-add), the rest as
-// above.
-__attribute__((target("avx"))) inline void scan_entries_avx(const float* xs, const float* ys, const float* zs,
-                                                            const Index* order, Index b, Index e, float qx, float qy,
-                                                            float qz, float r2, std::vector<Neighbor<float>>& out) {
-  typedef float V __attribute__((vector_size(32)));
-  const V vx = V{} + qx, vy = V{} + qy, vz = V{} + qz, vr = V{} + r2;
-  Index k = b;
-  for (; k + 8 <= e; k += 8) {
-    V x, y, z;
-    std::memcpy(&x, xs + k, sizeof x);
-    std::memcpy(&y, ys + k, sizeof y);
-    std::memcpy(&z, zs + k, sizeof z);
-    const V dx = x - vx, dy = y - vy, dz = z - vz;
-    const V s = dx * dx + dy * dy + dz * dz;
-    const auto m = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps((__m256)s, (__m256)vr, _CMP_LT_OQ)));
-    for (unsigned bits = m; bits != 0; bits &= bits - 1) {
-      const int j = __builtin_ctz(bits);
-      out.push_back(Neighbor<float>{order[k + j], s[j]});
-    }
-  }
-  scan_entries(xs, ys, zs, order, k, e, qx, qy, qz, r2, out);
-}
-#endif
 }  // namespace detail
 
 template <class Scalar>
@@ -280,16 +246,8 @@ void VoxelGrid<Scalar>::radius(PointSpan<Scalar> points, const Vector3<Scalar>& 
   SURFGRASP_ASSERT(static_cast<Index>(points.cols()) == built_cols_);  // the span the grid was built on
   (void)points;  // the grid tests its copy of those points
   const Scalar r2 = radius * radius;
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  static const bool avx = __builtin_cpu_supports("avx");
-  const bool wide = std::is_same<Scalar, float>::value && avx && detail::voxel_wide_scans.load(std::memory_order_relaxed);
-#endif
   const auto scan = [&](Index v) {
     const Index b = start_[static_cast<std::size_t>(v)], e = start_[static_cast<std::size_t>(v) + 1];
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-    if constexpr (std::is_same<Scalar, float>::value)
-      if (wide) return detail::scan_entries_avx(xs_.data(), ys_.data(), zs_.data(), order_.data(), b, e, q.x(), q.y(), q.z(), r2, out);
-#endif
     detail::scan_entries(xs_.data(), ys_.data(), zs_.data(), order_.data(), b, e, q.x(), q.y(), q.z(), r2, out);
   };
   const double box_cells = double(hi.x() - lo.x() + 1) * double(hi.y() - lo.y() + 1) * double(hi.z() - lo.z() + 1);

@@ -14,7 +14,6 @@
 /// stretch it. The points on it are those between min_height and max_height above it and over its
 /// extent (inside the convex hull of that patch, projected on the plane).
 
-#include <atomic>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -63,11 +62,11 @@ struct SupportPlaneWorkspace {
   std::vector<std::ptrdiff_t> stack;
   std::vector<Index> count;
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rows;
-  std::vector<Eigen::Vector2d> flat, hull, uv;
+  std::vector<Eigen::Vector2d> flat, hull;
+  std::vector<double> uv;  ///< the inliers' in-plane coordinates, two per point
   std::vector<double> edge_x, edge_y, edge_dx, edge_dy;  ///< the hull's edges, for the points above it
   std::vector<double> slab_lo, slab_hi;                  ///< the hull's slabs, for the same
-  std::vector<double> local;  ///< the scoring subset, relative to its first point: x, y, z planes
-  std::vector<double> band;   ///< those of its points near the rounds' first plane, in the same lanes
+  std::vector<double> local;  ///< the scoring subset, relative to a point on the plane: x, y, z planes
 };
 
 /// `out` as a default-constructed SupportPlane, keeping its lists' capacity.
@@ -84,20 +83,5 @@ inline void reset(SupportPlane& out) noexcept {
 template <class Scalar>
 void find_support_plane(PointSpan<Scalar> points, const SupportPlaneParams& params, SupportPlaneWorkspace& ws,
                         SupportPlane& out);
-
-namespace detail {
-/// Whether the support plane's least-squares sums may run four points at a time (where the CPU has
-/// AVX) rather than two, and its passes over the points four at a time (where it has AVX2) rather
-/// than one: on float frames the finite points, the gathers into the sums' arrays, the inlier
-/// split's residuals, the plane coordinates and cell keys, the heights above the plane; on any
-/// frame the patch's rows. A switch for the tests, which compare both paths (the same bits).
-inline std::atomic<bool> support_plane_wide_sums{true};
-/// Whether the refinement rounds may sum over the band of points near their first plane rather
-/// than over the whole subset (the same sums): a switch for the tests.
-inline std::atomic<bool> support_plane_band{true};
-/// Rounds summed over a band so far (all searches, all threads): for the tests, which check that
-/// the band is taken.
-inline std::atomic<long> support_plane_band_rounds{0};
-}  // namespace detail
 
 }  // namespace surfgrasp
