@@ -97,6 +97,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 # --- surfgrasp::surfgrasp: headers + the compiled parts ----------------------------------------
 add_library(surfgrasp
   src/core/memory.cpp
+  src/core/image_grid.cpp
   src/io/cloud.cpp
   src/io/pcd.cpp
   src/io/ply.cpp
@@ -118,6 +119,7 @@ add_library(surfgrasp
   src/simd/cpu.cpp
   src/simd/plane_kernels.cpp
   src/simd/cylinder_kernels.cpp
+  src/simd/grid_kernels.cpp
   ${PROJECT_BINARY_DIR}/generated/builtin_models.cpp
   src/umbrella.cpp)
 add_library(surfgrasp::surfgrasp ALIAS surfgrasp)

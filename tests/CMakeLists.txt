@@ -145,6 +145,23 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND AND NOT CMAKE_CROSSCOMPILING AND NOT SURFGRASP_SANITIZE)
   add_test(NAME architecture:arrows
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_arrows.py ${PROJECT_SOURCE_DIR})
+  # Every installed front header on its own, portable C++17, with g++ and with clang
+  # (-Wall -Wextra -pedantic -Werror; about 20 s each on two cores).
+  find_program(SURFGRASP_CLANGXX NAMES clang++ clang++-14)
+  set(_header_compilers ${CMAKE_CXX_COMPILER})
+  if(SURFGRASP_CLANGXX)
+    list(APPEND _header_compilers ${SURFGRASP_CLANGXX})
+  else()
+    surfgrasp_missing_peer(architecture_headers_clang "clang++ not found: headers not checked with clang")
+  endif()
+  foreach(cxx ${_header_compilers})
+    get_filename_component(_cxx_name ${cxx} NAME)
+    add_test(NAME architecture:headers:${_cxx_name}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_headers.py ${PROJECT_SOURCE_DIR}
+                     ${cxx} "-I$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
+                     -I${PROJECT_BINARY_DIR}/include
+             COMMAND_EXPAND_LISTS)
+  endforeach()
 endif()
 
 if(SURFGRASP_BUILD_CLI)

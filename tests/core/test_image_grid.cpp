@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #include "support/catch.hpp"
+#include "../../src/simd/cpu.hpp"
+#include "../../src/simd/grid_kernels.hpp"
 
 #include "support/shared_data.hpp"
 #include "support/surfaces.hpp"
@@ -349,22 +351,22 @@ TEST_CASE("grid index: bad input", "[image_grid]") {
   CHECK(grid.radius(f.points.col(f.pixels[0]), 0.02f, 16, out.data()) == 0);
 }
 
-// The moments' two scans (eight floats at a time where the CPU has AVX, four otherwise) give the
-// same sums, bit for bit, and every count is the radius list's. The wide scan is checked only where
-// the CPU has it; the four-lane scan always.
-TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the radius lists", "[image_grid]") {
+// The moment scan's kernel (src/simd/grid_kernels.hpp): where the CPU has AVX, eight float cells at
+// a time over ranges widened to packs of four and computed in float, against its specification,
+// cell by cell in double ranges. They find the same runs, so the same count and, to 1e-12 of the
+// sums' scale, the same sums; and every count is the radius list's.
+TEST_CASE("grid moments: the wide kernel gives its specification's sums, and counts the radius lists", "[image_grid][simd]") {
   const GridFrame<float> f = sim_objects<float>(2);
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
   REQUIRE(g.status == Status::ok);
-  const bool wide = detail::grid_avx();
-  detail::grid_wide_scans = false;
-  GridIndex<float> narrow;
-  const Status built = narrow.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g);
-  detail::grid_wide_scans = true;
-  REQUIRE(built == Status::ok);
   GridIndex<float> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
-  if (!wide) WARN("this CPU or build has no AVX scan: both indexes scan four lanes");
+#if SURFGRASP_GRID_AVX
+  const bool wide = simd::has(simd::Isa::avx);
+#else
+  const bool wide = false;
+#endif
+  if (!wide) WARN("this CPU or build has no AVX scan: the specification alone is checked");
   // 12 cm: windows over 64 cells wide, whose rows take more than one 64-cell mask.
   const Index cap = 1 << 17;
   std::vector<Neighbor<float>> out(static_cast<std::size_t>(cap));
@@ -375,11 +377,26 @@ TEST_CASE("grid moments: the eight- and four-lane scans agree, and count the rad
       Vector3<float> q = f.points.col(f.pixels[k]);
       if (!is_finite_point(q)) continue;
       if (k % 2 == 1) q += Vector3<float>(0.003f, -0.002f, 0.004f);  // off the surface
-      GridMoments a, b;
-      narrow.moments(q, radius, a);
-      grid.moments(q, radius, b);
-      if (a.n != b.n || a.s != b.s || a.ss != b.ss) ++mismatched;
-      if (a.n != grid.radius(q, radius, cap, out.data())) ++miscounted;
+      const float qa[3] = {q.x(), q.y(), q.z()};
+      const detail::GridWindow w = grid.window(q, radius);
+      double spec[10], got[10];
+      simd::scalar::grid_moments(grid.cells(), w, qa, radius * radius, spec);
+#if SURFGRASP_GRID_AVX
+      if (wide) {
+        simd::x86::grid_moments(grid.cells(), w, qa, radius * radius, got);
+      } else
+#endif
+      {
+        simd::grid_moments(grid.cells(), w, qa, radius * radius, got);
+      }
+      double scale = 1.0;
+      for (const double v : spec) scale = std::max(scale, std::abs(v));
+      bool same = got[0] == spec[0];
+      for (int j = 1; j < 10; ++j) same = same && std::abs(got[j] - spec[j]) <= 1e-12 * scale;
+      if (!same) ++mismatched;
+      GridMoments m;
+      grid.moments(q, radius, m);
+      if (m.n != Index(spec[0]) || m.n != grid.radius(q, radius, cap, out.data())) ++miscounted;
       if (2.0 * double(radius) * g.fx / double(q.z()) > 70.0) ++wide_windows;
       ++checked;
     }

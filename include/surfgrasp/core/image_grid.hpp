@@ -19,23 +19,12 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
-#include <type_traits>
 #include <vector>
 
 #include "surfgrasp/core/kdtree.hpp"
-
-// x86-64 scans cells with SSE2 masks and, where the CPU has it, AVX (GridIndex::moments).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SURFGRASP_GRID_X86 1
-#include <immintrin.h>
-#else
-#define SURFGRASP_GRID_X86 0
-#endif
 
 namespace surfgrasp {
 
@@ -102,137 +91,46 @@ inline Index ceil_clamped(double x, Index lo, Index hi) {
   const Index t = static_cast<Index>(x);
   return double(t) < x ? t + 1 : t;
 }
-// Four floats or two doubles at a time, through the GCC/Clang vector extensions (SSE2 on x86-64,
-// NEON on aarch64): the squared distances of a pack of cells, in the scalar expression's order.
-template <class Scalar>
-struct Pack {
-  static constexpr int size = 16 / static_cast<int>(sizeof(Scalar));
-  typedef Scalar type __attribute__((vector_size(16)));
-  typedef std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t> lane;
-  typedef lane mask __attribute__((vector_size(16)));
-  static unsigned bits(mask m) {  // bit k: lane k set
-#if SURFGRASP_GRID_X86
-    if constexpr (sizeof(Scalar) == 4)
-      return static_cast<unsigned>(_mm_movemask_ps((__m128)m));
-    else
-      return static_cast<unsigned>(_mm_movemask_pd((__m128d)m));
-#else
-    unsigned b = 0;
-    for (int k = 0; k < size; ++k) b |= static_cast<unsigned>(m[k] & (lane(1) << k));
-    return b;
-#endif
-  }
-  static type load(const Scalar* p) {
-    type v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  static type sq_dist(const Scalar* x, const Scalar* y, const Scalar* z, Scalar q0, Scalar q1, Scalar q2) {
-    const type dx = q0 - load(x), dy = q1 - load(y), dz = q2 - load(z);
-    return dx * dx + dy * dy + dz * dz;
-  }
-};
 
-// The moments of one row's runs of cells within the radius (GridIndex::moments), from the row's
-// prefix sums. A cell outside the subset (NaN) has nothing in the prefix sums, so it may sit inside
-// a run: only a point at d^2 >= r^2 ends one.
-struct RowRuns {
-  typedef double D2 __attribute__((vector_size(16)));  // SSE2 / NEON: the sums in five registers
-  const std::array<double, 10>* row = nullptr;         // the row's prefix sums
-  Index run = -1;                                      // the open run's first cell, or -1
-  D2 sum[5] = {};                                      // count, s, ss, as in GridMoments
-
-  static D2 load(const double* p) {
-    D2 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  void add(Index a, Index b) {  // cells [a, b)
-    const double* hi = row[b].data();
-    const double* lo = row[a].data();
-    sum[0] += load(hi) - load(lo);
-    sum[1] += load(hi + 2) - load(lo + 2);
-    sum[2] += load(hi + 4) - load(lo + 4);
-    sum[3] += load(hi + 6) - load(lo + 6);
-    sum[4] += load(hi + 8) - load(lo + 8);
-  }
-  std::array<double, 10> sums() const {
-    std::array<double, 10> out;
-    std::memcpy(out.data(), sum, sizeof out);
-    return out;
-  }
-  // Cells [u, u + n), n <= 64, whose bit k in `far` says cell u + k is at d^2 >= r^2 (NaN is
-  // not). A run starts or ends where a cell's state differs from the one before it (from the open
-  // run's state, for the first): one step per change, in order, so starts and ends alternate. A
-  // row has one run or two as a rule, so the steps' branches are predictable, where a test per
-  // pack of cells was not.
-  void chunk(Index u, int n, std::uint64_t far) {
-    const std::uint64_t all = n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1;
-    const std::uint64_t in = ~far & all;
-    const std::uint64_t before = ((in << 1) | (run >= 0 ? 1u : 0u)) & all;
-    for (std::uint64_t changes = in ^ before; changes != 0; changes &= changes - 1) {
-      const Index k = u + __builtin_ctzll(changes);
-      if (run < 0) {
-        run = k;
-      } else {
-        add(run, k);
-        run = -1;
-      }
+/// The part of the image a radius search around q scans (GridIndex::window): rows [row_lo, row_hi]
+/// of the subset's box and, in each, the columns inside the ellipse that bounds the projections of
+/// the points within the radius (`bounded`), or the whole row [col_lo, col_hi] (a query within the
+/// radius of z = 0).
+struct GridWindow {
+  bool bounded = false;
+  double uq = 0, vq = 0, reach = 0;  ///< the query's projection (box px) and the ellipse's radius
+  double reach2 = 0, inv_fy = 0, fx = 0;
+  Index width = 0;                   ///< the box's width (cells)
+  Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
+  /// Row v's columns inside the ellipse, [lo, hi] (empty when lo > hi).
+  void columns(Index v, Index& lo, Index& hi) const {
+    if (!bounded) {
+      lo = col_lo, hi = col_hi;
+      return;
     }
+    const double a = (double(v) - vq) * inv_fy;
+    const double t = reach2 - a * a;
+    const double half = t > 0.0 ? fx * std::sqrt(t) : 0.0;
+    lo = ceil_clamped(uq - half, 0, width);
+    hi = floor_clamped(uq + half, -1, width - 1);
   }
 };
 
-// Bit k: cell u + k of a row is at d^2 >= r^2 from the query (NaN is not), for n cells, n <= 64 a
-// multiple of 4, a pack at a time.
+/// A GridIndex's cells as its moment scan reads them (src/simd/grid_kernels.hpp): the box's cells
+/// in raster order, one array per coordinate, NaN outside the subset, with 4 NaN cells of padding
+/// after the last; and per row the prefix sums of the count, (p - origin) and its outer products
+/// (width + 1 entries a row).
 template <class Scalar>
-inline std::uint64_t far_bits(const Scalar* xs, const Scalar* ys, const Scalar* zs, Index u, int n, Scalar q0,
-                              Scalar q1, Scalar q2, Scalar r2) {
-  using P = Pack<Scalar>;
-  static_assert(4 % P::size == 0, "n is a multiple of 4: whole packs");
-  std::uint64_t far = 0;
-  for (int k = 0; k < n; k += P::size) {
-    const typename P::mask m = P::sq_dist(xs + u + k, ys + u + k, zs + u + k, q0, q1, q2) >= r2;
-    far |= std::uint64_t(P::bits(m)) << k;
-  }
-  return far;
-}
-
-#if SURFGRASP_GRID_X86
-// The same eight floats at a time (AVX). When n is not a multiple of 8, the last eight reach four
-// cells past the n (into the next row, or the grid's four cells of padding): their bits are set
-// but stand for no cell of the row, and the caller masks them off. The squared distances are the
-// scalar expression's (AVX has no fused multiply-add to contract them into), so the bits are the
-// same.
-__attribute__((target("avx"))) inline std::uint64_t far_bits_avx(const float* xs, const float* ys, const float* zs,
-                                                                 Index u, int n, float q0, float q1, float q2,
-                                                                 float r2) {
-  typedef float V __attribute__((vector_size(32)));
-  std::uint64_t far = 0;
-  for (int k = 0; k < n; k += 8) {
-    V x, y, z;
-    std::memcpy(&x, xs + u + k, sizeof x);
-    std::memcpy(&y, ys + u + k, sizeof y);
-    std::memcpy(&z, zs + u + k, sizeof z);
-    const V dx = q0 - x, dy = q1 - y, dz = q2 - z;
-    const V d = dx * dx + dy * dy + dz * dz;
-    far |= std::uint64_t(static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(r2), _CMP_GE_OQ))))
-           << k;
-  }
-  return far;
-}
-#endif
-
-// Whether GridIndex scans float cells eight at a time: the CPU has AVX, and no test asked for the
-// four-lane scan (grid_wide_scans = false: a switch for tests and benchmarks, read by build()).
-inline std::atomic<bool> grid_wide_scans{true};
-inline bool grid_avx() {
-#if SURFGRASP_GRID_X86
-  return grid_wide_scans.load(std::memory_order_relaxed) && __builtin_cpu_supports("avx");
-#else
-  return false;
-#endif
-}
+struct GridCells {
+  const Scalar* x = nullptr;
+  const Scalar* y = nullptr;
+  const Scalar* z = nullptr;
+  const std::array<double, 10>* prefix = nullptr;
+  Index width = 0;
+};
 }  // namespace detail
+
+/// Moments of a neighbourhood}  // namespace detail
 
 /// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
 /// ss = sum (p - o)(p - o)^T as xx, xy, xz, yy, yz, zz.
@@ -289,7 +187,8 @@ class GridIndex {
                bool sorted = false) const;
 
   /// The count, sum and sum of outer products of the points within `radius` of `query`
-  /// (d^2 < radius^2, no cap), relative to origin(); see GridMoments.
+  /// (d^2 < radius^2, no cap), relative to origin(); see GridMoments. Compiled in the library
+  /// (src/core/image_grid.cpp: the scan is a kernel, src/simd/grid_kernels.hpp).
   void moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const;
   /// The point the moments are taken about: the subset's mean.
   const Eigen::Vector3d& origin() const { return origin_; }
@@ -320,49 +219,12 @@ class GridIndex {
   Index box_u0() const { return u0_; }
   Index box_width() const { return bw_; }
 
+  /// The part of the image a radius search around `query` scans, and the cells as the moment scan
+  /// reads them: what the kernel of moments() takes (and its tests).
+  detail::GridWindow window(const Vector3<Scalar>& query, Scalar radius) const;
+  detail::GridCells<Scalar> cells() const { return {x_.data(), y_.data(), z_.data(), prefix_.data(), bw_}; }
+
  private:
-  struct Window {  // the box's rows, and the ellipse that bounds each row's columns
-    bool bounded = false;
-    double uq = 0, vq = 0, reach = 0;  // the query's projection (box px) and the ellipse's radius
-    double reach2 = 0, inv_fy = 0;
-    Index row_lo = 0, row_hi = -1, col_lo = 0, col_hi = -1;
-  };
-  Window window(const Vector3<Scalar>& query, Scalar radius) const;
-  // The sums of the window's runs of cells within the radius (moments()): the row loop, inlined
-  // into a plain function and, for float cells on a CPU with AVX, into one compiled for AVX, so
-  // that the eight-lane scan inlines too and the sums stay in registers across rows.
-  template <bool kWide>
-  __attribute__((always_inline)) inline void moment_rows(const Window& w, const Vector3<Scalar>& query, Scalar r2,
-                                                         std::array<double, 10>& sum) const;
-  void moment_rows_narrow(const Window& w, const Vector3<Scalar>& query, Scalar r2, std::array<double, 10>& sum) const;
-#if SURFGRASP_GRID_X86
-  __attribute__((target("avx"))) void moment_rows_wide(const Window& w, const Vector3<Scalar>& query, Scalar r2,
-                                                       std::array<double, 10>& sum) const;
-#endif
-  // Row v's columns inside the ellipse, [lo, hi] (empty when lo > hi). Called once per row of
-  // every query: defined here, to be inlined.
-  void columns(const Window& w, Index v, Index& lo, Index& hi) const {
-    if (!w.bounded) {
-      lo = w.col_lo, hi = w.col_hi;
-      return;
-    }
-    const double a = (double(v) - w.vq) * w.inv_fy;
-    const double t = w.reach2 - a * a;
-    const double half = t > 0.0 ? proj_.fx * std::sqrt(t) : 0.0;
-    lo = detail::ceil_clamped(w.uq - half, 0, bw_);
-    hi = detail::floor_clamped(w.uq + half, -1, bw_ - 1);
-  }
-
-#if SURFGRASP_GRID_X86
-  // Row ranges holding columns()' for rows v0 .. v0 + n - 1 of a bounded window, eight rows at a
-  // time in float (AVX) with a margin for float's rounding: as a rule the same, now and then a
-  // column wider at an end.
-  // A wider range changes no sum: it holds every cell within the radius, and the cells it adds
-  // (NaN, or at least the radius away) either end a run, as before, or sit at its ends where the
-  // row's prefix sums do not change across them, so every run adds the same difference.
-  __attribute__((target("avx"))) void columns_avx(const Window& w, Index v0, Index n, Index* lo, Index* hi) const;
-#endif
-
   // The box's cells in raster order, one plane per coordinate, NaN outside the subset.
   std::vector<Scalar> x_, y_, z_;
   std::vector<Index> local_;   // box cell -> subset index, -1 outside
@@ -376,7 +238,6 @@ class GridIndex {
   GridProjection proj_{};
   Index u0_ = 0, v0_ = 0, bw_ = 0, bh_ = 0;  // the box: first pixel, width and height
   Index source_size_ = 0;
-  bool avx_ = false;  // scan float cells eight at a time (detail::grid_avx(), when built)
 };
 
 /// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
@@ -458,32 +319,28 @@ GridProjection fit_grid_projection(PointSpan<Scalar> frame, Index width, Index h
 }
 
 namespace detail {
-// The slack pass of measure_grid_projection: |u - (fx x / z + cx)| and |v - (fy y / z + cy)| in
-// the two lanes of one vector (SSE2, NEON), one division for both, each lane the scalar
-// expression; the largest of them (the order of a maximum does not matter).
+// The slack pass of measure_grid_projection: the largest |u - (fx x / z + cx)| and
+// |v - (fy y / z + cy)| over the valid points.
 struct SlackPass {
-  typedef double D2 __attribute__((vector_size(16)));
-  typedef std::int64_t M2 __attribute__((vector_size(16)));
-  D2 focal, centre;
-  M2 magnitude = {std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max()};
-  D2 worst = {0.0, 0.0};
+  double fx, fy, cx, cy;
+  double worst = 0.0;
   Index n = 0;
-  explicit SlackPass(const GridProjection& g) : focal{g.fx, g.fy}, centre{g.cx, g.cy} {}
+  explicit SlackPass(const GridProjection& g) : fx(g.fx), fy(g.fy), cx(g.cx), cy(g.cy) {}
   // false: a finite point at z <= 0.
   template <class P>
   bool add(const P& p, Index u, Index v) {
     if (!is_valid_point(p)) return true;
     if (!(p.z() > 0)) return false;
-    const double z = double(p.z());
-    const D2 q = focal * D2{double(p.x()), double(p.y())} / D2{z, z} + centre;
-    const D2 off = (D2)((M2)(D2{double(u), double(v)} - q) & magnitude);  // the absolute value
-    worst = off > worst ? off : worst;
+    const double inv_z = 1.0 / double(p.z());
+    const double du = std::abs(double(u) - (fx * double(p.x()) * inv_z + cx));
+    const double dv = std::abs(double(v) - (fy * double(p.y()) * inv_z + cy));
+    worst = std::max(worst, std::max(du, dv));
     ++n;
     return true;
   }
   void finish(GridProjection& g) const {
     g.points = n;
-    g.slack = std::max(worst[0], worst[1]);
+    g.slack = worst;
     g.status = n < 3 ? Status::empty_input : Status::ok;
   }
 };
@@ -608,13 +465,14 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
     }
   }
   source_size_ = static_cast<Index>(pixels.size());
-  avx_ = detail::grid_avx();
   return Status::ok;
 }
 
 template <class Scalar>
-typename GridIndex<Scalar>::Window GridIndex<Scalar>::window(const Vector3<Scalar>& query, Scalar radius) const {
-  Window w;
+detail::GridWindow GridIndex<Scalar>::window(const Vector3<Scalar>& query, Scalar radius) const {
+  detail::GridWindow w;
+  w.width = bw_;
+  w.fx = proj_.fx;
   w.row_hi = bh_ - 1;
   w.col_hi = bw_ - 1;
   const double qz = double(query.z()), r = double(radius) * (1.0 + 1e-4);  // covers d^2's rounding
@@ -637,13 +495,13 @@ template <class Scalar>
 Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
                                 bool sorted) const {
   if (order_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
-  const Window w = window(query, radius);
+  const detail::GridWindow w = window(query, radius);
   detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius, local_.data());
   Scalar worst = rs.worstDist();
   const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
   for (Index v = w.row_lo; v <= w.row_hi; ++v) {
     Index lo, hi;
-    columns(w, v, lo, hi);
+    w.columns(v, lo, hi);
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
     for (Index u = lo; u <= hi; ++u) {
       const std::size_t c = row + static_cast<std::size_t>(u);
@@ -659,147 +517,6 @@ Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Ind
     }
   }
   return detail::finish_radius_list(out, static_cast<Index>(rs.size()), sorted);
-}
-
-template <class Scalar>
-template <bool kWide>
-inline void GridIndex<Scalar>::moment_rows(const Window& w, const Vector3<Scalar>& query, Scalar r2,
-                                           std::array<double, 10>& sum) const {
-  const Scalar q0 = query.x(), q1 = query.y(), q2 = query.z();
-  const std::size_t stride = static_cast<std::size_t>(bw_) + 1;
-  detail::RowRuns runs;  // a local: the compiler keeps its sums in registers
-  // The rows' column ranges a chunk at a time, ahead of the scans: their square roots then overlap
-  // instead of each stalling its row.
-  constexpr Index kChunk = 64;
-  Index lo_of[kChunk], hi_of[kChunk];
-  for (Index v0 = w.row_lo; v0 <= w.row_hi; v0 += kChunk) {
-    const Index v1 = std::min(w.row_hi, v0 + kChunk - 1);
-    bool done = false;
-#if SURFGRASP_GRID_X86
-    if constexpr (kWide) {
-      if (w.bounded) {
-        columns_avx(w, v0, v1 - v0 + 1, lo_of, hi_of);
-        done = true;
-      }
-    }
-#endif
-    if (!done)
-      for (Index v = v0; v <= v1; ++v) columns(w, v, lo_of[v - v0], hi_of[v - v0]);
-    for (Index v = v0; v <= v1; ++v) {
-      // Whole packs of four: the cells added outside the ellipse are NaN or farther than the radius.
-      if (lo_of[v - v0] > hi_of[v - v0]) continue;
-      Index u = lo_of[v - v0] / 4 * 4;
-      const Index end = (hi_of[v - v0] | 3) + 1;
-      const std::size_t c0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(bw_);
-      const Scalar* xs = x_.data() + c0;
-      const Scalar* ys = y_.data() + c0;
-      const Scalar* zs = z_.data() + c0;
-      runs.row = prefix_.data() + static_cast<std::size_t>(v) * stride;
-      runs.run = -1;
-      for (; u < end; u += 64) {  // 64 cells' bits at a time (end - u is a multiple of 4)
-        const int n = static_cast<int>(std::min<Index>(64, end - u));
-        std::uint64_t far;
-#if SURFGRASP_GRID_X86
-        if constexpr (kWide && std::is_same<Scalar, float>::value)
-          far = detail::far_bits_avx(xs, ys, zs, u, n, q0, q1, q2, r2);
-        else
-#endif
-          far = detail::far_bits(xs, ys, zs, u, n, q0, q1, q2, r2);
-        if (n == end - u && runs.run < 0) {
-          // The rest of the row in this mask, no run open, as a rule the whole row: when its cells
-          // within the radius are none or one run, that run is added without stepping through the
-          // changes (the same add, so the same sums).
-          const std::uint64_t in = ~far & (n >= 64 ? ~std::uint64_t(0) : (std::uint64_t(1) << n) - 1);
-          if (in == 0) break;
-          const int first = __builtin_ctzll(in);
-          const std::uint64_t tail = in >> first;
-          if ((tail & (tail + 1)) == 0) {  // ones from `first` on, then zeros: one run
-            runs.add(u + first, u + first + (64 - __builtin_clzll(tail)));
-            break;
-          }
-        }
-        runs.chunk(u, n, far);
-      }
-      if (runs.run >= 0) runs.add(runs.run, end);
-    }
-  }
-  sum = runs.sums();
-}
-
-#if SURFGRASP_GRID_X86
-template <class Scalar>
-__attribute__((target("avx"))) void GridIndex<Scalar>::columns_avx(const Window& w, Index v0, Index n, Index* lo,
-                                                                   Index* hi) const {
-  // In float, eight rows a step. The ellipse's centre is split into an integer, exact in float,
-  // and a fraction, so that a row's offset from it and a column's position lose no more than
-  // float's rounding of numbers of their own size, however far into the image the box lies. Float's
-  // rounding then moves a half-width by at most about 6e-4 of the largest one (the square root of
-  // t = reach^2 - a^2 near 0 magnifies t's error of about 3e-7 reach^2) and a range's ends by
-  // under 5e-4 px for positions below 8192 px; the margin, 0.02 px and 1e-3 of the largest
-  // half-width, is wider than both, so each range holds the double formula's. A window centred or
-  // reaching farther (a query close to z = r) takes the double formula.
-  if (!(std::abs(w.uq) < 4096.0 && std::abs(w.vq) < 4096.0 && proj_.fx * w.reach < 4096.0 &&
-        proj_.fy * w.reach < 4096.0)) {
-    for (Index k = 0; k < n; ++k) columns(w, v0 + k, lo[k], hi[k]);
-    return;
-  }
-  typedef float V __attribute__((vector_size(32)));
-  const double v_int = std::floor(w.vq), u_int = std::floor(w.uq);
-  const float v_frac = float(w.vq - v_int), u_frac = float(w.uq - u_int), u_base = float(u_int);
-  const float inv_fy = float(w.inv_fy), reach2 = float(w.reach2), fx = float(proj_.fx);
-  const float margin = float(0.02 + 1e-3 * proj_.fx * w.reach);
-  const V lo_min = V{} + 0.0f, lo_max = V{} + float(bw_), hi_min = V{} - 1.0f, hi_max = V{} + float(bw_ - 1);
-  const V step = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
-  Index k = 0;
-  for (; k + 8 <= n; k += 8) {
-    const V a = ((float(double(v0 + k) - v_int) + step) - v_frac) * inv_fy;  // (v - vq) / fy
-    const V t = reach2 - a * a;
-    const V half = fx * (V)_mm256_sqrt_ps(_mm256_max_ps((__m256)t, _mm256_setzero_ps())) + margin;
-    const V xl = (u_frac - half) + u_base, xh = (u_frac + half) + u_base;
-    // ceil_clamped(xl, 0, bw) and floor_clamped(xh, -1, bw - 1).
-    V l = (V)_mm256_round_ps((__m256)xl, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC);
-    l = (V)_mm256_blendv_ps((__m256)lo_min, (__m256)l, _mm256_cmp_ps((__m256)xl, (__m256)lo_min, _CMP_GT_OQ));
-    l = (V)_mm256_blendv_ps((__m256)l, (__m256)lo_max, _mm256_cmp_ps((__m256)xl, (__m256)lo_max, _CMP_GE_OQ));
-    V h = (V)_mm256_round_ps((__m256)xh, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-    h = (V)_mm256_blendv_ps((__m256)hi_min, (__m256)h, _mm256_cmp_ps((__m256)xh, (__m256)hi_min, _CMP_GT_OQ));
-    h = (V)_mm256_blendv_ps((__m256)h, (__m256)hi_max, _mm256_cmp_ps((__m256)xh, (__m256)hi_max, _CMP_GE_OQ));
-    static_assert(sizeof(Index) == 4, "eight 32-bit column indices a store");
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(lo + k), _mm256_cvttps_epi32((__m256)l));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(hi + k), _mm256_cvttps_epi32((__m256)h));
-  }
-  for (; k < n; ++k) columns(w, v0 + k, lo[k], hi[k]);
-}
-#endif
-
-template <class Scalar>
-void GridIndex<Scalar>::moment_rows_narrow(const Window& w, const Vector3<Scalar>& query, Scalar r2,
-                                           std::array<double, 10>& sum) const {
-  moment_rows<false>(w, query, r2, sum);
-}
-
-#if SURFGRASP_GRID_X86
-template <class Scalar>
-__attribute__((target("avx"))) void GridIndex<Scalar>::moment_rows_wide(const Window& w, const Vector3<Scalar>& query,
-                                                                        Scalar r2, std::array<double, 10>& sum) const {
-  moment_rows<true>(w, query, r2, sum);
-}
-#endif
-
-template <class Scalar>
-void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
-  out = GridMoments{};
-  if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
-  const Window w = window(query, radius);
-  std::array<double, 10> sum;
-#if SURFGRASP_GRID_X86
-  if (std::is_same<Scalar, float>::value && avx_)
-    moment_rows_wide(w, query, radius * radius, sum);
-  else
-#endif
-    moment_rows_narrow(w, query, radius * radius, sum);
-  out.n = static_cast<Index>(sum[0]);
-  std::copy(sum.begin() + 1, sum.begin() + 4, out.s.begin());
-  std::copy(sum.begin() + 4, sum.end(), out.ss.begin());
 }
 
 namespace detail {
@@ -855,4 +572,3 @@ bool carry_grid_projection(PointSpan<Scalar> frame, Index width, Index height, S
 
 }  // namespace surfgrasp
 
-#undef SURFGRASP_GRID_X86
