@@ -108,6 +108,7 @@ add_library(surfgrasp
   src/grasp/ranking.cpp
   src/grasp/planner.cpp
   src/pipeline.cpp
+  src/scene_grasps.cpp
   src/capture/depth_image.cpp
   src/grasp/intent.cpp
   src/classify/model_io.cpp

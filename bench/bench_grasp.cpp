@@ -13,7 +13,7 @@
 #include <string>
 
 #include "surfgrasp/grasp/intent.hpp"
-#include "surfgrasp/grasp/planner.hpp"
+#include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/io/cloud.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/sim/random.hpp"
@@ -108,7 +108,8 @@ void BM_rank_object_jaco2(benchmark::State& st) {
   std::size_t n = 0;
   for (auto _ : st) {
     cand.clear();
-    grasp_candidates(sc.objects[k], sc.support.plane.normal, Eigen::Vector3d::Zero(), gp, cand);
+    if (const auto prim = primitive_of(sc.objects[k]))
+      grasp_candidates(*prim, sc.objects[k].id, sc.support.plane.normal, Eigen::Vector3d::Zero(), gp, cand);
     const std::vector<RankedGrasp> r =
         rank_grasps(cand, arm, whole.T_base_camera, sc.support.plane, make_point_span(above), tree, gp.gripper);
     n = r.size();
@@ -148,7 +149,7 @@ void BM_intent_update(benchmark::State& st) {
     return;
   }
   const GraspPlan p = plan_grasps(f.scene, make_point_span(f.points), jaco2_arm());
-  const std::vector<Eigen::Isometry3d> goals = p.goals(f.scene);
+  const std::vector<Eigen::Isometry3d> goals = grasp_goals(p, f.scene);
   IntentFilter filter(goals);
   // A wandering end effector 20 cm above the first goal.
   sim::Rng rng(5);

@@ -15,7 +15,7 @@
 #include <cstring>
 #include <string>
 
-#include <surfgrasp/grasp/planner.hpp>
+#include <surfgrasp/scene_grasps.hpp>
 #include <surfgrasp/io/cloud.hpp>
 #include <surfgrasp/scene/table_top.hpp>
 #include <surfgrasp/sim/scenes.hpp>

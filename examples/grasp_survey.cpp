@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include <surfgrasp/grasp/planner.hpp>
+#include <surfgrasp/scene_grasps.hpp>
 #include <surfgrasp/io/cloud.hpp>
 #include <surfgrasp/scene/table_top.hpp>
 #include <surfgrasp/sim/scenes.hpp>

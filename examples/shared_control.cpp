@@ -20,7 +20,7 @@
 #include <vector>
 
 #include <surfgrasp/grasp/intent.hpp>
-#include <surfgrasp/grasp/planner.hpp>
+#include <surfgrasp/scene_grasps.hpp>
 #include <surfgrasp/scene/table_top.hpp>
 #include <surfgrasp/sim/random.hpp>
 #include <surfgrasp/sim/scenes.hpp>
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   const SceneResult scene = analyze_table_top(make_point_span(points), sim_scene.frame.width, sim_scene.frame.height);
   const GraspPlan plan = plan_grasps(scene, make_point_span(points), jaco2_arm());
   std::vector<std::pair<int, int>> owner;
-  const std::vector<Eigen::Isometry3d> goals = plan.goals(scene, &owner);
+  const std::vector<Eigen::Isometry3d> goals = grasp_goals(plan, scene, &owner);
   // The two targets: the best grasps of the two objects with the most collision-free grasps.
   int first = -1, second = -1;
   for (std::size_t k = 0; k < plan.ranked.size(); ++k) {

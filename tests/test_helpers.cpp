@@ -132,3 +132,46 @@ TEST_CASE("helpers: fit_primitive gives each class's primitive on the support", 
   CHECK(e(2) == Approx(0.10).margin(0.005));
   CHECK(b.cls == PrimitiveClass::box);
 }
+
+TEST_CASE("helpers: plan_grasps from a fitted primitive, with and without obstacles", "[helpers][grasp]") {
+  Plane table;  // z = 0, normal up
+  const Vector3<float> above(0.3f, -0.4f, 0.8f);
+  const test::TestCloud<float> can =
+      test::sample<float>(sim::Shape::cylinder(0.035, 0.12, true, pose(0, {0, 0, 1}, {0, 0.1, 0.06})), 4000, 0.0005, 8);
+  const PrimitiveFit fit = fit_primitive(make_point_span(can.points), PrimitiveClass::cylinder, table, above);
+  REQUIRE(fit.status == Status::ok);
+  const Primitive prim = fit.primitive();
+  REQUIRE(class_of(prim) == PrimitiveClass::cylinder);
+  CHECK(std::get_if<Cylinder>(&prim)->radius == fit.cylinder.radius);
+  const Eigen::Isometry3d T_base_camera = default_camera_pose(table, fit.cylinder.center);
+  const SerialChain arm = jaco2_arm();
+
+  const GraspPlan bare = plan_grasps(prim, table, arm, T_base_camera);
+  REQUIRE(bare.status == Status::ok);
+  REQUIRE(bare.ranked.size() == 1);
+  REQUIRE(bare.ranked[0].size() > 4);  // side grasps around it and one from the top
+  REQUIRE(bare.selected() != nullptr);
+  const RankedGrasp& best = *bare.selected();
+  CHECK(best.collision_free);
+  CHECK((best.kappa > 0.0 && best.kappa <= 1.0));
+  for (std::size_t k = 1; k < bare.ranked[0].size(); ++k)  // best first among the collision-free
+    if (bare.ranked[0][k].collision_free) CHECK(bare.ranked[0][k].kappa <= best.kappa);
+  // The grasp point within the can's reach: at its axis, between the table and the top.
+  const Eigen::Vector3d g = best.grasp.position;
+  CHECK(Eigen::Vector2d(g.x(), g.y() - 0.1).norm() < 0.035 + 1e-6);
+  CHECK((g.z() > 0.0 && g.z() < 0.12 + 1e-6));
+
+  // With the can's own points as obstacles a grasp that closes around it stays free; a wall of
+  // points through the can's middle leaves none.
+  const GraspPlan own = plan_grasps(prim, table, arm, T_base_camera, make_point_span(can.points));
+  REQUIRE(own.selected() != nullptr);
+  Matrix3Xf wall(3, 0);
+  std::vector<Eigen::Vector3f> cols;
+  for (int i = -30; i <= 30; ++i)
+    for (int j = 1; j <= 40; ++j) cols.emplace_back(0.005f * float(i), 0.1f, 0.005f * float(j));
+  wall.resize(3, static_cast<Index>(cols.size()));
+  for (std::size_t k = 0; k < cols.size(); ++k) wall.col(static_cast<Index>(k)) = cols[k];
+  const GraspPlan blocked = plan_grasps(prim, table, arm, T_base_camera, make_point_span(wall));
+  CHECK(blocked.selected() == nullptr);
+  for (const RankedGrasp& r : blocked.ranked[0]) CHECK_FALSE(r.collision_free);
+}

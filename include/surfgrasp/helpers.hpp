@@ -12,6 +12,7 @@
 ///     const auto normals = estimate_normals(cloud, Knn{30});  // or Within{0.02}
 ///     const Classification c = classify_cluster(make_point_span(cloud));
 ///     const PrimitiveFit fit = fit_primitive(make_point_span(cloud), c.cls, table);
+///     const GraspPlan plan = plan_grasps(fit.primitive(), table, jaco2_arm(), T_base_camera);
 
 #include "surfgrasp/classify/mlp.hpp"
 #include "surfgrasp/classify/model_io.hpp"
@@ -21,6 +22,7 @@
 #include "surfgrasp/features/rsd.hpp"
 #include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/fit/primitives.hpp"
+#include "surfgrasp/grasp/planner.hpp"
 
 namespace surfgrasp {
 
@@ -130,6 +132,15 @@ struct PrimitiveFit {
   Box box{};                   ///< when cls is box: standing on the support
   Index inliers = 0;
   double rms = 0.0;            ///< of the inliers (m)
+  /// The fitted primitive, of class `cls`.
+  Primitive primitive() const {
+    switch (cls) {
+      case PrimitiveClass::sphere: return sphere;
+      case PrimitiveClass::cylinder: return cylinder;
+      case PrimitiveClass::box: break;
+    }
+    return box;
+  }
 };
 
 /// Fit the primitive of class `cls` to one object's points standing on `support` (normal up,
@@ -169,6 +180,29 @@ PrimitiveFit fit_primitive(PointSpan<Scalar> cluster, PrimitiveClass cls, const 
   out.inliers = static_cast<Index>(f.inliers.size());
   out.rms = f.rms;
   return out;
+}
+
+/// Grasps around one fitted primitive standing on `support` (normal up, towards it): the top,
+/// side and pinch candidates (docs/grasps.md), each checked for collisions with the table and with
+/// `obstacles` (the points around it, its own included) and ranked by the manipulability of `arm`
+/// with the sensor at `camera_pose` (T_base_camera). The plan has one target: ranked[0], best
+/// first; selected() is the best collision-free reachable grasp, or nullptr. The sensor is at the
+/// origin of the cloud's frame.
+template <class Scalar>
+GraspPlan plan_grasps(const Primitive& primitive, const Plane& support, const SerialChain& arm,
+                      const Eigen::Isometry3d& camera_pose, PointSpan<Scalar> obstacles) {
+  GraspTarget target;
+  target.primitive = primitive;
+  GraspPlanParams params;
+  params.camera_pose = camera_pose;
+  return plan_grasps(Span<const GraspTarget>(&target, 1), support, obstacles, arm, params);
+}
+
+/// The same with the table as the only obstacle.
+inline GraspPlan plan_grasps(const Primitive& primitive, const Plane& support, const SerialChain& arm,
+                             const Eigen::Isometry3d& camera_pose) {
+  const Matrix3Xf none(3, 0);
+  return plan_grasps(primitive, support, arm, camera_pose, make_point_span(none));
 }
 
 }  // namespace surfgrasp

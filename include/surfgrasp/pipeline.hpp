@@ -13,7 +13,7 @@
 
 #include <cstdint>
 
-#include "surfgrasp/grasp/planner.hpp"
+#include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 
 namespace surfgrasp {

@@ -40,6 +40,7 @@
 #include "surfgrasp/grasp/ranking.hpp"
 #include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/grasp/planner.hpp"
+#include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/helpers.hpp"
 #include "surfgrasp/capture/depth_image.hpp"

@@ -14,7 +14,7 @@
 #include "scene_picture.hpp"
 #include "surfgrasp/classify/model_io.hpp"
 #include "surfgrasp/grasp/intent.hpp"
-#include "surfgrasp/grasp/planner.hpp"
+#include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/sim/scenes.hpp"
@@ -243,7 +243,7 @@ int run_intent(const IntentOptions& o) {
   const SceneRun run = compute_scene(o.scene);
   // Every collision-free grasp of every plausible object is a goal.
   std::vector<std::pair<int, int>> owner;  // (object index, grasp index in its ranked list)
-  const std::vector<Eigen::Isometry3d> goals = run.plan.goals(run.r, &owner);
+  const std::vector<Eigen::Isometry3d> goals = grasp_goals(run.plan, run.r, &owner);
   if (goals.empty()) throw CommandError{o.scene.scene + ": no collision-free grasp to infer among"};
   IntentFilter filter(goals);
   for (const Row& row : rows) {

@@ -18,7 +18,7 @@ Eigen::Vector3d towards(const Eigen::Vector3d& viewpoint, const Eigen::Vector3d&
 }
 
 struct Builder {
-  const SceneObject& object;
+  Index object;
   const GraspParams& prm;
   std::vector<Grasp>& out;
   int added = 0;
@@ -52,7 +52,7 @@ struct Builder {
     closing.normalize();
     Grasp g;
     g.type = type;
-    g.object = object.id;
+    g.object = object;
     g.approach = a;
     g.closing = closing;
     g.width = width;
@@ -84,15 +84,15 @@ Eigen::Isometry3d grasp_frame(const Grasp& g) {
   return T;
 }
 
-int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const Eigen::Vector3d& viewpoint,
-                     const GraspParams& prm, std::vector<Grasp>& out) {
-  if (o.fit_status != Status::ok || !(up_in.norm() > 0.0) || prm.azimuths < 0) return 0;
+int grasp_candidates(const Primitive& primitive, Index object, const Eigen::Vector3d& up_in,
+                     const Eigen::Vector3d& viewpoint, const GraspParams& prm, std::vector<Grasp>& out) {
+  if (!(up_in.norm() > 0.0) || prm.azimuths < 0) return 0;
   const Eigen::Vector3d up = up_in.normalized();
-  Builder b{o, prm, out};
+  Builder b{object, prm, out};
   const double clear = prm.gripper.clearance;
-  switch (o.cls) {
+  switch (class_of(primitive)) {
     case PrimitiveClass::box: {
-      const Box& x = o.box;
+      const Box& x = *std::get_if<Box>(&primitive);
       const Eigen::Vector3d top = x.center + 0.5 * x.extents(2) * x.axes.col(2);
       // Top grasps, closing across either horizontal side.
       for (int k : {1, 0})
@@ -110,7 +110,7 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
       break;
     }
     case PrimitiveClass::cylinder: {
-      const Cylinder& c = o.cylinder;
+      const Cylinder& c = *std::get_if<Cylinder>(&primitive);
       const double r = c.radius, h = c.height;
       const bool standing = std::abs(c.axis.dot(up)) > 0.7;
       if (standing) {
@@ -137,7 +137,7 @@ int grasp_candidates(const SceneObject& o, const Eigen::Vector3d& up_in, const E
       break;
     }
     case PrimitiveClass::sphere: {
-      const Sphere& s = o.sphere;
+      const Sphere& s = *std::get_if<Sphere>(&primitive);
       const Eigen::Vector3d e1 = towards(viewpoint, s.center, up), e2 = up.cross(e1);
       b.add_top(GraspType::top, s.center + s.radius * up, -up, e2, 2.0 * s.radius + clear, s.radius, 2.0 * s.radius);
       // From the side at the equator, or up to half a radius above it when the palm would

@@ -7,11 +7,12 @@
 
 namespace surfgrasp {
 
-std::vector<Eigen::Isometry3d> GraspPlan::goals(const SceneResult& scene, std::vector<std::pair<int, int>>* owner) const {
+std::vector<Eigen::Isometry3d> GraspPlan::goals(Span<const GraspTarget> targets,
+                                                std::vector<std::pair<int, int>>* owner) const {
   std::vector<Eigen::Isometry3d> out;
   if (owner) owner->clear();
-  for (std::size_t k = 0; k < ranked.size() && k < scene.objects.size(); ++k) {
-    if (!scene.objects[k].plausible) continue;
+  for (std::size_t k = 0; k < ranked.size() && k < targets.size(); ++k) {
+    if (!targets[k].selectable) continue;
     for (std::size_t g = 0; g < ranked[k].size(); ++g) {
       if (!ranked[k][g].collision_free) continue;
       out.push_back(grasp_frame(ranked[k][g].grasp));
@@ -30,58 +31,61 @@ void reset(GraspPlan& plan, std::size_t objects, std::vector<std::vector<RankedG
   plan.status = status;
 }
 
-template <class Scalar>
-void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
-                 const GraspPlanParams& prm, GraspWorkspace<Scalar>& ws, GraspPlan& plan) {
-  const auto t0 = std::chrono::steady_clock::now();
-  reset(plan, scene.objects.size(), ws.spare);
-  if (scene.status != Status::ok) {
-    plan.status = scene.status;
-    return;
-  }
-  // The default mounting looks at the plausible objects' middle, weighted by their points.
+namespace {
+
+// The default mounting looks at the selectable targets' middle, weighted by their points.
+Eigen::Vector3d targets_middle(Span<const GraspTarget> targets) {
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();
   double weight = 0.0;
-  for (const SceneObject& ob : scene.objects)
-    if (ob.plausible) {
-      middle += double(ob.indices.size()) * ob.centroid;
-      weight += double(ob.indices.size());
+  for (const GraspTarget& t : targets)
+    if (t.selectable) {
+      middle += double(t.points) * t.centroid;
+      weight += double(t.points);
     }
-  middle = weight > 0.0 ? Eigen::Vector3d(middle / weight) : Eigen::Vector3d::Constant(std::nan(""));
-  plan.T_base_camera = prm.camera_pose ? *prm.camera_pose : default_camera_pose(scene.support.plane, middle);
+  return weight > 0.0 ? Eigen::Vector3d(middle / weight) : Eigen::Vector3d::Constant(std::nan(""));
+}
 
-  const std::vector<Index>& above_idx = scene.support.above;
-  ws.above.resize(above_idx.size());
-  for (std::size_t k = 0; k < above_idx.size(); ++k) ws.above[k] = points.col(above_idx[k]);
-  const PointSpan<Scalar> above = make_point_span(ws.above);
-  KdTree<Scalar>& tree = ws.tree;
-  if (above.cols() > 0) {
-    // Built for a few hundred box queries, not millions of point queries: big leaves, no
-    // Morton reordering, 3 cm cells (not the per-point searches' 8 mm or so: the queries' spheres
-    // are several centimetres across, and fewer rows build quicker; any edge, the same answers).
-    KdTreeParams tp;
-    tp.leaf_size = 64;
-    tp.spatial_order = false;
-    tp.cell_size = 0.03;
-    tp.backend = prm.tree;
-    const Status ts = tree.build(above, tp);
-    if (ts != Status::ok) {  // never rank without the collision test
-      plan.status = ts;
-      return;
-    }
-  } else {
-    (void)tree.build(above);  // empty: every query finds nothing
+// The collision test's tree over the obstacles: built for a few hundred box queries, not millions
+// of point queries: big leaves, no Morton reordering, 3 cm cells (not the per-point searches' 8 mm
+// or so: the queries' spheres are several centimetres across, and fewer rows build quicker; any
+// edge, the same answers).
+template <class Scalar>
+Status build_obstacle_tree(PointSpan<Scalar> obstacles, KdTreeBackend backend, KdTree<Scalar>& tree) {
+  if (obstacles.cols() == 0) {
+    (void)tree.build(obstacles);  // empty: every query finds nothing
+    return Status::ok;
   }
+  KdTreeParams tp;
+  tp.leaf_size = 64;
+  tp.spatial_order = false;
+  tp.cell_size = 0.03;
+  tp.backend = backend;
+  return tree.build(obstacles, tp);
+}
 
+}  // namespace
+
+template <class Scalar>
+void plan_grasps(Span<const GraspTarget> targets, const Plane& support, PointSpan<Scalar> obstacles,
+                 const SerialChain& arm, const GraspPlanParams& prm, GraspWorkspace<Scalar>& ws, GraspPlan& plan) {
+  const auto t0 = std::chrono::steady_clock::now();
+  reset(plan, targets.size(), ws.spare);
+  plan.T_base_camera = prm.camera_pose ? *prm.camera_pose : default_camera_pose(support, targets_middle(targets));
+  const Status ts = build_obstacle_tree(obstacles, prm.tree, ws.tree);
+  if (ts != Status::ok) {  // never rank without the collision test
+    plan.status = ts;
+    return;
+  }
   double best = -1.0;
   std::vector<Grasp>& cand = ws.candidates;
-  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+  for (std::size_t k = 0; k < targets.size(); ++k) {
     cand.clear();
-    grasp_candidates(scene.objects[k], scene.support.plane.normal, prm.viewpoint, prm.candidates, cand);
-    rank_grasps(cand, arm, plan.T_base_camera, scene.support.plane, above, tree, prm.candidates.gripper, prm.rank,
-                ws.near, plan.ranked[k]);
+    if (targets[k].primitive)
+      grasp_candidates(*targets[k].primitive, targets[k].id, support.normal, prm.viewpoint, prm.candidates, cand);
+    rank_grasps(cand, arm, plan.T_base_camera, support, obstacles, ws.tree, prm.candidates.gripper, prm.rank, ws.near,
+                plan.ranked[k]);
     const std::vector<RankedGrasp>& r = plan.ranked[k];
-    if (!r.empty() && r[0].collision_free && r[0].kappa > best && scene.objects[k].plausible) {
+    if (!r.empty() && r[0].collision_free && r[0].kappa > best && targets[k].selectable) {
       best = r[0].kappa;
       plan.selected_object = static_cast<int>(k);
       plan.selected_grasp = 0;
@@ -91,18 +95,19 @@ void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const Seria
 }
 
 template <class Scalar>
-GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
-                      const GraspPlanParams& prm) {
+GraspPlan plan_grasps(Span<const GraspTarget> targets, const Plane& support, PointSpan<Scalar> obstacles,
+                      const SerialChain& arm, const GraspPlanParams& prm) {
   GraspWorkspace<Scalar> ws;
   GraspPlan plan;
-  plan_grasps(scene, points, arm, prm, ws, plan);
+  plan_grasps(targets, support, obstacles, arm, prm, ws, plan);
   return plan;
 }
 
-#define SURFGRASP_INSTANTIATE_PLAN(S)                                                                       \
-  template GraspPlan plan_grasps<S>(const SceneResult&, PointSpan<S>, const SerialChain&, const GraspPlanParams&); \
-  template void plan_grasps<S>(const SceneResult&, PointSpan<S>, const SerialChain&, const GraspPlanParams&,   \
-                               GraspWorkspace<S>&, GraspPlan&);
+#define SURFGRASP_INSTANTIATE_PLAN(S)                                                                         \
+  template GraspPlan plan_grasps<S>(Span<const GraspTarget>, const Plane&, PointSpan<S>, const SerialChain&,   \
+                                    const GraspPlanParams&);                                                  \
+  template void plan_grasps<S>(Span<const GraspTarget>, const Plane&, PointSpan<S>, const SerialChain&,        \
+                               const GraspPlanParams&, GraspWorkspace<S>&, GraspPlan&);
 SURFGRASP_INSTANTIATE_PLAN(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_PLAN(double)

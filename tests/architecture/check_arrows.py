@@ -29,8 +29,8 @@ ALLOWED = {
     "fit": {"core"},
     "segment": {"core", "fit"},
     "scene": {"core", "features", "labels", "descriptors", "classify", "segment", "fit"},
-    # scene: the planner still takes SceneObject (issue 31 moves it to core's Primitive).
-    "grasp": {"core", "fit", "scene"},
+    # grasp plans from core's Primitive: the scene hands its objects over (scene_grasps.hpp).
+    "grasp": {"core"},
     "sim": {"core", "io", "features", "labels", "descriptors", "classify", "segment", "fit"},
 }
 # Directories of src/ that are not modules of the library.

@@ -9,6 +9,7 @@
 
 #include "support/catch.hpp"
 #include "surfgrasp/grasp/ranking.hpp"
+#include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 
 using namespace surfgrasp;
@@ -25,6 +26,13 @@ SceneObject box_object(double sx, double sy, double sz, double yaw) {
   o.box.axes = Eigen::AngleAxisd(yaw, kUp).toRotationMatrix();
   o.box.extents = Eigen::Vector3d(sx, sy, sz);
   return o;
+}
+
+// The candidates around a scene object's primitive (none for a failed fit), as the planner takes them.
+int candidates(const SceneObject& o, const Eigen::Vector3d& up, const Eigen::Vector3d& eye, const GraspParams& p,
+               std::vector<Grasp>& out) {
+  const std::optional<Primitive> prim = primitive_of(o);
+  return prim ? grasp_candidates(*prim, o.id, up, eye, p, out) : 0;
 }
 
 void check_frame(const Grasp& g, const GraspParams& p) {
@@ -47,7 +55,7 @@ TEST_CASE("box grasps: top ones along the table normal, side ones onto the faces
   GraspParams p;
   const SceneObject o = box_object(0.12, 0.07, 0.2, 0.4);
   std::vector<Grasp> g;
-  const int n = grasp_candidates(o, kUp, kEye, p, g);
+  const int n = candidates(o, kUp, kEye, p, g);
   REQUIRE(n == static_cast<int>(g.size()));
   int tops = 0, sides = 0;
   for (const Grasp& x : g) {
@@ -70,7 +78,7 @@ TEST_CASE("box grasps: top ones along the table normal, side ones onto the faces
   // A gripper that opens 10 cm cannot close across the 12 cm side.
   p.gripper.max_width = 0.1;
   g.clear();
-  grasp_candidates(o, kUp, kEye, p, g);
+  candidates(o, kUp, kEye, p, g);
   for (const Grasp& x : g) CHECK(x.width <= 0.1);
   CHECK(g.size() == 2);  // the top and the side grasp across 7 cm
 }
@@ -82,7 +90,7 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
   for (const double h : {0.1, 0.04, 0.03, 0.022, 0.016, 0.0105}) {
     CAPTURE(h);
     std::vector<Grasp> g;
-    grasp_candidates(box_object(0.12, 0.07, h, 0.3), kUp, kEye, p, g);
+    candidates(box_object(0.12, 0.07, h, 0.3), kUp, kEye, p, g);
     int tops = 0;
     for (const Grasp& x : g) {
       if (x.type != GraspType::top) continue;
@@ -99,7 +107,7 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
   }
   // Lower than the clearance and 2 mm: no top grasp.
   std::vector<Grasp> g;
-  grasp_candidates(box_object(0.12, 0.07, 0.0095, 0.3), kUp, kEye, p, g);
+  candidates(box_object(0.12, 0.07, 0.0095, 0.3), kUp, kEye, p, g);
   for (const Grasp& x : g) CHECK(x.type != GraspType::top);
   // A tuna can, 3.3 cm tall and 8.6 cm across: its top grasp and a rim pinch, both above the table.
   SceneObject tuna;
@@ -109,7 +117,7 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
   tuna.cylinder.height = 0.033;
   tuna.cylinder.center = Eigen::Vector3d(0.0, 0.0, 0.0165);
   g.clear();
-  grasp_candidates(tuna, kUp, kEye, p, g);
+  candidates(tuna, kUp, kEye, p, g);
   int tops = 0, pinches = 0;
   for (const Grasp& x : g) {
     if (x.type == GraspType::side) continue;
@@ -122,7 +130,7 @@ TEST_CASE("top grasps on flat objects stop short of the table; low cans get a ri
   tuna.cylinder.height = 0.05;
   tuna.cylinder.center.z() = 0.025;
   g.clear();
-  grasp_candidates(tuna, kUp, kEye, p, g);
+  candidates(tuna, kUp, kEye, p, g);
   for (const Grasp& x : g) CHECK(x.type != GraspType::pinch);  // 5 cm: not low, fits, not thin
 }
 
@@ -135,7 +143,7 @@ TEST_CASE("cylinder and sphere grasps", "[grasp]") {
   can.cylinder.radius = 0.033;
   can.cylinder.height = 0.12;
   std::vector<Grasp> g;
-  grasp_candidates(can, kUp, kEye, p, g);
+  candidates(can, kUp, kEye, p, g);
   int sides = 0, tops = 0, pinches = 0;
   for (const Grasp& x : g) {
     check_frame(x, p);
@@ -156,7 +164,7 @@ TEST_CASE("cylinder and sphere grasps", "[grasp]") {
   // A wide pot: no top grasp across it, a pinch on its rim instead.
   can.cylinder.radius = 0.1;
   g.clear();
-  grasp_candidates(can, kUp, kEye, p, g);
+  candidates(can, kUp, kEye, p, g);
   for (const Grasp& x : g) CHECK(x.type == GraspType::pinch);
   REQUIRE(g.size() == 1);
   CHECK(g[0].width == Approx(p.gripper.pinch_width));
@@ -166,7 +174,7 @@ TEST_CASE("cylinder and sphere grasps", "[grasp]") {
   can.cylinder.axis = Eigen::Vector3d::UnitX();
   can.cylinder.center.z() = 0.033;
   g.clear();
-  grasp_candidates(can, kUp, kEye, p, g);
+  candidates(can, kUp, kEye, p, g);
   REQUIRE(g.size() == 3);
   for (const Grasp& x : g) {
     CHECK(x.type == GraspType::top);
@@ -177,12 +185,12 @@ TEST_CASE("cylinder and sphere grasps", "[grasp]") {
   ball.sphere.center = Eigen::Vector3d(0, 0, 0.04);
   ball.sphere.radius = 0.04;
   g.clear();
-  grasp_candidates(ball, kUp, kEye, p, g);
+  candidates(ball, kUp, kEye, p, g);
   CHECK(g.size() == static_cast<std::size_t>(1 + p.azimuths));
   // A failed fit gives nothing.
   ball.fit_status = Status::degenerate;
   g.clear();
-  CHECK(grasp_candidates(ball, kUp, kEye, p, g) == 0);
+  CHECK(candidates(ball, kUp, kEye, p, g) == 0);
 }
 
 TEST_CASE("the gripper's collision test", "[grasp][collision]") {
@@ -196,7 +204,7 @@ TEST_CASE("the gripper's collision test", "[grasp][collision]") {
   GraspParams p;
   const SceneObject o = box_object(0.07, 0.12, 0.2, 0.0);
   std::vector<Grasp> g;
-  grasp_candidates(o, kUp, kEye, p, g);
+  candidates(o, kUp, kEye, p, g);
   const Grasp* top = nullptr;
   for (const Grasp& x : g)
     if (x.type == GraspType::top && x.width < 0.1) top = &x;
@@ -262,7 +270,7 @@ TEST_CASE("ranking on simulated scenes: every object gets a collision-free, reac
       for (const SceneObject& o : r.objects) {
         if (o.indices.size() < 1000) continue;  // mostly hidden objects are not held to this
         std::vector<Grasp> g;
-        if (grasp_candidates(o, r.support.plane.normal, Eigen::Vector3d::Zero(), gp, g) == 0) {
+        if (candidates(o, r.support.plane.normal, Eigen::Vector3d::Zero(), gp, g) == 0) {
           // Only an object wider than the gripper opens, every way, has none.
           REQUIRE(o.cls != PrimitiveClass::cylinder);  // a wide cylinder still has its rim pinch
           const double narrowest = o.cls == PrimitiveClass::box ? o.box.extents(1) : 2.0 * o.sphere.radius;
@@ -313,7 +321,7 @@ TEST_CASE("ranking: the arm's links stay link_radius + table_margin above the ta
   const Eigen::Isometry3d T_base_camera = default_camera_pose(r.support.plane, o.centroid);
   GraspParams gp;
   std::vector<Grasp> g;
-  REQUIRE(grasp_candidates(o, r.support.plane.normal, Eigen::Vector3d::Zero(), gp, g) > 0);
+  REQUIRE(candidates(o, r.support.plane.normal, Eigen::Vector3d::Zero(), gp, g) > 0);
   const SerialChain arm = jaco2_arm();
   SerialChain with_tool = arm;
   with_tool.tool = arm.tool * Eigen::Translation3d(0, 0, gripper_tool_length(gp.gripper));

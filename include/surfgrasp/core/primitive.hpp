@@ -3,10 +3,15 @@
 #pragma once
 
 /// @file
-/// The three primitive classes an object cluster is classified into (Jain & Argall, Sec. IV).
+/// The primitives every stage shares (Jain & Argall, Sec. IV-V): the support's plane, and the three
+/// shapes an object is classified into and fitted as, each with its pose, as plain values; a
+/// `Primitive` holds one of the three.
 
 #include <cstdint>
 #include <string_view>
+#include <variant>
+
+#include <Eigen/Core>
 
 namespace surfgrasp {
 
@@ -31,5 +36,41 @@ constexpr bool parse_primitive_class(std::string_view s, PrimitiveClass& out) no
     }
   return false;
 }
+
+/// n . p + d = 0 with |n| = 1.
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+};
+
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+/// An infinite cylinder: the axis through `point` along unit `axis`; `center` and `height` are
+/// the middle and the length of the inliers' extent along the axis (the longest run of inliers
+/// without a gap, so that stray inliers far along the infinite surface do not stretch it).
+struct Cylinder {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double radius = 0.0;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double height = 0.0;
+};
+
+/// An oriented box: the middle, the axes as columns (0: the longer horizontal side, 1: the shorter
+/// one, 2: up, right-handed) and the full side lengths along them.
+struct Box {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d extents = Eigen::Vector3d::Zero();
+};
+
+/// A fitted object: a box, a cylinder or a sphere.
+using Primitive = std::variant<Box, Cylinder, Sphere>;
+
+/// The class of the primitive `p` holds.
+inline PrimitiveClass class_of(const Primitive& p) noexcept { return static_cast<PrimitiveClass>(p.index()); }
 
 }  // namespace surfgrasp

@@ -33,14 +33,6 @@
 
 namespace surfgrasp {
 
-/// An oriented box: the middle, the axes as columns (0: the longer horizontal side, 1: the shorter
-/// one, 2: up, right-handed) and the full side lengths along them.
-struct Box {
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d extents = Eigen::Vector3d::Zero();
-};
-
 struct BoxFitParams {
   double threshold = 0.01;          ///< inlier distance to the box's surface (m)
   double edge_gap = 0.002;          ///< footprint and height: an extreme needs edge_support points within this (m)

@@ -26,6 +26,7 @@
 #include <Eigen/Geometry>
 
 #include "surfgrasp/core/point_span.hpp"
+#include "surfgrasp/core/primitive.hpp"
 
 namespace surfgrasp {
 
@@ -38,28 +39,6 @@ struct RansacParams {
   std::uint64_t seed = 1;         ///< every random choice comes from it
   int refine_rounds = 3;          ///< refine, re-select inliers, refine again ... (stops early once the inliers settle)
   Index score_subset = 1000;      ///< hypotheses are scored on at most this many points (0: all)
-};
-
-/// n . p + d = 0 with |n| = 1.
-struct Plane {
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double d = 0.0;
-};
-
-struct Sphere {
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  double radius = 0.0;
-};
-
-/// An infinite cylinder: the axis through `point` along unit `axis`; `center` and `height` are
-/// the middle and the length of the inliers' extent along the axis (the longest run of inliers
-/// without a gap, so that stray inliers far along the infinite surface do not stretch it).
-struct Cylinder {
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
-  double radius = 0.0;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  double height = 0.0;
 };
 
 /// Parameters of a radius-bounded model (m); the refinement keeps the radius inside.

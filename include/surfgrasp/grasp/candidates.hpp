@@ -22,7 +22,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "surfgrasp/scene/table_top.hpp"
+#include <Eigen/Geometry>
+
+#include "surfgrasp/core/primitive.hpp"
+#include "surfgrasp/core/types.hpp"
 
 namespace surfgrasp {
 
@@ -67,7 +70,7 @@ struct GraspParams {
 
 struct Grasp {
   GraspType type = GraspType::top;
-  Index object = -1;  ///< SceneObject::id
+  Index object = -1;  ///< the id of the object it grasps (grasp_candidates' `object`)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d approach = Eigen::Vector3d::UnitZ();
@@ -76,12 +79,13 @@ struct Grasp {
   Eigen::Vector3d pregrasp = Eigen::Vector3d::Zero();
 };
 
-/// Append the candidates of one fitted object to `out` (nothing when its fit failed). `up` is the
-/// support's normal; `viewpoint` the sensor (for the faces it sees). Candidates wider than the
-/// gripper's max_width are left out.
+/// Append the candidates around `primitive`, the fit of object `object` (its id, copied into each
+/// Grasp), to `out`. `up` is the support's normal; `viewpoint` the sensor (for the faces it sees).
+/// Candidates wider than the gripper's max_width are left out. A standing cylinder spans from the
+/// table to the object's top (as the scene fits it).
 /// @return the number appended
-int grasp_candidates(const SceneObject& object, const Eigen::Vector3d& up, const Eigen::Vector3d& viewpoint,
-                     const GraspParams& params, std::vector<Grasp>& out);
+int grasp_candidates(const Primitive& primitive, Index object, const Eigen::Vector3d& up,
+                     const Eigen::Vector3d& viewpoint, const GraspParams& params, std::vector<Grasp>& out);
 
 /// The gripper frame of a grasp as an isometry (z approach, x closing, origin the grasp point).
 Eigen::Isometry3d grasp_frame(const Grasp& g);

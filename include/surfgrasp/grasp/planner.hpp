@@ -18,9 +18,18 @@
 #include "surfgrasp/grasp/candidates.hpp"
 #include "surfgrasp/grasp/kinematics.hpp"
 #include "surfgrasp/grasp/ranking.hpp"
-#include "surfgrasp/scene/table_top.hpp"
 
 namespace surfgrasp {
+
+/// One object to plan grasps for: its fitted primitive (none: it gets no grasps), where it is, and
+/// whether the autonomous choice and the shared-control goals may take it.
+struct GraspTarget {
+  Index id = 0;                          ///< copied into its grasps (Grasp::object)
+  std::optional<Primitive> primitive{};  ///< a standing cylinder spans from the table to its top
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< the default camera pose aims at the targets' middle
+  Index points = 0;                      ///< ... weighted by these
+  bool selectable = true;                ///< false: ranked, but never chosen (an implausible fit)
+};
 
 struct GraspPlanParams {
   GraspParams candidates{};
@@ -36,9 +45,10 @@ struct GraspPlanParams {
 struct GraspPlan {
   Status status = Status::ok;  ///< the scene's status when it had no support plane
   Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
-  /// Per SceneResult::objects entry: its grasps ranked best first (empty when its fit failed).
+  /// Per target (per SceneResult::objects entry for a scene): its grasps ranked best first (empty
+  /// when it has no primitive).
   std::vector<std::vector<RankedGrasp>> ranked;
-  int selected_object = -1;  ///< index into SceneResult::objects; -1: no object can be grasped
+  int selected_object = -1;  ///< index into the targets; -1: no object can be grasped
   int selected_grasp = -1;   ///< index into ranked[selected_object]
   double ms = 0.0;           ///< wall time of the stage
 
@@ -47,23 +57,27 @@ struct GraspPlan {
     return selected_object < 0 ? nullptr
                                : &ranked[static_cast<std::size_t>(selected_object)][static_cast<std::size_t>(selected_grasp)];
   }
-  /// Every collision-free grasp of every plausible object as a gripper frame (cloud frame): the
-  /// goals of shared control (IntentFilter). `owner` (optional) receives (object, grasp) per goal.
-  std::vector<Eigen::Isometry3d> goals(const SceneResult& scene, std::vector<std::pair<int, int>>* owner = nullptr) const;
+  /// Every collision-free grasp of every selectable target as a gripper frame (cloud frame): the
+  /// goals of shared control (IntentFilter). `owner` (optional) receives (target, grasp) per goal.
+  std::vector<Eigen::Isometry3d> goals(Span<const GraspTarget> targets,
+                                       std::vector<std::pair<int, int>>* owner = nullptr) const;
 };
 
-/// Candidates, checks and ranking for every object of `scene`, analysed from `points` (the same
-/// frame analyze_table_top saw), for `arm` (tool transform ending at the flange).
+/// Candidates, checks and ranking for every target, standing on `support` (normal up) among
+/// `obstacles` (the points standing on the support, the targets' own included: the collision
+/// test's cloud), for `arm` (tool transform ending at the flange). The scene's form, from a
+/// SceneResult, is in <surfgrasp/scene_grasps.hpp>.
 template <class Scalar>
-GraspPlan plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
-                      const GraspPlanParams& params = {});
+GraspPlan plan_grasps(Span<const GraspTarget> targets, const Plane& support, PointSpan<Scalar> obstacles,
+                      const SerialChain& arm, const GraspPlanParams& params = {});
 
 /// Working memory of plan_grasps (see SceneWorkspace): passed frame after frame with the same
 /// GraspPlan, planning allocates nothing once it has grown to the largest frame.
 template <class Scalar>
 struct GraspWorkspace {
-  std::vector<Vector3<Scalar>> above;  ///< the points standing on the table
-  KdTree<Scalar> tree;                 ///< ... and their tree (native: rebuilt without allocating)
+  std::vector<GraspTarget> targets;    ///< a scene's targets (scene_grasps.hpp)
+  std::vector<Vector3<Scalar>> above;  ///< ... and the points standing on its table
+  KdTree<Scalar> tree;                 ///< the obstacles' tree (native: rebuilt without allocating)
   std::vector<Grasp> candidates;
   std::vector<Neighbor<Scalar>> near;
   std::vector<std::vector<RankedGrasp>> spare;
@@ -76,7 +90,7 @@ void reset(GraspPlan& plan, std::size_t objects, std::vector<std::vector<RankedG
 
 /// The same plan into `plan` (its lists keep their capacity), with the memory in `ws`.
 template <class Scalar>
-void plan_grasps(const SceneResult& scene, PointSpan<Scalar> points, const SerialChain& arm,
-                 const GraspPlanParams& params, GraspWorkspace<Scalar>& ws, GraspPlan& plan);
+void plan_grasps(Span<const GraspTarget> targets, const Plane& support, PointSpan<Scalar> obstacles,
+                 const SerialChain& arm, const GraspPlanParams& params, GraspWorkspace<Scalar>& ws, GraspPlan& plan);
 
 }  // namespace surfgrasp
