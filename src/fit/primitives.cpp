@@ -43,7 +43,7 @@ struct PlanePlugin {
   static constexpr int kSampleSize = 3;
   PointSpan<Scalar> pts;
   Eigen::Vector3d at(Index i) const { return pts.col(i).template cast<double>(); }
-  bool hypothesis(const Index* s, Plane& m) const { return fit_detail::plane_through(at(s[0]), at(s[1]), at(s[2]), m); }
+  bool hypothesis(const Index* s, Plane& m) const { return plane_through(at(s[0]), at(s[1]), at(s[2]), m); }
   double residual(const Plane& m, Index i) const { return std::abs(m.normal.dot(at(i)) + m.d); }
 };
 
@@ -261,16 +261,6 @@ void sort_ascending(std::vector<double>& v, std::vector<std::uint64_t>& buf) {
 }
 
 
-bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& m) {
-  const Eigen::Vector3d n = (b - a).cross(c - a);
-  const double len = n.norm();
-  // Collinear (or coincident) samples span no plane: |n| = |ab| |ac| sin(angle at a).
-  if (!(len > 0.0) || !(len * len > 1e-10 * (b - a).squaredNorm() * (c - a).squaredNorm())) return false;
-  m.normal = n / len;
-  m.d = -m.normal.dot(a);
-  return true;
-}
-
 bool plane_from_sums(const PlaneSums& ps, Plane& m, Eigen::Vector3d& centroid, Eigen::Matrix3d& basis,
                      Eigen::Vector3d* scatter) {
   if (!(ps.n >= 3.0)) return false;
@@ -289,6 +279,30 @@ bool plane_from_sums(const PlaneSums& ps, Plane& m, Eigen::Vector3d& centroid, E
   if (scatter) *scatter = es.eigenvalues().cwiseMax(0.0);
   return true;
 }
+
+}  // namespace fit_detail
+
+bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& m) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double len = n.norm();
+  // Collinear (or coincident) samples span no plane: |n| = |ab| |ac| sin(angle at a).
+  if (!(len > 0.0) || !(len * len > 1e-10 * (b - a).squaredNorm() * (c - a).squaredNorm())) return false;
+  m.normal = n / len;
+  m.d = -m.normal.dot(a);
+  return true;
+}
+
+
+bool least_squares_plane(const PlaneSums& sums, Plane& m) {
+  Eigen::Vector3d centroid;
+  Eigen::Matrix3d basis;
+  Plane out = m;
+  if (!fit_detail::plane_from_sums(sums, out, centroid, basis)) return false;
+  m = out;
+  return true;
+}
+
+namespace fit_detail {
 
 template <class Scalar>
 bool least_squares_plane(PointSpan<Scalar> pts, const std::vector<Index>& in, Plane& m, Eigen::Vector3d& centroid,

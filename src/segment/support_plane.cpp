@@ -42,7 +42,7 @@ struct HorizontalPlane {
   Eigen::Vector3d up;
   double cos_tilt;
   bool hypothesis(const Index* s, Plane& m) const {
-    if (!fit_detail::plane_through(pts.col(s[0]).template cast<double>(), pts.col(s[1]).template cast<double>(),
+    if (!plane_through(pts.col(s[0]).template cast<double>(), pts.col(s[1]).template cast<double>(),
                                    pts.col(s[2]).template cast<double>(), m))
       return false;
     if (m.normal.dot(up) < 0.0) {
@@ -58,13 +58,13 @@ struct HorizontalPlane {
 
 // The least-squares sums of the points (xs, ys, zs)[k < n4] relative to `shift` (n4 a multiple
 // of 4, NaN padding) within `threshold` of m.
-fit_detail::PlaneSums shifted_sums(const double* xs, std::size_t stride, std::size_t n4, const Eigen::Vector3d& shift,
+PlaneSums shifted_sums(const double* xs, std::size_t stride, std::size_t n4, const Eigen::Vector3d& shift,
                                    const Plane& m, double threshold) {
   const PlaneRow local(m.normal, m.d + m.normal.dot(shift));  // the plane in the shifted coordinates
   simd::PlaneLanes l;
   simd::plane_sums(xs, xs + stride, xs + 2 * stride, n4, local.v, threshold, l);
   const auto total = [](const double* v) { return (v[0] + v[1]) + (v[2] + v[3]); };
-  fit_detail::PlaneSums out;
+  PlaneSums out;
   out.shift = shift;
   out.n = double((l.count[0] + l.count[1]) + (l.count[2] + l.count[3]));
   out.s[0] = total(l.sx), out.s[1] = total(l.sy), out.s[2] = total(l.sz);
@@ -84,16 +84,16 @@ void gather(PointSpan<Scalar> points, const Index* idx, std::size_t n, std::size
 
 // shifted_sums over points[indices], gathered into `buf` a slice at a time.
 template <class Scalar>
-fit_detail::PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index>& indices, const Eigen::Vector3d& shift,
+PlaneSums all_sums(PointSpan<Scalar> points, const std::vector<Index>& indices, const Eigen::Vector3d& shift,
                                const Plane& m, double threshold, std::vector<double>& buf) {
   constexpr std::size_t kSlice = 4096;  // points, a multiple of 4
-  fit_detail::PlaneSums out;
+  PlaneSums out;
   out.shift = shift;
   for (std::size_t k0 = 0; k0 < indices.size(); k0 += kSlice) {
     const std::size_t n = std::min(kSlice, indices.size() - k0), n4 = (n + 3) / 4 * 4;
     buf.resize(3 * n4);
     gather(points, indices.data() + k0, n, n4, shift, buf.data());
-    const fit_detail::PlaneSums part = shifted_sums(buf.data(), n4, n4, shift, m, threshold);
+    const PlaneSums part = shifted_sums(buf.data(), n4, n4, shift, m, threshold);
     out.n += part.n;
     for (int j = 0; j < 3; ++j) out.s[j] += part.s[j];
     for (int j = 0; j < 6; ++j) out.ss[j] += part.ss[j];
@@ -164,18 +164,15 @@ void refine(const HorizontalPlane<Scalar>& plugin, const RansacParams& rp, Suppo
   std::vector<double>& local = ws.local;
   local.resize(3 * n4);
   gather(plugin.pts, subset.data(), subset.size(), n4, shift, local.data());
-  Eigen::Vector3d centroid;
-  Eigen::Matrix3d basis;
   const int max_rounds = 4 * std::max(rp.refine_rounds, 1);
   double before = 0.0;
   for (int round = 0; round < max_rounds; ++round) {
-    const fit_detail::PlaneSums sums = shifted_sums(local.data(), n4, n4, shift, m, rp.threshold);
+    const PlaneSums sums = shifted_sums(local.data(), n4, n4, shift, m, rp.threshold);
     const bool settled = round >= rp.refine_rounds && sums.n == before;
     before = sums.n;
-    if (settled || !fit_detail::plane_from_sums(sums, m, centroid, basis)) break;
+    if (settled || !least_squares_plane(sums, m)) break;
   }
-  (void)fit_detail::plane_from_sums(all_sums(plugin.pts, ws.remaining, shift, m, rp.threshold, local), m, centroid,
-                                    basis);
+  (void)least_squares_plane(all_sums(plugin.pts, ws.remaining, shift, m, rp.threshold, local), m);
 }
 
 // The points of ws.remaining within the threshold of m into `inliers`, the others into ws.rest

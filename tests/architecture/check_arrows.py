@@ -35,6 +35,9 @@ ALLOWED = {
 }
 # Directories of src/ that are not modules of the library.
 NOT_MODULES = {"cli", "geometry"}
+# A module's internals (fit_detail::, fit_internal::) are for that module alone: another module uses
+# its public API.
+INTERNAL = re.compile(r"\b(fit)_(detail|internal)::")
 INCLUDE = re.compile(r'^\s*#\s*include\s+"surfgrasp/([A-Za-z0-9_]+)(/|\.hpp")')
 
 
@@ -64,6 +67,10 @@ def main() -> int:
             continue
         checked += 1
         for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            code = line.split("//")[0]
+            internal = INTERNAL.search(code)
+            if internal and internal.group(1) != module:
+                broken.append(f"{path.relative_to(root)}:{number}: {module}/ uses {internal.group(0)} internals")
             m = INCLUDE.match(line)
             if not m:
                 continue

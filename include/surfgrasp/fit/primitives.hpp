@@ -141,7 +141,8 @@ void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals
 
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).
-namespace fit_detail {
+// Building blocks of the plane fits, shared with the support plane (segment/).
+
 /// The plane through three points; false when they are (nearly) collinear.
 bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Plane& out);
 /// Running sums for a least-squares plane: the count, and the points' sum and outer products
@@ -161,8 +162,14 @@ struct PlaneSums {
   }
   void add(const Eigen::Vector3d& p) { add_shifted(p - shift); }
 };
-/// The least-squares plane of the summed points, as least_squares_plane (false for fewer than 3
-/// points or a collinear set).
+/// The least-squares plane of the summed points (PCA in double), keeping the side of `m.normal`
+/// (the support plane's refinement, and the plane fit's). False, `m` unchanged, for fewer than 3
+/// points or a collinear set.
+bool least_squares_plane(const PlaneSums& sums, Plane& m);
+
+namespace fit_detail {
+/// The least-squares plane of the summed points, as least_squares_plane, with its centroid, its
+/// eigenvector basis (column 0 the normal) and the scatter's eigenvalues.
 bool plane_from_sums(const PlaneSums& sums, Plane& m, Eigen::Vector3d& centroid, Eigen::Matrix3d& basis,
                      Eigen::Vector3d* scatter = nullptr);
 /// The least-squares plane of points[indices] (PCA in double), keeping the side of `m.normal`;
