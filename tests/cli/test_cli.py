@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
-"""The command-line contract of DESIGN.md, end to end: JSON keys, CSV rows, exit codes."""
+"""The command-line contract of docs/cli.md, end to end: JSON keys, CSV rows, exit codes."""
 import csv
 import json
 import math
@@ -23,6 +23,28 @@ def check(cond, what):
     if not cond:
         failures.append(what)
         print("FAILED:", what)
+
+
+CLI_DOC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "cli.md")
+
+
+def json_keys(value):
+    """Every key of a JSON value, at any depth (into lists of objects too)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield k
+            yield from json_keys(v)
+    elif isinstance(value, list):
+        for v in value:
+            yield from json_keys(v)
+
+
+def check_documented(output, command):
+    """Each key `command` printed is named in docs/cli.md (as `key`): the contract lists it."""
+    with open(CLI_DOC, encoding="utf-8") as f:
+        doc = f.read()
+    missing = sorted({k for k in json_keys(output) if f"`{k}`" not in doc})
+    check(not missing, f"{command}: keys not in docs/cli.md: {missing}")
 
 
 def run(*args):
@@ -62,6 +84,7 @@ with tempfile.TemporaryDirectory() as tmp:
     j = json.loads(out)
     for key in ("points", "normals", "rsd", "pc", "timing_ms"):
         check(key in j, f"features prints {key}")
+    check_documented(j, "features")
     check(j["points"] == len(pts), "features counts every input point")
     check(set(j["rsd"]) >= {"r_min_median", "r_max_median"}, "rsd medians")
     check(set(j["pc"]) >= {"pc1_mean", "pc2_mean"}, "pc means")
@@ -105,6 +128,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # clusters: two spheres 12 cm apart at a 1 cm tolerance, largest first.
     rc, out, err = run("clusters", cloud, "--tolerance", "0.01")
     check(rc == 0, f"clusters exits 0 ({err})")
+    check_documented(json.loads(out), "clusters")
     cl = json.loads(out)["clusters"]
     check([c["size"] for c in cl] == [3000, 1200], f"cluster sizes {[c['size'] for c in cl]}")
     check(cl[1]["indices"][0] == 3000 and cl[1]["indices"] == sorted(cl[1]["indices"]), "indices")
@@ -148,6 +172,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(rc == 0, f"describe {desc} exits 0 ({err})")
         j = json.loads(out)
         check(j["descriptor"] == desc and len(j["bins"]) == nbins, f"describe {desc}: keys and size")
+        check_documented(j, "describe")
         diag = sum(j["bins"][b] / 2 for b in (0, 6, 11, 15, 18))
         check(abs(sum(j["bins"][:21]) - (26 * j["voxels"] + diag)) < 1e-3, f"describe {desc}: bin sum")
     rc, out, err = run("describe", truth[0]["file"], "--voxel", "0.03", "--radius", "0.03", "--rsd-method", "pcl")
@@ -161,6 +186,7 @@ with tempfile.TemporaryDirectory() as tmp:
     lines = [json.loads(l) for l in out.splitlines()]
     check(rc == 0 and [l["file"] for l in lines] == files, f"classify: one line per file ({err})")
     check(all(set(l) >= {"file", "class", "scores"} for l in lines), "classify keys")
+    check_documented(lines, "classify")
     check(all(abs(sum(l["scores"].values()) - 1) < 1e-5 for l in lines), "classify: scores sum to 1")
     right = sum(l["class"] == t["class"] for l, t in zip(lines, truth))
     check(right >= 5, f"classify: {right}/6 simulated captures right")
@@ -201,9 +227,11 @@ with tempfile.TemporaryDirectory() as tmp:
         d = math.dist(j["center"], ball["object_position"])
         check(d < 0.01, f"fit sphere: centre {d * 1000:.1f} mm from the truth")
         check(0.02 <= j["radius"] <= 0.2 and len(j["coefficients"]) == 4, "fit sphere: radius within limits")
+    check_documented(j, "fit sphere")
     can = next(t for t in truth if t["family"] == "can")
     rc, out, err = run("fit", can["file"], "--model", "cylinder")
     j = json.loads(out) if rc == 0 else {}
+    check_documented(j, "fit cylinder")
     check(rc == 0 and set(j) >= {"center", "axis", "radius", "height"} and len(j.get("coefficients", [])) == 7,
           f"fit cylinder ({err})")
     if rc == 0:
@@ -249,6 +277,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(rc == 0 and set(j) >= {"plane", "objects", "selected", "timing_ms"}, f"scene exits 0 ({err})")
         if rc != 0:
             continue
+        check_documented(j, "scene")
         check(set(j["timing_ms"]) >= {"support_plane", "clusters", "features", "classify", "fit", "total"},
               "scene timing keys")
         check(os.path.getsize(png) > 1000, "scene --png writes a picture")
