@@ -239,217 +239,232 @@ void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys) {
 
 namespace {
 
-template <class Scalar>
-void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& prm,
-                  BoxWorkspace& ws, BoxFit& out) {
-  reset(out);
-  out.faces_seen = 0;
-  const bool have_normals = normals.cols() > 0;
-  if (!(prm.threshold > 0.0) || !(prm.trim >= 0.0 && prm.trim < 0.5) || !(prm.edge_gap > 0.0) || prm.edge_support < 1 || prm.min_face_points < 1 ||
-      prm.refine_rounds < 0 || !(prm.side_normal_max > 0.0 && prm.side_normal_max <= 1.0) ||
-      (have_normals && normals.cols() != points.cols()) || !support.normal.allFinite() ||
-      !std::isfinite(support.d) || std::abs(support.normal.norm() - 1.0) > 1e-6) {
-    out.status = Status::invalid_argument;
-    return;
-  }
-  std::vector<Index>& idx = ws.finite;
-  idx.clear();
-  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i)
-    if (is_valid_point(points.col(i))) idx.push_back(i);
-  if (idx.size() < 10) {
-    out.status = Status::too_few_points;
-    return;
-  }
-  PlaneFrame f;
-  f.n = support.normal;
-  f.e1 = f.n.unitOrthogonal();
-  f.e2 = f.n.cross(f.e1);
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const Index i : idx) centroid += points.col(i).template cast<double>();
-  centroid /= double(idx.size());
-  f.origin = centroid - (f.n.dot(centroid) + support.d) * f.n;
+bool valid_box_params(const BoxFitParams& prm) {
+  return prm.threshold > 0.0 && prm.trim >= 0.0 && prm.trim < 0.5 && prm.edge_gap > 0.0 && prm.edge_support >= 1 &&
+         prm.min_face_points >= 1 && prm.refine_rounds >= 0 && prm.side_normal_max > 0.0 && prm.side_normal_max <= 1.0;
+}
 
-  const std::size_t m = idx.size();
-  std::vector<double>&U = ws.u, &V = ws.v, &Z = ws.z;
-  U.resize(m);
-  V.resize(m);
-  Z.resize(m);
-  std::vector<std::uint8_t>& side = ws.side;
-  side.assign(m, 1);
-  std::vector<double>&NU = ws.nu, &NV = ws.nv;  // horizontal components of the normals
-  NU.assign(m, 0.0);
-  NV.assign(m, 0.0);
-  for (std::size_t k = 0; k < m; ++k) {
-    const Eigen::Vector3d d = points.col(idx[k]).template cast<double>() - f.origin;
-    U[k] = d.dot(f.e1);
-    V[k] = d.dot(f.e2);
-    Z[k] = d.dot(f.n);
+// The box fit on a known support, as stages over the cluster's points in the support's frame:
+//   1. project: the valid points as (u, v) in the plane and z above it;
+//   2. starting_yaws: the yaw from the side faces' normals, or the three smallest hull rectangles;
+//   3. refine, from each start: the footprint and height from the dense points (start_from), then
+//      rounds of inlier selection (select) and Levenberg-Marquardt on the six parameters;
+//   4. write: the covariance of the faces seen, the box in the cloud's frame.
+template <class Scalar>
+class BoxFitter {
+ public:
+  BoxFitter(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& prm,
+            BoxWorkspace& ws)
+      : points_(points), normals_(normals), support_(support), prm_(prm), ws_(ws), have_normals_(normals.cols() > 0) {}
+
+  void run(BoxFit& out) {
+    reset(out);
+    out.faces_seen = 0;
+    if (!valid_box_params(prm_) || (have_normals_ && normals_.cols() != points_.cols()) ||
+        !support_.normal.allFinite() || !std::isfinite(support_.d) || std::abs(support_.normal.norm() - 1.0) > 1e-6) {
+      out.status = Status::invalid_argument;
+      return;
+    }
+    if (!project()) {
+      out.status = Status::too_few_points;
+      return;
+    }
+    Status st = starting_yaws();
+    if (st == Status::ok) st = ws_.starts.size() == 1 ? refine(ws_.starts.front()) : best_start();
+    if (st != Status::ok) {
+      out.status = st;
+      return;
+    }
+    ss_ = fit_internal::levenberg_marquardt<6>(b_, ws_.inliers, residual_fn(), apply_step, JtJ_,
+                                               fit_internal::HoldNothing{}, fit_internal::SparseRows{});
+    write(out);
   }
-  // 1. yaw
-  double yaw = 0.0;
-  bool yaw_found = false;
-  if (have_normals) {
+
+ private:
+  static void apply_step(BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; }
+
+  // 1. The valid points (ws.finite) in the support's frame: f_.origin is their centroid dropped
+  // onto the plane; ws.u, ws.v along e1, e2 and ws.z up. False for fewer than 10.
+  bool project() {
+    std::vector<Index>& idx = ws_.finite;
+    idx.clear();
+    for (Index i = 0; i < static_cast<Index>(points_.cols()); ++i)
+      if (is_valid_point(points_.col(i))) idx.push_back(i);
+    if (idx.size() < 10) return false;
+    f_.n = support_.normal;
+    f_.e1 = f_.n.unitOrthogonal();
+    f_.e2 = f_.n.cross(f_.e1);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Index i : idx) centroid += points_.col(i).template cast<double>();
+    centroid /= double(idx.size());
+    f_.origin = centroid - (f_.n.dot(centroid) + support_.d) * f_.n;
+    m_ = idx.size();
+    ws_.u.resize(m_);
+    ws_.v.resize(m_);
+    ws_.z.resize(m_);
+    ws_.side.assign(m_, 1);
+    ws_.nu.assign(m_, 0.0);  // the normals' horizontal components
+    ws_.nv.assign(m_, 0.0);
+    for (std::size_t k = 0; k < m_; ++k) {
+      const Eigen::Vector3d d = points_.col(idx[k]).template cast<double>() - f_.origin;
+      ws_.u[k] = d.dot(f_.e1);
+      ws_.v[k] = d.dot(f_.e2);
+      ws_.z[k] = d.dot(f_.n);
+    }
+    return true;
+  }
+
+  // The yaw (modulo 90 deg) on which the side faces' normals agree: the weighted mean of 4a over
+  // their azimuths a, where the resultant is at least 0.3 of the weights. Also marks ws.side (a
+  // normal within side_normal_max of horizontal) and fills ws.nu, ws.nv.
+  bool yaw_from_normals(double& yaw) {
     double sc = 0.0, ss = 0.0, wsum = 0.0;
     Index count = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      const Eigen::Vector3d nn = normals.col(idx[k]).template cast<double>();
+    for (std::size_t k = 0; k < m_; ++k) {
+      const Eigen::Vector3d nn = normals_.col(ws_.finite[k]).template cast<double>();
       if (!nn.allFinite()) {
-        side[k] = 0;
+        ws_.side[k] = 0;
         continue;
       }
-      side[k] = std::abs(nn.dot(f.n)) < prm.side_normal_max;
-      NU[k] = nn.dot(f.e1);
-      NV[k] = nn.dot(f.e2);
-      if (!side[k]) continue;
-      // cos 4a and sin 4a of the normal's azimuth a, by doubling the angle twice from its
-      // horizontal components (no trigonometry per point).
-      const double hu = NU[k], hv = NV[k], h2 = hu * hu + hv * hv;
+      ws_.side[k] = std::abs(nn.dot(f_.n)) < prm_.side_normal_max;
+      ws_.nu[k] = nn.dot(f_.e1);
+      ws_.nv[k] = nn.dot(f_.e2);
+      if (!ws_.side[k]) continue;
+      // cos 4a and sin 4a, by doubling the angle twice from the horizontal components (no
+      // trigonometry per point).
+      const double hu = ws_.nu[k], hv = ws_.nv[k], h2 = hu * hu + hv * hv;
       double c4 = 1.0, s4 = 0.0;  // a = 0 for a vertical normal, as atan2(0, 0)
       if (h2 > 0.0) {
         const double c2 = (hu * hu - hv * hv) / h2, s2 = 2.0 * hu * hv / h2;
         c4 = c2 * c2 - s2 * s2;
         s4 = 2.0 * s2 * c2;
       }
-      const double w = 1.0 - nn.dot(f.n) * nn.dot(f.n);
+      const double w = 1.0 - nn.dot(f_.n) * nn.dot(f_.n);
       sc += w * c4;
       ss += w * s4;
       wsum += w;
       ++count;
     }
-    // The side normals must agree on a yaw (modulo 90 deg): a resultant length of at least 0.3.
-    if (count >= prm.min_face_points && std::hypot(sc, ss) > 0.3 * wsum) {
-      yaw = 0.25 * std::atan2(ss, sc);
-      yaw_found = true;
-    }
+    if (count < prm_.min_face_points || !(std::hypot(sc, ss) > 0.3 * wsum)) return false;
+    yaw = 0.25 * std::atan2(ss, sc);
+    return true;
   }
-  // Stray points (flying pixels, leftovers of the segmentation) sit alone in their 1 cm cell;
-  // they would stretch the hull and the footprint of the faces the view does not show.
-  fit_detail::dense_points(ws, 0.01);
-  const std::vector<std::uint8_t>& dense = ws.dense;
-  // Without normals the yaw comes from the hull, where another rectangle can be nearly as small
-  // as the smallest (a partial footprint, a few stray points on it): the fit starts from each of
-  // the three smallest and keeps the one that explains the most points.
-  std::vector<double>& starts = ws.starts;
-  if (yaw_found) {
-    starts.assign(1, yaw);
-  } else {
-    std::vector<Eigen::Vector2d>& q = ws.hull_points;
+
+  // 2. The yaws to start from, into ws.starts, and the dense points (ws.dense): stray points
+  // (flying pixels, leftovers of the segmentation) sit alone in their 1 cm cell and would stretch
+  // the hull and the footprint of the faces the view does not show. Without agreeing normals the
+  // yaw comes from the hull, where another rectangle can be nearly as small as the smallest (a
+  // partial footprint, a few stray points on it): the fit starts from each of the three smallest.
+  Status starting_yaws() {
+    double yaw = 0.0;
+    const bool found = have_normals_ && yaw_from_normals(yaw);
+    fit_detail::dense_points(ws_, 0.01);
+    if (found) {
+      ws_.starts.assign(1, yaw);
+      return Status::ok;
+    }
+    std::vector<Eigen::Vector2d>& q = ws_.hull_points;
     q.clear();
-    for (std::size_t k = 0; k < m; ++k)
-      if (dense[k]) q.emplace_back(U[k], V[k]);
-    if (q.size() < 3) {
-      out.status = Status::too_few_points;
-      return;
-    }
-    hull_yaws(ws, 3);
+    for (std::size_t k = 0; k < m_; ++k)
+      if (ws_.dense[k]) q.emplace_back(ws_.u[k], ws_.v[k]);
+    if (q.size() < 3) return Status::too_few_points;
+    hull_yaws(ws_, 3);
+    return Status::ok;
   }
-  // 2. footprint and height, from the points in dense cells
-  BoxParams b;
-  BoxParams footprint;
-  const auto start_from = [&](double yaw0) -> Status {
+
+  // 3a. The footprint and height at yaw0 from the dense points (b_ and footprint_): each extreme
+  // the inner one of two robust ones, the last value with edge_support more within edge_gap of it
+  // (stray points are sparse) and the trim quantile (the sensor's mixed pixels along a silhouette
+  // are a dense sheet, but few).
+  Status start_from(double yaw0) {
     const double c = std::cos(yaw0), s = std::sin(yaw0);
-    std::vector<double>&X = ws.x, &Y = ws.y;
-    X.resize(m);
-    Y.resize(m);
-    for (std::size_t k = 0; k < m; ++k) {
-      X[k] = U[k] * c + V[k] * s;
-      Y[k] = -U[k] * s + V[k] * c;
-    }
-    std::vector<double>&Xd = ws.xd, &Yd = ws.yd, &Zd = ws.zd;
+    std::vector<double>&Xd = ws_.xd, &Yd = ws_.yd, &Zd = ws_.zd;
     Xd.clear();
     Yd.clear();
     Zd.clear();
-    Xd.reserve(m);
-    Yd.reserve(m);
-    Zd.reserve(m);
-    for (std::size_t k = 0; k < m; ++k)
-      if (dense[k]) {
-        Xd.push_back(X[k]);
-        Yd.push_back(Y[k]);
-        Zd.push_back(Z[k]);
+    Xd.reserve(m_);
+    Yd.reserve(m_);
+    Zd.reserve(m_);
+    for (std::size_t k = 0; k < m_; ++k)
+      if (ws_.dense[k]) {
+        Xd.push_back(ws_.u[k] * c + ws_.v[k] * s);
+        Yd.push_back(-ws_.u[k] * s + ws_.v[k] * c);
+        Zd.push_back(ws_.z[k]);
       }
     if (Xd.size() < 10) return Status::too_few_points;
-    // An extreme is the inner one of two robust ones: the last value with edge_support more
-    // within edge_gap of it (stray points are sparse), and the trim quantile (the sensor's mixed
-    // pixels along a silhouette are a dense sheet, but few).
-    const auto extreme = [&](std::vector<double>& v, bool upper) {
-      return fit_detail::robust_extreme(v, upper, static_cast<std::size_t>(prm.edge_support), prm.edge_gap, prm.trim);
+    const auto extreme = [this](std::vector<double>& v, bool upper) {
+      return fit_detail::robust_extreme(v, upper, static_cast<std::size_t>(prm_.edge_support), prm_.edge_gap, prm_.trim);
     };
-    b.p << yaw0, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
-    if (!(b.p(1) + b.p(2) > 1e-6 && b.p(3) + b.p(4) > 1e-6 && b.p(5) > 1e-6)) return Status::degenerate;
-    footprint = b;
+    b_.p << yaw0, extreme(Xd, true), -extreme(Xd, false), extreme(Yd, true), -extreme(Yd, false), extreme(Zd, true);
+    if (!(b_.p(1) + b_.p(2) > 1e-6 && b_.p(3) + b_.p(4) > 1e-6 && b_.p(5) > 1e-6)) return Status::degenerate;
+    footprint_ = b_;
     return Status::ok;
-  };
+  }
 
-  // 3. LM on the inliers; faces with too few points of their own are frozen.
-  std::array<bool, 5> frozen{};
-  std::vector<Index>& inl = ws.inliers;  // positions into idx
-  std::array<std::vector<double>, 4>&along = ws.along, &up = ws.up;  // per side face: its points along it and up
-  // A side face counts as seen when enough inliers lie on it (in dense cells, their normals, when
+  // 3b. The inliers of b_ (ws.inliers, positions into ws.finite) and which faces are frozen. A
+  // side face counts as seen when enough inliers lie on it (in dense cells, their normals, when
   // given, agreeing with its outward normal within 45 deg): min_face_points and 15 % of the best
   // seen side's, covering at least a quarter of its length and of the height. The strip of another
   // face's points along a shared edge does not qualify; a face seen at a grazing angle keeps its
   // footprint position, which the top face's edge gives as well.
-  const auto select = [&]() {
+  void select() {
+    std::vector<Index>& inl = ws_.inliers;
     inl.clear();
     for (std::size_t j = 0; j < 4; ++j) {
-      along[j].clear();
-      up[j].clear();
+      ws_.along[j].clear();
+      ws_.up[j].clear();
     }
     Index top = 0;
-    const double c = std::cos(b.p(0)), s = std::sin(b.p(0));
+    const double c = std::cos(b_.p(0)), s = std::sin(b_.p(0));
     const std::array<Eigen::Vector2d, 4> outward = {Eigen::Vector2d(c, s), Eigen::Vector2d(-c, -s),
                                                     Eigen::Vector2d(-s, c), Eigen::Vector2d(s, -c)};
-    for (std::size_t k = 0; k < m; ++k) {
+    for (std::size_t k = 0; k < m_; ++k) {
       int face = 0;
       double dyaw = 0.0;
-      const double r = fit_detail::residual_row(b.p.data(), c, s, U[k], V[k], Z[k], dyaw, face);
-      if (std::abs(r) >= prm.threshold) continue;
+      const double r = fit_detail::residual_row(b_.p.data(), c, s, ws_.u[k], ws_.v[k], ws_.z[k], dyaw, face);
+      if (std::abs(r) >= prm_.threshold) continue;
       inl.push_back(static_cast<Index>(k));
       if (face == 4) {
         ++top;
         continue;
       }
       const auto j = static_cast<std::size_t>(face);
-      if (!dense[k]) continue;
-      if (have_normals && !(side[k] && Eigen::Vector2d(NU[k], NV[k]).dot(outward[j]) > 0.7071)) continue;
-      const double x = U[k] * c + V[k] * s, y = -U[k] * s + V[k] * c;
-      along[j].push_back(j < 2 ? y : x);
-      up[j].push_back(Z[k]);
+      if (!ws_.dense[k]) continue;
+      if (have_normals_ && !(ws_.side[k] && Eigen::Vector2d(ws_.nu[k], ws_.nv[k]).dot(outward[j]) > 0.7071)) continue;
+      const double x = ws_.u[k] * c + ws_.v[k] * s, y = -ws_.u[k] * s + ws_.v[k] * c;
+      ws_.along[j].push_back(j < 2 ? y : x);
+      ws_.up[j].push_back(ws_.z[k]);
     }
     const auto spread = [](std::vector<double>& v) { return quantile(v, 0.9) - quantile(v, 0.1); };
     std::size_t most = 0;
-    for (const auto& a : along) most = std::max(most, a.size());
+    for (const auto& a : ws_.along) most = std::max(most, a.size());
     for (std::size_t j = 0; j < 4; ++j) {
-      const double length = j < 2 ? b.p(3) + b.p(4) : b.p(1) + b.p(2);
-      frozen[j] = static_cast<Index>(along[j].size()) < prm.min_face_points || 20 * along[j].size() < 3 * most || spread(along[j]) < 0.25 * length ||
-                  spread(up[j]) < 0.25 * b.p(5);
-      if (frozen[j]) b.p(static_cast<Index>(j) + 1) = footprint.p(static_cast<Index>(j) + 1);
+      std::vector<double>& along = ws_.along[j];
+      const double length = j < 2 ? b_.p(3) + b_.p(4) : b_.p(1) + b_.p(2);
+      frozen_[j] = static_cast<Index>(along.size()) < prm_.min_face_points || 20 * along.size() < 3 * most ||
+                   spread(along) < 0.25 * length || spread(ws_.up[j]) < 0.25 * b_.p(5);
+      if (frozen_[j]) b_.p(static_cast<Index>(j) + 1) = footprint_.p(static_cast<Index>(j) + 1);
     }
-    frozen[4] = top < prm.min_face_points;
-  };
-  // The yaw's cosine and sine once per model, not per point (an LM pass evaluates one model).
-  double yaw_of_cs = std::numeric_limits<double>::quiet_NaN(), cos_yaw = 1.0, sin_yaw = 0.0;
-  // The row sparse (fit_internal::SparseRows): the yaw's entry, and the face's -1 unless it is
-  // frozen. A point on a frozen face does not steer the yaw: its yaw entry is 0. (That is not the
-  // cost's derivative, as the face turns with the yaw: where such points matter, the LM's steps
-  // that turn the yaw raise the cost, are rejected, and the rounds keep their first yaw. Keeping
-  // the true derivative fitted PCL's milk carton at stride 2 as with exact normals, 11143 inliers
-  // against 8168, but moved a planted box without normals on aarch64's cloud 6.1 mm off its centre
-  // (test_box's trial 10, 5 mm allowed): the frozen faces' offsets, kept from the first yaw, then
-  // pull the yaw. Left as it was; docs/fitting.md.)
-  const auto residual = [&](const BoxParams& bp, Index k, double* J, int* cols, int& count) {
+    frozen_[4] = top < prm_.min_face_points;
+  }
+
+  // Point k's residual and its sparse row (fit_internal::SparseRows): the yaw's entry, and the
+  // face's -1 unless it is frozen. A point on a frozen face does not steer the yaw: its yaw entry
+  // is 0. (Not the cost's derivative, as the face turns with the yaw: where such points matter, the
+  // LM's steps that turn the yaw raise the cost and are rejected, and the rounds keep their first
+  // yaw; docs/fitting.md.) The yaw's cosine and sine are taken once per model, not per point.
+  double residual(const BoxParams& bp, Index k, double* J, int* cols, int& count) {
     const auto kk = static_cast<std::size_t>(k);
-    if (!(bp.p(0) == yaw_of_cs) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs)) {  // -0 too
-      yaw_of_cs = bp.p(0);
-      cos_yaw = std::cos(yaw_of_cs);
-      sin_yaw = std::sin(yaw_of_cs);
+    if (!(bp.p(0) == yaw_of_cs_) || std::signbit(bp.p(0)) != std::signbit(yaw_of_cs_)) {  // -0 too
+      yaw_of_cs_ = bp.p(0);
+      cos_yaw_ = std::cos(yaw_of_cs_);
+      sin_yaw_ = std::sin(yaw_of_cs_);
     }
     int face = 0;
-    const double r = fit_detail::residual_row(bp.p.data(), cos_yaw, sin_yaw, U[kk], V[kk], Z[kk], J[0], face);
+    const double r = fit_detail::residual_row(bp.p.data(), cos_yaw_, sin_yaw_, ws_.u[kk], ws_.v[kk], ws_.z[kk], J[0], face);
     cols[0] = 0;
     count = 1;
-    if (frozen[static_cast<std::size_t>(face)]) {
+    if (frozen_[static_cast<std::size_t>(face)]) {
       J[0] = 0.0;
     } else {
       J[1] = -1.0;
@@ -457,107 +472,128 @@ void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Pla
       count = 2;
     }
     return r;
-  };
-  const auto apply = [](BoxParams& bp, const Eigen::Matrix<double, 6, 1>& step) { bp.p += step; };
-  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
-  double ss = 0.0;
-  const auto refine = [&](double yaw0) -> Status {
+  }
+  auto residual_fn() {
+    return [this](const BoxParams& bp, Index k, double* J, int* cols, int& count) { return residual(bp, k, J, cols, count); };
+  }
+
+  // 3c. From yaw0: the start, then rounds of selection and LM on a strided subset of the inliers
+  // (the final polish in run() takes all of them).
+  Status refine(double yaw0) {
     const Status st = start_from(yaw0);
     if (st != Status::ok) return st;
     select();
-    // The rounds on a strided subset of the inliers; the polish below on all of them.
-    for (int round = 0; round <= prm.refine_rounds; ++round) {
+    std::vector<Index>& inl = ws_.inliers;
+    for (int round = 0; round <= prm_.refine_rounds; ++round) {
       if (inl.size() < 6) break;
-      ss = fit_internal::levenberg_marquardt<6>(
-          b, fit_internal::strided_subset(inl, fit_internal::kRoundPoints, ws.subset), residual, apply, JtJ,
+      ss_ = fit_internal::levenberg_marquardt<6>(
+          b_, fit_internal::strided_subset(inl, fit_internal::kRoundPoints, ws_.subset), residual_fn(), apply_step, JtJ_,
           fit_internal::HoldNothing{}, fit_internal::SparseRows{});
       select();
     }
-    if (inl.size() < 6 || !b.p.allFinite() || !(b.p(1) + b.p(2) > 0.0 && b.p(3) + b.p(4) > 0.0 && b.p(5) > 0.0))
+    if (inl.size() < 6 || !b_.p.allFinite() || !(b_.p(1) + b_.p(2) > 0.0 && b_.p(3) + b_.p(4) > 0.0 && b_.p(5) > 0.0))
       return Status::degenerate;
     return Status::ok;
-  };
-  if (starts.size() == 1) {
-    const Status st = refine(starts.front());
-    if (st != Status::ok) {
-      out.status = st;
-      return;
-    }
-  } else {
+  }
+
+  // 3d. Refine from every start and keep the one with the most inliers (then the lower cost).
+  Status best_start() {
     struct Kept {
       BoxParams b, footprint;
       std::array<bool, 5> frozen;
       double ss;
     };
     Kept best{};
-    std::vector<Index>& best_inl = ws.kept;
+    std::vector<Index>& best_inl = ws_.kept;
+    std::vector<Index>& inl = ws_.inliers;
     bool have = false;
     Status first = Status::degenerate;
-    for (std::size_t t = 0; t < starts.size(); ++t) {
-      const Status st = refine(starts[t]);
+    for (std::size_t t = 0; t < ws_.starts.size(); ++t) {
+      const Status st = refine(ws_.starts[t]);
       if (t == 0) first = st;
       if (st != Status::ok) continue;
-      if (!have || inl.size() > best_inl.size() || (inl.size() == best_inl.size() && ss < best.ss)) {
-        best = Kept{b, footprint, frozen, ss};
+      if (!have || inl.size() > best_inl.size() || (inl.size() == best_inl.size() && ss_ < best.ss)) {
+        best = Kept{b_, footprint_, frozen_, ss_};
         best_inl.assign(inl.begin(), inl.end());
         have = true;
       }
     }
-    if (!have) {
-      out.status = first;
-      return;
-    }
-    b = best.b;
-    footprint = best.footprint;
-    frozen = best.frozen;
+    if (!have) return first;
+    b_ = best.b;
+    footprint_ = best.footprint;
+    frozen_ = best.frozen;
     inl.assign(best_inl.begin(), best_inl.end());  // a copy: each list keeps its capacity
-    ss = best.ss;
-  }
-  ss = fit_internal::levenberg_marquardt<6>(b, inl, residual, apply, JtJ, fit_internal::HoldNothing{},
-                                            fit_internal::SparseRows{});
-  Eigen::Matrix<double, 6, 6> cov = fit_internal::covariance_from<6>(JtJ, ss, inl.size());
-  std::uint8_t seen = 0;
-  for (int j = 0; j < 5; ++j) {
-    if (!frozen[static_cast<std::size_t>(j)]) {
-      seen = static_cast<std::uint8_t>(seen | (1u << j));
-      continue;
-    }
-    cov.row(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
-    cov.col(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
-  }
-  if ((seen & 15u) == 0) {  // no side seen: the yaw is the footprint's too
-    cov.row(0).setConstant(std::numeric_limits<double>::quiet_NaN());
-    cov.col(0).setConstant(std::numeric_limits<double>::quiet_NaN());
+    ss_ = best.ss;
+    return Status::ok;
   }
 
-  // The box in the cloud's frame, axis 0 the longer horizontal side.
-  const double c = std::cos(b.p(0)), s = std::sin(b.p(0));
-  Eigen::Vector3d ex = c * f.e1 + s * f.e2, ey = -s * f.e1 + c * f.e2;
-  const double lx = b.p(1) + b.p(2), ly = b.p(3) + b.p(4);
-  Box& box = out.model;
-  box.center = f.origin + 0.5 * (b.p(1) - b.p(2)) * ex + 0.5 * (b.p(3) - b.p(4)) * ey + 0.5 * b.p(5) * f.n;
-  std::array<int, 6> perm = {0, 1, 2, 3, 4, 5};
-  std::array<int, 5> face_perm = {0, 1, 2, 3, 4};
-  if (ly > lx) {  // new x = old y, new y = -old x
-    box.axes.col(0) = ey;
-    box.axes.col(1) = -ex;
-    box.extents = Eigen::Vector3d(ly, lx, b.p(5));
-    perm = {0, 3, 4, 2, 1, 5};
-    face_perm = {2, 3, 1, 0, 4};
-  } else {
-    box.axes.col(0) = ex;
-    box.axes.col(1) = ey;
-    box.extents = Eigen::Vector3d(lx, ly, b.p(5));
+  // 4. The covariance (NaN rows and columns for the faces not seen, and for the yaw when no side
+  // was), and the box in the cloud's frame, axis 0 the longer horizontal side.
+  void write(BoxFit& out) const {
+    const std::vector<Index>& inl = ws_.inliers;
+    Eigen::Matrix<double, 6, 6> cov = fit_internal::covariance_from<6>(JtJ_, ss_, inl.size());
+    std::uint8_t seen = 0;
+    for (int j = 0; j < 5; ++j) {
+      if (!frozen_[static_cast<std::size_t>(j)]) {
+        seen = static_cast<std::uint8_t>(seen | (1u << j));
+        continue;
+      }
+      cov.row(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+      cov.col(j + 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    if ((seen & 15u) == 0) {
+      cov.row(0).setConstant(std::numeric_limits<double>::quiet_NaN());
+      cov.col(0).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    const double c = std::cos(b_.p(0)), s = std::sin(b_.p(0));
+    const Eigen::Vector3d ex = c * f_.e1 + s * f_.e2, ey = -s * f_.e1 + c * f_.e2;
+    const double lx = b_.p(1) + b_.p(2), ly = b_.p(3) + b_.p(4);
+    Box& box = out.model;
+    box.center = f_.origin + 0.5 * (b_.p(1) - b_.p(2)) * ex + 0.5 * (b_.p(3) - b_.p(4)) * ey + 0.5 * b_.p(5) * f_.n;
+    std::array<int, 6> perm = {0, 1, 2, 3, 4, 5};
+    std::array<int, 5> face_perm = {0, 1, 2, 3, 4};
+    if (ly > lx) {  // new x = old y, new y = -old x
+      box.axes.col(0) = ey;
+      box.axes.col(1) = -ex;
+      box.extents = Eigen::Vector3d(ly, lx, b_.p(5));
+      perm = {0, 3, 4, 2, 1, 5};
+      face_perm = {2, 3, 1, 0, 4};
+    } else {
+      box.axes.col(0) = ex;
+      box.axes.col(1) = ey;
+      box.extents = Eigen::Vector3d(lx, ly, b_.p(5));
+    }
+    box.axes.col(2) = f_.n;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        out.covariance(i, j) = cov(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
+    for (int j = 0; j < 5; ++j)
+      if (seen & (1u << face_perm[static_cast<std::size_t>(j)]))
+        out.faces_seen = static_cast<std::uint8_t>(out.faces_seen | (1u << j));
+    out.inliers.reserve(inl.size());
+    for (const Index k : inl) out.inliers.push_back(ws_.finite[static_cast<std::size_t>(k)]);
+    out.rms = std::sqrt(ss_ / double(inl.size()));
+    out.iterations = 0;
   }
-  box.axes.col(2) = f.n;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) out.covariance(i, j) = cov(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(j)]);
-  for (int j = 0; j < 5; ++j)
-    if (seen & (1u << face_perm[static_cast<std::size_t>(j)])) out.faces_seen = static_cast<std::uint8_t>(out.faces_seen | (1u << j));
-  out.inliers.reserve(inl.size());
-  for (const Index k : inl) out.inliers.push_back(idx[static_cast<std::size_t>(k)]);
-  out.rms = std::sqrt(ss / double(inl.size()));
-  out.iterations = 0;
+
+  PointSpan<Scalar> points_, normals_;
+  const Plane& support_;
+  const BoxFitParams& prm_;
+  BoxWorkspace& ws_;
+  const bool have_normals_;
+  PlaneFrame f_{};
+  std::size_t m_ = 0;  // valid points
+  BoxParams b_{}, footprint_{};
+  std::array<bool, 5> frozen_{};
+  double ss_ = 0.0;
+  Eigen::Matrix<double, 6, 6> JtJ_ = Eigen::Matrix<double, 6, 6>::Zero();
+  double yaw_of_cs_ = std::numeric_limits<double>::quiet_NaN(), cos_yaw_ = 1.0, sin_yaw_ = 0.0;
+};
+
+template <class Scalar>
+void fit_on_plane(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Plane& support, const BoxFitParams& prm,
+                  BoxWorkspace& ws, BoxFit& out) {
+  BoxFitter<Scalar>(points, normals, support, prm, ws).run(out);
 }
 
 }  // namespace
