@@ -62,11 +62,19 @@ class VoxelGrid {
   /// Neighbours of `q` strictly within `radius` among the built points, unsorted, into `out`
   /// (cleared first; it keeps its capacity): voxel by voxel, each voxel's points in order.
   /// `points` is the span the grid was built on; the grid tests its own copy of their coordinates,
-  /// kept contiguous in voxel order (eight at a time where the CPU has AVX, the same distances).
+  /// kept contiguous in voxel order.
   void radius(PointSpan<Scalar> points, const Vector3<Scalar>& q, Scalar radius,
               std::vector<Neighbor<Scalar>>& out) const;
 
  private:
+  // build()'s stages: the cells' box (lo_, dims_) and the valid points' count; the points grouped
+  // by voxel (order_, start_, keys_) by a counting sort over a dense cell table or a sort of
+  // (cell, point) pairs; each voxel's cell and centroid and the coordinates in voxel order.
+  Status cell_bounds(PointSpan<Scalar> points, Index& finite);
+  void group_dense(std::size_t cells, Index finite);
+  void group_sparse(Index finite);
+  void finish_voxels(PointSpan<Scalar> points);
+
   std::int32_t cell_coord(Scalar x) const { return static_cast<std::int32_t>(std::floor(x * inv_leaf_)); }
   std::int64_t linear(const Cell& c) const {
     return (static_cast<std::int64_t>(c.z() - lo_.z()) * dims_.y() + (c.y() - lo_.y())) * dims_.x() +
@@ -103,12 +111,33 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
   if (!(leaf > Scalar(0)) || !std::isfinite(leaf)) return Status::invalid_argument;
   leaf_ = leaf;
   inv_leaf_ = Scalar(1) / leaf;
+  Index finite = 0;
+  const Status bounded = cell_bounds(points, finite);
+  if (bounded != Status::ok) return bounded;
   const Index n = static_cast<Index>(points.cols());
+  point_key_.resize(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    const Vector3<Scalar> p = points.col(i);
+    point_key_[static_cast<std::size_t>(i)] = is_valid_point(p) ? linear(cell_of(p)) : -1;
+  }
+  order_.resize(static_cast<std::size_t>(finite));
+  const double total = double(dims_.x()) * double(dims_.y()) * double(dims_.z());
+  is_dense_ = total <= 16.0 * double(finite) + 65536.0;
+  if (is_dense_)
+    group_dense(static_cast<std::size_t>(total), finite);
+  else
+    group_sparse(finite);
+  finish_voxels(points);
+  return Status::ok;
+}
+
+template <class Scalar>
+Status VoxelGrid<Scalar>::cell_bounds(PointSpan<Scalar> points, Index& finite) {
   Cell lo = Cell::Constant(std::numeric_limits<std::int32_t>::max());
   Cell hi = Cell::Constant(std::numeric_limits<std::int32_t>::min());
-  Index finite = 0;
   constexpr double kMaxCells = double(1 << 20);
-  for (Index i = 0; i < n; ++i) {
+  finite = 0;
+  for (Index i = 0; i < static_cast<Index>(points.cols()); ++i) {
     const Vector3<Scalar> p = points.col(i);
     if (!is_valid_point(p)) continue;
     for (int a = 0; a < 3; ++a) {
@@ -127,57 +156,61 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
   lo_ = lo;
   dims_ = hi - lo + Cell::Ones();
   if ((dims_.array() > std::int32_t(1 << 20)).any()) return Status::invalid_argument;
-  const double total = double(dims_.x()) * double(dims_.y()) * double(dims_.z());
-  point_key_.resize(static_cast<std::size_t>(n));
-  for (Index i = 0; i < n; ++i) {
-    const Vector3<Scalar> p = points.col(i);
-    point_key_[static_cast<std::size_t>(i)] = is_valid_point(p) ? linear(cell_of(p)) : -1;
+  return Status::ok;
+}
+
+template <class Scalar>
+void VoxelGrid<Scalar>::group_dense(std::size_t cells, Index finite) {
+  // Counting sort by linear cell index; the per-cell table then answers find() in O(1).
+  const Index n = static_cast<Index>(point_key_.size());
+  cell_table_.assign(cells, 0);
+  for (const std::int64_t key : point_key_)
+    if (key >= 0) ++cell_table_[static_cast<std::size_t>(key)];
+  Index offset = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const Index count = cell_table_[c];
+    if (count == 0) {
+      cell_table_[c] = -1;
+      continue;
+    }
+    cell_table_[c] = static_cast<Index>(keys_.size());
+    keys_.push_back(static_cast<std::int64_t>(c));
+    offset += count;
+    start_.push_back(offset);
   }
-  order_.resize(static_cast<std::size_t>(finite));
-  is_dense_ = total <= 16.0 * double(finite) + 65536.0;
-  if (is_dense_) {
-    // Counting sort by linear cell index; the per-cell table then answers find() in O(1).
-    const auto cells = static_cast<std::size_t>(total);
-    cell_table_.assign(cells, 0);
-    for (Index i = 0; i < n; ++i)
-      if (point_key_[static_cast<std::size_t>(i)] >= 0) ++cell_table_[static_cast<std::size_t>(point_key_[static_cast<std::size_t>(i)])];
-    Index offset = 0;
-    for (std::size_t c = 0; c < cells; ++c) {
-      const Index count = cell_table_[c];
-      if (count == 0) {
-        cell_table_[c] = -1;
-        continue;
-      }
-      cell_table_[c] = static_cast<Index>(keys_.size());
-      keys_.push_back(static_cast<std::int64_t>(c));
-      offset += count;
-      start_.push_back(offset);
-    }
-    // start_[v + 1] is the end of voxel v; filling from the back (stable) moves it to the
-    // voxel's beginning, which is where start_[v] belongs: shift the array down by one.
-    for (Index i = n - 1; i >= 0; --i) {
-      const auto key = point_key_[static_cast<std::size_t>(i)];
-      if (key < 0) continue;
-      const auto v = static_cast<std::size_t>(cell_table_[static_cast<std::size_t>(key)]);
-      order_[static_cast<std::size_t>(--start_[v + 1])] = i;
-    }
-    for (std::size_t v = 0; v < keys_.size(); ++v) start_[v] = start_[v + 1];
-    start_[keys_.size()] = finite;
-  } else {
-    pairs_.clear();
-    pairs_.reserve(static_cast<std::size_t>(finite));
-    for (Index i = 0; i < n; ++i)
-      if (point_key_[static_cast<std::size_t>(i)] >= 0) pairs_.emplace_back(point_key_[static_cast<std::size_t>(i)], i);
-    std::sort(pairs_.begin(), pairs_.end());
-    for (std::size_t e = 0; e < pairs_.size(); ++e) {
-      if (e == 0 || pairs_[e].first != pairs_[e - 1].first) {
-        if (e > 0) start_.push_back(static_cast<Index>(e));
-        keys_.push_back(pairs_[e].first);
-      }
-      order_[e] = pairs_[e].second;
-    }
-    start_.push_back(static_cast<Index>(pairs_.size()));
+  // start_[v + 1] is the end of voxel v; filling from the back (stable) moves it to the voxel's
+  // beginning, which is where start_[v] belongs: shift the array down by one.
+  for (Index i = n - 1; i >= 0; --i) {
+    const auto key = point_key_[static_cast<std::size_t>(i)];
+    if (key < 0) continue;
+    const auto v = static_cast<std::size_t>(cell_table_[static_cast<std::size_t>(key)]);
+    order_[static_cast<std::size_t>(--start_[v + 1])] = i;
   }
+  for (std::size_t v = 0; v < keys_.size(); ++v) start_[v] = start_[v + 1];
+  start_[keys_.size()] = finite;
+}
+
+template <class Scalar>
+void VoxelGrid<Scalar>::group_sparse(Index finite) {
+  // Sort (cell, point) pairs; the voxels' keys then answer find() by binary search.
+  pairs_.clear();
+  pairs_.reserve(static_cast<std::size_t>(finite));
+  for (std::size_t i = 0; i < point_key_.size(); ++i)
+    if (point_key_[i] >= 0) pairs_.emplace_back(point_key_[i], static_cast<Index>(i));
+  std::sort(pairs_.begin(), pairs_.end());
+  for (std::size_t e = 0; e < pairs_.size(); ++e) {
+    if (e == 0 || pairs_[e].first != pairs_[e - 1].first) {
+      if (e > 0) start_.push_back(static_cast<Index>(e));
+      keys_.push_back(pairs_[e].first);
+    }
+    order_[e] = pairs_[e].second;
+  }
+  start_.push_back(static_cast<Index>(pairs_.size()));
+}
+
+template <class Scalar>
+void VoxelGrid<Scalar>::finish_voxels(PointSpan<Scalar> points) {
+  // Each voxel's cell and centroid, then the points' coordinates in voxel order (radius()).
   cells_.resize(keys_.size());
   centroids_.resize(keys_.size());
   for (std::size_t v = 0; v < keys_.size(); ++v) {
@@ -192,7 +225,7 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
     for (const Index i : pts) sum += points.col(i).template cast<double>();
     centroids_[v] = (sum / static_cast<double>(pts.size())).template cast<Scalar>();
   }
-  built_cols_ = n;
+  built_cols_ = static_cast<Index>(points.cols());
   xs_.resize(order_.size());
   ys_.resize(order_.size());
   zs_.resize(order_.size());
@@ -200,7 +233,6 @@ Status VoxelGrid<Scalar>::build(PointSpan<Scalar> points, Scalar leaf) {
     const auto p = points.col(order_[e]);
     xs_[e] = p.x(), ys_[e] = p.y(), zs_[e] = p.z();
   }
-  return Status::ok;
 }
 
 namespace detail {
