@@ -7,7 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_common.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -20,18 +20,18 @@ constexpr Index kNormalK = 30;
 
 struct Fixture {
   Matrix3Xf pts;
-  KdTree<float> tree;
-  KdTree<float> native;  // the same points in surfgrasp's own tree
-  KdTree<float> cells;   // and in the cell grid (automatic edge)
+  NeighborIndex<float> tree;
+  NeighborIndex<float> native;  // the same points in surfgrasp's own tree
+  NeighborIndex<float> cells;   // and in the cell grid (automatic edge)
   Neighborhoods<float> knn, ball;
   Normals<float> normals;
   explicit Fixture(Index n) : pts(bench::bench_cloud(n)) {
-    KdTreeParams p;
-    p.backend = KdTreeBackend::nanoflann;  // named: the default index is the cell grid
+    NeighborIndexParams p;
+    p.backend = NeighborBackend::nanoflann;  // named: the default index is the cell grid
     (void)tree.build(make_point_span(pts), p);
-    p.backend = KdTreeBackend::native;
+    p.backend = NeighborBackend::native;
     (void)native.build(make_point_span(pts), p);
-    p.backend = KdTreeBackend::cells;
+    p.backend = NeighborBackend::cells;
     (void)cells.build(make_point_span(pts), p);
     (void)tree.knn_all(make_point_span(pts), kNormalK, knn);
     (void)tree.radius_all(make_point_span(pts), kRadius, 4096, ball, false);
@@ -41,29 +41,29 @@ struct Fixture {
 
 Fixture& fixture(Index n) { return bench::cached_fixture<Fixture>(n); }
 
-const KdTree<float>& tree_of(Fixture& f, KdTreeBackend b) {
-  return b == KdTreeBackend::native ? f.native : b == KdTreeBackend::cells ? f.cells : f.tree;
+const NeighborIndex<float>& tree_of(Fixture& f, NeighborBackend b) {
+  return b == NeighborBackend::native ? f.native : b == NeighborBackend::cells ? f.cells : f.tree;
 }
 
-void BM_kdtree_build(benchmark::State& st, KdTreeBackend b) {
+void BM_kdtree_build(benchmark::State& st, NeighborBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
-  KdTreeParams p;
+  NeighborIndexParams p;
   p.backend = b;
   for (auto _ : st) {
-    KdTree<float> t;
+    NeighborIndex<float> t;
     benchmark::DoNotOptimize(t.build(make_point_span(f.pts), p));
   }
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
-void BM_knn_all(benchmark::State& st, KdTreeBackend b) {
+void BM_knn_all(benchmark::State& st, NeighborBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Neighborhoods<float> nb;
   for (auto _ : st) benchmark::DoNotOptimize(tree_of(f, b).knn_all(make_point_span(f.pts), kNormalK, nb));
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
-void BM_radius_all(benchmark::State& st, KdTreeBackend b) {
+void BM_radius_all(benchmark::State& st, NeighborBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   Neighborhoods<float> nb;
   for (auto _ : st)
@@ -74,7 +74,7 @@ void BM_radius_all(benchmark::State& st, KdTreeBackend b) {
 
 // Every point's lists through for_each_neighborhood (storage order; the per-point estimators'
 // way), counted, not stored.
-void BM_each_knn(benchmark::State& st, KdTreeBackend b) {
+void BM_each_knn(benchmark::State& st, NeighborBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   std::size_t total = 0;
   for (auto _ : st)
@@ -84,7 +84,7 @@ void BM_each_knn(benchmark::State& st, KdTreeBackend b) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
-void BM_each_radius(benchmark::State& st, KdTreeBackend b) {
+void BM_each_radius(benchmark::State& st, NeighborBackend b) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   std::size_t total = 0;
   for (auto _ : st)
@@ -122,10 +122,10 @@ const Matrix3Xf& outlier_cloud(int which) {
   return clouds[which];
 }
 
-void BM_knn_outliers(benchmark::State& st, KdTreeBackend b) {
+void BM_knn_outliers(benchmark::State& st, NeighborBackend b) {
   const Matrix3Xf& pts = outlier_cloud(static_cast<int>(st.range(0)));
-  KdTree<float> tree;
-  KdTreeParams p;
+  NeighborIndex<float> tree;
+  NeighborIndexParams p;
   p.backend = b;
   (void)tree.build(make_point_span(pts), p);
   std::size_t total = 0;
@@ -207,21 +207,21 @@ void BM_rsd_exact_threads(benchmark::State& st) {
 }
 
 #define SURFGRASP_SIZES ->Arg(10000)->Arg(30000)->Arg(100000)->Arg(300000)->Unit(benchmark::kMillisecond)
-BENCHMARK_CAPTURE(BM_kdtree_build, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_kdtree_build, native, KdTreeBackend::native) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_kdtree_build, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_knn_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_knn_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_knn_all, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_radius_all, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_radius_all, native, KdTreeBackend::native) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_radius_all, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_each_knn, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_each_knn, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_each_radius, nanoflann, KdTreeBackend::nanoflann) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_each_radius, cells, KdTreeBackend::cells) SURFGRASP_SIZES;
-BENCHMARK_CAPTURE(BM_knn_outliers, nanoflann, KdTreeBackend::nanoflann)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_knn_outliers, cells, KdTreeBackend::cells)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_kdtree_build, nanoflann, NeighborBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_kdtree_build, native, NeighborBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_kdtree_build, cells, NeighborBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, nanoflann, NeighborBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, native, NeighborBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_all, cells, NeighborBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, nanoflann, NeighborBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, native, NeighborBackend::native) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_radius_all, cells, NeighborBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_knn, nanoflann, NeighborBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_knn, cells, NeighborBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_radius, nanoflann, NeighborBackend::nanoflann) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_each_radius, cells, NeighborBackend::cells) SURFGRASP_SIZES;
+BENCHMARK_CAPTURE(BM_knn_outliers, nanoflann, NeighborBackend::nanoflann)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_knn_outliers, cells, NeighborBackend::cells)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_normals) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_exact) SURFGRASP_SIZES;
 BENCHMARK(BM_rsd_pcl) SURFGRASP_SIZES;

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/io/cloud.hpp"
@@ -43,7 +43,7 @@ void BM_fit_sphere_ball(benchmark::State& st) {
 
 void BM_fit_cylinder_can(benchmark::State& st) {
   const sim::ObjectCapture& can = capture("can", 4);
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   (void)tree.build(make_point_span(can.cluster));
   const Normals<float> n = estimate_normals(make_point_span(can.cluster), RadiusSearch<float>{tree, 0.02f});
   RansacParams rp;

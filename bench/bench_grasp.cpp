@@ -98,8 +98,8 @@ void BM_rank_object_jaco2(benchmark::State& st) {
   const GraspPlan whole = plan_grasps(sc, make_point_span(f.points), arm);  // for T_base_camera
   Matrix3Xf above(3, static_cast<Index>(sc.support.above.size()));
   for (std::size_t i = 0; i < sc.support.above.size(); ++i) above.col(static_cast<Index>(i)) = f.points.col(sc.support.above[i]);
-  KdTree<float> tree;
-  KdTreeParams tp;
+  NeighborIndex<float> tree;
+  NeighborIndexParams tp;
   tp.leaf_size = 64;
   tp.spatial_order = false;
   (void)tree.build(make_point_span(above), tp);

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     grid_clusters(pts, width, height, Span<const Index>(support.above), cp, sp.grid_window, ws.cluster, ws.clusters);
   });
   const MlpModel& model = builtin_model(sp.descriptor);
-  KdTreeParams tp;
+  NeighborIndexParams tp;
   tp.backend = sp.tree;
   ws.describer.set_tree_params(tp);
   std::vector<Descriptor> descriptors(ws.clusters.clusters.size());

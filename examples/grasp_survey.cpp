@@ -48,7 +48,7 @@ bool too_wide(const SceneObject& o, const std::vector<RankedGrasp>& ranked) {
 
 // Whether the gripper at g clears the table (the scene's points aside).
 bool gripper_free_of_table(const Grasp& g, const SceneResult& scene) {
-  const KdTree<float> no_points;
+  const NeighborIndex<float> no_points;
   const Eigen::Matrix3Xf none(3, 0);
   return gripper_free(g, GripperModel{}, make_point_span(none), no_points, scene.support.plane);
 }

@@ -46,7 +46,7 @@ int main() {
       const sim::SurfaceSample s = sim::sample_surface(c.shape, c.points, noise, rng);
       const Matrix3Xf pts = s.points.cast<float>();
       const PointSpan<float> span = make_point_span(pts);
-      KdTree<float> tree;
+      NeighborIndex<float> tree;
       if (tree.build(span) != Status::ok) return 1;
       NormalParams<float> np;
       np.viewpoint = c.shape.type == sim::ShapeType::plane ? Vector3<float>(0, 0, 1) : Vector3<float>::Zero();

@@ -2,7 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // Explicit float and double instantiations of every public template: a template that does not
 // compile for one scalar fails the library build, not a user's.
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -20,11 +20,11 @@ namespace surfgrasp {
                                                                         const Src&, const Execution&);
 
 #define SURFGRASP_INSTANTIATE(S)                                                                 \
-  template class KdTree<S>;                                                                      \
+  template class NeighborIndex<S>;                                                                      \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Neighborhoods<S>)                                          \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, RadiusSearch<S>)                                           \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, KnnSearch<S>)                                              \
-  template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&); \
+  template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams<S>&); \
   template class VoxelGrid<S>;                                                                   \
   template class VoxelLabeler<S>;                                                                \
   template Status describe<S>(VoxelLabeler<S>&, PointSpan<S>, PointSpan<S>, DescriptorKind,      \

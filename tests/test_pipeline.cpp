@@ -103,7 +103,7 @@ TEST_CASE("pipeline: the same answers as the stages one by one", "[pipeline]") {
   REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
   CHECK(p.frames() == 1);
   const PipelineParams defaults;
-  CHECK(defaults.scene.tree == KdTreeBackend::native);
+  CHECK(defaults.scene.tree == NeighborBackend::native);
   const SceneResult scene = analyze_table_top(make_point_span(f.points), f.width, f.height, defaults.scene);
   const GraspPlan plan = plan_grasps(scene, make_point_span(f.points), arm, defaults.grasps);
   check_same(p.scene(), p.plan(), scene, plan);
@@ -128,7 +128,7 @@ TEST_CASE("pipeline: nanoflann's trees or the native ones, the same scene", "[pi
   const SimFrame f = sim_frame(5);
   PipelineParams native, nano;
   native.scene.grid_normals = nano.scene.grid_normals = false;  // the normals from the trees too
-  nano.scene.tree = nano.grasps.tree = KdTreeBackend::nanoflann;
+  nano.scene.tree = nano.grasps.tree = NeighborBackend::nanoflann;
   Pipeline<float> a(jaco2_arm(), native), b(jaco2_arm(), nano);
   REQUIRE(a.process(make_point_span(f.points), f.width, f.height) == Status::ok);
   REQUIRE(b.process(make_point_span(f.points), f.width, f.height) == Status::ok);

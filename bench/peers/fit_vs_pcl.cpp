@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
       cp.min_size = 150;
       Clusters kd, grid;
       const double kd_ms = best_ms(reps, [&] {
-        KdTree<float> tree;
+        NeighborIndex<float> tree;
         (void)tree.build(make_point_span(above));
         kd = euclidean_clusters(make_point_span(above), tree, cp);
       });

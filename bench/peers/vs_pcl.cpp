@@ -8,9 +8,9 @@
 //          [--stage TEXT]   (only the stages whose name contains TEXT: for profiling)
 //
 // Stages (each library in its ordinary configuration for the stage; see the notes column). The
-// surfgrasp side runs twice: on nanoflann's kd-tree and on the cell grid (KdTreeBackend::cells,
+// surfgrasp side runs twice: on nanoflann's kd-tree and on the cell grid (NeighborBackend::cells,
 // the default index, its automatic cell edge), the same queries in the same order.
-// - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs KdTree::build.
+// - kd-tree build: pcl::search::KdTree::setInputCloud (FLANN) vs NeighborIndex::build.
 // - kNN k=30: every point's 30 nearest, one list at a time: PCL's nearestKSearch point by point in
 //   input order; surfgrasp's for_each_neighborhood (its storage order, as its estimators visit).
 // - radius r=0.02: every point's neighbours within 2 cm, sorted and unsorted, the same way.
@@ -21,7 +21,7 @@
 // - curvatures r=0.02: PrincipalCurvaturesEstimation (unsorted tree: order does not matter) vs
 //   estimate_principal_curvatures + RadiusSearch.
 // - clusters tol=0.01: EuclideanClusterExtraction::extract (it rebuilds its tree) vs
-//   KdTree::build + euclidean_clusters (build included for both).
+//   NeighborIndex::build + euclidean_clusters (build included for both).
 // The RSD and curvature stages use the same normals in both libraries (PCL's, copied).
 
 #include <pcl/features/normal_3d.h>
@@ -46,7 +46,7 @@
 
 #include "bench_common.hpp"
 #include "peers/pcl_bridge.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -74,15 +74,15 @@ constexpr float kSceneMaxZ = 1.5f;  // the mug scene: PCL's tutorial crop
 constexpr double kCell = 0.0;       // the cell grid's edge: automatic
 
 // The tree side: nanoflann, named (the default index is the cell grid).
-KdTreeParams tree_params() {
-  KdTreeParams p;
-  p.backend = KdTreeBackend::nanoflann;
+NeighborIndexParams tree_params() {
+  NeighborIndexParams p;
+  p.backend = NeighborBackend::nanoflann;
   return p;
 }
 
-KdTreeParams cell_params() {
-  KdTreeParams p;
-  p.backend = KdTreeBackend::cells;
+NeighborIndexParams cell_params() {
+  NeighborIndexParams p;
+  p.backend = NeighborBackend::cells;
   p.cell_size = kCell;
   return p;
 }
@@ -98,7 +98,7 @@ struct Row {
   Index points;
   double pcl_ms;
   double sg_ms;     // nanoflann's kd-tree
-  double cells_ms;  // the cell grid (KdTreeBackend::cells)
+  double cells_ms;  // the cell grid (NeighborBackend::cells)
   std::string note;
 };
 
@@ -156,11 +156,11 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       g_sink = g_sink + static_cast<double>(t.getInputCloud()->size());
     });
     const double s = best_ms(reps, [&] {
-      KdTree<float> t;
+      NeighborIndex<float> t;
       g_sink = g_sink + static_cast<double>(t.build(span, tree_params()) == Status::ok);
     });
     const double c = best_ms(reps, [&] {
-      KdTree<float> t;
+      NeighborIndex<float> t;
       g_sink = g_sink + static_cast<double>(t.build(span, cell_params()) == Status::ok);
     });
     row("kd-tree build", p, s, c, "FLANN leaf 15 vs nanoflann leaf 24; cells: a grid, not a tree");
@@ -170,7 +170,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
   sorted_tree->setInputCloud(cloud);
   PclTree::Ptr unsorted_tree(new PclTree(false));
   unsorted_tree->setInputCloud(cloud);
-  KdTree<float> tree, cells;
+  NeighborIndex<float> tree, cells;
   if (tree.build(span, tree_params()) != Status::ok || cells.build(span, cell_params()) != Status::ok) {
     std::fprintf(stderr, "vs_pcl: kd-tree build failed on %s\n", in.name.c_str());
     return;
@@ -192,7 +192,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       for (Index i = 0; i < n; ++i)
         pt += static_cast<std::size_t>(sorted_tree->nearestKSearch(i, kK, idx, d2));
     });
-    const auto [s, c] = both([&](const KdTree<float>& t) {
+    const auto [s, c] = both([&](const NeighborIndex<float>& t) {
       st = 0;
       const Status ok = for_each_neighborhood(span, KnnSearch<float>{t, kK, &buf},
                                               [&](Index, Span<const Neighbor<float>> l) { st += l.size(); });
@@ -210,7 +210,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       for (Index i = 0; i < n; ++i)
         pt += static_cast<std::size_t>(t.radiusSearch(i, static_cast<double>(kRadius), idx, d2));
     });
-    const auto [s, c] = both([&](const KdTree<float>& t) {
+    const auto [s, c] = both([&](const NeighborIndex<float>& t) {
       st = 0;
       const Status ok = for_each_neighborhood(span, RadiusSearch<float>{t, kRadius, kCap, sorted, &buf},
                                               [&](Index, Span<const Neighbor<float>> l) { st += l.size(); });
@@ -240,7 +240,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     });
     BatchResult res;
     if (timed) {
-      const auto [s, c] = both([&](const KdTree<float>& t) {
+      const auto [s, c] = both([&](const NeighborIndex<float>& t) {
         res = estimate_normals(span, KnnSearch<float>{t, kK}, NormalParams<float>{},
                                make_mutable_point_span(normals), curvature,
                                Span<PointStatus>(status));
@@ -279,7 +279,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       params.method = m;
       BatchResult res;
       // The cell grid last: the PCL comparison below reads its radii.
-      const auto [s, c] = both([&](const KdTree<float>& t) {
+      const auto [s, c] = both([&](const NeighborIndex<float>& t) {
         res = estimate_rsd(span, nspan, RadiusSearch<float>{t, kRadius, kCap, false}, params, rmin,
                            rmax, Span<PointStatus>(status));
       });
@@ -315,7 +315,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     VectorX<float> pc1(n), pc2(n), k1(n), k2(n);
     Matrix3Xf dir(3, n);
     BatchResult res;
-    const auto [s, c] = both([&](const KdTree<float>& t) {
+    const auto [s, c] = both([&](const NeighborIndex<float>& t) {
       res = estimate_principal_curvatures(
           span, nspan, RadiusSearch<float>{t, kRadius, kCap, false},
           PrincipalCurvatureOut<float>{pc1, pc2, make_mutable_point_span(dir), k1, k2,
@@ -340,8 +340,8 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       ec.extract(pcl_clusters);
     });
     Clusters sg, sg_cells;
-    const auto clusters_on = [&](const KdTreeParams& tp, Clusters& out) {
-      KdTree<float> t;
+    const auto clusters_on = [&](const NeighborIndexParams& tp, Clusters& out) {
+      NeighborIndex<float> t;
       if (t.build(span, tp) != Status::ok) return;
       ClusterParams<float> cp;
       cp.tolerance = kTolerance;

@@ -16,7 +16,7 @@
 
 #include "surfgrasp/classify/mlp.hpp"
 #include "surfgrasp/classify/model_io.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/descriptors/cluster_describer.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -56,7 +56,7 @@ Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Knn n,
                                  const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
   const Index count = static_cast<Index>(points.cols());
   if (n.k < 1) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
-  KdTree<Scalar> tree;
+  NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
   NormalParams<Scalar> params;
@@ -70,7 +70,7 @@ Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Within r,
                                  const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
   const Index count = static_cast<Index>(points.cols());
   if (!(r.radius > 0.0 && std::isfinite(r.radius))) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
-  KdTree<Scalar> tree;
+  NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
   NormalParams<Scalar> params;
@@ -95,7 +95,7 @@ Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>&
   };
   if (!(r.radius > 0.0 && std::isfinite(r.radius)) || normals.cols() != points.cols())
     return failed(Status::invalid_argument);
-  KdTree<Scalar> tree;
+  NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return failed(built);
   RsdParams<Scalar> params;

@@ -19,13 +19,13 @@
 namespace surfgrasp {
 
 /// The scene's kd-trees (normals and clusters off the image grid) are surfgrasp's own
-/// (KdTreeBackend::native), not the default cell grid: a per-point pass over the grid reserves
+/// (NeighborBackend::native), not the default cell grid: a per-point pass over the grid reserves
 /// its block of cells per call (three allocations), and nanoflann 1.4.3 frees and reallocates its
 /// node pool on every build. Either may be set, at the cost of a few allocations per cluster. The
 /// grasps' collision test makes single queries only, which allocate nothing on the grid: it gets
 /// the grid (an O(N) build).
 struct PipelineParams {
-  PipelineParams() { scene.tree = KdTreeBackend::native; grasps.tree = KdTreeBackend::cells; }
+  PipelineParams() { scene.tree = NeighborBackend::native; grasps.tree = NeighborBackend::cells; }
   SceneParams scene{};
   GraspPlanParams grasps{};
   bool plan_grasps = true;  ///< false: stop after the scene (objects, classes, fits, poses)

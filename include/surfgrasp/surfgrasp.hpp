@@ -9,7 +9,7 @@
 #include "surfgrasp/version.hpp"
 
 #include "surfgrasp/core/assert.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/core/memory.hpp"
 #include "surfgrasp/core/neighbors.hpp"
 #include "surfgrasp/core/point_span.hpp"

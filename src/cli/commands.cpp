@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -85,7 +85,7 @@ int run_features(const FeaturesOptions& o) {
   nlohmann::json timing;
 
   auto t0 = Clock::now();
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   const Status built = tree.build(span);
   if (built == Status::empty_input)
     throw CommandError{(o.cloud.empty() ? std::string("demo") : o.cloud) + ": no finite points"};
@@ -149,7 +149,7 @@ int run_clusters(const ClustersOptions& o) {
   const io::Cloud cloud = load_cloud(o.cloud);
   const Matrix3Xf pts = points_in_metres(cloud, o.cloud);
   const PointSpan<float> span = make_point_span(pts);
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   const Status built = tree.build(span);
   if (built == Status::empty_input) throw CommandError{o.cloud + ": no finite points"};
   check(built, "kd-tree");

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/fit/primitives.hpp"
@@ -74,7 +74,7 @@ int run_fit(const FitOptions& o) {
     j["radius"] = m.radius;
     j["covariance"] = {{"parameters", {"cx", "cy", "cz", "r"}}, {"matrix", matrix<4>(f.covariance)}};
   } else if (o.model == "box") {
-    KdTree<float> tree;
+    NeighborIndex<float> tree;
     check(tree.build(span), o.cluster + ": kd-tree");
     const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
     BoxFitParams bp;
@@ -117,7 +117,7 @@ int run_fit(const FitOptions& o) {
     j["covariance"] = {{"parameters", {"yaw", "face_+x", "face_-x", "face_+y", "face_-y", "height"}}, {"matrix", cov}};
   } else {
     // Normals from radius neighbourhoods (the cylinder's samples need them).
-    KdTree<float> tree;
+    NeighborIndex<float> tree;
     check(tree.build(span), o.cluster + ": kd-tree");
     const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
     const CylinderFit f = fit_cylinder(span, make_point_span(n.normals), rp, limits);

@@ -9,7 +9,7 @@
 namespace surfgrasp {
 
 template <class Scalar>
-void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
+void ImageGrid<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, GridMoments& out) const {
   out = GridMoments{};
   if (order_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
   const detail::GridWindow w = window(query, radius);
@@ -21,9 +21,9 @@ void GridIndex<Scalar>::moments(const Vector3<Scalar>& query, Scalar radius, Gri
   std::copy(sum + 4, sum + 10, out.ss.begin());
 }
 
-template void GridIndex<float>::moments(const Vector3<float>&, float, GridMoments&) const;
+template void ImageGrid<float>::moments(const Vector3<float>&, float, GridMoments&) const;
 #if SURFGRASP_WITH_DOUBLE
-template void GridIndex<double>::moments(const Vector3<double>&, double, GridMoments&) const;
+template void ImageGrid<double>::moments(const Vector3<double>&, double, GridMoments&) const;
 #endif
 
 }  // namespace surfgrasp

@@ -50,12 +50,12 @@ Eigen::Vector3d targets_middle(Span<const GraspTarget> targets) {
 // or so: the queries' spheres are several centimetres across, and fewer rows build quicker; any
 // edge, the same answers).
 template <class Scalar>
-Status build_obstacle_tree(PointSpan<Scalar> obstacles, KdTreeBackend backend, KdTree<Scalar>& tree) {
+Status build_obstacle_tree(PointSpan<Scalar> obstacles, NeighborBackend backend, NeighborIndex<Scalar>& tree) {
   if (obstacles.cols() == 0) {
     (void)tree.build(obstacles);  // empty: every query finds nothing
     return Status::ok;
   }
-  KdTreeParams tp;
+  NeighborIndexParams tp;
   tp.leaf_size = 64;
   tp.spatial_order = false;
   tp.cell_size = 0.03;

@@ -64,7 +64,7 @@ namespace {
 
 // gripper_free with the caller's buffer for the neighbours (rank_grasps reuses one).
 template <class Scalar>
-bool gripper_free_with(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+bool gripper_free_with(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                        const Plane& table, const RankParams& prm, std::vector<Neighbor<Scalar>>& near) {
   const Eigen::Isometry3d T = grasp_frame(g);
   const auto boxes = gripper_boxes(gripper, g.width);
@@ -91,7 +91,7 @@ bool gripper_free_with(const Grasp& g, const GripperModel& gripper, PointSpan<Sc
 }  // namespace
 
 template <class Scalar>
-bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                   const Plane& table, const RankParams& prm) {
   std::vector<Neighbor<Scalar>> near;
   return gripper_free_with(g, gripper, points, tree, table, prm, near);
@@ -99,7 +99,7 @@ bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar>
 
 template <class Scalar>
 void rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm_flange, const Eigen::Isometry3d& T_base_camera,
-                 const Plane& table, PointSpan<Scalar> points, const KdTree<Scalar>& tree, const GripperModel& gripper,
+                 const Plane& table, PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const GripperModel& gripper,
                  const RankParams& prm, std::vector<Neighbor<Scalar>>& near, std::vector<RankedGrasp>& out) {
   // The gripper hangs off the flange: its grasp point is the palm and the fingers (less the
   // fingertips' 1 cm past it) further along the flange's z.
@@ -166,7 +166,7 @@ void rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm_flange
 template <class Scalar>
 std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm,
                                      const Eigen::Isometry3d& T_base_camera, const Plane& table, PointSpan<Scalar> points,
-                                     const KdTree<Scalar>& tree, const GripperModel& gripper, const RankParams& prm) {
+                                     const NeighborIndex<Scalar>& tree, const GripperModel& gripper, const RankParams& prm) {
   std::vector<Neighbor<Scalar>> near;
   std::vector<RankedGrasp> out;
   rank_grasps(grasps, arm, T_base_camera, table, points, tree, gripper, prm, near, out);
@@ -174,13 +174,13 @@ std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const Ser
 }
 
 #define SURFGRASP_INSTANTIATE_RANK(S)                                                                             \
-  template bool gripper_free<S>(const Grasp&, const GripperModel&, PointSpan<S>, const KdTree<S>&, const Plane&, \
+  template bool gripper_free<S>(const Grasp&, const GripperModel&, PointSpan<S>, const NeighborIndex<S>&, const Plane&, \
                                 const RankParams&);                                                             \
   template std::vector<RankedGrasp> rank_grasps<S>(const std::vector<Grasp>&, const SerialChain&,                \
                                                    const Eigen::Isometry3d&, const Plane&, PointSpan<S>,          \
-                                                   const KdTree<S>&, const GripperModel&, const RankParams&);      \
+                                                   const NeighborIndex<S>&, const GripperModel&, const RankParams&);      \
   template void rank_grasps<S>(const std::vector<Grasp>&, const SerialChain&, const Eigen::Isometry3d&, const Plane&, \
-                               PointSpan<S>, const KdTree<S>&, const GripperModel&, const RankParams&,             \
+                               PointSpan<S>, const NeighborIndex<S>&, const GripperModel&, const RankParams&,             \
                                std::vector<Neighbor<S>>&, std::vector<RankedGrasp>&);
 SURFGRASP_INSTANTIATE_RANK(float)
 #if SURFGRASP_WITH_DOUBLE

@@ -387,7 +387,7 @@ bool valid_scene_params(const SceneParams& prm) {
 // the frame is organized (out.organized, out.layout), else through a kd-tree over those points.
 template <class Scalar>
 void cluster_objects(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
-                     const KdTreeParams& tree_params, SceneWorkspace<Scalar>& ws, SceneResult& out) {
+                     const NeighborIndexParams& tree_params, SceneWorkspace<Scalar>& ws, SceneResult& out) {
   ClusterParams<Scalar> cp;
   cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
   cp.min_size = prm.min_cluster;
@@ -530,7 +530,7 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
     return;
   }
   const MlpModel& model = prm.model ? *prm.model : builtin_model(prm.descriptor);
-  KdTreeParams tree_params;
+  NeighborIndexParams tree_params;
   tree_params.backend = prm.tree;
 
   auto t0 = Clock::now();

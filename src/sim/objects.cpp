@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
 
 namespace surfgrasp::sim {
@@ -243,7 +243,7 @@ Status capture(const View& view, std::uint64_t probe_seed, std::uint64_t render_
   }
   Eigen::Matrix3Xf cand(3, static_cast<Index>(above.size()));
   for (std::size_t k = 0; k < above.size(); ++k) cand.col(static_cast<Index>(k)) = frame.points.col(above[k]).cast<float>();
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   if (above.empty() || tree.build(make_point_span(cand)) != Status::ok) return Status::too_few_points;
   ClusterParams<float> cp;
   cp.tolerance = static_cast<float>(params.cluster_tolerance);

@@ -2,7 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// The image grid's moment scan (GridIndex::moments), as a kernel. Internal.
+// The image grid's moment scan (ImageGrid::moments), as a kernel. Internal.
 //
 // Over the window's rows, the cells of each row's ellipse range split into runs of cells at
 // d^2 < r^2 from the query (a NaN cell, outside the subset, never ends a run: it has nothing in

@@ -190,10 +190,10 @@ TEST_CASE("ClusterDescriber: threads, another kd-tree backend and the grid strid
   CHECK(d1.bins == d0.bins);
 
   ClusterDescriber<float> native;
-  KdTreeParams tp;
-  tp.backend = KdTreeBackend::native;
+  NeighborIndexParams tp;
+  tp.backend = NeighborBackend::native;
   native.set_tree_params(tp);
-  CHECK(native.tree_params().backend == KdTreeBackend::native);
+  CHECK(native.tree_params().backend == NeighborBackend::native);
   Descriptor d2;
   REQUIRE(native.describe(make_point_span(pts), m.settings, DescriptorKind::grsd, d2) == Status::ok);
   CHECK(d2.bins == d0.bins);

@@ -21,7 +21,7 @@ template <class S>
 std::size_t allocations_for(Index n_points) {
   const auto c = test::sample<S>(sim::Shape::sphere(0.05), n_points, 0.0002, 3);
   const PointSpan<S> span = make_point_span(c.points);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
   Neighborhoods<S> nb;
   REQUIRE(tree.radius_all(span, S(0.015), 1024, nb) == Status::ok);

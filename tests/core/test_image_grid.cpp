@@ -54,9 +54,9 @@ void check_same_lists(const GridFrame<Scalar>& f, Scalar radius, Index stride) {
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
   REQUIRE(g.status == Status::ok);
   const Matrix3X<Scalar> pts = subset(f);
-  KdTree<Scalar> tree;
+  NeighborIndex<Scalar> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  GridIndex<Scalar> grid;
+  ImageGrid<Scalar> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
   REQUIRE(grid.size() == tree.size());
   std::vector<Neighbor<Scalar>> a(4096), b(4096);
@@ -253,7 +253,7 @@ TEMPLATE_TEST_CASE("grid radius search: queries off the subset, and near the cam
   p.col(5) = Vector3<S>::Constant(constants::nan<S>);  // a hole in the subset
   const GridProjection g = fit_grid_projection(make_point_span(p), w, h);
   REQUIRE(g.status == Status::ok);
-  GridIndex<S> grid;
+  ImageGrid<S> grid;
   REQUIRE(grid.build(make_point_span(p), w, h, Span<const Index>(pixels), g) == Status::ok);
   Matrix3X<S> sub(3, static_cast<Index>(pixels.size()));
   for (std::size_t k = 0; k < pixels.size(); ++k) sub.col(static_cast<Index>(k)) = p.col(pixels[k]);
@@ -276,9 +276,9 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
   const GridFrame<S> f = sim_objects<S>(4);
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
   const Matrix3X<S> pts = subset(f);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  GridIndex<S> grid;
+  ImageGrid<S> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
   for (const Index cap : {Index(4096), Index(40)}) {  // 40: the capped lists' way
     INFO("cap " << cap);
@@ -332,7 +332,7 @@ TEST_CASE("grid index: bad input", "[image_grid]") {
   const GridFrame<float> f = sim_objects<float>(1);
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
   const auto span = make_point_span(f.points);
-  GridIndex<float> grid;
+  ImageGrid<float> grid;
   std::vector<Index> repeated{f.pixels[0], f.pixels[1], f.pixels[0]};
   CHECK(grid.build(span, f.width, f.height, Span<const Index>(repeated), g) == Status::invalid_argument);
   CHECK(grid.source_size() == 0);
@@ -359,7 +359,7 @@ TEST_CASE("grid moments: the wide kernel gives its specification's sums, and cou
   const GridFrame<float> f = sim_objects<float>(2);
   const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
   REQUIRE(g.status == Status::ok);
-  GridIndex<float> grid;
+  ImageGrid<float> grid;
   REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
 #if SURFGRASP_GRID_AVX
   const bool wide = simd::has(simd::Isa::avx);
@@ -412,7 +412,7 @@ template <class S>
 struct ObjectsGrid {
   GridFrame<S> f;
   Matrix3X<S> pts;
-  GridIndex<S> grid;
+  ImageGrid<S> grid;
   explicit ObjectsGrid(std::uint64_t seed) : f(sim_objects<S>(seed)), pts(subset(f)) {
     const GridProjection g = fit_grid_projection(make_point_span(f.points), f.width, f.height);
     REQUIRE(grid.build(make_point_span(f.points), f.width, f.height, Span<const Index>(f.pixels), g) == Status::ok);
@@ -426,7 +426,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
   using S = TestType;
   const ObjectsGrid<S> og(3);
   const Matrix3X<S>& pts = og.pts;
-  const GridIndex<S>& grid = og.grid;
+  const ImageGrid<S>& grid = og.grid;
   NormalParams<S> np;  // viewpoint: the camera
   const Normals<S> exact = estimate_normals(make_point_span(pts), GridRadiusSearch<S>{grid, S(0.02)}, np);
   REQUIRE(exact.status == Status::ok);
@@ -494,7 +494,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid
   using S = TestType;
   const ObjectsGrid<S> og(3);
   const Matrix3X<S>& pts = og.pts;
-  const GridIndex<S>& grid = og.grid;
+  const ImageGrid<S>& grid = og.grid;
   for (const Index stride : {Index(2), Index(3)}) {
     INFO("stride " << stride);
     GridRadiusSearch<S> src{grid, S(0.02)};

@@ -4,7 +4,7 @@
 
 #include "support/shared_data.hpp"
 #include "support/surfaces.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 
 using namespace surfgrasp;
 
@@ -20,20 +20,20 @@ Matrix3X<Scalar> random_cloud(Index n, std::uint64_t seed, double offset = 0.0) 
 
 // Every test runs on each backend this build has: the trees and the cell grid must agree with
 // brute force.
-std::vector<KdTreeBackend> backends() {
+std::vector<NeighborBackend> backends() {
 #if SURFGRASP_FIRMWARE
-  return {KdTreeBackend::native, KdTreeBackend::cells};
+  return {NeighborBackend::native, NeighborBackend::cells};
 #else
-  return {KdTreeBackend::nanoflann, KdTreeBackend::native, KdTreeBackend::cells};
+  return {NeighborBackend::nanoflann, NeighborBackend::native, NeighborBackend::cells};
 #endif
 }
-const char* name(KdTreeBackend b) {
-  return b == KdTreeBackend::native ? "native" : b == KdTreeBackend::cells ? "cells" : "nanoflann";
+const char* name(NeighborBackend b) {
+  return b == NeighborBackend::native ? "native" : b == NeighborBackend::cells ? "cells" : "nanoflann";
 }
 // The cell edge is a tenth of the random clouds' 2 m box: searches of 0.25 m span several cells,
 // k = 10 nearest fit in one.
-KdTreeParams on(KdTreeBackend b, Index leaf = 24, double cell = 0.2) {
-  KdTreeParams p;
+NeighborIndexParams on(NeighborBackend b, Index leaf = 24, double cell = 0.2) {
+  NeighborIndexParams p;
   p.leaf_size = leaf;
   p.backend = b;
   p.cell_size = cell;
@@ -43,10 +43,10 @@ KdTreeParams on(KdTreeBackend b, Index leaf = 24, double cell = 0.2) {
 
 TEMPLATE_TEST_CASE("kd-tree radius search equals brute force", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     const Matrix3X<S> pts = random_cloud<S>(3000, 7);
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
     REQUIRE(tree.size() == 3000);
     std::vector<Neighbor<S>> buf(4000);
@@ -72,11 +72,11 @@ TEMPLATE_TEST_CASE("kd-tree radius search equals brute force", "[kdtree]", SURFG
 
 TEMPLATE_TEST_CASE("kd-tree knn equals brute force, far from the origin too", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     for (double offset : {0.0, 1000.0}) {
       const Matrix3X<S> pts = random_cloud<S>(2000, 3, offset);
-      KdTree<S> tree;
+      NeighborIndex<S> tree;
       REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
       std::vector<Neighbor<S>> buf(16);
       for (Index q = 0; q < 100; ++q) {
@@ -94,11 +94,11 @@ TEMPLATE_TEST_CASE("kd-tree knn equals brute force, far from the origin too", "[
 
 TEMPLATE_TEST_CASE("kd-tree skips NaN points and NaN queries", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     Matrix3X<S> pts = random_cloud<S>(500, 5);
     for (Index i = 0; i < 500; i += 3) pts(i % 3, i) = std::numeric_limits<S>::quiet_NaN();
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     REQUIRE(tree.build(make_point_span(pts), on(be)) == Status::ok);
     CHECK(tree.size() == 500 - 167);
     CHECK(tree.source_size() == 500);
@@ -114,9 +114,9 @@ TEMPLATE_TEST_CASE("kd-tree skips NaN points and NaN queries", "[kdtree]", SURFG
 
 TEMPLATE_TEST_CASE("kd-tree edge cases", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     Matrix3X<S> none(3, 0);
     CHECK(tree.build(make_point_span(none), on(be)) == Status::empty_input);
     std::vector<Neighbor<S>> buf(8);
@@ -153,7 +153,7 @@ TEMPLATE_TEST_CASE("kd-tree edge cases", "[kdtree]", SURFGRASP_SCALARS) {
 
 TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     const Matrix3X<S> pts = random_cloud<S>(1000, 9);
     // The same points in a padded xyzw buffer.
@@ -161,7 +161,7 @@ TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", SURFG
     for (Index i = 0; i < 1000; ++i)
       for (int k = 0; k < 4; ++k) padded[4 * i + k] = k < 3 ? pts(k, i) : S(1);
     const PointSpan<S> span4 = make_point_span(padded.data(), 1000, 4);
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     REQUIRE(tree.build(span4, on(be)) == Status::ok);
     Neighborhoods<S> nb;
     REQUIRE(tree.radius_all(span4, S(0.2), 32, nb) == Status::ok);
@@ -190,12 +190,12 @@ TEMPLATE_TEST_CASE("kd-tree batch queries and stride-4 input", "[kdtree]", SURFG
 
 TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     const Matrix3X<S> pts = random_cloud<S>(2000, 21);
-    KdTree<S> ordered, plain;
+    NeighborIndex<S> ordered, plain;
     REQUIRE(ordered.build(make_point_span(pts), on(be)) == Status::ok);
-    KdTreeParams p = on(be);
+    NeighborIndexParams p = on(be);
     p.spatial_order = false;
     REQUIRE(plain.build(make_point_span(pts), p) == Status::ok);
     // The storage order is a permutation of the finite points.
@@ -217,17 +217,17 @@ TEMPLATE_TEST_CASE("spatial storage order changes nothing but speed", "[kdtree]"
 
 TEMPLATE_TEST_CASE("a moved kd-tree keeps answering", "[kdtree]", SURFGRASP_SCALARS) {
   using S = TestType;
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     const Matrix3X<S> pts = random_cloud<S>(500, 33);
     std::vector<Neighbor<S>> a(8), b(8);
-    KdTree<S> first;
+    NeighborIndex<S> first;
     REQUIRE(first.build(make_point_span(pts), on(be)) == Status::ok);
     const Index na = first.knn(Vector3<S>(pts.col(10)), 8, a.data());
-    KdTree<S> moved(std::move(first));
-    KdTree<S> assigned;
+    NeighborIndex<S> moved(std::move(first));
+    NeighborIndex<S> assigned;
     assigned = std::move(moved);
-    std::vector<KdTree<S>> many;
+    std::vector<NeighborIndex<S>> many;
     many.push_back(std::move(assigned));
     many.emplace_back();  // may reallocate: the first tree moves again
     REQUIRE(many[0].knn(Vector3<S>(pts.col(10)), 8, b.data()) == na);
@@ -247,10 +247,10 @@ TEMPLATE_TEST_CASE("kd-tree ties: equal distances resolve by index on every back
         pts.col(n++) = Vector3<S>(S(x), S(y), S(z)) * S(0.25) + Vector3<S>::Constant(S(2));
   // Reverse the order so that index and build order disagree.
   pts = pts.rowwise().reverse().eval();
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
     for (const Index leaf : {1, 3, 24}) {
-      KdTree<S> tree;
+      NeighborIndex<S> tree;
       REQUIRE(tree.build(make_point_span(pts), on(be, leaf)) == Status::ok);
       CHECK(tree.backend() == be);
       std::vector<Neighbor<S>> buf(800);
@@ -278,9 +278,9 @@ TEMPLATE_TEST_CASE("kd-tree backends: the same neighbour sets on a real cloud", 
   if (!test::load_shared("table_scene_mug_stereo_textured.pcd", file)) return;
   const Matrix3X<S> cloud = file.xyz<S>();
   // Brute force on a sample, every backend, unsorted lists compared as sets.
-  for (const KdTreeBackend be : backends()) {
+  for (const NeighborBackend be : backends()) {
     INFO("backend " << name(be));
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     REQUIRE(tree.build(make_point_span(cloud), on(be, 24, 0.01)) == Status::ok);
     std::vector<Neighbor<S>> buf(4096);
     std::vector<Index> got;
@@ -314,8 +314,8 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
   // lattice of coordinates a quarter apart lies on cell faces; 5 m: one cell.
   for (const double edge : {0.004, 0.25, 0.3, 5.0}) {
     INFO("edge " << edge);
-    KdTree<S> tree;
-    REQUIRE(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, edge)) == Status::ok);
+    NeighborIndex<S> tree;
+    REQUIRE(tree.build(make_point_span(pts), on(NeighborBackend::cells, 24, edge)) == Status::ok);
     CHECK(tree.cell_edge() >= S(edge) * S(0.999));
     if (edge == 0.004) CHECK(tree.cell_edge() > S(0.005));  // 250k rows > max(4N, 65536)
     sim::Rng rng(5);
@@ -348,8 +348,8 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
   far.col(0) = Vector3<S>(S(1e4), S(-1e4), S(1e4));
   far.col(1) = Vector3<S>(S(1e4), S(-1e4), S(1e4) + S(0.5));
   far.col(2) = Vector3<S>(S(-3e3), S(0.3), S(0.2));
-  KdTree<S> tree;
-  REQUIRE(tree.build(make_point_span(far), on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  NeighborIndex<S> tree;
+  REQUIRE(tree.build(make_point_span(far), on(NeighborBackend::cells, 24, 0.01)) == Status::ok);
   REQUIRE(tree.cell_index() != nullptr);
   CHECK(tree.cell_index()->open());
   CHECK(tree.cell_edge() < S(0.05));
@@ -375,12 +375,12 @@ TEMPLATE_TEST_CASE("cell grid: every cell edge gives brute force's answers", "[k
     }
   }
   // Without outliers the grid spans the points' own box.
-  REQUIRE(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, 0.01)) == Status::ok);
+  REQUIRE(tree.build(make_point_span(pts), on(NeighborBackend::cells, 24, 0.01)) == Status::ok);
   CHECK_FALSE(tree.cell_index()->open());
   // The edge must be positive and finite.
   for (const double bad : {-0.01, 1e-9, 1e4, std::numeric_limits<double>::infinity(),
                            std::numeric_limits<double>::quiet_NaN()})
-    CHECK(tree.build(make_point_span(pts), on(KdTreeBackend::cells, 24, bad)) == Status::invalid_argument);
+    CHECK(tree.build(make_point_span(pts), on(NeighborBackend::cells, 24, bad)) == Status::invalid_argument);
   CHECK(tree.size() == 0);
   CHECK(tree.knn(Vector3<S>::Zero(), 3, buf.data()) == 0);
 }
@@ -396,14 +396,14 @@ TEMPLATE_TEST_CASE("cell grid: the per-point lists equal the single queries'", "
   Matrix3X<S> pts(3, box.points.cols() + ball.points.cols() + sprinkle.cols() + 300);
   pts << box.points, (ball.points.colwise() + Vector3<S>(S(0.25), 0, 0)), sprinkle, box.points.leftCols(300);
   const auto span = make_point_span(pts);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
   // 1 cm cells, and the automatic edge: ~16 points in a point's cell at about 7e4 points per
   // square metre on the faces, so about 1.5 cm.
   const double edge = GENERATE(0.01, 0.0);
   INFO("cell size " << edge);
-  KdTree<S> cells;
-  REQUIRE(cells.build(span, on(KdTreeBackend::cells, 24, edge)) == Status::ok);
+  NeighborIndex<S> cells;
+  REQUIRE(cells.build(span, on(NeighborBackend::cells, 24, edge)) == Status::ok);
   if (edge == 0.0) {
     CHECK(cells.cell_edge() > S(0.01));
     CHECK(cells.cell_edge() < S(0.02));

@@ -146,7 +146,7 @@ TEMPLATE_TEST_CASE("every neighbour source gives the same normals", "[normals]",
   Matrix3X<S> pts = s.points;
   pts(0, 17) = std::numeric_limits<S>::quiet_NaN();
   const PointSpan<S> span = make_point_span(pts);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
   Neighborhoods<S> lists;
   REQUIRE(tree.radius_all(span, S(0.01), 512, lists, true) == Status::ok);

@@ -47,13 +47,13 @@ int expected_threads(int threads) {
 }
 
 template <class S>
-void check_all_stages(const Matrix3X<S>& pts, S radius, KdTreeBackend backend,
+void check_all_stages(const Matrix3X<S>& pts, S radius, NeighborBackend backend,
                       const std::vector<int>& thread_counts = {2, 3, 0}) {
   const PointSpan<S> span = make_point_span(pts);
   const Index n = static_cast<Index>(pts.cols());
-  KdTreeParams tp;
+  NeighborIndexParams tp;
   tp.backend = backend;
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(span, tp) == Status::ok);
   const RadiusSearch<S> src{tree, radius};
 
@@ -158,7 +158,7 @@ TEMPLATE_TEST_CASE("parallel: threads give the serial results, bit for bit (sphe
   using S = TestType;
   Matrix3X<S> pts = test::sample<S>(sim::Shape::sphere(0.05), 6000, 0.0003, 11).points;
   for (Index i = 0; i < pts.cols(); i += 37) pts.col(i).setConstant(std::numeric_limits<S>::quiet_NaN());
-  for (const KdTreeBackend b : {KdTreeBackend::native, kDefaultKdTreeBackend}) check_all_stages<S>(pts, S(0.02), b);
+  for (const NeighborBackend b : {NeighborBackend::native, kDefaultNeighborBackend}) check_all_stages<S>(pts, S(0.02), b);
 }
 
 TEST_CASE("parallel: threads give the serial results, bit for bit (PCL's mug scene)", "[parallel][threads][data]") {
@@ -171,13 +171,13 @@ TEST_CASE("parallel: threads give the serial results, bit for bit (PCL's mug sce
   const Matrix3Xf pts = all.middleCols(200 * 640, 60 * 640);
   // Two threads for RSD and curvatures here (the sphere's case runs 2, 3 and all): the sanitizer
   // build takes a minute a pass over this band.
-  check_all_stages<float>(pts, 0.02f, kDefaultKdTreeBackend, {2});
+  check_all_stages<float>(pts, 0.02f, kDefaultNeighborBackend, {2});
 }
 
 TEST_CASE("parallel: a bad policy is invalid_argument, and nothing is written", "[parallel]") {
   const Matrix3Xf pts = test::sample<float>(sim::Shape::sphere(0.05), 500, 0.0, 3).points;
   const PointSpan<float> span = make_point_span(pts);
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   REQUIRE(tree.build(span) == Status::ok);
   Matrix3Xf nrm = Matrix3Xf::Constant(3, 500, 7.0f);
   VectorX<float> curv = VectorX<float>::Constant(500, 7.0f);

@@ -92,7 +92,7 @@ TEMPLATE_TEST_CASE("principal curvatures report bad input", "[pc]", SURFGRASP_SC
   pts.colwise() += Vector3<S>(S(0.5), S(0.25), S(2));  // (off the origin: no return there)
   Matrix3X<S> nrm = Matrix3X<S>::Zero(3, 5);
   nrm.row(2).setOnes();
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   Neighborhoods<S> nb;
   REQUIRE(tree.radius_all(make_point_span(pts), S(0.01), 16, nb) == Status::ok);

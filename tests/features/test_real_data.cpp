@@ -26,7 +26,7 @@ struct Run {
 template <class S>
 Run<S> run_features(const Matrix3X<S>& pts, S normal_radius) {
   const PointSpan<S> span = make_point_span(pts);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(span) == Status::ok);
   Run<S> r;
   r.normals = estimate_normals(span, RadiusSearch<S>{tree, normal_radius});

@@ -157,7 +157,7 @@ TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", SURFGRASP_SC
   Matrix3X<S> nrm = Matrix3X<S>::Zero(3, 4);
   nrm.row(2).setOnes();
   nrm(0, 1) = nan;  // one neighbour without a normal
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   Neighborhoods<S> nb;
   REQUIRE(tree.radius_all(make_point_span(pts), S(0.02), 16, nb) == Status::ok);

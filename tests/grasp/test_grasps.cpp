@@ -198,7 +198,7 @@ TEST_CASE("the gripper's collision test", "[grasp][collision]") {
   sim::Rng rng(1);
   const sim::Shape shape = sim::Shape::box(0.07, 0.12, 0.2, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.1)));
   const Eigen::Matrix3Xf pts = sim::sample_surface(shape, 4000, 0.0, rng).points.cast<float>();
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   Plane table;  // z = 0, normal up
   GraspParams p;
@@ -217,7 +217,7 @@ TEST_CASE("the gripper's collision test", "[grasp][collision]") {
   // A top grasp pushed down to the table puts the fingertips into it.
   Grasp low = *top;
   low.position.z() = 0.005;
-  KdTree<float> empty;
+  NeighborIndex<float> empty;
   CHECK_FALSE(gripper_free(low, p.gripper, make_point_span(pts), empty, table));
 }
 
@@ -261,7 +261,7 @@ TEST_CASE("ranking on simulated scenes: every object gets a collision-free, reac
       REQUIRE(r.status == Status::ok);
       Eigen::Matrix3Xf above(3, static_cast<Index>(r.support.above.size()));
       for (std::size_t k = 0; k < r.support.above.size(); ++k) above.col(static_cast<Index>(k)) = pts.col(r.support.above[k]);
-      KdTree<float> tree;
+      NeighborIndex<float> tree;
       REQUIRE(tree.build(make_point_span(above)) == Status::ok);
       Eigen::Vector3d middle = Eigen::Vector3d::Zero();
       for (const SceneObject& o : r.objects) middle += o.centroid / double(r.objects.size());
@@ -315,7 +315,7 @@ TEST_CASE("ranking: the arm's links stay link_radius + table_margin above the ta
   REQUIRE_FALSE(r.objects.empty());
   Eigen::Matrix3Xf above(3, static_cast<Index>(r.support.above.size()));
   for (std::size_t k = 0; k < r.support.above.size(); ++k) above.col(static_cast<Index>(k)) = pts.col(r.support.above[k]);
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   REQUIRE(tree.build(make_point_span(above)) == Status::ok);
   const SceneObject& o = r.objects.front();
   const Eigen::Isometry3d T_base_camera = default_camera_pose(r.support.plane, o.centroid);

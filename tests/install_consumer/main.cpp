@@ -13,7 +13,7 @@ int main() {
   sim::Rng rng(1);
   const sim::SurfaceSample s = sim::sample_surface(sim::Shape::sphere(0.05), 8000, 0.0, rng);
   const Matrix3Xf pts = s.points.cast<float>();
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   if (tree.build(make_point_span(pts)) != Status::ok) return 1;
   const Normals<float> n = estimate_normals(make_point_span(pts), KnnSearch<float>{tree, 30});
   const Rsd<float> r = estimate_rsd(make_point_span(pts), make_point_span(n.normals),

@@ -33,7 +33,7 @@
 #include "peers/pcl_bridge.hpp"
 #include "support/catch.hpp"
 #include "support/shared_data.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
@@ -294,7 +294,7 @@ PcOracle pc_oracle(const Matrix3Xf& normals, Index q, Span<const Neighbor<float>
 TEST_CASE("pcl parity: kNN and radius search return PCL's neighbour sets", "[pcl][search]") {
   for (const TestCloud& c : clouds()) {
     const auto span = make_point_span(c.pts);
-    KdTree<float> tree;
+    NeighborIndex<float> tree;
     REQUIRE(tree.build(span) == Status::ok);
 
     {  // kNN, k = 30
@@ -462,7 +462,7 @@ TEST_CASE("pcl parity: RsdMethod::pcl matches pcl::RSDEstimation", "[pcl][rsd]")
     const SharedNormals normals = shared_normals(c);
     const auto span = make_point_span(c.pts);
     const auto nspan = make_point_span(normals.sg);
-    KdTree<float> tree;
+    NeighborIndex<float> tree;
     REQUIRE(tree.build(span) == Status::ok);
 
     for (const float radius : kRsdRadii) {
@@ -778,7 +778,7 @@ TEST_CASE("pcl parity: euclidean_clusters matches pcl::EuclideanClusterExtractio
           "[pcl][clusters]") {
   for (const TestCloud& c : clouds()) {
     const auto span = make_point_span(c.pts);
-    KdTree<float> tree;
+    NeighborIndex<float> tree;
     REQUIRE(tree.build(span) == Status::ok);
     for (const float tol : kClusterTolerances) {
       pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;

@@ -12,7 +12,7 @@
 
 #include "support/catch.hpp"
 #include "support/surfaces.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/descriptors/cluster_describer.hpp"
 #include "surfgrasp/features/normals.hpp"
 
@@ -28,10 +28,10 @@ TEMPLATE_TEST_CASE("duplicates: kNN and capped radius lists are brute force's", 
   Matrix3X<S> pts(3, 5600);
   for (Index i = 0; i < 5600; ++i)
     pts.col(i) = i % 28 == 5 ? Vector3<S>(c + Vector3<S>(S(u(rng)), S(u(rng)), S(u(rng)))) : c;
-  for (const KdTreeBackend be : {KdTreeBackend::cells, KdTreeBackend::native}) {
-    KdTreeParams tp;
+  for (const NeighborBackend be : {NeighborBackend::cells, NeighborBackend::native}) {
+    NeighborIndexParams tp;
     tp.backend = be;
-    KdTree<S> tree;
+    NeighborIndex<S> tree;
     REQUIRE(tree.build(make_point_span(pts), tp) == Status::ok);
     std::vector<Neighbor<S>> buf(3000);
     for (const Index q : {0, 5, 33, 2801, 5599}) {

@@ -10,7 +10,7 @@
 
 #include "support/catch.hpp"
 #include "support/shared_data.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/segment/euclidean_clusters.hpp"
@@ -47,7 +47,7 @@ TEST_CASE("no return as (0,0,0): the search, the normals and the clusters leave 
   Matrix3Xf pts(3, 300);
   for (Index i = 0; i < 300; ++i) pts.col(i) = Vector3<float>(0.01f * float(i % 20), 0.01f * float(i / 20), 1.f);
   for (Index i = 0; i < 300; i += 3) pts.col(i).setZero();
-  KdTree<float> tree;
+  NeighborIndex<float> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   CHECK(tree.size() == 200);
   const Normals<float> n = estimate_normals(make_point_span(pts), KnnSearch<float>{tree, 8});

@@ -21,7 +21,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the t
   const auto c = test::sample<S>(sim::Shape::sphere(0.02, pose(0, {0, 0, 1}, {0, 0.11, 1})), 600, 0, 3);
   Matrix3X<S> pts(3, 5100 + 10);
   pts << a.points, b.points, c.points, Matrix3X<S>::Constant(3, 10, std::numeric_limits<S>::quiet_NaN());
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   ClusterParams<S> p;
   p.tolerance = S(0.01);
@@ -48,7 +48,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the t
 TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clusters]", SURFGRASP_SCALARS) {
   using S = TestType;
   Matrix3X<S> pts = Matrix3X<S>::Random(3, 50);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   ClusterParams<S> p;
   p.tolerance = 0;
@@ -61,7 +61,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clust
   CHECK(euclidean_clusters(make_point_span(other), tree, ClusterParams<S>{}).status ==
         Status::invalid_argument);  // a tree over another cloud
   Matrix3X<S> none(3, 0);
-  KdTree<S> empty;
+  NeighborIndex<S> empty;
   CHECK(empty.build(make_point_span(none)) == Status::empty_input);
   CHECK(euclidean_clusters(make_point_span(none), empty, ClusterParams<S>{}).status ==
         Status::empty_input);
@@ -92,7 +92,7 @@ TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[
   REQUIRE(grid.status == Status::ok);
   Matrix3X<S> sub(3, static_cast<Index>(subset.size()));
   for (std::size_t k = 0; k < subset.size(); ++k) sub.col(static_cast<Index>(k)) = pts.col(subset[k]);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(sub)) == Status::ok);
   const Clusters kd = euclidean_clusters(make_point_span(sub), tree, p);
   REQUIRE(kd.clusters.size() == 4);
@@ -158,7 +158,7 @@ std::vector<std::vector<Index>> brute_clusters(const Matrix3X<S>& pts, const Clu
 
 template <class S>
 void check_against_brute(const Matrix3X<S>& pts, const ClusterParams<S>& p, bool expect_grid) {
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   ClusterWorkspace<S> ws;
   Clusters got;
@@ -202,7 +202,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters: a step of exactly the tolerance does not
   // (Shifted by 1 off the origin, which is no point: the coordinates and steps stay exact.)
   for (Index i = 0; i < 216; ++i)
     pts.col(i) << S(1) + S(0.25) * S(i % 6), S(1) + S(0.25) * S((i / 6) % 6), S(1) + S(0.25) * S(i / 36);
-  KdTree<S> tree;
+  NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   ClusterParams<S> p;
   p.tolerance = S(0.25);

@@ -3,14 +3,14 @@
 #pragma once
 // The features chain for tests: tree -> radius lists -> normals, in one call.
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/features/normals.hpp"
 
 namespace surfgrasp::test {
 
 template <class Scalar>
 struct Features {
-  KdTree<Scalar> tree;
+  NeighborIndex<Scalar> tree;
   Neighborhoods<Scalar> normal_nbrs;
   Normals<Scalar> normals;
 };

@@ -13,7 +13,7 @@
 /// q's projection: for d = p - q and t = (q.x, q.y) / q.z,
 ///   |(p.x/p.z - t.x, p.y/p.z - t.y)| = |(d.x - t.x d.z, d.y - t.y d.z)| / p.z
 ///                                   <= r sqrt(1 + |t|^2) / (q.z - r),
-/// and the pixels add the slack. GridIndex scans only that ellipse, so it finds every point a
+/// and the pixels add the slack. ImageGrid scans only that ellipse, so it finds every point a
 /// kd-tree finds (and, through the same capped result set, the same `cap` nearest); a query
 /// with q.z <= r scans the whole subset. docs/features.md compares the two.
 
@@ -24,7 +24,7 @@
 #include <limits>
 #include <vector>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 
 namespace surfgrasp {
 
@@ -54,7 +54,7 @@ template <class Scalar>
 GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Index height,
                                        const GridProjection& intrinsics);
 
-/// The same over the pixels `pixels` of the frame only (the points a GridIndex is to be built on:
+/// The same over the pixels `pixels` of the frame only (the points a ImageGrid is to be built on:
 /// its windows need the slack of the points they index, no other). A slack at most the whole
 /// frame's; `points` counts the finite ones among them (a pixel listed twice, twice).
 /// invalid_argument also for a pixel out of the frame (checked before any point is).
@@ -92,7 +92,7 @@ inline Index ceil_clamped(double x, Index lo, Index hi) {
   return double(t) < x ? t + 1 : t;
 }
 
-/// The part of the image a radius search around q scans (GridIndex::window): rows [row_lo, row_hi]
+/// The part of the image a radius search around q scans (ImageGrid::window): rows [row_lo, row_hi]
 /// of the subset's box and, in each, the columns inside the ellipse that bounds the projections of
 /// the points within the radius (`bounded`), or the whole row [col_lo, col_hi] (a query within the
 /// radius of z = 0).
@@ -116,7 +116,7 @@ struct GridWindow {
   }
 };
 
-/// A GridIndex's cells as its moment scan reads them (src/simd/grid_kernels.hpp): the box's cells
+/// A ImageGrid's cells as its moment scan reads them (src/simd/grid_kernels.hpp): the box's cells
 /// in raster order, one array per coordinate, NaN outside the subset, with 4 NaN cells of padding
 /// after the last; and per row the prefix sums of the count, (p - origin) and its outer products
 /// (width + 1 entries a row).
@@ -165,7 +165,7 @@ struct GridAnchor {
 /// radius searches: the subset's bounding box of pixels, its points copied in raster order with
 /// NaN where a pixel is not in the subset. Rebuilt per subset, it keeps its buffers' capacity.
 template <class Scalar>
-class GridIndex {
+class ImageGrid {
  public:
   /// Index the points frame.col(pixels[k]); neighbour indices are then k.
   /// @return ok; invalid_argument (width x height is not the frame, a pixel out of range or
@@ -182,7 +182,7 @@ class GridIndex {
 
   /// The points within `radius` of `query` (strictly: d^2 < radius^2, as the kd-tree), at most
   /// `cap` (the nearest; ties by index), sorted nearest first or, unsorted, with the nearest
-  /// entry first, exactly as KdTree::radius. Returns the count written to `out` (room for cap).
+  /// entry first, exactly as NeighborIndex::radius. Returns the count written to `out` (room for cap).
   Index radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
                bool sorted = false) const;
 
@@ -240,17 +240,17 @@ class GridIndex {
   Index source_size_ = 0;
 };
 
-/// A neighbour source for the per-point estimators (as RadiusSearch, over a GridIndex).
+/// A neighbour source for the per-point estimators (as RadiusSearch, over a ImageGrid).
 template <class Scalar>
 struct GridRadiusSearch {
-  const GridIndex<Scalar>& grid;
+  const ImageGrid<Scalar>& grid;
   Scalar radius;       ///< search radius (m), > 0
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
   std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
   /// Normals only (estimate_normals), an approximation for frame rate: with stride s > 1, the
   /// neighbourhoods are those of the anchors, the subset's points on every s-th pixel of every
-  /// s-th row of the image (see GridIndex::anchor). Each point takes its anchor's covariance (so
+  /// s-th row of the image (see ImageGrid::anchor). Each point takes its anchor's covariance (so
   /// its anchor's normal and curvature), turned towards the viewpoint from its own position; a
   /// point without an anchor takes its own. About s^2 fewer neighbourhoods, except that one over
   /// `cap` is listed again for every point it serves. 1: every point's own, exact.
@@ -260,7 +260,7 @@ struct GridRadiusSearch {
   /// cursor: with it, a serial strided estimate allocates nothing once it has grown (as
   /// `scratch`; the other threads' cursors allocate their own, as they do their lists).
   std::vector<GridAnchor>* moment_scratch = nullptr;
-  const GridIndex<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
+  const ImageGrid<Scalar>& index() const { return grid; }  ///< as RadiusSearch::index
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -399,7 +399,7 @@ GridProjection measure_grid_projection(PointSpan<Scalar> frame, Index width, Ind
 }
 
 template <class Scalar>
-Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
+Status ImageGrid<Scalar>::build(PointSpan<Scalar> frame, Index width, Index height, Span<const Index> pixels,
                                 const GridProjection& projection) {
   source_size_ = 0;
   order_.clear();
@@ -469,7 +469,7 @@ Status GridIndex<Scalar>::build(PointSpan<Scalar> frame, Index width, Index heig
 }
 
 template <class Scalar>
-detail::GridWindow GridIndex<Scalar>::window(const Vector3<Scalar>& query, Scalar radius) const {
+detail::GridWindow ImageGrid<Scalar>::window(const Vector3<Scalar>& query, Scalar radius) const {
   detail::GridWindow w;
   w.width = bw_;
   w.fx = proj_.fx;
@@ -492,7 +492,7 @@ detail::GridWindow GridIndex<Scalar>::window(const Vector3<Scalar>& query, Scala
 }
 
 template <class Scalar>
-Index GridIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
+Index ImageGrid<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap, Neighbor<Scalar>* out,
                                 bool sorted) const {
   if (order_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
   const detail::GridWindow w = window(query, radius);
@@ -530,7 +530,7 @@ class NeighborCursor<GridRadiusSearch<Scalar>> : public RadiusCursor<GridRadiusS
       : Base(s, use_scratch), row_(s.moment_scratch && use_scratch ? *s.moment_scratch : own_row_) {}
   bool valid_for(Index n) const { return Base::valid_for(n) && this->source().stride >= 1; }
 
-  /// Subset point i's anchor (GridIndex::anchor) at the source's stride, its moments taken: the
+  /// Subset point i's anchor (ImageGrid::anchor) at the source's stride, its moments taken: the
   /// slot kept for it in the current anchor row, which the points it serves share. nullptr at
   /// stride 1, and for a point without an anchor: it takes its own neighbourhood. Points are
   /// visited in raster order, so the rows sharing an anchor row come one after another.

@@ -22,7 +22,7 @@ struct Neighbor {
 /// Neighbour lists of many queries in one compressed (CSR) buffer: list q is
 /// `entries[offsets[q] .. offsets[q+1])`, sorted nearest first when the search was sorted.
 ///
-/// Filled by KdTree::knn_all / radius_all. The buffers keep their capacity between calls, so
+/// Filled by NeighborIndex::knn_all / radius_all. The buffers keep their capacity between calls, so
 /// a frame loop that re-queries the same number of points allocates nothing after the first
 /// frame. With `growable == false` a query that does not fit returns Status::capacity_exceeded.
 template <class Scalar>

@@ -46,7 +46,7 @@ class ClusterDescriber {
   /// @param tree how the normals' kd-tree is built (its backend: the default's, nanoflann outside
   /// the firmware profile, is what the built-in models were trained with)
   ClusterDescriber() = default;
-  explicit ClusterDescriber(const KdTreeParams& tree) : tree_params_(tree) {}
+  explicit ClusterDescriber(const NeighborIndexParams& tree) : tree_params_(tree) {}
 
   /// Compute the normals of `points` (facing `viewpoint`, the sensor) and both descriptors.
   /// @return ok, or why not: empty_input (no valid point), invalid_argument (bad settings),
@@ -82,20 +82,20 @@ class ClusterDescriber {
   }
 
   /// One descriptor, with the normals' neighbours found on `grid` instead of a kd-tree: `grid`
-  /// indexes these same points, in this order, on their organized frame (GridIndex::build with
+  /// indexes these same points, in this order, on their organized frame (ImageGrid::build with
   /// the cluster's pixels). The neighbourhoods are the kd-tree's; the normals agree to ~1e-16
   /// relative before rounding to Scalar (core/image_grid.hpp, docs/features.md).
   /// @return as describe(); invalid_argument also when `grid` does not index points.cols() points
   [[nodiscard]] Status describe(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
-                                Descriptor& out, const Vector3<Scalar>& viewpoint, const GridIndex<Scalar>& grid) {
+                                Descriptor& out, const Vector3<Scalar>& viewpoint, const ImageGrid<Scalar>& grid) {
     return describe_impl(points, settings, kind, out, viewpoint, &grid);
   }
 
   const VoxelLabeler<Scalar>& labeler() const { return labeler_; }
   /// The normals of the last described cluster, one per point (NaN where undefined).
   PointSpan<Scalar> last_normals() const { return make_point_span(normals_); }
-  const KdTreeParams& tree_params() const { return tree_params_; }
-  void set_tree_params(const KdTreeParams& tree) { tree_params_ = tree; }
+  const NeighborIndexParams& tree_params() const { return tree_params_; }
+  void set_tree_params(const NeighborIndexParams& tree) { tree_params_ = tree; }
   /// How the normals are computed: serial by default, threads give identical results.
   void set_execution(const Execution& exec) { exec_ = exec; }
   /// Over the image grid, the normals' stride (GridRadiusSearch::stride): 1, exact, by default.
@@ -105,7 +105,7 @@ class ClusterDescriber {
 
  private:
   Status describe_impl(PointSpan<Scalar> points, const DescriptorSettings& settings, DescriptorKind kind,
-                       Descriptor& out, const Vector3<Scalar>& viewpoint, const GridIndex<Scalar>* grid) {
+                       Descriptor& out, const Vector3<Scalar>& viewpoint, const ImageGrid<Scalar>* grid) {
     out = Descriptor{};
     out.kind = kind;
     if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
@@ -116,7 +116,7 @@ class ClusterDescriber {
   }
 
   Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint,
-                 const GridIndex<Scalar>* grid = nullptr) {
+                 const ImageGrid<Scalar>* grid = nullptr) {
     if (grid == nullptr) {
       const Status b = tree_.build(points, tree_params_);
       if (b != Status::ok) return b;
@@ -155,11 +155,11 @@ class ClusterDescriber {
     return 2 * r.valid < valid_points ? Status::degenerate : Status::ok;
   }
 
-  KdTreeParams tree_params_;
+  NeighborIndexParams tree_params_;
   Execution exec_{};
   Index grid_stride_ = 1;
   std::vector<GridAnchor> anchor_row_;
-  KdTree<Scalar> tree_;
+  NeighborIndex<Scalar> tree_;
   std::vector<Vector3<Scalar>> normals_;
   std::vector<Scalar> curvature_;
   std::vector<PointStatus> status_;

@@ -15,7 +15,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/image_grid.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
@@ -54,7 +54,7 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
                       Vector3<Scalar>& normal, Scalar& curvature);
 
 /// Normals of every point of `points`. The neighbour source is a Neighborhoods (list i belongs
-/// to point i; from KdTree::knn_all / radius_all over the same points), or a KnnSearch /
+/// to point i; from NeighborIndex::knn_all / radius_all over the same points), or a KnnSearch /
 /// RadiusSearch over a tree built on the same points, which searches point by point and holds
 /// one list at a time.
 /// @param[out] normals 3xN, caller-owned

@@ -20,7 +20,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/image_grid.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 

@@ -21,7 +21,7 @@
 
 #include "surfgrasp/core/assert.hpp"
 #include "surfgrasp/core/image_grid.hpp"
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/core/parallel.hpp"
 #include "surfgrasp/core/point_span.hpp"
 
@@ -100,7 +100,7 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> s
 /// @return the number of points with defined radii; Status::invalid_argument (and nothing
 /// written) when radius or plane_radius is not positive, subdivisions is outside [1, 64], or the
 /// source does not belong to these points.
-/// @note The `pcl` method takes each list's first entry as the reference: every KdTree list,
+/// @note The `pcl` method takes each list's first entry as the reference: every NeighborIndex list,
 /// sorted or not, starts with the nearest point (the query itself). Allocates only the
 /// workspace, once per call (once per thread).
 /// @param exec serial by default; threads give identical results (core/parallel.hpp)

@@ -39,7 +39,7 @@ struct GraspPlanParams {
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< the sensor in the cloud's frame
   /// The collision test's kd-tree (over the points standing on the table). Every backend gives the
   /// same answers here; the native one is rebuilt and searched without allocating.
-  KdTreeBackend tree = kDefaultKdTreeBackend;
+  NeighborBackend tree = kDefaultNeighborBackend;
 };
 
 struct GraspPlan {
@@ -77,7 +77,7 @@ template <class Scalar>
 struct GraspWorkspace {
   std::vector<GraspTarget> targets;    ///< a scene's targets (scene_grasps.hpp)
   std::vector<Vector3<Scalar>> above;  ///< ... and the points standing on its table
-  KdTree<Scalar> tree;                 ///< the obstacles' tree (native: rebuilt without allocating)
+  NeighborIndex<Scalar> tree;                 ///< the obstacles' tree (native: rebuilt without allocating)
   std::vector<Grasp> candidates;
   std::vector<Neighbor<Scalar>> near;
   std::vector<std::vector<RankedGrasp>> spare;

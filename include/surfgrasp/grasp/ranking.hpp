@@ -19,7 +19,7 @@
 #include <cmath>
 #include <vector>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/grasp/candidates.hpp"
 #include "surfgrasp/grasp/kinematics.hpp"
 
@@ -64,7 +64,7 @@ Eigen::Isometry3d default_camera_pose(const Plane& table,
 
 /// Whether the gripper at grasp `g` holds none of `points` (kd-tree over them) and is above `table`.
 template <class Scalar>
-bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                   const Plane& table, const RankParams& params = {});
 
 /// Check and rank `grasps` (cloud frame) for `arm` (its tool transform ending at the flange; the
@@ -74,13 +74,13 @@ bool gripper_free(const Grasp& g, const GripperModel& gripper, PointSpan<Scalar>
 template <class Scalar>
 std::vector<RankedGrasp> rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm,
                                      const Eigen::Isometry3d& T_base_camera, const Plane& table,
-                                     PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+                                     PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                                      const GripperModel& gripper, const RankParams& params = {});
 /// The same ranking into `out` (cleared first, its capacity kept), with `near` the collision
 /// test's neighbour list, kept between calls: nothing is allocated once both are large enough.
 template <class Scalar>
 void rank_grasps(const std::vector<Grasp>& grasps, const SerialChain& arm, const Eigen::Isometry3d& T_base_camera,
-                 const Plane& table, PointSpan<Scalar> points, const KdTree<Scalar>& tree, const GripperModel& gripper,
+                 const Plane& table, PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const GripperModel& gripper,
                  const RankParams& params, std::vector<Neighbor<Scalar>>& near, std::vector<RankedGrasp>& out);
 
 }  // namespace surfgrasp

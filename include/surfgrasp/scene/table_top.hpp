@@ -58,7 +58,7 @@ struct SceneParams {
   /// in their last bits); the built-in models reproduce byte for byte on the grid's normals and
   /// were first trained on nanoflann's. The native tree rebuilds and searches without allocating:
   /// the Pipeline's choice.
-  KdTreeBackend tree = kDefaultKdTreeBackend;
+  NeighborBackend tree = kDefaultNeighborBackend;
   /// The clusters' normals, serial by default; with threads, the same results (core/parallel.hpp).
   Execution execution{};
   /// On an organized frame whose points sit on a pinhole grid (fit_grid_projection, slack at most
@@ -172,10 +172,10 @@ struct SceneWorkspace {
   ClusterWorkspace<Scalar> cluster;
   Clusters clusters;
   std::vector<Vector3<Scalar>> above;  ///< an unorganized frame's points over the support
-  KdTree<Scalar> tree;                 ///< ... and their tree
+  NeighborIndex<Scalar> tree;                 ///< ... and their tree
   ClusterDescriber<Scalar> describer;
   std::vector<Vector3<Scalar>> local;  ///< one cluster's points
-  GridIndex<Scalar> grid;              ///< ... on an organized frame's image grid
+  ImageGrid<Scalar> grid;              ///< ... on an organized frame's image grid
   CarriedProjection projection;        ///< the last organized frame's pinhole fit (re-measured on the next)
   FitWorkspace fit;
   BoxWorkspace box;

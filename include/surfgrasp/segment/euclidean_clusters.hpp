@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 
 namespace surfgrasp {
 
@@ -74,11 +74,11 @@ struct ClusterWorkspace {
 /// with the tree's radius search instead, with the same result.
 /// @note Non-finite points belong to no cluster.
 template <class Scalar>
-Clusters euclidean_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                             const ClusterParams<Scalar>& params);
 /// The same into `out`, with the scratch in `ws`.
 template <class Scalar>
-void euclidean_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
                         ClusterWorkspace<Scalar>& ws, Clusters& out);
 
 namespace detail {
@@ -197,7 +197,7 @@ void gather_components(Index n, const ClusterParams<Scalar>& params, ClusterWork
 
 // Breadth-first growth with the tree's radius search (PCL's way), into ws.ranges / ws.members.
 template <class Scalar>
-void grow_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+void grow_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
                    ClusterWorkspace<Scalar>& ws) {
   const Index n = static_cast<Index>(points.cols());
   std::vector<std::uint8_t>& seen = ws.seen;
@@ -225,7 +225,7 @@ void grow_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const C
 }
 
 template <class Scalar>
-void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters_impl(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
                              ClusterWorkspace<Scalar>& ws, Clusters& out) {
   out.status = Status::ok;
   const auto fail = [&](Status s) {
@@ -262,14 +262,14 @@ void euclidean_clusters_impl(PointSpan<Scalar> points, const KdTree<Scalar>& tre
 }  // namespace detail
 
 template <class Scalar>
-void euclidean_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
                         ClusterWorkspace<Scalar>& ws, Clusters& out) {
   detail::check_scalar<Scalar>();
   detail::euclidean_clusters_impl(points, tree, params, ws, out);
 }
 
 template <class Scalar>
-Clusters euclidean_clusters(PointSpan<Scalar> points, const KdTree<Scalar>& tree,
+Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
                             const ClusterParams<Scalar>& params) {
   ClusterWorkspace<Scalar> ws;
   Clusters out;
@@ -401,7 +401,7 @@ Clusters grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span
 #if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_CLUSTERS(S) \
-  extern template Clusters euclidean_clusters<S>(PointSpan<S>, const KdTree<S>&, const ClusterParams<S>&);
+  extern template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams<S>&);
 SURFGRASP_EXTERN_CLUSTERS(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_CLUSTERS(double)

@@ -2,14 +2,14 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// The per-point cursors' shortcut over the cell grid (KdTreeBackend::cells). The drivers visit
+// The per-point cursors' shortcut over the cell grid (NeighborBackend::cells). The drivers visit
 // the points in the grid's storage order, cell after cell, so consecutive queries share a cell.
 // CellBlock copies the points of the cells within a reach of the current cell once (coordinates
 // as three arrays, source indices beside them) and answers every query of that cell from the copy:
 // the squared distances to all of them in one loop the compiler vectorises, then the ones within
 // the bound, kept without branches, then a selection.
 //
-// The answers are the exact ones, the same as KdTree's: a point outside the block is at the
+// The answers are the exact ones, the same as NeighborIndex's: a point outside the block is at the
 // reach or farther from every point of the cell, so a k-th distance or a radius within the reach
 // is all inside the copy. When the k-th distance is not (a sparse region), or the radius is more
 // than a few cells, the cursor searches the grid instead.
@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "surfgrasp/core/impl/cell_index.hpp"
-#include "surfgrasp/core/impl/kdtree_impl.hpp"
+#include "surfgrasp/core/impl/neighbor_index_impl.hpp"
 
 namespace surfgrasp {
 namespace detail {
@@ -106,7 +106,7 @@ class CellBlock {
   }
 
   // The points strictly within r of q, at most `cap` (the nearest), sorted or with the nearest
-  // first, as KdTree::radius; returns their count, or -1 when the grid must be searched.
+  // first, as NeighborIndex::radius; returns their count, or -1 when the grid must be searched.
   Index radius(const Scalar* q, Scalar r, Index cap, Neighbor<Scalar>* out, bool sorted) {
     const Scalar r2 = r * r;
     if (!(r2 <= inside2(q)) || size_ > kMaxBlockPoints) return -1;

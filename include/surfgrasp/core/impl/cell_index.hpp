@@ -2,7 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// A uniform grid of cubic cells behind KdTree (KdTreeBackend::cells): exact, like the trees, and
+// A uniform grid of cubic cells behind NeighborIndex (NeighborBackend::cells): exact, like the trees, and
 // built for the workload of the per-point stages, where every point asks for its neighbours
 // within a few centimetres. No exceptions, no allocation after the build, no recursion.
 //

@@ -2,7 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// surfgrasp's own kd-tree behind KdTree (KdTreeBackend::native): no exceptions, no allocation
+// surfgrasp's own kd-tree behind NeighborIndex (NeighborBackend::native): no exceptions, no allocation
 // after build, bounded recursion. It is the firmware profile's only neighbour search (nanoflann
 // throws) and the tree that the parity tests hold against nanoflann.
 //

@@ -11,7 +11,7 @@
 #include <array>
 #include <optional>
 
-#include "surfgrasp/core/kdtree.hpp"
+#include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/core/parallel.hpp"
 
 namespace surfgrasp::detail {

@@ -3,7 +3,7 @@
 #pragma once
 
 /// @file
-/// KdTree: exact k-nearest and radius neighbour search over a PointSpan: by default a grid of
+/// NeighborIndex: exact k-nearest and radius neighbour search over a PointSpan: by default a grid of
 /// cells, built for the per-point stages' many small searches; or nanoflann's kd-tree, or
 /// surfgrasp's own kd-tree.
 
@@ -27,13 +27,13 @@
 
 namespace surfgrasp {
 
-/// What answers a KdTree's queries. All are exact and find the same neighbour sets (the parity
+/// What answers a NeighborIndex's queries. All are exact and find the same neighbour sets (the parity
 /// tests hold them against each other and against brute force); unsorted lists may come in
 /// another order.
-enum class KdTreeBackend : std::uint8_t {
+enum class NeighborBackend : std::uint8_t {
   nanoflann,  ///< nanoflann's KDTreeSingleIndexAdaptor (not in the firmware profile)
   native,     ///< surfgrasp's own tree (core/impl/native_kdtree.hpp): never throws
-  /// Not a tree: a uniform grid of cubic cells of edge KdTreeParams::cell_size
+  /// Not a tree: a uniform grid of cubic cells of edge NeighborIndexParams::cell_size
   /// (core/impl/cell_index.hpp): an O(N) build and the fastest searches for radii of a few cell
   /// edges and k nearest on surfaces of even density. Any query stays exact. A radius far wider
   /// than the cells visits many of them; the k nearest of an isolated point cost about a pass
@@ -42,13 +42,13 @@ enum class KdTreeBackend : std::uint8_t {
   cells,
 };
 
-/// The backend a KdTree uses unless told otherwise: the cell grid, in every profile. Its lists
+/// The backend a NeighborIndex uses unless told otherwise: the cell grid, in every profile. Its lists
 /// are the trees' (unsorted ones may come in another order, so sums over them may differ in the
 /// last bits).
-inline constexpr KdTreeBackend kDefaultKdTreeBackend = KdTreeBackend::cells;
+inline constexpr NeighborBackend kDefaultNeighborBackend = NeighborBackend::cells;
 
-/// Parameters of a KdTree build.
-struct KdTreeParams {
+/// Parameters of a NeighborIndex build.
+struct NeighborIndexParams {
   /// Maximum points per leaf (nanoflann's leaf_max_size), >= 1. 24 was the fastest of
   /// {8, 12, 24, 48} for 2 cm radius and k = 30 searches on 100k Kinect-density points.
   Index leaf_size = 24;
@@ -65,12 +65,12 @@ struct KdTreeParams {
   /// same answers; it changes only the speed.
   double cell_size = 0.0;
   /// The tree. Asking for nanoflann in the firmware profile is invalid_argument.
-  KdTreeBackend backend = kDefaultKdTreeBackend;
+  NeighborBackend backend = kDefaultNeighborBackend;
 };
 
 namespace detail {
 template <class Scalar>
-struct NanoflannIndex;  // defined in impl/kdtree_impl.hpp
+struct NanoflannIndex;  // defined in impl/neighbor_index_impl.hpp
 }
 
 /// Exact neighbour search in 3-D, built once over the finite points of a PointSpan.
@@ -88,37 +88,37 @@ struct NanoflannIndex;  // defined in impl/kdtree_impl.hpp
 /// (d^2 < r^2, as FLANN and nanoflann); a list that reached the cap may miss points and is
 /// reported by Neighborhoods::saturated().
 template <class Scalar>
-class KdTree {
+class NeighborIndex {
  public:
-  KdTree();
-  ~KdTree();
-  KdTree(KdTree&&) noexcept;
-  KdTree& operator=(KdTree&&) noexcept;
-  KdTree(const KdTree&) = delete;
-  KdTree& operator=(const KdTree&) = delete;
+  NeighborIndex();
+  ~NeighborIndex();
+  NeighborIndex(NeighborIndex&&) noexcept;
+  NeighborIndex& operator=(NeighborIndex&&) noexcept;
+  NeighborIndex(const NeighborIndex&) = delete;
+  NeighborIndex& operator=(const NeighborIndex&) = delete;
 
-  /// Build over the finite points of `points`. Replaces any previous tree.
+  /// Build over the finite points of `points`. Replaces any previous index.
   /// @return Status::ok; Status::empty_input when no point is finite (the tree is then empty and
   /// every query finds nothing); Status::invalid_argument for leaf_size < 1, or (cells backend)
   /// a cell_size neither 0 nor within [1e-6, 1e3] m, or a box wider than double can measure;
   /// Status::capacity_exceeded if memory runs out (nanoflann backend; the firmware profile
   /// aborts on exhausted memory, as any build without exceptions).
-  [[nodiscard]] Status build(PointSpan<Scalar> points, const KdTreeParams& params = {});
+  [[nodiscard]] Status build(PointSpan<Scalar> points, const NeighborIndexParams& params = {});
 
   /// Number of points in the tree (the finite input points).
   Index size() const { return static_cast<Index>(original_.size()); }
   /// Number of points of the span the tree was built from (finite or not).
   Index source_size() const { return source_size_; }
   /// The backend of the last successful build.
-  KdTreeBackend backend() const { return backend_; }
-  /// cells backend: the edge of the cells built (KdTreeParams::cell_size or the automatic one,
+  NeighborBackend backend() const { return backend_; }
+  /// cells backend: the edge of the cells built (NeighborIndexParams::cell_size or the automatic one,
   /// or larger: see there); else 0.
   Scalar cell_edge() const { return cells_.empty() ? Scalar(0) : cells_.cell_edge(); }
   /// Internal, for the per-point cursors: the cell grid (nullptr unless the cells backend built
   /// one) and the compact points in storage order (xyz triples; storage_order() has their
   /// source indices).
   const detail::CellIndex<Scalar>* cell_index() const {
-    return backend_ == KdTreeBackend::cells && !cells_.empty() ? &cells_ : nullptr;
+    return backend_ == NeighborBackend::cells && !cells_.empty() ? &cells_ : nullptr;
   }
   const Scalar* compact_points() const { return points_.data(); }
   /// Source indices of the finite points in the tree's storage order (spatially coherent when
@@ -165,17 +165,17 @@ class KdTree {
 #endif
   detail::NativeKdIndex<Scalar> native_;
   detail::CellIndex<Scalar> cells_;
-  KdTreeBackend backend_ = kDefaultKdTreeBackend;
+  NeighborBackend backend_ = kDefaultNeighborBackend;
   Index source_size_ = 0;
   friend struct detail::NanoflannIndex<Scalar>;
 };
 
-using KdTreef = KdTree<float>;
-using KdTreed = KdTree<double>;
+using NeighborIndexf = NeighborIndex<float>;
+using NeighborIndexd = NeighborIndex<double>;
 
 }  // namespace surfgrasp
 
-#include "surfgrasp/core/impl/kdtree_impl.hpp"
+#include "surfgrasp/core/impl/neighbor_index_impl.hpp"
 #include "surfgrasp/core/impl/cell_block.hpp"
 
 namespace surfgrasp {
@@ -185,7 +185,7 @@ namespace surfgrasp {
 /// that nothing but one list of `cap` entries is held at a time (PCL's way, bounded memory).
 template <class Scalar>
 struct RadiusSearch {
-  const KdTree<Scalar>& tree;
+  const NeighborIndex<Scalar>& tree;
   Scalar radius;       ///< search radius (m), > 0
   Index cap = 4096;    ///< per-query cap (a list that reaches it may miss points)
   bool sorted = false; ///< sort each list; unsorted lists still start with the nearest entry
@@ -194,13 +194,13 @@ struct RadiusSearch {
   /// Execution is fine: its other threads use lists of their own).
   std::vector<Neighbor<Scalar>>* scratch = nullptr;
   /// What is searched (the radius cursor's common interface with GridRadiusSearch).
-  const KdTree<Scalar>& index() const { return tree; }
+  const NeighborIndex<Scalar>& index() const { return tree; }
 };
 
 /// A neighbour source that searches on demand: every point's `k` nearest neighbours.
 template <class Scalar>
 struct KnnSearch {
-  const KdTree<Scalar>& tree;
+  const NeighborIndex<Scalar>& tree;
   Index k;  ///< neighbours per point (the point itself included), > 0
   std::vector<Neighbor<Scalar>>* scratch = nullptr;  ///< as RadiusSearch::scratch
 };
@@ -369,7 +369,7 @@ struct is_neighbor_source<KnnSearch<S>> : std::true_type {};
 /// `points`, the span the source's tree was built from, in the tree's storage order (the order
 /// the per-point estimators use). The lists are what the source's single queries return (k
 /// nearest, or radius with its cap and sort), from the same one buffer, valid until the next
-/// call. Over the cell grid (KdTreeBackend::cells) consecutive points share their block of cells.
+/// call. Over the cell grid (NeighborBackend::cells) consecutive points share their block of cells.
 /// Allocates only the cursor's buffers: the one list (none with `scratch`) and, over the cell
 /// grid, the block's copies, which grow within the call up to the largest block (amortised, not
 /// per point).
@@ -397,11 +397,11 @@ Status for_each_neighborhood(PointSpan<Scalar> points, const Source& source, Vis
 // them again; a user of the header-only surfgrasp::headers compiles them.
 #if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
 namespace surfgrasp {
-#define SURFGRASP_EXTERN_TREE(S) extern template class KdTree<S>;
-SURFGRASP_EXTERN_TREE(float)
+#define SURFGRASP_EXTERN_NEIGHBOR_INDEX(S) extern template class NeighborIndex<S>;
+SURFGRASP_EXTERN_NEIGHBOR_INDEX(float)
 #if SURFGRASP_WITH_DOUBLE
-SURFGRASP_EXTERN_TREE(double)
+SURFGRASP_EXTERN_NEIGHBOR_INDEX(double)
 #endif
-#undef SURFGRASP_EXTERN_TREE
+#undef SURFGRASP_EXTERN_NEIGHBOR_INDEX
 }  // namespace surfgrasp
 #endif

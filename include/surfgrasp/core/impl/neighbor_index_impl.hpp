@@ -2,7 +2,7 @@
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 #pragma once
 
-// Template bodies of core/kdtree.hpp. Either tree (nanoflann, or the native one of
+// Template bodies of core/neighbor_index.hpp. Either tree (nanoflann, or the native one of
 // native_kdtree.hpp) feeds one result set that serves both k-nearest and capped radius search
 // without allocating. For nanoflann this file adds a dataset adaptor over the compact copy and a
 // version shim (1.4.x SearchParams vs >= 1.5 SearchParameters); the firmware profile leaves
@@ -25,7 +25,7 @@ namespace detail {
 
 #if !SURFGRASP_FIRMWARE
 
-// Points to the compact copy's heap buffer (not to the vector object), so that moving a KdTree,
+// Points to the compact copy's heap buffer (not to the vector object), so that moving a NeighborIndex,
 // which moves the vector and keeps its buffer, leaves the index valid.
 template <class Scalar>
 struct CompactCloudAdaptor {
@@ -302,24 +302,24 @@ void morton_reorder(std::vector<Scalar>& xyz, std::vector<Index>& original) {
 }  // namespace detail
 
 template <class Scalar>
-KdTree<Scalar>::KdTree() = default;
+NeighborIndex<Scalar>::NeighborIndex() = default;
 template <class Scalar>
-KdTree<Scalar>::~KdTree() = default;
+NeighborIndex<Scalar>::~NeighborIndex() = default;
 template <class Scalar>
-KdTree<Scalar>::KdTree(KdTree&&) noexcept = default;
+NeighborIndex<Scalar>::NeighborIndex(NeighborIndex&&) noexcept = default;
 template <class Scalar>
-KdTree<Scalar>& KdTree<Scalar>::operator=(KdTree&&) noexcept = default;
+NeighborIndex<Scalar>& NeighborIndex<Scalar>::operator=(NeighborIndex&&) noexcept = default;
 
 template <class Scalar>
 template <class ResultSet>
-void KdTree<Scalar>::search(ResultSet& rs, const Scalar* query) const {
+void NeighborIndex<Scalar>::search(ResultSet& rs, const Scalar* query) const {
 #if !SURFGRASP_FIRMWARE
   if (index_) {
     index_->search(rs, query);
     return;
   }
 #endif
-  if (backend_ == KdTreeBackend::cells) {
+  if (backend_ == NeighborBackend::cells) {
     cells_.search(rs, points_.data(), query);
     return;
   }
@@ -327,7 +327,7 @@ void KdTree<Scalar>::search(ResultSet& rs, const Scalar* query) const {
 }
 
 template <class Scalar>
-Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& params) {
+Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborIndexParams& params) {
   detail::check_scalar<Scalar>();
 #if !SURFGRASP_FIRMWARE
   index_.reset();
@@ -338,14 +338,14 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
   original_.clear();
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
-  const bool cells = params.backend == KdTreeBackend::cells;
+  const bool cells = params.backend == NeighborBackend::cells;
   // 0 (automatic) or within [1 um, 1 km]: an edge the Scalar holds, far from its limits.
   if (cells && !(params.cell_size == 0.0 || (params.cell_size >= 1e-6 && params.cell_size <= 1e3)))
     return Status::invalid_argument;
 #if SURFGRASP_FIRMWARE
-  if (params.backend != KdTreeBackend::native && !cells) return Status::invalid_argument;
+  if (params.backend != NeighborBackend::native && !cells) return Status::invalid_argument;
 #else
-  if (params.backend != KdTreeBackend::native && params.backend != KdTreeBackend::nanoflann && !cells)
+  if (params.backend != NeighborBackend::native && params.backend != NeighborBackend::nanoflann && !cells)
     return Status::invalid_argument;
 #endif
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
@@ -369,7 +369,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
         original_.clear();
         return Status::invalid_argument;  // a box wider than double can measure
       }
-    } else if (params.backend == KdTreeBackend::native) {
+    } else if (params.backend == NeighborBackend::native) {
       native_.build(points_, original_, params.leaf_size);
     } else {
 #if !SURFGRASP_FIRMWARE
@@ -394,7 +394,7 @@ Status KdTree<Scalar>::build(PointSpan<Scalar> points, const KdTreeParams& param
 }
 
 template <class Scalar>
-Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
+Index NeighborIndex<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar>* out,
                           Scalar bound_sq) const {
   // A bound of 0 or less (or NaN) admits no point (d^2 < bound).
   if (original_.empty() || k <= 0 || !is_finite_point(query) || !(bound_sq > Scalar(0))) return 0;
@@ -404,7 +404,7 @@ Index KdTree<Scalar>::knn(const Vector3<Scalar>& query, Index k, Neighbor<Scalar
 }
 
 template <class Scalar>
-Index KdTree<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap,
+Index NeighborIndex<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index cap,
                              Neighbor<Scalar>* out, bool sorted) const {
   if (original_.empty() || cap <= 0 || !(radius > Scalar(0)) || !is_finite_point(query)) return 0;
   detail::CappedResultSet<Scalar> rs(out, static_cast<std::uint32_t>(cap), radius * radius, original_.data());
@@ -413,7 +413,7 @@ Index KdTree<Scalar>::radius(const Vector3<Scalar>& query, Scalar radius, Index 
 }
 
 template <class Scalar>
-void KdTree<Scalar>::radius_unbounded(const Vector3<Scalar>& query, Scalar radius,
+void NeighborIndex<Scalar>::radius_unbounded(const Vector3<Scalar>& query, Scalar radius,
                                       std::vector<Neighbor<Scalar>>& out) const {
   out.clear();
   if (original_.empty() || !(radius > Scalar(0)) || !is_finite_point(query)) return;
@@ -422,7 +422,7 @@ void KdTree<Scalar>::radius_unbounded(const Vector3<Scalar>& query, Scalar radiu
 }
 
 template <class Scalar>
-Status KdTree<Scalar>::knn_all(PointSpan<Scalar> queries, Index k, Neighborhoods<Scalar>& out) const {
+Status NeighborIndex<Scalar>::knn_all(PointSpan<Scalar> queries, Index k, Neighborhoods<Scalar>& out) const {
   if (k <= 0) return Status::invalid_argument;
   const Index nq = static_cast<Index>(queries.cols());
   if (Status s = out.begin_fill(nq, k); s != Status::ok) return s;
@@ -435,7 +435,7 @@ Status KdTree<Scalar>::knn_all(PointSpan<Scalar> queries, Index k, Neighborhoods
 }
 
 template <class Scalar>
-Status KdTree<Scalar>::radius_all(PointSpan<Scalar> queries, Scalar r, Index cap,
+Status NeighborIndex<Scalar>::radius_all(PointSpan<Scalar> queries, Scalar r, Index cap,
                                   Neighborhoods<Scalar>& out, bool sorted) const {
   if (cap <= 0 || !(r > Scalar(0))) return Status::invalid_argument;
   const Index nq = static_cast<Index>(queries.cols());
