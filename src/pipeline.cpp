@@ -11,14 +11,7 @@ Status Pipeline<Scalar>::process(PointSpan<Scalar> points, Index width, Index he
   const auto t0 = std::chrono::steady_clock::now();
   ++frames_;
   timing_ = PipelineTiming{};
-  const bool organized = width > 0 && height > 0;
-  if (width < 0 || height < 0 || (organized && width * height != static_cast<Index>(points.cols())) ||
-      (width == 0) != (height == 0)) {
-    // Nothing from the last frame stays (the lists keep their memory).
-    reset(scene_, scene_ws_.spare_objects, Status::invalid_argument);
-    reset(plan_, 0, grasp_ws_.spare, Status::invalid_argument);
-    return Status::invalid_argument;
-  }
+  // A bad frame or bad parameters: the scene says invalid_argument, and the plan follows it.
   analyze_table_top(points, width, height, params_.scene, scene_ws_, scene_);
   timing_.scene = scene_.timing;
   if (params_.plan_grasps) {

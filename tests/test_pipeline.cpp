@@ -286,12 +286,29 @@ TEST_CASE("pipeline: scene only", "[pipeline]") {
 TEST_CASE("pipeline: bad frames are statuses", "[pipeline]") {
   Pipeline<float> p(jaco2_arm());
   const SimFrame f = sim_frame(5);
-  SECTION("a size that disagrees with width x height") {
-    CHECK(p.process(make_point_span(f.points), f.width, f.height - 1) == Status::invalid_argument);
-    CHECK(p.process(make_point_span(f.points), -f.width, -f.height) == Status::invalid_argument);
-    CHECK(p.process(make_point_span(f.points), f.width, 0) == Status::invalid_argument);
-    CHECK(p.scene().objects.empty());
-    CHECK(p.selected() == nullptr);
+  SECTION("a size that disagrees with width x height: the Pipeline and analyze_table_top alike") {
+    SceneWorkspace<float> ws;
+    SceneResult direct;
+    const std::pair<Index, Index> shapes[] = {{f.width, f.height - 1}, {-f.width, -f.height}, {f.width, 0},
+                                              {0, f.height}, {f.width * f.height + 1, 1}};
+    for (const auto& [w, h] : shapes) {
+      INFO(w << " x " << h);
+      // A good frame first: nothing of it may stay.
+      REQUIRE(p.process(make_point_span(f.points), f.width, f.height) == Status::ok);
+      analyze_table_top(make_point_span(f.points), f.width, f.height, p.params().scene, ws, direct);
+      REQUIRE_FALSE(direct.objects.empty());
+      CHECK(p.process(make_point_span(f.points), w, h) == Status::invalid_argument);
+      CHECK(p.scene().status == Status::invalid_argument);
+      CHECK(p.scene().objects.empty());
+      CHECK(p.scene().support.inliers.empty());
+      CHECK(p.plan().ranked.empty());
+      CHECK(p.selected() == nullptr);
+      analyze_table_top(make_point_span(f.points), w, h, p.params().scene, ws, direct);
+      CHECK(direct.status == Status::invalid_argument);
+      CHECK(direct.objects.empty());
+      CHECK(direct.support.inliers.empty());
+      CHECK(analyze_table_top(make_point_span(f.points), w, h).status == Status::invalid_argument);
+    }
   }
   SECTION("a frame of no returns") {
     const Matrix3Xf nan = Matrix3Xf::Constant(3, f.width * f.height, std::numeric_limits<float>::quiet_NaN());

@@ -8,12 +8,14 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include "commands.hpp"
 #include "scene_picture.hpp"
 #include "surfgrasp/classify/model_io.hpp"
 #include "surfgrasp/grasp/intent.hpp"
+#include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/scene_grasps.hpp"
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/scene/table_top.hpp"
@@ -50,35 +52,24 @@ nlohmann::json primitive_json(const SceneObject& o) {
 
 }  // namespace
 
-// The whole stage on one file: the scene, its grasps ranked for the arm, the selection.
+// The whole chain on one file, run by the library's Pipeline with its defaults (the options
+// change only what they name): the scene, its grasps ranked for the arm, the selection.
 struct SceneRun {
   io::Cloud cloud;
   Matrix3Xf pts;
-  SerialChain arm;
   std::optional<Eigen::Isometry3d> camera_pose;  // given
-  SceneResult r;
-  GraspPlan plan;
+  std::unique_ptr<MlpModel> model;               // --model: the pipeline's scene points at it
+  std::unique_ptr<Pipeline<float>> pipeline;
+  const SceneResult& scene() const { return pipeline->scene(); }
+  const GraspPlan& plan() const { return pipeline->plan(); }
 };
 
-SceneRun compute_scene(const SceneOptions& o) {
-  refuse_overwrite(o.png, {o.scene}, "--png");
-  SceneRun run;
-  run.cloud = load_cloud(o.scene);
-  const io::Cloud& cloud = run.cloud;
-  run.pts = points_in_metres(cloud, o.scene);
-  const Matrix3Xf& pts = run.pts;
-  SerialChain& arm = run.arm;
-  std::optional<Eigen::Isometry3d>& camera_pose = run.camera_pose;
-  if (!arm_by_name(o.arm.c_str(), arm)) throw CommandError{"--arm: unknown arm '" + o.arm + "'"};
-  if (o.camera_pose) {
-    const std::vector<double> v = parse_numbers(*o.camera_pose, 7, "--camera-pose");
-    const Eigen::Quaterniond q = parse_quaternion(v[3], v[4], v[5], v[6], "--camera-pose");
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = q.toRotationMatrix();
-    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    camera_pose = T;
-  }
-  SceneParams prm;
+namespace {
+
+PipelineParams pipeline_params(const SceneOptions& o, const std::optional<Eigen::Isometry3d>& camera_pose,
+                               std::unique_ptr<MlpModel>& model) {
+  PipelineParams params;
+  SceneParams& prm = params.scene;
   prm.descriptor = o.descriptor == "gpcsd" ? DescriptorKind::gpcsd : DescriptorKind::grsd;
   prm.seed = o.seed;
   prm.cluster_tolerance = o.tolerance;
@@ -86,13 +77,13 @@ SceneRun compute_scene(const SceneOptions& o) {
   prm.grid_window = o.grid_window;
   prm.grid_normal_stride = o.normal_stride;
   prm.execution = Execution::parallel(o.threads);
-  MlpModel model;
   if (!o.model.empty()) {
-    if (const ModelResult m = load_model(o.model, model); !m) throw CommandError{m.message};
-    if (model.descriptor != prm.descriptor && o.descriptor_given)
-      throw CommandError{o.model + ": a " + std::string(to_string(model.descriptor)) + " model, not " + o.descriptor};
-    prm.descriptor = model.descriptor;
-    prm.model = &model;
+    model = std::make_unique<MlpModel>();
+    if (const ModelResult m = load_model(o.model, *model); !m) throw CommandError{m.message};
+    if (model->descriptor != prm.descriptor && o.descriptor_given)
+      throw CommandError{o.model + ": a " + std::string(to_string(model->descriptor)) + " model, not " + o.descriptor};
+    prm.descriptor = model->descriptor;
+    prm.model = model.get();
   }
   if (o.up) {
     const std::vector<double> u = parse_numbers(*o.up, 3, "--up");
@@ -100,30 +91,48 @@ SceneRun compute_scene(const SceneOptions& o) {
     if (!(prm.support.up.norm() > 0.0)) throw CommandError{"--up: the zero vector has no direction"};
     prm.support.up.normalize();
   }
-  run.r = analyze_table_top(make_point_span(pts), static_cast<Index>(cloud.width),
-                                          static_cast<Index>(cloud.height), prm);
-  const SceneResult& r = run.r;
+  params.grasps.camera_pose = camera_pose;  // grasps: candidates per object, ranked for the arm (docs/grasps.md)
+  return params;
+}
+
+}  // namespace
+
+SceneRun compute_scene(const SceneOptions& o) {
+  refuse_overwrite(o.png, {o.scene}, "--png");
+  SceneRun run;
+  run.cloud = load_cloud(o.scene);
+  run.pts = points_in_metres(run.cloud, o.scene);
+  SerialChain arm;
+  if (!arm_by_name(o.arm.c_str(), arm)) throw CommandError{"--arm: unknown arm '" + o.arm + "'"};
+  if (o.camera_pose) {
+    const std::vector<double> v = parse_numbers(*o.camera_pose, 7, "--camera-pose");
+    const Eigen::Quaterniond q = parse_quaternion(v[3], v[4], v[5], v[6], "--camera-pose");
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q.toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    run.camera_pose = T;
+  }
+  run.pipeline = std::make_unique<Pipeline<float>>(arm, pipeline_params(o, run.camera_pose, run.model));
+  const Status st = run.pipeline->process(make_point_span(run.pts), static_cast<Index>(run.cloud.width),
+                                          static_cast<Index>(run.cloud.height));
+  const SceneResult& r = run.scene();
   if (r.status != Status::ok)
     throw CommandError{o.scene + ": no supporting plane found (" + std::string(to_string(r.status)) + ")"};
-  // Grasps: candidates per object, checked and ranked for the arm (docs/grasps.md).
-  GraspPlanParams gp;
-  gp.camera_pose = camera_pose;
-  run.plan = plan_grasps(r, make_point_span(pts), arm, gp);
-  check(run.plan.status, o.scene + ": grasps");
+  check(st, o.scene + ": grasps");
   return run;
 }
 
 int run_scene(const SceneOptions& o) {
   const SceneRun run = compute_scene(o);
-  const SceneResult& r = run.r;
+  const SceneResult& r = run.scene();
   const Matrix3Xf& pts = run.pts;
   const io::Cloud& cloud = run.cloud;
-  const SerialChain& arm = run.arm;
+  const SerialChain& arm = run.pipeline->arm();
   const auto& camera_pose = run.camera_pose;
-  const Eigen::Isometry3d& T_base_camera = run.plan.T_base_camera;
-  const auto& ranked = run.plan.ranked;
-  const int sel_object = run.plan.selected_object, sel_grasp = run.plan.selected_grasp;
-  const double grasps_ms = run.plan.ms;
+  const Eigen::Isometry3d& T_base_camera = run.plan().T_base_camera;
+  const auto& ranked = run.plan().ranked;
+  const int sel_object = run.plan().selected_object, sel_grasp = run.plan().selected_grasp;
+  const PipelineTiming& tm = run.pipeline->timing();
   nlohmann::json j;
   j["file"] = o.scene;
   j["organized"] = r.organized;
@@ -192,10 +201,10 @@ int run_scene(const SceneOptions& o) {
   const Eigen::Quaterniond qc(T_base_camera.linear());
   j["camera_pose"] = {{"position", vec(T_base_camera.translation())}, {"orientation", quat(qc)},
                       {"default", !camera_pose.has_value()}};
-  j["timing_ms"] = {{"support_plane", r.timing.support_plane}, {"clusters", r.timing.clusters},
-                    {"features", r.timing.features},           {"classify", r.timing.classify},
-                    {"fit", r.timing.fit},                     {"grasps", grasps_ms},
-                    {"total", r.timing.total + grasps_ms},
+  j["timing_ms"] = {{"support_plane", tm.scene.support_plane}, {"clusters", tm.scene.clusters},
+                    {"features", tm.scene.features},           {"classify", tm.scene.classify},
+                    {"fit", tm.scene.fit},                     {"grasps", tm.grasps},
+                    {"total", tm.total},
                     // A command is a fresh process: its frame is a first frame (docs/pipeline.md).
                     {"first_frame", true}};
   if (!o.png.empty()) {
@@ -243,7 +252,7 @@ int run_intent(const IntentOptions& o) {
   const SceneRun run = compute_scene(o.scene);
   // Every collision-free grasp of every plausible object is a goal.
   std::vector<std::pair<int, int>> owner;  // (object index, grasp index in its ranked list)
-  const std::vector<Eigen::Isometry3d> goals = grasp_goals(run.plan, run.r, &owner);
+  const std::vector<Eigen::Isometry3d> goals = grasp_goals(run.plan(), run.scene(), &owner);
   if (goals.empty()) throw CommandError{o.scene.scene + ": no collision-free grasp to infer among"};
   IntentFilter filter(goals);
   for (const Row& row : rows) {
@@ -251,7 +260,7 @@ int run_intent(const IntentOptions& o) {
     // A goal index is -1 until the filter has one (a pose it had to ignore): null, never owner[-1].
     const auto object_of = [&](Index g) -> nlohmann::json {
       if (g < 0 || static_cast<std::size_t>(g) >= owner.size()) return nullptr;
-      return run.r.objects[static_cast<std::size_t>(owner[static_cast<std::size_t>(g)].first)].id;
+      return run.scene().objects[static_cast<std::size_t>(owner[static_cast<std::size_t>(g)].first)].id;
     };
     const auto grasp_of = [&](Index g) -> nlohmann::json {
       if (g < 0 || static_cast<std::size_t>(g) >= owner.size()) return nullptr;

@@ -358,7 +358,7 @@ template <class Scalar>
 bool organized_layout(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
                       SceneWorkspace<Scalar>& ws, SceneResult& out) {
   const std::vector<Index>& above = out.support.above;
-  bool organized = width > 0 && height > 1 && width * height == static_cast<Index>(points.cols());
+  bool organized = width > 0 && height > 1;  // a single row is a list of points
   if (organized && (prm.use_grid || prm.grid_normals) && !above.empty()) {
     carry_grid_projection(points, width, height, Span<const Index>(above), prm.grid_max_slack, ws.projection);
     const GridProjection& fit = ws.projection.fit;
@@ -381,6 +381,12 @@ bool valid_scene_params(const SceneParams& prm) {
          prm.viewpoint.allFinite() && detail::thread_count(prm.execution, 1) != 0 && prm.grid_max_slack >= 0.0 &&
          prm.layout_max_slack >= 0.0 && prm.round_footprint > 0.0 && prm.confident_min_inliers >= 0.0 &&
          prm.confident_min_score >= 0.0 && prm.grid_normal_stride >= 1;
+}
+
+// A frame's shape: both 0 (an unorganized cloud), or a width x height holding every point.
+bool valid_frame_shape(Index points, Index width, Index height) {
+  if (width == 0 && height == 0) return true;
+  return width > 0 && height > 0 && width * height == points;
 }
 
 // The objects standing on the support: clusters of its `above` points, on the image grid when
@@ -525,8 +531,8 @@ void analyze_table_top(PointSpan<Scalar> points, Index width, Index height, cons
   out.normals_on_grid = false;
   out.organized = false;
   out.layout = Status::ok;
-  if (!valid_scene_params(prm)) {
-    reset(out, ws.spare_objects, Status::invalid_argument);  // as the value-returning form gave
+  if (!valid_scene_params(prm) || !valid_frame_shape(static_cast<Index>(points.cols()), width, height)) {
+    reset(out, ws.spare_objects, Status::invalid_argument);  // nothing from the last frame stays
     return;
   }
   const MlpModel& model = prm.model ? *prm.model : builtin_model(prm.descriptor);

@@ -142,7 +142,9 @@ struct SceneTiming {
 };
 
 struct SceneResult {
-  Status status = Status::ok;  ///< the support plane's status when there is none; ok otherwise (objects may be empty)
+  /// invalid_argument: bad parameters, or a width x height that does not hold the points (nothing
+  /// analysed); the support plane's status when there is none; ok otherwise (objects may be empty).
+  Status status = Status::ok;
   SupportPlane support{};
   std::vector<SceneObject> objects;  ///< largest cluster first
   SceneTiming timing{};
@@ -157,8 +159,10 @@ struct SceneResult {
   Status layout = Status::ok;
 };
 
-/// Analyse one table-top frame. `width` x `height` is the image grid of an organized frame (both 0,
-/// or a product other than points.cols(), for an unorganized one).
+/// Analyse one table-top frame. `width` x `height` is the image grid of an organized frame, their
+/// product points.cols(); both 0 for an unorganized cloud. Any other shape (a product other than
+/// the point count, one of them 0, a negative one) is invalid_argument, and nothing is analysed:
+/// the Pipeline's rule, which calls this.
 template <class Scalar>
 SceneResult analyze_table_top(PointSpan<Scalar> points, Index width, Index height, const SceneParams& params = {});
 
