@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "support/surfaces.hpp"
 #include "surfgrasp/helpers.hpp"
@@ -116,11 +117,19 @@ TEST_CASE("helpers: fit_primitive gives each class's primitive on the support", 
   CHECK((s.sphere.center - Eigen::Vector3d(0.1, 0, 0.04)).norm() < 0.002);
 
   const test::TestCloud<float> can = test::sample<float>(sim::Shape::cylinder(0.035, 0.12, true, pose(0, {0, 0, 1}, {0, 0.1, 0.06})), 4000, 0.0005, 8);
-  const PrimitiveFit c = fit_primitive(make_point_span(can.points), PrimitiveClass::cylinder, table, above);
+  // Its lowest 1.5 cm cut with the table, as a segmentation leaves it: a standing cylinder still
+  // spans from the table to its top (stand_on_support, as the scene does).
+  std::vector<Index> kept;
+  for (Index i = 0; i < can.points.cols(); ++i)
+    if (can.points(2, i) > 0.015f) kept.push_back(i);
+  Matrix3Xf cut(3, static_cast<Index>(kept.size()));
+  for (std::size_t k = 0; k < kept.size(); ++k) cut.col(static_cast<Index>(k)) = can.points.col(kept[k]);
+  const PrimitiveFit c = fit_primitive(make_point_span(cut), PrimitiveClass::cylinder, table, above);
   REQUIRE(c.status == Status::ok);
   CHECK(c.cylinder.radius == Approx(0.035).margin(0.001));
-  CHECK(std::abs(c.cylinder.axis.dot(Eigen::Vector3d::UnitZ())) > 0.999);
-  CHECK(c.cylinder.height == Approx(0.12).margin(0.01));
+  CHECK(c.cylinder.axis.dot(Eigen::Vector3d::UnitZ()) > 0.999);  // away from the table
+  CHECK(c.cylinder.height == Approx(0.12).margin(0.002));
+  CHECK(c.cylinder.center.z() == Approx(0.06).margin(0.001));
 
   const test::TestCloud<float> box = test::sample<float>(sim::Shape::box(0.10, 0.06, 0.08, pose(0.3, {0, 0, 1}, {-0.1, 0, 0.04})), 5000, 0.0005, 9);
   const PrimitiveFit b = fit_primitive(make_point_span(box.points), PrimitiveClass::box, table, above);

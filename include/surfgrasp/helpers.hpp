@@ -128,7 +128,7 @@ struct PrimitiveFit {
   PrimitiveClass cls = PrimitiveClass::box;
   Status status = Status::ok;  ///< the fit's (ok, too_few_points, degenerate, invalid_argument, ...)
   Sphere sphere{};             ///< when cls is sphere
-  Cylinder cylinder{};         ///< when cls is cylinder: standing on the support when it stands
+  Cylinder cylinder{};         ///< when cls is cylinder: standing, it spans from the support to its top
   Box box{};                   ///< when cls is box: standing on the support
   Index inliers = 0;
   double rms = 0.0;            ///< of the inliers (m)
@@ -168,6 +168,11 @@ PrimitiveFit fit_primitive(PointSpan<Scalar> cluster, PrimitiveClass cls, const 
     CylinderFit f;
     bool stands = false;
     fit_cylinder_on_support(cluster, normals, support.normal, max_tilt, RansacParams{}, RadiusLimits{}, 0.5, ws, f, stands);
+    if (f.status == Status::ok && stands) {
+      std::vector<double> heights;
+      if (f.model.axis.dot(support.normal) < 0.0) f.model.axis = -f.model.axis;  // away from the table
+      stand_on_support(cluster, support, heights, f.model);
+    }
     out.status = f.status;
     out.cylinder = f.model;
     out.inliers = static_cast<Index>(f.inliers.size());

@@ -855,6 +855,25 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
   return out;
 }
 
+template <class Scalar>
+Status stand_on_support(PointSpan<Scalar> points, const Plane& support, std::vector<double>& heights,
+                        Cylinder& cy) {
+  const Eigen::Vector3d& n = support.normal;
+  const double along = n.dot(cy.axis);
+  if (!(std::abs(along) > 1e-6)) return Status::degenerate;
+  const Eigen::Vector3d foot = cy.point - ((n.dot(cy.point) + support.d) / along) * cy.axis;
+  heights.clear();
+  for (Index i = 0; i < points.cols(); ++i)
+    if (is_valid_point(points.col(i))) heights.push_back((points.col(i).template cast<double>() - foot).dot(cy.axis));
+  if (heights.empty()) return Status::empty_input;
+  const auto k = static_cast<std::size_t>(0.998 * double(heights.size() - 1));
+  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(k), heights.end());
+  cy.height = std::max(heights[k], 1e-3);
+  cy.center = foot + 0.5 * cy.height * cy.axis;
+  cy.point = cy.center;
+  return Status::ok;
+}
+
 #define SURFGRASP_INSTANTIATE_FIT(S)                                                                  \
   template PlaneFit fit_plane<S>(PointSpan<S>, const RansacParams&);                                \
   template SphereFit fit_sphere<S>(PointSpan<S>, const RansacParams&, const RadiusLimits&);         \
@@ -872,7 +891,8 @@ CylinderFit fit_cylinder_with_axis(PointSpan<Scalar> points, PointSpan<Scalar> n
                                           CylinderFit&);                                                      \
   template void fit_cylinder_on_support<S>(PointSpan<S>, PointSpan<S>, const Eigen::Vector3d&, double,             \
                                            const RansacParams&, const RadiusLimits&, double, FitWorkspace&,   \
-                                           CylinderFit&, bool&);
+                                           CylinderFit&, bool&);                                          \
+  template Status stand_on_support<S>(PointSpan<S>, const Plane&, std::vector<double>&, Cylinder&);
 SURFGRASP_INSTANTIATE_FIT(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_INSTANTIATE_FIT(double)

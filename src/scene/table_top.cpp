@@ -219,25 +219,6 @@ void fit_cylinder_axis(PointSpan<Scalar> pts, PointSpan<Scalar> normals, const S
   }
 }
 
-// A standing cylinder's finite extent, from the support to the object's top: the bottom is the
-// plane (the lowest centimetre is cut by the segmentation, and the foot is often hidden); the top
-// is the object's top (a bottle's neck included: the gripper has to clear it), robust to a few
-// stray points (the 99.8th percentile of the heights).
-template <class Scalar>
-void stand_on_support(PointSpan<Scalar> pts, const Plane& support, std::vector<double>& heights, Cylinder& cy) {
-  const Eigen::Vector3d& n = support.normal;
-  const double t = -(n.dot(cy.point) + support.d) / n.dot(cy.axis);
-  const Eigen::Vector3d foot = cy.point + t * cy.axis;
-  heights.clear();
-  for (Index i = 0; i < pts.cols(); ++i)
-    if (is_valid_point(pts.col(i))) heights.push_back((pts.col(i).template cast<double>() - foot).dot(cy.axis));
-  const auto k = static_cast<std::size_t>(0.998 * double(heights.size() - 1));
-  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(k), heights.end());
-  cy.height = std::max(heights[k], 1e-3);
-  cy.center = foot + 0.5 * cy.height * cy.axis;
-  cy.point = cy.center;
-}
-
 // Points on the end discs of the finite cylinder (within `threshold` of a cap, inside the rim).
 template <class Scalar>
 Index cap_inliers(PointSpan<Scalar> pts, const Cylinder& cy, double threshold) {
@@ -274,8 +255,8 @@ Candidate cylinder_candidate(PointSpan<Scalar> pts, PointSpan<Scalar> normals, c
   }
   c.plausible = c.plausible && f.model.radius <= shape.extent;
   if (tilt < prm.upright_max_angle) {
-    stand_on_support(pts, sp.plane, ws.heights, c.cylinder);
-    c.plausible = c.plausible && rests_on_support(shape, c.cylinder.height);
+    const Status stood = stand_on_support(pts, sp.plane, ws.heights, c.cylinder);
+    c.plausible = c.plausible && stood == Status::ok && rests_on_support(shape, c.cylinder.height);
   }
   c.inliers += cap_inliers(pts, c.cylinder, prm.fit_threshold);
   if (!c.plausible || double(c.inliers) < prm.veto_min_inlier_fraction * double(pts.cols()))

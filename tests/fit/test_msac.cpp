@@ -115,7 +115,7 @@ TEST_CASE("msac: a plug-in's own score() gives the generic loop's model", "[fit]
   prm.threshold = 0.005;
   Line generic, scored;
   const MsacOutcome a = msac(LinePlugin{pts}, Span<const Index>(idx), prm, generic);
-  const ScoringLinePlugin fast{{pts}};
+  const ScoringLinePlugin fast{{pts}, {}};
   const MsacOutcome b = msac(fast, Span<const Index>(idx), prm, scored);
   CHECK(fast.prepared.size() == idx.size());  // prepare() saw the candidates
   CHECK(a.inliers == b.inliers);
@@ -130,7 +130,7 @@ TEST_CASE("msac: a large input is scored on an evenly strided subset", "[fit][ms
   RansacParams prm;
   prm.threshold = 0.005;
   prm.score_subset = 1000;
-  const ScoringLinePlugin plugin{{pts}};
+  const ScoringLinePlugin plugin{{pts}, {}};
   Line best;
   std::vector<Index> strided;
   const MsacOutcome out = msac(plugin, Span<const Index>(idx), prm, best, strided);

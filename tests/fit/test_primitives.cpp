@@ -508,6 +508,55 @@ TEMPLATE_TEST_CASE("fit_cylinder_on_support: standing ones straightened, the oth
   }
 }
 
+TEMPLATE_TEST_CASE("stand_on_support: a standing cylinder spans from the plane to its top", "[fit][cylinder]",
+                   SURFGRASP_SCALARS) {
+  // A can of radius 4 cm and height 15 cm on a tilted table, its lowest 1.5 cm hidden (cut with the
+  // table), its side seen from one side, and two stray points far above it.
+  const Eigen::Vector3d up = Eigen::Vector3d(0.1, -0.2, 1.0).normalized();
+  const Eigen::Vector3d foot(0.2, -0.1, 1.1);
+  Plane table;
+  table.normal = up;
+  table.d = -up.dot(foot);
+  const Eigen::Vector3d u = up.unitOrthogonal(), v = up.cross(u);
+  const double r = 0.04, h = 0.15;
+  std::vector<Eigen::Vector3d> side;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const double a = constants::pi<double> * (0.1 + 0.8 * i / 59.0);
+      const double z = 0.015 + (h - 0.015) * j / 39.0;
+      side.push_back(foot + r * (std::cos(a) * u + std::sin(a) * v) + z * up);
+    }
+  side.push_back(foot + 0.4 * up);
+  side.push_back(foot + 0.5 * up);
+  Matrix3X<TestType> pts(3, static_cast<Index>(side.size()));
+  for (std::size_t k = 0; k < side.size(); ++k) pts.col(static_cast<Index>(k)) = side[k].cast<TestType>();
+  // As the side fit would leave it: the axis right, its extent the visible side's.
+  Cylinder cy;
+  cy.axis = up;
+  cy.radius = r;
+  cy.point = foot + 0.3 * up;
+  cy.center = foot + 0.5 * (0.015 + h) * up;
+  cy.height = h - 0.015;
+  std::vector<double> scratch;
+  REQUIRE(stand_on_support(make_point_span(pts), table, scratch, cy) == Status::ok);
+  CHECK(cy.height == Approx(h).margin(1e-4));  // the stray points are 0.08 % of them: not the top
+  CHECK((cy.center - (foot + 0.5 * h * up)).norm() < 1e-4);
+  CHECK(cy.point == cy.center);
+  CHECK(cy.axis == up);
+  CHECK(cy.radius == r);
+
+  // An axis along the table does not stand; no finite point has no top. Either leaves it as it was.
+  const Cylinder before = cy;
+  Cylinder lying = cy;
+  lying.axis = u;
+  CHECK(stand_on_support(make_point_span(pts), table, scratch, lying) == Status::degenerate);
+  CHECK(lying.height == before.height);
+  const Matrix3X<TestType> nan = Matrix3X<TestType>::Constant(3, 10, std::numeric_limits<TestType>::quiet_NaN());
+  CHECK(stand_on_support(make_point_span(nan), table, scratch, cy) == Status::empty_input);
+  CHECK(cy.center == before.center);
+  CHECK(cy.height == before.height);
+}
+
 TEST_CASE("LM holds a parameter at its bound while the step pushes it past", "[fit]") {
   // y = a + b x with b* = 2 unconstrained, b <= 1 enforced by the step (a clamp). The constrained
   // optimum is b = 1, a = mean(y - x).

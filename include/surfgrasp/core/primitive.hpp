@@ -48,9 +48,12 @@ struct Sphere {
   double radius = 0.0;
 };
 
-/// An infinite cylinder: the axis through `point` along unit `axis`; `center` and `height` are
-/// the middle and the length of the inliers' extent along the axis (the longest run of inliers
-/// without a gap, so that stray inliers far along the infinite surface do not stretch it).
+/// A cylinder: the axis through `point` along unit `axis`, and `radius`. `center` +- `height` / 2
+/// along the axis is the object's extent, one meaning with two measurements: a free fit measures
+/// its side's inliers (the longest run without a gap, so that stray inliers far along the surface
+/// do not stretch it); a cylinder standing on a support spans from the plane to the object's top
+/// (stand_on_support in fit/primitives.hpp, which the scene and fit_primitive apply), since its
+/// foot is cut with the table and its top rim holds few side inliers.
 struct Cylinder {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();

@@ -139,6 +139,19 @@ void fit_cylinder_on_support(PointSpan<Scalar> points, PointSpan<Scalar> normals
                              double max_tilt, const RansacParams& params, const RadiusLimits& limits,
                              double max_normal_angle, FitWorkspace& ws, CylinderFit& out, bool& stands);
 
+/// A cylinder standing on `support` (normal up, towards the object): its finite extent, from the
+/// plane to the object's top, replaces the one measured on the side's inliers (see Cylinder). The
+/// bottom is the plane, since the lowest centimetre is cut with the table and the foot is often
+/// hidden; the top is the 99.8th percentile of the points' heights along the axis above its foot
+/// on the plane (a bottle's neck included: a gripper has to clear it; a few stray points do not
+/// count), at least 1 mm. `heights` is scratch. The scene and fit_primitive apply it to every
+/// standing cylinder.
+/// @return ok; empty_input (no finite point); degenerate (the axis is within 1e-6 of parallel to
+/// the plane: it does not stand). `cylinder` is unchanged unless ok.
+template <class Scalar>
+Status stand_on_support(PointSpan<Scalar> points, const Plane& support, std::vector<double>& heights,
+                        Cylinder& cylinder);
+
 /// Building blocks shared by the fits (and residual Jacobians for the tests' finite-difference
 /// checks).
 // Building blocks of the plane fits, shared with the support plane (segment/).
