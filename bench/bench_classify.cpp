@@ -33,7 +33,7 @@ Fixture& fixture(Index n) { return bench::cached_fixture<Fixture>(n); }
 void describe_and_classify(benchmark::State& st, DescriptorKind kind, RsdMethod method) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   VoxelLabeler<float> labeler;
-  VoxelLabelParams<float> p;
+  VoxelLabelParams p;
   p.rsd_method = method;
   const MlpModel& model = builtin_model(kind);
   for (auto _ : st) {

@@ -143,7 +143,7 @@ void BM_normals(benchmark::State& st) {
   VectorX<float> c(f.pts.cols());
   std::vector<PointStatus> s(static_cast<std::size_t>(f.pts.cols()));
   for (auto _ : st)
-    benchmark::DoNotOptimize(estimate_normals(make_point_span(f.pts), f.knn, NormalParams<float>{},
+    benchmark::DoNotOptimize(estimate_normals(make_point_span(f.pts), f.knn, NormalParams{},
                                               make_mutable_point_span(n), c, Span<PointStatus>(s)));
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
@@ -152,7 +152,7 @@ void rsd_bench(benchmark::State& st, RsdMethod m) {
   auto& f = fixture(static_cast<Index>(st.range(0)));
   VectorX<float> lo(f.pts.cols()), hi(f.pts.cols());
   std::vector<PointStatus> s(static_cast<std::size_t>(f.pts.cols()));
-  RsdParams<float> p;
+  RsdParams p;
   p.method = m;
   p.radius = kRadius;
   for (auto _ : st)
@@ -188,7 +188,7 @@ void BM_normals_radius_threads(benchmark::State& st) {
   const Execution e = Execution::parallel(static_cast<int>(st.range(0)));
   for (auto _ : st)
     benchmark::DoNotOptimize(estimate_normals(make_point_span(f.pts), RadiusSearch<float>{f.tree, kRadius},
-                                              NormalParams<float>{}, make_mutable_point_span(nrm), c,
+                                              NormalParams{}, make_mutable_point_span(nrm), c,
                                               Span<PointStatus>(s), e));
   st.SetItemsProcessed(st.iterations() * n);
 }
@@ -197,7 +197,7 @@ void BM_rsd_exact_threads(benchmark::State& st) {
   const Index n = f.pts.cols();
   VectorX<float> lo(n), hi(n);
   std::vector<PointStatus> s(static_cast<std::size_t>(n));
-  RsdParams<float> p;
+  RsdParams p;
   p.radius = kRadius;
   const Execution e = Execution::parallel(static_cast<int>(st.range(0)));
   for (auto _ : st)

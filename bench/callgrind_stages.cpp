@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "no support plane: %s\n", to_string(support.status));
     return 1;
   }
-  ClusterParams<float> cp;
+  ClusterParams cp;
   cp.tolerance = static_cast<float>(sp.cluster_tolerance);
   cp.min_size = sp.min_cluster;
   cp.max_size = sp.max_cluster;

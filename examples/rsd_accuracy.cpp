@@ -48,11 +48,11 @@ int main() {
       const PointSpan<float> span = make_point_span(pts);
       NeighborIndex<float> tree;
       if (tree.build(span) != Status::ok) return 1;
-      NormalParams<float> np;
-      np.viewpoint = c.shape.type == sim::ShapeType::plane ? Vector3<float>(0, 0, 1) : Vector3<float>::Zero();
+      NormalParams np;
+      np.viewpoint = c.shape.type == sim::ShapeType::plane ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d::Zero();
       const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, 0.015f}, np);
       for (RsdMethod m : {RsdMethod::exact, RsdMethod::pcl}) {
-        RsdParams<float> p;
+        RsdParams p;
         p.method = m;
         p.radius = 0.02f;
         const Rsd<float> r = estimate_rsd(span, make_point_span(n.normals), RadiusSearch<float>{tree, 0.02f}, p);

@@ -13,8 +13,8 @@
 namespace surfgrasp {
 
 #define SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Src)                                                 \
-  template Normals<S> estimate_normals<S, Src>(PointSpan<S>, const Src&, const NormalParams<S>&, const Execution&); \
-  template Rsd<S> estimate_rsd<S, Src>(PointSpan<S>, PointSpan<S>, const Src&, const RsdParams<S>&,      \
+  template Normals<S> estimate_normals<S, Src>(PointSpan<S>, const Src&, const NormalParams&, const Execution&); \
+  template Rsd<S> estimate_rsd<S, Src>(PointSpan<S>, PointSpan<S>, const Src&, const RsdParams&,      \
                                        const Execution&);                                               \
   template PrincipalCurvatures<S> estimate_principal_curvatures<S, Src>(PointSpan<S>, PointSpan<S>, \
                                                                         const Src&, const Execution&);
@@ -24,11 +24,11 @@ namespace surfgrasp {
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, Neighborhoods<S>)                                          \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, RadiusSearch<S>)                                           \
   SURFGRASP_INSTANTIATE_FOR_SOURCE(S, KnnSearch<S>)                                              \
-  template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams<S>&); \
+  template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams&); \
   template class VoxelGrid<S>;                                                                   \
   template class VoxelLabeler<S>;                                                                \
   template Status describe<S>(VoxelLabeler<S>&, PointSpan<S>, PointSpan<S>, DescriptorKind,      \
-                              VoxelLabelParams<S>, Descriptor&);
+                              VoxelLabelParams, Descriptor&);
 
 SURFGRASP_INSTANTIATE(float)
 #if SURFGRASP_WITH_DOUBLE

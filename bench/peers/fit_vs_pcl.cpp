@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
         pcl_clusters.clear();
         ec.extract(pcl_clusters);
       });
-      ClusterParams<float> cp;
+      ClusterParams cp;
       cp.tolerance = 0.02f;
       cp.min_size = 150;
       Clusters kd, grid;

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
       g_sink = g_sink + out[0].histogram[6];
     });
     const auto ours = [&](DescriptorKind kind, RsdMethod method) {
-      VoxelLabelParams<float> p;
+      VoxelLabelParams p;
       p.voxel = p.radius = static_cast<float>(kLeaf);
       p.rsd_method = method;
       const MlpModel& model = builtin_model(kind);

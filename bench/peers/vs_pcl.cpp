@@ -241,7 +241,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     BatchResult res;
     if (timed) {
       const auto [s, c] = both([&](const NeighborIndex<float>& t) {
-        res = estimate_normals(span, KnnSearch<float>{t, kK}, NormalParams<float>{},
+        res = estimate_normals(span, KnnSearch<float>{t, kK}, NormalParams{},
                                make_mutable_point_span(normals), curvature,
                                Span<PointStatus>(status));
       });
@@ -270,7 +270,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
       est.compute(out);
     });
     VectorX<float> rmin(n), rmax(n);
-    RsdParams<float> params;
+    RsdParams params;
     params.radius = kRadius;
     params.plane_radius = kPlaneRadius;
     params.subdivisions = kSubdivisions;
@@ -343,7 +343,7 @@ void run_cloud(const Input& in, int reps, std::vector<Row>& rows) {
     const auto clusters_on = [&](const NeighborIndexParams& tp, Clusters& out) {
       NeighborIndex<float> t;
       if (t.build(span, tp) != Status::ok) return;
-      ClusterParams<float> cp;
+      ClusterParams cp;
       cp.tolerance = kTolerance;
       cp.min_size = 1;
       out = euclidean_clusters(span, t, cp);

@@ -59,8 +59,8 @@ Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Knn n,
   NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
-  NormalParams<Scalar> params;
-  params.viewpoint = viewpoint;
+  NormalParams params;
+  params.viewpoint = viewpoint.template cast<double>();
   return estimate_normals(span, KnnSearch<Scalar>{tree, n.k}, params);
 }
 
@@ -73,8 +73,8 @@ Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Within r,
   NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
-  NormalParams<Scalar> params;
-  params.viewpoint = viewpoint;
+  NormalParams params;
+  params.viewpoint = viewpoint.template cast<double>();
   return estimate_normals(span, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
 }
 
@@ -98,10 +98,10 @@ Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>&
   NeighborIndex<Scalar> tree;
   const PointSpan<Scalar> span = make_point_span(points);
   if (const Status built = tree.build(span); built != Status::ok) return failed(built);
-  RsdParams<Scalar> params;
+  RsdParams params;
   params.method = method;
-  params.radius = static_cast<Scalar>(r.radius);
-  return estimate_rsd(span, make_point_span(normals), RadiusSearch<Scalar>{tree, params.radius}, params);
+  params.radius = r.radius;
+  return estimate_rsd(span, make_point_span(normals), RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
 }
 
 /// Box, cylinder or sphere of one object's points (the segmented cluster, seen from

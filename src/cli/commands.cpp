@@ -95,8 +95,8 @@ int run_features(const FeaturesOptions& o) {
   // Every stage searches point by point (one neighbour list in memory at a time), so a whole
   // 640x480 frame with 2 cm balls needs no gigabyte of stored lists.
   t0 = Clock::now();
-  NormalParams<float> np;
-  np.viewpoint = vp;
+  NormalParams np;
+  np.viewpoint = vp.cast<double>();
   const Execution exec = Execution::parallel(o.threads);
   const Normals<float> normals =
       o.radius ? estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(*o.radius), o.max_neighbors}, np, exec)
@@ -106,13 +106,13 @@ int run_features(const FeaturesOptions& o) {
   const PointSpan<float> nspan = make_point_span(normals.normals);
 
   t0 = Clock::now();
-  RsdParams<float> rp;
+  RsdParams rp;
   rp.method = o.rsd_method == "pcl" ? RsdMethod::pcl : RsdMethod::exact;
-  rp.radius = static_cast<float>(o.rsd_radius);
-  rp.plane_radius = static_cast<float>(o.plane_radius);
+  rp.radius = o.rsd_radius;
+  rp.plane_radius = o.plane_radius;
   rp.subdivisions = o.rsd_subdivisions;
   const Rsd<float> rsd =
-      estimate_rsd(span, nspan, RadiusSearch<float>{tree, rp.radius, o.max_neighbors}, rp, exec);
+      estimate_rsd(span, nspan, RadiusSearch<float>{tree, static_cast<float>(o.rsd_radius), o.max_neighbors}, rp, exec);
   check(rsd.status, "RSD");
   timing["rsd"] = ms_since(t0);
 
@@ -153,7 +153,7 @@ int run_clusters(const ClustersOptions& o) {
   const Status built = tree.build(span);
   if (built == Status::empty_input) throw CommandError{o.cloud + ": no finite points"};
   check(built, "kd-tree");
-  ClusterParams<float> p;
+  ClusterParams p;
   p.tolerance = static_cast<float>(o.tolerance);
   p.min_size = o.min_size;
   p.max_size = o.max_size;

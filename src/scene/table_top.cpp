@@ -375,7 +375,7 @@ bool valid_frame_shape(Index points, Index width, Index height) {
 template <class Scalar>
 void cluster_objects(PointSpan<Scalar> points, Index width, Index height, const SceneParams& prm,
                      const NeighborIndexParams& tree_params, SceneWorkspace<Scalar>& ws, SceneResult& out) {
-  ClusterParams<Scalar> cp;
+  ClusterParams cp;
   cp.tolerance = static_cast<Scalar>(prm.cluster_tolerance);
   cp.min_size = prm.min_cluster;
   cp.max_size = prm.max_cluster;

@@ -245,7 +245,7 @@ Status capture(const View& view, std::uint64_t probe_seed, std::uint64_t render_
   for (std::size_t k = 0; k < above.size(); ++k) cand.col(static_cast<Index>(k)) = frame.points.col(above[k]).cast<float>();
   NeighborIndex<float> tree;
   if (above.empty() || tree.build(make_point_span(cand)) != Status::ok) return Status::too_few_points;
-  ClusterParams<float> cp;
+  ClusterParams cp;
   cp.tolerance = static_cast<float>(params.cluster_tolerance);
   const Clusters cl = euclidean_clusters(make_point_span(cand), tree, cp);
   if (cl.status != Status::ok || cl.clusters.empty()) return Status::too_few_points;

@@ -29,7 +29,7 @@ std::size_t allocations_for(Index n_points) {
   VectorX<S> curv(n_points), lo(n_points), hi(n_points), pc1(n_points), pc2(n_points),
       k1(n_points), k2(n_points);
   std::vector<PointStatus> st(static_cast<std::size_t>(n_points));
-  RsdParams<S> rp;
+  RsdParams rp;
   rp.radius = S(0.015);
 
   // No Catch2 assertion inside the guarded region (Catch2 may allocate): record, then check.
@@ -38,7 +38,7 @@ std::size_t allocations_for(Index n_points) {
   {
     test::AllocGuard guard;
     // Precomputed lists: nothing at all, except the exact RSD's one workspace.
-    rn = estimate_normals(span, nb, NormalParams<S>{}, make_mutable_point_span(normals), curv,
+    rn = estimate_normals(span, nb, NormalParams{}, make_mutable_point_span(normals), curv,
                           Span<PointStatus>(st));
     after_normals = guard.count();
     rc = estimate_principal_curvatures(
@@ -54,7 +54,7 @@ std::size_t allocations_for(Index n_points) {
     // On-demand searches: a fixed number per call (below).
     (void)estimate_rsd(span, make_point_span(normals), RadiusSearch<S>{tree, S(0.015)}, rp, lo, hi,
                        Span<PointStatus>(st));
-    (void)estimate_normals(span, KnnSearch<S>{tree, 20}, NormalParams<S>{},
+    (void)estimate_normals(span, KnnSearch<S>{tree, 20}, NormalParams{},
                            make_mutable_point_span(normals), curv, Span<PointStatus>(st));
     // Refilling a Neighborhoods of the same size: the buffers keep their capacity.
     const std::size_t before_refill = guard.count();

@@ -301,7 +301,7 @@ TEMPLATE_TEST_CASE("grid normals equal the kd-tree's", "[image_grid]", SURFGRASP
   }
   // RSD and the principal curvatures take the grid's lists: the same values as the tree's.
   const Normals<S> nrm = estimate_normals(make_point_span(pts), RadiusSearch<S>{tree, S(0.02)});
-  RsdParams<S> rp;
+  RsdParams rp;
   rp.method = RsdMethod::pcl;
   const Rsd<S> ra = estimate_rsd(make_point_span(pts), make_point_span(nrm.normals), RadiusSearch<S>{tree, S(0.02)}, rp);
   const Rsd<S> rb = estimate_rsd(make_point_span(pts), make_point_span(nrm.normals), GridRadiusSearch<S>{grid, S(0.02)}, rp);
@@ -427,7 +427,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
   const ObjectsGrid<S> og(3);
   const Matrix3X<S>& pts = og.pts;
   const ImageGrid<S>& grid = og.grid;
-  NormalParams<S> np;  // viewpoint: the camera
+  NormalParams np;  // viewpoint: the camera
   const Normals<S> exact = estimate_normals(make_point_span(pts), GridRadiusSearch<S>{grid, S(0.02)}, np);
   REQUIRE(exact.status == Status::ok);
   for (const Index stride : {Index(2), Index(3)}) {
@@ -459,7 +459,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the anchors' normals", "[image_gri
       }
       if (exact.point_status[sk] != PointStatus::ok) continue;
       const Vector3<S> n = exact.normals.col(k);
-      const Vector3<S> to_view = np.viewpoint - pts.col(i);
+      const Vector3<S> to_view = np.viewpoint.template cast<S>() - pts.col(i);
       const Vector3<S> expected = to_view.dot(n) < S(0) ? Vector3<S>(-n) : n;
       if (a.normals.col(i) != expected || a.curvature(i) != exact.curvature(k)) ++wrong;
       if (a.normals.col(i) != exact.normals.col(i)) ++differ;
@@ -504,7 +504,7 @@ TEMPLATE_TEST_CASE("grid normals at a stride: the same on threads", "[image_grid
     Matrix3X<S> tn(3, pts.cols());
     VectorX<S> tc(pts.cols());
     std::vector<PointStatus> ts(static_cast<std::size_t>(pts.cols()));
-    const BatchResult t = estimate_normals(make_point_span(pts), src, NormalParams<S>{}, make_mutable_point_span(tn),
+    const BatchResult t = estimate_normals(make_point_span(pts), src, NormalParams{}, make_mutable_point_span(tn),
                                            Eigen::Ref<VectorX<S>>(tc), Span<PointStatus>(ts), Execution::parallel(2));
     REQUIRE(t.status == Status::ok);
     CHECK(t.valid == a.valid);

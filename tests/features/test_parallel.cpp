@@ -60,7 +60,7 @@ void check_all_stages(const Matrix3X<S>& pts, S radius, NeighborBackend backend,
   Matrix3X<S> n1(3, n), n2(3, n);
   VectorX<S> c1(n), c2(n);
   std::vector<PointStatus> s1(static_cast<std::size_t>(n)), s2(s1);
-  const BatchResult r1 = estimate_normals(span, src, NormalParams<S>{}, make_mutable_point_span(n1), c1,
+  const BatchResult r1 = estimate_normals(span, src, NormalParams{}, make_mutable_point_span(n1), c1,
                                           Span<PointStatus>(s1), Execution::serial());
   REQUIRE(r1.status == Status::ok);
   REQUIRE(r1.valid > n / 2);
@@ -70,7 +70,7 @@ void check_all_stages(const Matrix3X<S>& pts, S radius, NeighborBackend backend,
     Execution e = Execution::parallel(threads);
     e.min_points_per_thread = 64;  // threads even on the smaller clouds
     const BatchResult r2 =
-        estimate_normals(span, src, NormalParams<S>{}, make_mutable_point_span(n2), c2, Span<PointStatus>(s2), e);
+        estimate_normals(span, src, NormalParams{}, make_mutable_point_span(n2), c2, Span<PointStatus>(s2), e);
     CHECK(r2.status == Status::ok);
     // It did run on threads (a serial run would pass every comparison below).
     CHECK(r2.threads == expected_threads(threads));
@@ -83,7 +83,7 @@ void check_all_stages(const Matrix3X<S>& pts, S radius, NeighborBackend backend,
   const PointSpan<S> nspan = make_point_span(n1);
   for (const RsdMethod m : {RsdMethod::exact, RsdMethod::pcl}) {
     INFO("RSD " << (m == RsdMethod::exact ? "exact" : "pcl"));
-    RsdParams<S> rp;
+    RsdParams rp;
     rp.method = m;
     rp.radius = radius;
     VectorX<S> lo1(n), hi1(n), lo2(n), hi2(n);
@@ -182,7 +182,7 @@ TEST_CASE("parallel: a bad policy is invalid_argument, and nothing is written", 
   Matrix3Xf nrm = Matrix3Xf::Constant(3, 500, 7.0f);
   VectorX<float> curv = VectorX<float>::Constant(500, 7.0f);
   std::vector<PointStatus> st(500, PointStatus::ok);
-  const BatchResult r = estimate_normals(span, RadiusSearch<float>{tree, 0.02f}, NormalParams<float>{},
+  const BatchResult r = estimate_normals(span, RadiusSearch<float>{tree, 0.02f}, NormalParams{},
                                          make_mutable_point_span(nrm), curv, Span<PointStatus>(st),
                                          Execution::parallel(-1));
   CHECK(r.status == Status::invalid_argument);

@@ -31,10 +31,10 @@ Run<S> run_features(const Matrix3X<S>& pts, S normal_radius) {
   Run<S> r;
   r.normals = estimate_normals(span, RadiusSearch<S>{tree, normal_radius});
   const PointSpan<S> ns = make_point_span(r.normals.normals);
-  RsdParams<S> p;
-  r.exact = estimate_rsd(span, ns, RadiusSearch<S>{tree, p.radius}, p);
+  RsdParams p;
+  r.exact = estimate_rsd(span, ns, RadiusSearch<S>{tree, S(p.radius)}, p);
   p.method = RsdMethod::pcl;
-  r.pcl = estimate_rsd(span, ns, RadiusSearch<S>{tree, p.radius}, p);
+  r.pcl = estimate_rsd(span, ns, RadiusSearch<S>{tree, S(p.radius)}, p);
   r.pc = estimate_principal_curvatures(span, ns, RadiusSearch<S>{tree, S(0.02)});
   return r;
 }

@@ -22,7 +22,7 @@ Rsd<S> rsd_of(const Matrix3X<S>& pts, RsdMethod method, const Vector3<S>& viewpo
   Neighborhoods<S> nb;
   const auto span = make_point_span(pts);
   REQUIRE(f.tree.radius_all(span, S(rsd_radius), 4096, nb) == Status::ok);
-  RsdParams<S> p;
+  RsdParams p;
   p.method = method;
   p.radius = S(rsd_radius);
   return estimate_rsd(span, make_point_span(f.normals.normals), nb, p);
@@ -161,7 +161,7 @@ TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", SURFGRASP_SC
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   Neighborhoods<S> nb;
   REQUIRE(tree.radius_all(make_point_span(pts), S(0.02), 16, nb) == Status::ok);
-  RsdParams<S> p;
+  RsdParams p;
   for (RsdMethod m : {RsdMethod::exact, RsdMethod::pcl}) {
     p.method = m;
     const Rsd<S> r = estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, p);
@@ -174,9 +174,9 @@ TEMPLATE_TEST_CASE("RSD reports bad input and parameters", "[rsd]", SURFGRASP_SC
   p.method = RsdMethod::exact;
   const Rsd<S> r = estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, p);
   CHECK(r.point_status[0] == PointStatus::too_few_neighbors);
-  for (auto bad : {RsdParams<S>{RsdMethod::exact, S(0)}, RsdParams<S>{RsdMethod::pcl, S(0.02), S(-1)},
-                   RsdParams<S>{RsdMethod::pcl, S(0.02), S(0.2), 0},
-                   RsdParams<S>{RsdMethod::pcl, S(0.02), S(0.2), 65}}) {
+  for (auto bad : {RsdParams{RsdMethod::exact, S(0)}, RsdParams{RsdMethod::pcl, S(0.02), S(-1)},
+                   RsdParams{RsdMethod::pcl, S(0.02), S(0.2), 0},
+                   RsdParams{RsdMethod::pcl, S(0.02), S(0.2), 65}}) {
     CHECK(estimate_rsd(make_point_span(pts), make_point_span(nrm), nb, bad).status ==
           Status::invalid_argument);
   }
@@ -198,7 +198,7 @@ TEST_CASE("exact RSD flags neighbours on one line as degenerate", "[rsd]") {
   RsdWorkspace ws;
   CHECK(rsd_exact_at<double>(q, Eigen::Vector3d::UnitZ(), make_point_span(pts),
                              make_point_span(nrm), Span<const Neighbor<double>>(nb.data(), nb.size()),
-                             RsdParams<double>{}, ws, lo, hi) == PointStatus::degenerate);
+                             RsdParams{}, ws, lo, hi) == PointStatus::degenerate);
   CHECK(std::isnan(lo));
 }
 
@@ -213,7 +213,7 @@ TEST_CASE("PCL's RSD on a hand-computed neighbourhood", "[rsd]") {
   std::vector<Neighbor<double>> nb = {{0, 0.0}, {1, 0.005 * 0.005}, {2, 0.015 * 0.015}};
   double lo, hi;
   REQUIRE(rsd_pcl_at<double>(make_point_span(nrm), Span<const Neighbor<double>>(nb.data(), 3),
-                             RsdParams<double>{RsdMethod::pcl}, lo, hi) == PointStatus::ok);
+                             RsdParams{RsdMethod::pcl}, lo, hi) == PointStatus::ok);
   const double r = (0.1 * 0.006 + 0.25 * 0.014) / (0.1 * 0.1 + 0.25 * 0.25);
   CHECK(lo == Approx(float(float(r) * 0.9f)).epsilon(1e-6));
   CHECK(hi == Approx(float(float(r) * 1.1f)).epsilon(1e-6));

@@ -196,7 +196,7 @@ TEST_CASE("voxel labels on analytic surfaces", "[labels]") {
       const Matrix3Xd pts = sample<double>(c.shape, c.n, 0.0003, 11);
       const Matrix3Xd nrm = normals_of(pts);
       VoxelLabeler<double> labeler;
-      VoxelLabelParams<double> p;
+      VoxelLabelParams p;
       p.rsd_method = m;
       REQUIRE(labeler.label(make_point_span(pts), make_point_span(nrm), p) == Status::ok);
       const auto fr = label_fractions<double>(labeler.labels().rsd_label);
@@ -312,7 +312,7 @@ TEST_CASE("voxel labels: bad input", "[labels]") {
   SECTION("mismatched normals, bad parameters, empty cloud") {
     Matrix3Xf fewer = nrm.leftCols(50);
     CHECK(labeler.label(make_point_span(pts), make_point_span(fewer), {}) == Status::invalid_argument);
-    VoxelLabelParams<float> p;
+    VoxelLabelParams p;
     p.radius = 0;
     CHECK(labeler.label(make_point_span(pts), make_point_span(nrm), p) == Status::invalid_argument);
     p = {};

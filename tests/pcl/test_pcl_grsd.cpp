@@ -102,7 +102,7 @@ void check_cloud(const std::string& name, const Matrix3Xf& pts) {
   const Reference ref = pcl_grsd_sorted(cloud, normals);
 
   VoxelLabeler<float> labeler;
-  VoxelLabelParams<float> p;
+  VoxelLabelParams p;
   p.voxel = kLeaf;
   p.radius = kLeaf;
   p.rsd_method = RsdMethod::pcl;

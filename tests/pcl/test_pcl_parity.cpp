@@ -477,7 +477,7 @@ TEST_CASE("pcl parity: RsdMethod::pcl matches pcl::RSDEstimation", "[pcl][rsd]")
       est.compute(out);
       REQUIRE(out.size() == c.pcl->size());
 
-      RsdParams<float> params;
+      RsdParams params;
       params.method = RsdMethod::pcl;
       params.radius = radius;
       params.plane_radius = kPlaneRadius;
@@ -588,7 +588,7 @@ TEST_CASE("pcl parity: a NaN neighbour normal is left out by RSD and curvatures"
   const auto pcl_without = pcl_rsd(without, nrm_b);
   REQUIRE(pcl_with.size() == static_cast<std::size_t>(pts.cols()));
 
-  RsdParams<float> params;
+  RsdParams params;
   params.method = RsdMethod::pcl;
   params.radius = radius;
   params.plane_radius = kPlaneRadius;
@@ -790,7 +790,7 @@ TEST_CASE("pcl parity: euclidean_clusters matches pcl::EuclideanClusterExtractio
       std::vector<pcl::PointIndices> pcl_clusters;
       ec.extract(pcl_clusters);
 
-      ClusterParams<float> params;
+      ClusterParams params;
       params.tolerance = tol;
       params.min_size = 1;
       const Clusters sg = euclidean_clusters(span, tree, params);

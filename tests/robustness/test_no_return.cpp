@@ -56,7 +56,7 @@ TEST_CASE("no return as (0,0,0): the search, the normals and the clusters leave 
     CHECK(n.point_status[static_cast<std::size_t>(i)] == PointStatus::invalid_point);
     CHECK(std::isnan(n.normals(0, i)));
   }
-  ClusterParams<float> cp;
+  ClusterParams cp;
   cp.tolerance = 0.015f;
   const Clusters cl = euclidean_clusters(make_point_span(pts), tree, cp);
   REQUIRE(cl.clusters.size() == 1);

@@ -23,7 +23,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the t
   pts << a.points, b.points, c.points, Matrix3X<S>::Constant(3, 10, std::numeric_limits<S>::quiet_NaN());
   NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  ClusterParams<S> p;
+  ClusterParams p;
   p.tolerance = S(0.01);
   const Clusters cl = euclidean_clusters(make_point_span(pts), tree, p);
   REQUIRE(cl.status == Status::ok);
@@ -40,7 +40,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters separate objects farther apart than the t
   REQUIRE(mid.clusters.size() == 1);
   CHECK(mid.clusters[0].indices.size() == 1500);
   // A tolerance larger than the gaps joins everything finite.
-  p = ClusterParams<S>{};
+  p = ClusterParams{};
   p.tolerance = S(0.2);
   CHECK(euclidean_clusters(make_point_span(pts), tree, p).clusters.at(0).indices.size() == 5100);
 }
@@ -50,7 +50,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clust
   Matrix3X<S> pts = Matrix3X<S>::Random(3, 50);
   NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  ClusterParams<S> p;
+  ClusterParams p;
   p.tolerance = 0;
   CHECK(euclidean_clusters(make_point_span(pts), tree, p).status == Status::invalid_argument);
   p.tolerance = S(0.1);
@@ -58,12 +58,12 @@ TEMPLATE_TEST_CASE("Euclidean clusters: bad parameters and empty input", "[clust
   p.max_size = 5;
   CHECK(euclidean_clusters(make_point_span(pts), tree, p).status == Status::invalid_argument);
   Matrix3X<S> other = Matrix3X<S>::Random(3, 51);
-  CHECK(euclidean_clusters(make_point_span(other), tree, ClusterParams<S>{}).status ==
+  CHECK(euclidean_clusters(make_point_span(other), tree, ClusterParams{}).status ==
         Status::invalid_argument);  // a tree over another cloud
   Matrix3X<S> none(3, 0);
   NeighborIndex<S> empty;
   CHECK(empty.build(make_point_span(none)) == Status::empty_input);
-  CHECK(euclidean_clusters(make_point_span(none), empty, ClusterParams<S>{}).status ==
+  CHECK(euclidean_clusters(make_point_span(none), empty, ClusterParams{}).status ==
         Status::empty_input);
 }
 
@@ -85,7 +85,7 @@ TEMPLATE_TEST_CASE("grid clusters of an organized frame equal the kd-tree's", "[
   std::vector<Index> subset;
   for (std::size_t i = 0; i < f.shape_id.size(); ++i)
     if (f.shape_id[i] >= 1 && std::isfinite(pts(0, static_cast<Index>(i)))) subset.push_back(static_cast<Index>(i));
-  ClusterParams<S> p;
+  ClusterParams p;
   p.tolerance = S(0.02);
   p.min_size = 100;
   const Clusters grid = grid_clusters(make_point_span(pts), f.width, f.height, Span<const Index>(subset), p);
@@ -126,7 +126,7 @@ namespace {
 // The clusters by definition: union-find over every pair closer than t (d^2 < t^2 in S), kept
 // within the size limits, largest first (ties: smallest first index), indices ascending.
 template <class S>
-std::vector<std::vector<Index>> brute_clusters(const Matrix3X<S>& pts, const ClusterParams<S>& p) {
+std::vector<std::vector<Index>> brute_clusters(const Matrix3X<S>& pts, const ClusterParams& p) {
   const Index n = pts.cols();
   std::vector<Index> up(static_cast<std::size_t>(n));
   for (Index i = 0; i < n; ++i) up[i] = i;
@@ -157,7 +157,7 @@ std::vector<std::vector<Index>> brute_clusters(const Matrix3X<S>& pts, const Clu
 }
 
 template <class S>
-void check_against_brute(const Matrix3X<S>& pts, const ClusterParams<S>& p, bool expect_grid) {
+void check_against_brute(const Matrix3X<S>& pts, const ClusterParams& p, bool expect_grid) {
   NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
   ClusterWorkspace<S> ws;
@@ -166,7 +166,7 @@ void check_against_brute(const Matrix3X<S>& pts, const ClusterParams<S>& p, bool
   REQUIRE(got.status == Status::ok);
   // The grid was used: narrow cells, every point inside the grid's box; or (a far outlier beyond
   // its faces) the breadth-first search was.
-  CHECK((detail::cluster_cells_narrow(ws.grid.cell_edge(), p.tolerance) && !ws.grid.open()) == expect_grid);
+  CHECK((detail::cluster_cells_narrow(ws.grid.cell_edge(), static_cast<S>(p.tolerance)) && !ws.grid.open()) == expect_grid);
   const auto want = brute_clusters(pts, p);
   REQUIRE(got.clusters.size() == want.size());
   std::size_t same = 0;
@@ -185,7 +185,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters are the components of 'closer than the to
     for (int a = 0; a < 3; ++a) pts(a, i) = static_cast<S>(0.5 + 0.1 * rng.uniform());
   for (Index i = 0; i < 40; ++i) pts.col(1000 + i) = pts.col(i);  // duplicates
   pts.col(77).setConstant(std::numeric_limits<S>::quiet_NaN());
-  ClusterParams<S> p;
+  ClusterParams p;
   p.tolerance = S(0.0075);
   const bool far = GENERATE(false, true);
   if (far) pts.col(1499) << S(1e5), S(-1e5), S(1e5);  // beyond the faces of the bulk's grid
@@ -204,7 +204,7 @@ TEMPLATE_TEST_CASE("Euclidean clusters: a step of exactly the tolerance does not
     pts.col(i) << S(1) + S(0.25) * S(i % 6), S(1) + S(0.25) * S((i / 6) % 6), S(1) + S(0.25) * S(i / 36);
   NeighborIndex<S> tree;
   REQUIRE(tree.build(make_point_span(pts)) == Status::ok);
-  ClusterParams<S> p;
+  ClusterParams p;
   p.tolerance = S(0.25);
   CHECK(euclidean_clusters(make_point_span(pts), tree, p).clusters.size() == 216);
   p.tolerance = S(0.25) * (S(1) + std::numeric_limits<S>::epsilon() * 4);

@@ -22,8 +22,8 @@ void compute_normals(const Matrix3X<Scalar>& pts, Scalar radius, const Vector3<S
   const auto span = make_point_span(pts);
   if (f.tree.build(span) != Status::ok) return;
   if (f.tree.radius_all(span, radius, 2048, f.normal_nbrs) != Status::ok) return;
-  NormalParams<Scalar> np;
-  np.viewpoint = viewpoint;
+  NormalParams np;
+  np.viewpoint = viewpoint.template cast<double>();
   f.normals = estimate_normals(span, f.normal_nbrs, np);
 }
 

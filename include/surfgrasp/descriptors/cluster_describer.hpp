@@ -24,11 +24,10 @@ struct DescriptorSettings {
   RsdLabelRules rsd_rules{};      ///< GRSD's voxel labels
   PcLabelRules pc_rules{};        ///< GPCSD's voxel labels
 
-  template <class Scalar>
-  VoxelLabelParams<Scalar> label_params() const {
-    VoxelLabelParams<Scalar> p;
-    p.voxel = static_cast<Scalar>(voxel);
-    p.radius = static_cast<Scalar>(radius);
+  VoxelLabelParams label_params() const {
+    VoxelLabelParams p;
+    p.voxel = voxel;
+    p.radius = radius;
     p.rsd_method = rsd_method;
     p.rsd_rules = rsd_rules;
     p.pc_rules = pc_rules;
@@ -63,7 +62,7 @@ class ClusterDescriber {
     if (!(settings.normals_radius > 0.0)) return Status::invalid_argument;
     const Status s = normals(points, settings, viewpoint);
     if (s != Status::ok) return s;
-    VoxelLabelParams<Scalar> p = settings.template label_params<Scalar>();
+    VoxelLabelParams p = settings.label_params();
     p.compute = LabelSet::both;
     const Status l = labeler_.label(points, make_point_span(normals_), p);
     if (l != Status::ok) return l;
@@ -112,7 +111,7 @@ class ClusterDescriber {
     const Status s = normals(points, settings, viewpoint, grid);
     if (s != Status::ok) return s;
     return surfgrasp::describe(labeler_, points, make_point_span(normals_), kind,
-                               settings.template label_params<Scalar>(), out);
+                               settings.label_params(), out);
   }
 
   Status normals(PointSpan<Scalar> points, const DescriptorSettings& settings, const Vector3<Scalar>& viewpoint,
@@ -132,8 +131,8 @@ class ClusterDescriber {
     normals_.resize(static_cast<std::size_t>(n));
     curvature_.resize(static_cast<std::size_t>(n));
     status_.resize(static_cast<std::size_t>(n));
-    NormalParams<Scalar> np;
-    np.viewpoint = viewpoint;
+    NormalParams np;
+    np.viewpoint = viewpoint.template cast<double>();
     const MutablePointSpan<Scalar> nrm(normals_.empty() ? nullptr : normals_.front().data(), 3, n,
                                        Eigen::OuterStride<>(3));
     const Eigen::Map<VectorX<Scalar>> curv(curvature_.data(), n);

@@ -42,7 +42,7 @@ struct Descriptor {
 /// @return the labeler's status (empty_input, invalid_argument, ...); `out` is all zeros then.
 template <class Scalar>
 Status describe(VoxelLabeler<Scalar>& labeler, PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                DescriptorKind kind, VoxelLabelParams<Scalar> params, Descriptor& out) {
+                DescriptorKind kind, VoxelLabelParams params, Descriptor& out) {
   out = Descriptor{};
   out.kind = kind;
   params.compute = kind == DescriptorKind::grsd ? LabelSet::rsd : LabelSet::pc;
@@ -77,7 +77,7 @@ inline void network_input(const Descriptor& d, float* x) noexcept {
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_DESCRIBE(S)                                                                 \
   extern template Status describe<S>(VoxelLabeler<S>&, PointSpan<S>, PointSpan<S>, DescriptorKind, \
-                                     VoxelLabelParams<S>, Descriptor&);
+                                     VoxelLabelParams, Descriptor&);
 SURFGRASP_EXTERN_DESCRIBE(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_DESCRIBE(double)

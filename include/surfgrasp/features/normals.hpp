@@ -21,10 +21,10 @@
 
 namespace surfgrasp {
 
-/// Parameters of estimate_normals().
-template <class Scalar>
+/// Parameters of estimate_normals(). Every Params type is in double, whatever the cloud's
+/// Scalar; the estimators convert them once.
 struct NormalParams {
-  Vector3<Scalar> viewpoint = Vector3<Scalar>::Zero();  ///< normals face this point (m)
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();  ///< normals face this point (m)
 };
 
 /// Normals and curvature of a cloud (the allocating form's result).
@@ -50,7 +50,7 @@ inline constexpr Index kMinNormalNeighbors = 3;
 /// neighbours coincident or collinear: no unique plane)
 template <class Scalar>
 PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
-                      const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+                      const Vector3<Scalar>& at, const NormalParams& params,
                       Vector3<Scalar>& normal, Scalar& curvature);
 
 /// Normals of every point of `points`. The neighbour source is a Neighborhoods (list i belongs
@@ -70,14 +70,14 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
 /// invalid one (negative threads) is Status::invalid_argument
 template <class Scalar, class Source>
 BatchResult estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
-                             const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
+                             const NormalParams& params, MutablePointSpan<Scalar> normals,
                              Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status,
                              const Execution& exec = {});
 
 /// Allocating form of estimate_normals() (threads as `exec` says: the same results).
 template <class Scalar, class Source>
 Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
-                                 const NormalParams<Scalar>& params = {}, const Execution& exec = {});
+                                 const NormalParams& params = {}, const Execution& exec = {});
 
 }  // namespace surfgrasp
 
@@ -90,10 +90,10 @@ Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& nbrs,
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_NORMALS(S)                                                                       \
   extern template Normals<S> estimate_normals<S, Neighborhoods<S>>(PointSpan<S>, const Neighborhoods<S>&,     \
-                                                                   const NormalParams<S>&, const Execution&);                   \
+                                                                   const NormalParams&, const Execution&);                   \
   extern template Normals<S> estimate_normals<S, RadiusSearch<S>>(PointSpan<S>, const RadiusSearch<S>&,       \
-                                                                  const NormalParams<S>&, const Execution&);                    \
-  extern template Normals<S> estimate_normals<S, KnnSearch<S>>(PointSpan<S>, const KnnSearch<S>&, const NormalParams<S>&, const Execution&);
+                                                                  const NormalParams&, const Execution&);                    \
+  extern template Normals<S> estimate_normals<S, KnnSearch<S>>(PointSpan<S>, const KnnSearch<S>&, const NormalParams&, const Execution&);
 SURFGRASP_EXTERN_NORMALS(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_NORMALS(double)

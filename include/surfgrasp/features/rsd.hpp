@@ -40,13 +40,13 @@ inline constexpr float kPclRsdMinAngleFactor = 1.1f;
 inline constexpr float kPclRsdMaxAngleFactor = 0.9f;
 
 /// Parameters of the RSD estimators.
-template <class Scalar>
 struct RsdParams {
   RsdMethod method = RsdMethod::exact;  ///< estimator
   /// Radius of the neighbourhood (m). The `pcl` method bins distances in [0, radius) and
   /// ignores neighbours farther than this; give the radius of the search that made the lists.
-  Scalar radius = Scalar(0.02);
-  Scalar plane_radius = Scalar(0.2);  ///< radii above this are "plane" and capped to it (m)
+  /// Like the other lengths, used in the cloud's Scalar (as PCL keeps it in float).
+  double radius = 0.02;
+  double plane_radius = 0.2;  ///< radii above this are "plane" and capped to it (m)
   Index subdivisions = 5;             ///< `pcl` only: number of distance bins, in [1, 64]
 };
 
@@ -79,7 +79,7 @@ struct RsdWorkspace {
 template <class Scalar>
 PointStatus rsd_exact_at(const Vector3<Scalar>& q, const Vector3<Scalar>& nq,
                          PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                         Span<const Neighbor<Scalar>> nbrs, const RsdParams<Scalar>& params,
+                         Span<const Neighbor<Scalar>> nbrs, const RsdParams& params,
                          RsdWorkspace& ws, Scalar& r_min, Scalar& r_max);
 
 /// The `pcl` estimator on a sorted neighbour list, exactly as PCL's computeRSD: the first entry
@@ -91,7 +91,7 @@ PointStatus rsd_exact_at(const Vector3<Scalar>& q, const Vector3<Scalar>& nq,
 /// @note A neighbour at exactly `radius` falls into the last bin (PCL indexes one past the end).
 template <class Scalar>
 PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> sorted_nbrs,
-                       const RsdParams<Scalar>& params, Scalar& r_min, Scalar& r_max);
+                       const RsdParams& params, Scalar& r_min, Scalar& r_max);
 
 /// RSD of every point. The neighbour source is a Neighborhoods (list i belongs to point i) or a
 /// RadiusSearch over a tree on the same points (searched point by point, bounded memory).
@@ -106,7 +106,7 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> s
 /// @param exec serial by default; threads give identical results (core/parallel.hpp)
 template <class Scalar, class Source>
 BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& nbrs,
-                         const RsdParams<Scalar>& params,
+                         const RsdParams& params,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_min,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status,
                          const Execution& exec = {});
@@ -114,7 +114,7 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 /// Allocating form of estimate_rsd().
 template <class Scalar, class Source>
 Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& nbrs,
-                         const RsdParams<Scalar>& params = {}, const Execution& exec = {});
+                         const RsdParams& params = {}, const Execution& exec = {});
 
 }  // namespace surfgrasp
 
@@ -127,11 +127,11 @@ Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_RSD(S)                                                                            \
   extern template Rsd<S> estimate_rsd<S, Neighborhoods<S>>(PointSpan<S>, PointSpan<S>, const Neighborhoods<S>&, \
-                                                           const RsdParams<S>&, const Execution&);                               \
+                                                           const RsdParams&, const Execution&);                               \
   extern template Rsd<S> estimate_rsd<S, RadiusSearch<S>>(PointSpan<S>, PointSpan<S>, const RadiusSearch<S>&,   \
-                                                          const RsdParams<S>&, const Execution&);                                \
+                                                          const RsdParams&, const Execution&);                                \
   extern template Rsd<S> estimate_rsd<S, KnnSearch<S>>(PointSpan<S>, PointSpan<S>, const KnnSearch<S>&,         \
-                                                       const RsdParams<S>&, const Execution&);
+                                                       const RsdParams&, const Execution&);
 SURFGRASP_EXTERN_RSD(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_RSD(double)

@@ -100,13 +100,12 @@ inline SurfaceLabel label_from_curvature(double ka, double kb, const PcLabelRule
 enum class LabelSet : std::uint8_t { rsd = 1, pc = 2, both = 3 };
 
 /// Parameters of the voxel labelling.
-template <class Scalar>
 struct VoxelLabelParams {
-  Scalar voxel = Scalar(0.025);   ///< voxel edge (m); the paper's 2.5 cm
+  double voxel = 0.025;   ///< voxel edge (m); the paper's 2.5 cm
   /// Radius of the per-voxel neighbourhood (m). PCL 1.13's GRSD uses its voxel edge.
-  Scalar radius = Scalar(0.025);
+  double radius = 0.025;
   RsdMethod rsd_method = RsdMethod::exact;
-  Scalar plane_radius = Scalar(0.2);  ///< RSD plane cap (m)
+  double plane_radius = 0.2;  ///< RSD plane cap (m)
   Index subdivisions = 5;             ///< `pcl` RSD distance bins
   RsdLabelRules rsd_rules{};
   PcLabelRules pc_rules{};
@@ -134,7 +133,7 @@ class VoxelLabeler {
   /// @return ok; empty_input when no point is finite; invalid_argument for a non-positive voxel
   /// or radius, bad RSD parameters, or normals of another size.
   [[nodiscard]] Status label(PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                             const VoxelLabelParams<Scalar>& params);
+                             const VoxelLabelParams& params);
 
   const VoxelGrid<Scalar>& grid() const { return grid_; }
   const VoxelLabels<Scalar>& labels() const { return labels_; }
@@ -149,17 +148,19 @@ class VoxelLabeler {
 
 template <class Scalar>
 Status VoxelLabeler<Scalar>::label(PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                                   const VoxelLabelParams<Scalar>& params) {
+                                   const VoxelLabelParams& params) {
   VoxelLabels<Scalar>& L = labels_;
   const auto clear = [&L]() {
     L.rsd_label.clear(); L.pc_label.clear(); L.r_min.clear(); L.r_max.clear();
     L.k1.clear(); L.k2.clear(); L.pc1.clear(); L.pc2.clear(); L.neighbors.clear();
   };
   clear();
-  if (normals.cols() != points.cols() || !(params.radius > Scalar(0)) || !(params.plane_radius > Scalar(0)) ||
+  // The lengths in the cloud's precision.
+  const Scalar voxel = static_cast<Scalar>(params.voxel), radius = static_cast<Scalar>(params.radius);
+  if (normals.cols() != points.cols() || !(radius > Scalar(0)) || !(static_cast<Scalar>(params.plane_radius) > Scalar(0)) ||
       params.subdivisions < 1 || params.subdivisions > 64)
     return Status::invalid_argument;
-  const Status built = grid_.build(points, params.voxel);
+  const Status built = grid_.build(points, voxel);
   if (built != Status::ok) return built;
   const Index nv = grid_.size();
   const Scalar nan = constants::nan<Scalar>;
@@ -172,9 +173,8 @@ Status VoxelLabeler<Scalar>::label(PointSpan<Scalar> points, PointSpan<Scalar> n
   L.neighbors.assign(unz, 0);
   const bool want_rsd = (static_cast<int>(params.compute) & 1) != 0;
   const bool want_pc = (static_cast<int>(params.compute) & 2) != 0;
-  RsdParams<Scalar> rp;
+  RsdParams rp;
   rp.method = params.rsd_method;
-  const Scalar radius = params.radius;
   rp.radius = radius;
   rp.plane_radius = params.plane_radius;
   rp.subdivisions = params.subdivisions;

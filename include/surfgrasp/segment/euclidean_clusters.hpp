@@ -25,9 +25,8 @@
 namespace surfgrasp {
 
 /// Parameters of euclidean_clusters().
-template <class Scalar>
 struct ClusterParams {
-  Scalar tolerance = Scalar(0.02);  ///< maximum step between neighbours of one cluster (m), > 0
+  double tolerance = 0.02;  ///< maximum step between neighbours of one cluster (m), > 0; used in the cloud's Scalar
   Index min_size = 1;               ///< smallest cluster kept (points)
   Index max_size = std::numeric_limits<Index>::max();  ///< largest cluster kept (points)
 };
@@ -75,10 +74,10 @@ struct ClusterWorkspace {
 /// @note Non-finite points belong to no cluster.
 template <class Scalar>
 Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
-                            const ClusterParams<Scalar>& params);
+                            const ClusterParams& params);
 /// The same into `out`, with the scratch in `ws`.
 template <class Scalar>
-void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams& params,
                         ClusterWorkspace<Scalar>& ws, Clusters& out);
 
 namespace detail {
@@ -167,7 +166,7 @@ bool grid_components(PointSpan<Scalar> points, Scalar tolerance, ClusterWorkspac
 // The kept components of grid_components() into ws.ranges / ws.members, each cluster's indices
 // ascending, in the order of their smallest index (the breadth-first seeds' order).
 template <class Scalar>
-void gather_components(Index n, const ClusterParams<Scalar>& params, ClusterWorkspace<Scalar>& ws) {
+void gather_components(Index n, const ClusterParams& params, ClusterWorkspace<Scalar>& ws) {
   // ws.parent is reused: per root, its cluster's range (-1: not seen yet, -2: dropped).
   std::vector<Index>& at = ws.parent;
   std::fill(at.begin(), at.end(), Index(-1));
@@ -197,7 +196,7 @@ void gather_components(Index n, const ClusterParams<Scalar>& params, ClusterWork
 
 // Breadth-first growth with the tree's radius search (PCL's way), into ws.ranges / ws.members.
 template <class Scalar>
-void grow_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
+void grow_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams& params,
                    ClusterWorkspace<Scalar>& ws) {
   const Index n = static_cast<Index>(points.cols());
   std::vector<std::uint8_t>& seen = ws.seen;
@@ -209,7 +208,7 @@ void grow_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, 
     queue.push_back(seed);
     seen[static_cast<std::size_t>(seed)] = 1;
     for (std::size_t head = 0; head < queue.size(); ++head) {
-      tree.radius_unbounded(Vector3<Scalar>(points.col(queue[head])), params.tolerance, ws.neighbors);
+      tree.radius_unbounded(Vector3<Scalar>(points.col(queue[head])), static_cast<Scalar>(params.tolerance), ws.neighbors);
       for (const auto& nb : ws.neighbors) {
         auto& s = seen[static_cast<std::size_t>(nb.index)];
         if (s) continue;
@@ -225,14 +224,15 @@ void grow_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, 
 }
 
 template <class Scalar>
-void euclidean_clusters_impl(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters_impl(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams& params,
                              ClusterWorkspace<Scalar>& ws, Clusters& out) {
   out.status = Status::ok;
   const auto fail = [&](Status s) {
     resize_clusters(out.clusters, 0, ws.spare);
     out.status = s;
   };
-  if (!(params.tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size)
+  const Scalar tolerance = static_cast<Scalar>(params.tolerance);  // in the cloud's precision
+  if (!(tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size)
     return fail(Status::invalid_argument);
   const Index n = static_cast<Index>(points.cols());
   if (tree.source_size() != n) return fail(Status::invalid_argument);
@@ -241,7 +241,7 @@ void euclidean_clusters_impl(PointSpan<Scalar> points, const NeighborIndex<Scala
   // into out.clusters largest first.
   ws.members.clear();
   ws.ranges.clear();
-  const bool on_grid = grid_components(points, params.tolerance, ws);
+  const bool on_grid = grid_components(points, tolerance, ws);
   if (on_grid)
     gather_components(n, params, ws);
   else
@@ -262,7 +262,7 @@ void euclidean_clusters_impl(PointSpan<Scalar> points, const NeighborIndex<Scala
 }  // namespace detail
 
 template <class Scalar>
-void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams<Scalar>& params,
+void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree, const ClusterParams& params,
                         ClusterWorkspace<Scalar>& ws, Clusters& out) {
   detail::check_scalar<Scalar>();
   detail::euclidean_clusters_impl(points, tree, params, ws, out);
@@ -270,7 +270,7 @@ void euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& t
 
 template <class Scalar>
 Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar>& tree,
-                            const ClusterParams<Scalar>& params) {
+                            const ClusterParams& params) {
   ClusterWorkspace<Scalar> ws;
   Clusters out;
   euclidean_clusters(points, tree, params, ws, out);
@@ -285,7 +285,7 @@ Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar
 /// parameters are out of range; empty_input when no point qualifies
 template <class Scalar>
 void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<const Index> subset,
-                   const ClusterParams<Scalar>& params, int window, ClusterWorkspace<Scalar>& ws, Clusters& out) {
+                   const ClusterParams& params, int window, ClusterWorkspace<Scalar>& ws, Clusters& out) {
   detail::check_scalar<Scalar>();
   out.status = Status::ok;
   const auto fail = [&](Status s) {
@@ -293,7 +293,8 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
     out.status = s;
   };
   const Index n = static_cast<Index>(points.cols());
-  if (!(params.tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size || window < 1 ||
+  const Scalar tolerance = static_cast<Scalar>(params.tolerance);  // in the cloud's precision
+  if (!(tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size || window < 1 ||
       width <= 0 || height <= 0 || width * height != n)
     return fail(Status::invalid_argument);
   // parent[i] = -1: not clustered; otherwise the union-find forest over the pixels.
@@ -315,7 +316,7 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
   if (pixels.empty()) return fail(Status::empty_input);
   if (!std::is_sorted(pixels.begin(), pixels.end())) std::sort(pixels.begin(), pixels.end());
   const auto find = [&parent](Index i) { return detail::cluster_root(parent, i); };
-  const Scalar t2 = params.tolerance * params.tolerance;
+  const Scalar t2 = tolerance * tolerance;
   {
     Index y = 0;
     for (const Index i : pixels) {
@@ -386,7 +387,7 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
 
 template <class Scalar>
 Clusters grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<const Index> subset,
-                       const ClusterParams<Scalar>& params, int window = 2) {
+                       const ClusterParams& params, int window = 2) {
   ClusterWorkspace<Scalar> ws;
   Clusters out;
   grid_clusters(points, width, height, subset, params, window, ws, out);
@@ -401,7 +402,7 @@ Clusters grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span
 #if defined(SURFGRASP_EXTERN_TEMPLATES) && SURFGRASP_EXTERN_TEMPLATES
 namespace surfgrasp {
 #define SURFGRASP_EXTERN_CLUSTERS(S) \
-  extern template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams<S>&);
+  extern template Clusters euclidean_clusters<S>(PointSpan<S>, const NeighborIndex<S>&, const ClusterParams&);
 SURFGRASP_EXTERN_CLUSTERS(float)
 #if SURFGRASP_WITH_DOUBLE
 SURFGRASP_EXTERN_CLUSTERS(double)

@@ -103,9 +103,9 @@ inline PointStatus covariance_normal(Index n, const Eigen::Matrix3d& cov, Eigen:
 // A point's normal and curvature from covariance_normal's: the normal turned towards the viewpoint
 // from the point.
 template <class Scalar>
-void orient_normal(Eigen::Vector3d nrm, double curv, const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+void orient_normal(Eigen::Vector3d nrm, double curv, const Vector3<Scalar>& at, const NormalParams& params,
                    Vector3<Scalar>& normal, Scalar& curvature) {
-  const Eigen::Vector3d to_view = (params.viewpoint - at).template cast<double>();
+  const Eigen::Vector3d to_view = (params.viewpoint.template cast<Scalar>() - at).template cast<double>();
   if (to_view.dot(nrm) < 0.0) nrm = -nrm;
   normal = nrm.cast<Scalar>();
   curvature = static_cast<Scalar>(curv);
@@ -114,7 +114,7 @@ void orient_normal(Eigen::Vector3d nrm, double curv, const Vector3<Scalar>& at, 
 // The normal and curvature of a neighbourhood of n finite points with 1/N covariance `cov`.
 template <class Scalar>
 PointStatus normal_from_covariance(Index n, const Eigen::Matrix3d& cov, const Vector3<Scalar>& at,
-                                   const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+                                   const NormalParams& params, Vector3<Scalar>& normal, Scalar& curvature) {
   Eigen::Vector3d nrm;
   double curv;
   const PointStatus st = covariance_normal(n, cov, nrm, curv);
@@ -125,7 +125,7 @@ PointStatus normal_from_covariance(Index n, const Eigen::Matrix3d& cov, const Ve
 // One point's normal from a driver's cursor: the cursor's list, through normal_at().
 template <class Source, class Scalar>
 PointStatus normal_from(NeighborCursor<Source>& cur, PointSpan<Scalar> points, Index i, const Vector3<Scalar>& at,
-                        const NormalParams<Scalar>& params, Vector3<Scalar>& normal, Scalar& curvature) {
+                        const NormalParams& params, Vector3<Scalar>& normal, Scalar& curvature) {
   return normal_at(points, cur.get(i, at), at, params, normal, curvature);
 }
 
@@ -137,7 +137,7 @@ PointStatus normal_from(NeighborCursor<Source>& cur, PointSpan<Scalar> points, I
 // (GridRadiusSearch::stride), the orientation the point's own.
 template <class Scalar>
 PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan<Scalar> points, Index i,
-                        const Vector3<Scalar>& at, const NormalParams<Scalar>& params, Vector3<Scalar>& normal,
+                        const Vector3<Scalar>& at, const NormalParams& params, Vector3<Scalar>& normal,
                         Scalar& curvature) {
   normal.setConstant(constants::nan<Scalar>);
   curvature = constants::nan<Scalar>;
@@ -164,7 +164,7 @@ PointStatus normal_from(NeighborCursor<GridRadiusSearch<Scalar>>& cur, PointSpan
 
 template <class Scalar>
 PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbrs,
-                      const Vector3<Scalar>& at, const NormalParams<Scalar>& params,
+                      const Vector3<Scalar>& at, const NormalParams& params,
                       Vector3<Scalar>& normal, Scalar& curvature) {
   normal.setConstant(constants::nan<Scalar>);
   curvature = constants::nan<Scalar>;
@@ -176,7 +176,7 @@ PointStatus normal_at(PointSpan<Scalar> points, Span<const Neighbor<Scalar>> nbr
 
 template <class Scalar, class Source>
 BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
-                             const NormalParams<Scalar>& params, MutablePointSpan<Scalar> normals,
+                             const NormalParams& params, MutablePointSpan<Scalar> normals,
                              Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> curvature, Span<PointStatus> status,
                              const Execution& exec) {
   detail::check_scalar<Scalar>();
@@ -208,7 +208,7 @@ BatchResult estimate_normals(PointSpan<Scalar> points, const Source& source,
 
 template <class Scalar, class Source>
 Normals<Scalar> estimate_normals(PointSpan<Scalar> points, const Source& source,
-                                 const NormalParams<Scalar>& params, const Execution& exec) {
+                                 const NormalParams& params, const Execution& exec) {
   Normals<Scalar> out;
   const Index n = static_cast<Index>(points.cols());
   out.normals.setConstant(3, n, constants::nan<Scalar>);

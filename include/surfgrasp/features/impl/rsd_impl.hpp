@@ -18,8 +18,9 @@ namespace detail {
 inline constexpr Index kMaxRsdSubdivisions = 64;
 
 template <class Scalar>
-bool valid_rsd_params(const RsdParams<Scalar>& p) {
-  return p.radius > Scalar(0) && p.plane_radius > Scalar(0) && p.subdivisions >= 1 &&
+bool valid_rsd_params(const RsdParams& p) {
+  return static_cast<Scalar>(p.radius) > Scalar(0) && static_cast<Scalar>(p.plane_radius) > Scalar(0) &&
+         p.subdivisions >= 1 &&
          p.subdivisions <= kMaxRsdSubdivisions;
 }
 
@@ -146,7 +147,7 @@ void rsd_normal_equations(const RsdColumns& ws, std::size_t padded, const Eigen:
 template <class Scalar>
 PointStatus rsd_exact_at(const Vector3<Scalar>& q_in, const Vector3<Scalar>& nq_in,
                          PointSpan<Scalar> points, PointSpan<Scalar> normals,
-                         Span<const Neighbor<Scalar>> nbrs, const RsdParams<Scalar>& params,
+                         Span<const Neighbor<Scalar>> nbrs, const RsdParams& params,
                          RsdWorkspace& ws, Scalar& r_min, Scalar& r_max) {
   r_min = r_max = constants::nan<Scalar>;
   if (!is_valid_point(q_in) || !is_finite_point(nq_in) || !(nq_in.squaredNorm() > Scalar(0)))
@@ -185,7 +186,7 @@ PointStatus rsd_exact_at(const Vector3<Scalar>& q_in, const Vector3<Scalar>& nq_
   const double disc = std::sqrt(0.25 * (a(0) - a(2)) * (a(0) - a(2)) + a(1) * a(1));
   const double k2_hi = std::max(0.0, half_tr + disc);
   const double k2_lo = std::max(0.0, half_tr - disc);
-  const double cap = static_cast<double>(params.plane_radius);
+  const double cap = static_cast<double>(static_cast<Scalar>(params.plane_radius));
   const auto radius_of = [cap](double k2) {
     return k2 * cap * cap > 1.0 ? 1.0 / std::sqrt(k2) : cap;
   };
@@ -196,13 +197,13 @@ PointStatus rsd_exact_at(const Vector3<Scalar>& q_in, const Vector3<Scalar>& nq_
 
 template <class Scalar>
 PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> nbrs,
-                       const RsdParams<Scalar>& params, Scalar& r_min, Scalar& r_max) {
+                       const RsdParams& params, Scalar& r_min, Scalar& r_max) {
   r_min = r_max = constants::nan<Scalar>;
   if (nbrs.size() < 2) return PointStatus::too_few_neighbors;
   const auto n0 = normals.col(nbrs[0].index);
   if (!is_finite_point(n0)) return PointStatus::invalid_point;
   const Index nsub = params.subdivisions;
-  const double max_dist = static_cast<double>(params.radius);
+  const double max_dist = static_cast<double>(static_cast<Scalar>(params.radius));
   // PCL takes acos of every neighbour's cosine; the folded angle acos(|c|) is monotonic in |c|,
   // so it is enough to keep, per bin, the cosines of the smallest and largest |c| and to turn
   // only those into angles, with PCL's own formula (clamp, acos, fold), at the end: the same
@@ -252,7 +253,7 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> n
     amax_amax += max_angle[b] * max_angle[b];
     amax_d += max_angle[b] * f;
   }
-  const double cap = static_cast<double>(params.plane_radius);
+  const double cap = static_cast<double>(static_cast<Scalar>(params.plane_radius));
   float rmin = amin_amin == 0.0 ? static_cast<float>(cap) : static_cast<float>(std::min(amin_d / amin_amin, cap));
   float rmax = amax_amax == 0.0 ? static_cast<float>(cap) : static_cast<float>(std::min(amax_d / amax_amax, cap));
   rmin *= kPclRsdMinAngleFactor;
@@ -264,7 +265,7 @@ PointStatus rsd_pcl_at(PointSpan<Scalar> normals, Span<const Neighbor<Scalar>> n
 
 template <class Scalar, class Source>
 BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& source,
-                         const RsdParams<Scalar>& params,
+                         const RsdParams& params,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_min,
                          Eigen::Ref<VectorX<detail::nondeduced_t<Scalar>>> r_max, Span<PointStatus> status,
                          const Execution& exec) {
@@ -278,7 +279,7 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
     r_max.setConstant(constants::nan<Scalar>);
     for (auto& st : status) st = PointStatus::invalid_point;
   };
-  const bool args_ok = detail::valid_rsd_params(params) && normals.cols() == n;
+  const bool args_ok = detail::valid_rsd_params<Scalar>(params) && normals.cols() == n;
   return detail::visit_points(source, n, args_ok, exec, mark_invalid, [&](detail::NeighborCursor<Source>& cur) {
     RsdWorkspace ws;
     if (params.method == RsdMethod::exact) ws.reserve(cur.max_count());
@@ -302,7 +303,7 @@ BatchResult estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, co
 
 template <class Scalar, class Source>
 Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, const Source& source,
-                         const RsdParams<Scalar>& params, const Execution& exec) {
+                         const RsdParams& params, const Execution& exec) {
   Rsd<Scalar> out;
   const Index n = static_cast<Index>(points.cols());
   out.r_min = VectorX<Scalar>::Constant(n, constants::nan<Scalar>);
