@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "../geometry/convex_hull.hpp"
+#include "fit_detail.hpp"
 #include "levenberg_marquardt.hpp"
 
 namespace surfgrasp {

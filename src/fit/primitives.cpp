@@ -12,6 +12,7 @@
 
 #include "surfgrasp/fit/ransac.hpp"
 #include "../simd/cylinder_kernels.hpp"
+#include "fit_detail.hpp"
 #include "levenberg_marquardt.hpp"
 
 namespace surfgrasp {

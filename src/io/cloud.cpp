@@ -21,6 +21,7 @@
 
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/io/ply.hpp"
+#include "text.hpp"
 
 namespace surfgrasp::io {
 

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <utility>
 #include <vector>
+#include "text.hpp"
 
 namespace surfgrasp::io {
 

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "bvh.hpp"
+#include "../io/text.hpp"
 
 namespace surfgrasp::sim {
 namespace {

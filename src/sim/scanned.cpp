@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <nlohmann/json.hpp>
+#include "../io/text.hpp"
 
 namespace surfgrasp::sim {
 namespace {

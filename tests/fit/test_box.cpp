@@ -14,6 +14,7 @@
 #include "surfgrasp/sim/shapes.hpp"
 #include "surfgrasp/sim/random.hpp"
 
+#include "../../src/fit/fit_detail.hpp"  // the fit's residuals and cells, internal
 #include "../../src/geometry/convex_hull.hpp"
 
 using namespace surfgrasp;

@@ -14,6 +14,7 @@
 #include "surfgrasp/fit/primitives.hpp"
 #include "surfgrasp/sim/shapes.hpp"
 
+#include "../../src/fit/fit_detail.hpp"  // the fits' residuals and scorers, internal
 #include "../../src/fit/levenberg_marquardt.hpp"  // the fits' LM, internal
 #include "../../src/simd/cpu.hpp"
 

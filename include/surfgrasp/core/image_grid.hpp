@@ -130,7 +130,6 @@ struct GridCells {
 };
 }  // namespace detail
 
-/// Moments of a neighbourhood}  // namespace detail
 
 /// Moments of a neighbourhood about a fixed origin o: n points, s = sum (p - o),
 /// ss = sum (p - o)(p - o)^T as xx, xy, xz, yy, yz, zz.

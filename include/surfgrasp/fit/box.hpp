@@ -97,27 +97,5 @@ BoxFit fit_box(PointSpan<Scalar> points, PointSpan<Scalar> normals,
                const Eigen::Vector3d& viewpoint = Eigen::Vector3d::Zero(), const BoxFitParams& params = {},
                std::uint64_t seed = 1);
 
-namespace fit_detail {
-/// The residual of the fit's LM for a point at (u, v) in the plane (about the footprint origin, in
-/// the plane's fixed basis) and height z: the signed distance to the nearest of the five faces of
-/// the box params = (yaw, s1, s2, s3, s4, h), and its gradient in those. `face` gets the index of
-/// that face (0..3 the sides +x, -x, +y, -y of the yawed frame, 4 the top).
-double box_residual(const double* params, double u, double v, double z, double* jacobian, int* face);
-/// The same residual with the cosine and sine of the yaw given, and its gradient as the LM takes
-/// it, sparse: the yaw's entry in `yaw_derivative` (the face's own entry is -1, the others 0).
-double box_residual_row(const double* params, double cos_yaw, double sin_yaw, double u, double v, double z,
-                        double& yaw_derivative, int& face);
-/// The robust extreme of the footprint and height (step 2): of `v` sorted, at its upper or lower
-/// end, the inner of (a) the last value with `support` more within `gap` of it (the middle value
-/// when none has) and (b) the `trim` quantile (rank round(q (n - 1)), q = 1 - trim or trim).
-/// Sorts only the end it reads when that suffices; reorders v. NaN for an empty v.
-double robust_extreme(std::vector<double>& v, bool upper, std::size_t support, double gap, double trim);
-/// Step 2's dense cells: ws.dense[k] marks the points (ws.u, ws.v, ws.z) whose `cell`-sized cube
-/// holds at least a quarter of the 75th percentile of the occupied cubes' counts, and at least 2;
-/// ws.cell_count[k] is the count of point k's cube. Counted on a dense grid over the occupied
-/// cubes' box when it is small, else (or with `sorted_keys`) by sorting the cubes' keys: the same
-/// marks and counts.
-void dense_points(BoxWorkspace& ws, double cell, bool sorted_keys = false);
-}  // namespace fit_detail
 
 }  // namespace surfgrasp
