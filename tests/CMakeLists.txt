@@ -145,6 +145,12 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND AND NOT CMAKE_CROSSCOMPILING AND NOT SURFGRASP_SANITIZE)
   add_test(NAME architecture:arrows
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_arrows.py ${PROJECT_SOURCE_DIR})
+  # No function in src/ or include/ longer than 100 lines (docs/architecture.md), and the checker
+  # finds the functions it measures (its own test).
+  add_test(NAME architecture:lengths
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_lengths.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME architecture:lengths:self
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/test_check_lengths.py)
   # Every installed front header on its own, portable C++17, with g++ and with clang
   # (-Wall -Wextra -pedantic -Werror; about 20 s each on two cores).
   find_program(SURFGRASP_CLANGXX NAMES clang++ clang++-14)

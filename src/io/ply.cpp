@@ -125,111 +125,125 @@ class PlyReader {
     return false;
   }
 
+  // The header: one keyword per line up to end_header (comments and obj_info skipped).
   bool parse_header() {
     std::string_view line;
     std::vector<std::string_view> tok;
     if (!lines_.next(line) || line != "ply") {
       return fail("not a PLY file: line 1 is " + quoted(line) + ", expected 'ply'");
     }
-    std::size_t format_line = 0;
     while (lines_.next(line)) {
       const std::size_t ln = lines_.line();
       split(line, tok);
       if (tok.empty()) continue;
       const std::string_view key = tok[0];
-      const std::size_t nargs = tok.size() - 1;
       if (key == "comment" || key == "obj_info") continue;
+      bool ok = true;
       if (key == "format") {
-        if (format_line != 0) {
-          return fail("duplicate format line " + line_ref(ln) + " (first " + line_ref(format_line) +
-                      ")");
-        }
-        format_line = ln;
-        if (nargs != 2) {
-          return fail("format " + line_ref(ln) + " has " + std::to_string(nargs) +
-                      " values, expected 2 (kind and version)");
-        }
-        if (tok[1] == "ascii") {
-          format_ = Format::ascii;
-        } else if (tok[1] == "binary_little_endian") {
-          format_ = Format::binary_le;
-        } else if (tok[1] == "binary_big_endian") {
-          format_ = Format::binary_be;
-        } else {
-          return fail("unknown format " + quoted(tok[1]) + " " + line_ref(ln) +
-                      " (expected ascii, binary_little_endian or binary_big_endian)");
-        }
-        if (tok[2] != "1.0") {
-          return fail("unsupported format version " + quoted(tok[2]) + " " + line_ref(ln) +
-                      " (expected 1.0)");
-        }
+        ok = parse_format(tok, ln);
       } else if (key == "element") {
-        if (format_line == 0) return fail("element " + line_ref(ln) + " before the format line");
-        if (nargs != 2) {
-          return fail("element " + line_ref(ln) + " has " + std::to_string(nargs) +
-                      " values, expected 2 (name and count)");
-        }
-        Element e;
-        e.name = std::string(tok[1]);
-        e.line = ln;
-        std::uint8_t buf[8];
-        if (detail::parse_value(tok[2], 'U', 8, buf) != detail::ParseStatus::ok) {
-          return fail("invalid count " + quoted(tok[2]) + " of element " + quoted(e.name) + " " +
-                      line_ref(ln) + " (expected a non-negative integer)");
-        }
-        e.count = load_uint(buf, 8, false);
-        if (e.name == "vertex") {
-          // Other names may repeat harmlessly; two vertex lists would be ambiguous.
-          if (vertex_ != npos) {
-            return fail("duplicate element 'vertex' " + line_ref(ln) + " (first " +
-                        line_ref(elements_[vertex_].line) + ")");
-          }
-          vertex_ = elements_.size();
-        }
-        elements_.push_back(std::move(e));
+        ok = parse_element(tok, ln);
       } else if (key == "property") {
-        if (elements_.empty()) return fail("property " + line_ref(ln) + " before any element");
-        Element& e = elements_.back();
-        Property p;
-        if (nargs >= 1 && tok[1] == "list") {
-          if (nargs != 4) {
-            return fail("list property " + line_ref(ln) + " has " + std::to_string(nargs - 1) +
-                        " values, expected 3 (count type, item type, name)");
-          }
-          p.list = true;
-          if (!ply_type(tok[2], p.count_type) || p.count_type.type == 'F') {
-            return fail("invalid list count type " + quoted(tok[2]) + " " + line_ref(ln) +
-                        " (expected an integer type such as uchar or int)");
-          }
-          if (!ply_type(tok[3], p.type)) {
-            return fail("unknown property type " + quoted(tok[3]) + " " + line_ref(ln));
-          }
-          p.name = std::string(tok[4]);
-        } else {
-          if (nargs != 2) {
-            return fail("property " + line_ref(ln) + " has " + std::to_string(nargs) +
-                        " values, expected 2 (type and name)");
-          }
-          if (!ply_type(tok[1], p.type)) {
-            return fail("unknown property type " + quoted(tok[1]) + " " + line_ref(ln));
-          }
-          p.name = std::string(tok[2]);
-        }
-        if (!detail::valid_field_name(p.name)) {
-          return fail("invalid property name " + quoted(p.name) + " (control character) " +
-                      line_ref(ln));
-        }
-        e.props.push_back(std::move(p));
+        ok = parse_property(tok, ln);
       } else if (key == "end_header") {
-        if (nargs != 0) return fail("unexpected values after end_header " + line_ref(ln));
-        if (format_line == 0) return fail("missing format line in the header");
+        if (tok.size() != 1) return fail("unexpected values after end_header " + line_ref(ln));
+        if (format_line_ == 0) return fail("missing format line in the header");
         return check_duplicates();
       } else {
         return fail("unknown header keyword " + quoted(key) + " " + line_ref(ln));
       }
+      if (!ok) return false;
     }
     return fail("missing end_header: the header ends at line " + std::to_string(lines_.line()) +
                 " without one");
+  }
+
+  // format ascii|binary_little_endian|binary_big_endian 1.0, once.
+  bool parse_format(const std::vector<std::string_view>& tok, std::size_t ln) {
+    const std::size_t nargs = tok.size() - 1;
+    if (format_line_ != 0) {
+      return fail("duplicate format line " + line_ref(ln) + " (first " + line_ref(format_line_) + ")");
+    }
+    format_line_ = ln;
+    if (nargs != 2) {
+      return fail("format " + line_ref(ln) + " has " + std::to_string(nargs) +
+                  " values, expected 2 (kind and version)");
+    }
+    if (tok[1] == "ascii") {
+      format_ = Format::ascii;
+    } else if (tok[1] == "binary_little_endian") {
+      format_ = Format::binary_le;
+    } else if (tok[1] == "binary_big_endian") {
+      format_ = Format::binary_be;
+    } else {
+      return fail("unknown format " + quoted(tok[1]) + " " + line_ref(ln) +
+                  " (expected ascii, binary_little_endian or binary_big_endian)");
+    }
+    if (tok[2] != "1.0") {
+      return fail("unsupported format version " + quoted(tok[2]) + " " + line_ref(ln) + " (expected 1.0)");
+    }
+    return true;
+  }
+
+  // element NAME COUNT, after the format line; one vertex element at most.
+  bool parse_element(const std::vector<std::string_view>& tok, std::size_t ln) {
+    const std::size_t nargs = tok.size() - 1;
+    if (format_line_ == 0) return fail("element " + line_ref(ln) + " before the format line");
+    if (nargs != 2) {
+      return fail("element " + line_ref(ln) + " has " + std::to_string(nargs) +
+                  " values, expected 2 (name and count)");
+    }
+    Element e;
+    e.name = std::string(tok[1]);
+    e.line = ln;
+    std::uint8_t buf[8];
+    if (detail::parse_value(tok[2], 'U', 8, buf) != detail::ParseStatus::ok) {
+      return fail("invalid count " + quoted(tok[2]) + " of element " + quoted(e.name) + " " + line_ref(ln) +
+                  " (expected a non-negative integer)");
+    }
+    e.count = load_uint(buf, 8, false);
+    if (e.name == "vertex") {
+      // Other names may repeat harmlessly; two vertex lists would be ambiguous.
+      if (vertex_ != npos) {
+        return fail("duplicate element 'vertex' " + line_ref(ln) + " (first " + line_ref(elements_[vertex_].line) +
+                    ")");
+      }
+      vertex_ = elements_.size();
+    }
+    elements_.push_back(std::move(e));
+    return true;
+  }
+
+  // property TYPE NAME, or property list COUNT_TYPE ITEM_TYPE NAME, of the last element.
+  bool parse_property(const std::vector<std::string_view>& tok, std::size_t ln) {
+    const std::size_t nargs = tok.size() - 1;
+    if (elements_.empty()) return fail("property " + line_ref(ln) + " before any element");
+    Property p;
+    if (nargs >= 1 && tok[1] == "list") {
+      if (nargs != 4) {
+        return fail("list property " + line_ref(ln) + " has " + std::to_string(nargs - 1) +
+                    " values, expected 3 (count type, item type, name)");
+      }
+      p.list = true;
+      if (!ply_type(tok[2], p.count_type) || p.count_type.type == 'F') {
+        return fail("invalid list count type " + quoted(tok[2]) + " " + line_ref(ln) +
+                    " (expected an integer type such as uchar or int)");
+      }
+      if (!ply_type(tok[3], p.type)) return fail("unknown property type " + quoted(tok[3]) + " " + line_ref(ln));
+      p.name = std::string(tok[4]);
+    } else {
+      if (nargs != 2) {
+        return fail("property " + line_ref(ln) + " has " + std::to_string(nargs) +
+                    " values, expected 2 (type and name)");
+      }
+      if (!ply_type(tok[1], p.type)) return fail("unknown property type " + quoted(tok[1]) + " " + line_ref(ln));
+      p.name = std::string(tok[2]);
+    }
+    if (!detail::valid_field_name(p.name)) {
+      return fail("invalid property name " + quoted(p.name) + " (control character) " + line_ref(ln));
+    }
+    elements_.back().props.push_back(std::move(p));
+    return true;
   }
 
   bool check_duplicates() {
@@ -448,6 +462,7 @@ class PlyReader {
   const std::string& name_;
   LineReader lines_;
   Format format_ = Format::ascii;
+  std::size_t format_line_ = 0;  // the header line of the format statement (0: none yet)
   std::vector<Element> elements_;
   std::size_t vertex_ = npos;
   IoResult error_;
