@@ -224,6 +224,37 @@ void select_inliers(const Plugin& pl, const typename Plugin::Model& m, const std
     if (pl.residual(m, i) < t) out.push_back(i);
 }
 
+// The sampling every fit starts with: MSAC over the candidates into fit.model, its hypotheses
+// counted in fit.iterations, its status in fit.status. False when it found no model.
+template <class Plugin, class Fit>
+bool sample_model(const Plugin& pl, const std::vector<Index>& cand, const RansacParams& params, FitWorkspace& ws,
+                  Fit& fit) {
+  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, fit.model, ws.strided);
+  fit.iterations = o.iterations;
+  fit.status = o.status;
+  return o.status == Status::ok;
+}
+
+// The rounds every fit runs after the sampling: the model's inliers among `round_cand`, refitted
+// on them (`refit()`, false to stop), until the inliers settle or after `rounds` refits; then the
+// inliers among all candidates `cand` (round_cand may be a subset of them). Fewer than
+// `min_inliers` stops the rounds; the return value says whether the final inliers have as many.
+template <class Plugin, class Refit>
+bool refine_in_rounds(const Plugin& pl, typename Plugin::Model& model, const std::vector<Index>& cand,
+                      const std::vector<Index>& round_cand, double threshold, int rounds, std::size_t min_inliers,
+                      Refit&& refit, std::vector<Index>& inliers) {
+  select_inliers(pl, model, round_cand, threshold, inliers);
+  for (int round = 0; round < rounds; ++round) {
+    if (inliers.size() < min_inliers) break;
+    const std::size_t before = inliers.size();
+    if (!refit()) break;
+    select_inliers(pl, model, round_cand, threshold, inliers);
+    if (inliers.size() == before) break;  // settled
+  }
+  if (&round_cand != &cand) select_inliers(pl, model, cand, threshold, inliers);
+  return inliers.size() >= min_inliers;
+}
+
 }  // namespace
 
 namespace fit_detail {
@@ -471,12 +502,7 @@ void fit_plane(PointSpan<Scalar> points, const RansacParams& params, FitWorkspac
   }
   const std::vector<Index>& cand = finite_indices(points, ws.candidates);
   PlanePlugin<Scalar> pl{points};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
-  out.iterations = o.iterations;
-  if (o.status != Status::ok) {
-    out.status = o.status;
-    return;
-  }
+  if (!sample_model(pl, cand, params, ws, out)) return;
   Eigen::Vector3d centroid;
   Eigen::Matrix3d basis;
   // The rounds on an evenly strided subset of score_subset points when there are more than twice
@@ -485,17 +511,11 @@ void fit_plane(PointSpan<Scalar> points, const RansacParams& params, FitWorkspac
       params.score_subset > 0 && cand.size() > 2 * static_cast<std::size_t>(params.score_subset)
           ? &strided_subset(cand, static_cast<std::size_t>(params.score_subset), ws.subset)
           : &cand;
-  select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
-  for (int round = 0; round < params.refine_rounds; ++round) {
-    const std::size_t before = out.inliers.size();
-    if (!fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis)) break;
-    select_inliers(pl, out.model, *rounds_on, params.threshold, out.inliers);
-    if (out.inliers.size() == before) break;  // settled
-  }
-  if (rounds_on != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
+  const auto refit = [&] { return fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis); };
+  const bool enough = refine_in_rounds(pl, out.model, cand, *rounds_on, params.threshold, params.refine_rounds, 3,
+                                       refit, out.inliers);
   Eigen::Vector3d sums;
-  if (out.inliers.size() < 3 ||
-      !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis, &sums)) {
+  if (!enough || !fit_detail::least_squares_plane(points, out.inliers, out.model, centroid, basis, &sums)) {
     out.status = Status::degenerate;
     return;
   }
@@ -530,12 +550,7 @@ void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const Radi
   }
   const std::vector<Index>& cand = finite_indices(points, ws.candidates);
   SpherePlugin<Scalar> pl{points, limits, &ws.scored};
-  const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
-  out.iterations = o.iterations;
-  if (o.status != Status::ok) {
-    out.status = o.status;
-    return;
-  }
+  if (!sample_model(pl, cand, params, ws, out)) return;
   const auto f = [&points](const Sphere& s, Index i, double* J) {
     return sphere_residual_inline(s, points.col(i).template cast<double>(), J);
   };
@@ -550,20 +565,16 @@ void fit_sphere(PointSpan<Scalar> points, const RansacParams& params, const Radi
   // points count as inliers); then the inliers among all candidates, and the geometric LM on
   // every one of them.
   const std::vector<Index>& round_cand = strided_subset(cand, kRoundPoints, ws.subset);
-  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-  for (int round = 0; round <= params.refine_rounds; ++round) {
-    if (out.inliers.size() < 4) break;
-    const std::size_t before = out.inliers.size();
+  const auto refit = [&] {
     Sphere algebraic = out.model;
     if (!fit_detail::algebraic_sphere(points, out.inliers, algebraic) || algebraic.radius < limits.min ||
         algebraic.radius > limits.max)
-      break;
+      return false;
     out.model = algebraic;
-    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-    if (out.inliers.size() == before) break;  // settled
-  }
-  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  if (out.inliers.size() < 4) {
+    return true;
+  };
+  if (!refine_in_rounds(pl, out.model, cand, round_cand, params.threshold, params.refine_rounds + 1, 4, refit,
+                        out.inliers)) {
     out.status = Status::degenerate;
     return;
   }
@@ -746,13 +757,8 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
     out.model.point = mode.start.point;
     out.model.axis = mode.axis;
     out.model.radius = std::clamp(mode.start.radius, limits.min, limits.max);
-  } else {
-    const MsacOutcome o = msac(pl, Span<const Index>(cand), params, out.model, ws.strided);
-    out.iterations = o.iterations;
-    if (o.status != Status::ok) {
-      out.status = o.status;
-      return;
-    }
+  } else if (!sample_model(pl, cand, params, ws, out)) {
+    return;
   }
   CylinderRefiner<Scalar> lm{points, limits, fixed_axis != nullptr, ws};
   double ss = 0.0;
@@ -760,16 +766,12 @@ void fit_cylinder_impl(PointSpan<Scalar> points, PointSpan<Scalar> normals, cons
   // refit on at most kRoundPoints of those inliers; then come the inliers among all candidates, and
   // the polish on every one of them.
   const std::vector<Index>& round_cand = strided_subset(cand, kRoundCandidates, ws.round_candidates);
-  select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-  for (int round = 0; round <= params.refine_rounds; ++round) {
-    if (out.inliers.size() < 5) break;
-    const std::size_t before = out.inliers.size();
+  const auto refit = [&] {
     ss = lm.refine(out.model, strided_subset(out.inliers, kRoundPoints, ws.subset));
-    select_inliers(pl, out.model, round_cand, params.threshold, out.inliers);
-    if (out.inliers.size() == before) break;  // settled
-  }
-  if (&round_cand != &cand) select_inliers(pl, out.model, cand, params.threshold, out.inliers);
-  if (out.inliers.size() < 5) {
+    return true;
+  };
+  if (!refine_in_rounds(pl, out.model, cand, round_cand, params.threshold, params.refine_rounds + 1, 5, refit,
+                        out.inliers)) {
     out.status = Status::degenerate;
     return;
   }
