@@ -154,6 +154,7 @@ class NeighborIndex {
                                   Neighborhoods<Scalar>& out, bool sorted = true) const;
 
  private:
+  void clear() noexcept;  // no points, no backend's index (the buffers keep their memory)
   // Offers the points to a nanoflann-style result set, on whichever tree was built.
   template <class ResultSet>
   void search(ResultSet& rs, const Scalar* query) const;

@@ -327,8 +327,7 @@ void NeighborIndex<Scalar>::search(ResultSet& rs, const Scalar* query) const {
 }
 
 template <class Scalar>
-Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborIndexParams& params) {
-  detail::check_scalar<Scalar>();
+void NeighborIndex<Scalar>::clear() noexcept {
 #if !SURFGRASP_FIRMWARE
   index_.reset();
 #endif
@@ -336,6 +335,12 @@ Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborInde
   cells_.clear();
   points_.clear();
   original_.clear();
+}
+
+template <class Scalar>
+Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborIndexParams& params) {
+  detail::check_scalar<Scalar>();
+  clear();
   source_size_ = static_cast<Index>(points.cols());
   if (params.leaf_size < 1) return Status::invalid_argument;
   const bool cells = params.backend == NeighborBackend::cells;
@@ -351,6 +356,7 @@ Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborInde
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   try {
 #endif
+    // The finite points, compact, with their indices in the source.
     points_.reserve(3 * static_cast<std::size_t>(points.cols()));
     original_.reserve(static_cast<std::size_t>(points.cols()));
     for (Index i = 0; i < source_size_; ++i) {
@@ -365,8 +371,7 @@ Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborInde
     backend_ = params.backend;
     if (cells) {
       if (!cells_.build(points_, original_, static_cast<Scalar>(params.cell_size))) {
-        points_.clear();
-        original_.clear();
+        clear();
         return Status::invalid_argument;  // a box wider than double can measure
       }
     } else if (params.backend == NeighborBackend::native) {
@@ -380,13 +385,7 @@ Status NeighborIndex<Scalar>::build(PointSpan<Scalar> points, const NeighborInde
     }
 #if defined(__cpp_exceptions) || defined(__EXCEPTIONS)
   } catch (const std::bad_alloc&) {
-#if !SURFGRASP_FIRMWARE
-    index_.reset();
-#endif
-    native_.clear();
-    cells_.clear();
-    points_.clear();
-    original_.clear();
+    clear();
     return Status::capacity_exceeded;
   }
 #endif
