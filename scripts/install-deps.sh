@@ -3,15 +3,18 @@
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 # Installs the Debian 12 packages surfgrasp builds and tests with (idempotent; needs root or sudo).
 # SURFGRASP_WITH_PCL=0 skips libpcl-dev (the optional PCL parity tests and bench/vs_pcl).
-# SURFGRASP_CROSS=0 skips the aarch64 cross toolchain, qemu-user and liblzf-dev:arm64 (Debian
-# multiarch: the arm64 architecture is added to dpkg for it) of the firmware profile's cross test.
+# SURFGRASP_CROSS=0 skips the aarch64 and armhf cross toolchains, qemu-user and liblzf-dev:arm64 /
+# :armhf (Debian multiarch: the arm64 and armhf architectures are added to dpkg for them) of the
+# firmware profile's cross tests.
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config python3
           libeigen3-dev libnanoflann-dev liblzf-dev
           catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev
           clang-14 libclang-rt-14-dev liborocos-kdl-dev libopenni2-dev)
 if [ "${SURFGRASP_WITH_PCL:-1}" != 0 ]; then packages+=(libpcl-dev); fi
-if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then packages+=(g++-aarch64-linux-gnu qemu-user liblzf-dev:arm64); fi
+if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
+  packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user liblzf-dev:arm64 liblzf-dev:armhf)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -24,8 +27,10 @@ fi
 sudo_cmd=()
 if [ "$(id -u)" != 0 ]; then sudo_cmd=(sudo); fi
 echo "install-deps: installing ${missing[*]}"
-if [[ " ${missing[*]} " == *":arm64 "* ]] && ! dpkg --print-foreign-architectures | grep -qx arm64; then
-  "${sudo_cmd[@]}" dpkg --add-architecture arm64
-fi
+for arch in arm64 armhf; do
+  if [[ " ${missing[*]} " == *":$arch "* ]] && ! dpkg --print-foreign-architectures | grep -qx $arch; then
+    "${sudo_cmd[@]}" dpkg --add-architecture $arch
+  fi
+done
 "${sudo_cmd[@]}" apt-get update -qq
 DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq "${missing[@]}"

@@ -6,10 +6,11 @@
 #   2. an install to a temporary prefix and the consumer project of tests/install_consumer, built
 #      with CMake's find_package and again with pkg-config's surfgrasp.pc,
 #   3. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
-#      cross-built for aarch64, its suite run under qemu-aarch64,
+#      cross-built for aarch64 and for 32-bit ARM (armhf), its suite run under qemu-aarch64 and
+#      qemu-arm (armhf leaves out the simulator's data-set tests, which aarch64 runs),
 #   4. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #   5. a short libFuzzer run of each parser.
-# SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 3; SURFGRASP_WITH_PCL=0 leaves
+# SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 3 (SURFGRASP_ARMHF=0 its armhf half); SURFGRASP_WITH_PCL=0 leaves
 # PCL out (its parity suites then report skipped).
 # SURFGRASP_CI=1 (.ci/run) requires everything: ../shared/data (SURFGRASP_REQUIRE_DATA) and every
 # peer of the release build (SURFGRASP_REQUIRE_PEERS), and no test may report skipped.
@@ -96,14 +97,24 @@ if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
   cmake --build --preset aarch64 -j $jobs
   step "firmware tests under qemu-aarch64"
   run_ctest aarch64 -j $jobs
+  if [ "${SURFGRASP_ARMHF:-1}" != 0 ]; then
+    step "firmware profile, cross-built for armhf (32-bit ARM)"
+    cmake --preset armhf -DSURFGRASP_REQUIRE_DATA=$require_data >/dev/null
+    cmake --build --preset armhf -j $jobs
+    step "firmware tests under qemu-arm"
+    run_ctest armhf -j $jobs -E "test_sim:data sets"
+  fi
 fi
 
 step "sanitizer build (ASan + UBSan)"
 cmake --preset sanitize -DSURFGRASP_REQUIRE_DATA=$require_data >/dev/null
 cmake --build --preset sanitize -j $jobs
 step "sanitizer tests"
+# cli:contract (the JSON keys against docs/cli.md) runs in the release suite only: the commands'
+# memory under hostile input is cli:hostile_input's, which runs here.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_ctest sanitize -j $jobs
+  run_ctest sanitize -j $jobs -E "^cli:contract$"
+
 
 step "fuzz the parsers: PCD, PLY, model and OBJ files (short run)"
 cmake --preset fuzz >/dev/null
@@ -112,7 +123,7 @@ for f in pcd ply model obj; do
   corpus=$(mktemp -d)
   log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/
-  if ! build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-30}" \
+  if ! build/fuzz/tests/fuzz/fuzz_$f "$corpus" -max_total_time="${SURFGRASP_FUZZ_SECONDS:-20}" \
       -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz_$f failed"

@@ -122,11 +122,11 @@ class PcdReader {
     Cloud c;
     if (!build_layout(h, c)) return error_;
     const std::size_t ps = c.point_size();
+    // In 64 bits: width * height alone overflows a 32-bit size_t (armhf).
+    const std::uint64_t points = std::uint64_t{c.width} * std::uint64_t{c.height};
     std::uint64_t total = 0;
-    if (__builtin_mul_overflow(static_cast<std::uint64_t>(c.size()), std::uint64_t{ps}, &total) ||
-        total > std::numeric_limits<std::size_t>::max()) {
-      return fail("data size overflows: " + std::to_string(c.size()) + " points of " +
-                  std::to_string(ps) + " bytes");
+    if (__builtin_mul_overflow(points, std::uint64_t{ps}, &total) || total > std::numeric_limits<std::size_t>::max()) {
+      return fail("data size overflows: " + std::to_string(points) + " points of " + std::to_string(ps) + " bytes");
     }
     bool ok = false;
     switch (h.encoding) {
@@ -515,8 +515,9 @@ std::string check_writable(const Cloud& c) {
   if (c.height == 0 && c.width != 0)
     return "cloud has height 0 and width " + std::to_string(c.width);
   const std::size_t ps = c.point_size();
-  std::size_t total = 0;
-  if (__builtin_mul_overflow(c.size(), ps, &total) || c.data.size() != total) {
+  std::uint64_t total = 0;  // in 64 bits, as the reader counts (a 32-bit size_t wraps width * height)
+  if (__builtin_mul_overflow(std::uint64_t{c.width} * std::uint64_t{c.height}, std::uint64_t{ps}, &total) ||
+      std::uint64_t{c.data.size()} != total) {
     return "cloud data has " + std::to_string(c.data.size()) + " bytes, expected width * height " +
            "* point size = " + std::to_string(c.width) + " * " + std::to_string(c.height) + " * " +
            std::to_string(ps);

@@ -637,8 +637,10 @@ TEST_CASE("pcd: ascii data errors", "[io][pcd][errors]") {
                     "truncated ascii data: expected 3 points after the header, found 2");
   }
   SECTION("lying POINTS does not allocate") {
+    // 32 GB: beyond a 32-bit size_t (armhf), where the header alone is refused.
     expect_rejected("FIELDS x\nSIZE 8\nTYPE F\nWIDTH 4000000000\nDATA ascii\n1\n",
-                    "truncated ascii data: expected 4000000000 points after the header, found 1");
+                    sizeof(std::size_t) < 8 ? "data size overflows: 4000000000 points of 8 bytes"
+                                            : "truncated ascii data: expected 4000000000 points after the header, found 1");
   }
   SECTION("data after the last point") {
     expect_rejected(xyz_header(1, "ascii") + "1 2 3\n4 5 6\n",
@@ -653,8 +655,17 @@ TEST_CASE("pcd: binary data errors", "[io][pcd][errors]") {
   }
   SECTION("lying POINTS") {
     expect_rejected(xyz_header(4000000000u, "binary") + std::string(12, '\0'),
-                    "truncated binary data: expected 48000000000 bytes after the header, "
-                    "found 12");
+                    sizeof(std::size_t) < 8 ? "data size overflows: 4000000000 points of 12 bytes"
+                                            : "truncated binary data: expected 48000000000 bytes after the header, "
+                                              "found 12");
+  }
+  SECTION("width x height past 2^32 is counted, never wrapped") {
+    // 65536 x 65537 = 2^32 + 65536 points: a 32-bit size_t would wrap the count to 65536, the
+    // bytes that follow. Refused either way: truncated (64-bit), or too large to hold (32-bit).
+    expect_rejected("FIELDS v\nSIZE 1\nTYPE U\nCOUNT 1\nWIDTH 65536\nHEIGHT 65537\nDATA binary\n" +
+                        std::string(65536, '\0'),
+                    sizeof(std::size_t) < 8 ? "data size overflows: 4295032832 points of 1 bytes"
+                                            : "truncated binary data: expected 4295032832 bytes");
   }
   SECTION("trailing bytes") {
     expect_rejected(xyz_header(1, "binary") + std::string(13, '\0'),

@@ -401,6 +401,13 @@ TEST_CASE("table-top scenes: varied materials change the objects' materials and 
   TableSceneParams plain;
   plain.noise = KinectNoise::with_artefacts();
   plain.noise.dark_dropout = plain.noise.specular_dropout = false;
+  // A quarter of the pixels (the property does not depend on them; under qemu and the sanitizers
+  // the full frames took 90 s).
+  plain.camera.width = 320;
+  plain.camera.height = 240;
+  plain.camera.fx = plain.camera.fy = 262.5;
+  plain.camera.cx = 159.5;
+  plain.camera.cy = 119.5;
   TableSceneParams varied = plain;
   varied.varied_materials = true;
   int objects = 0, dark = 0, shiny = 0;

@@ -67,7 +67,8 @@ struct Cloud {
 
   /// Bytes per record: the sum of `Field::bytes()` over the fields.
   std::size_t point_size() const noexcept;
-  /// Number of points: `width * height`.
+  /// Number of points: `width * height`. Every cloud a reader returns or a writer accepts has it
+  /// within std::size_t (they count in 64 bits and refuse more: a 32-bit target's limit).
   std::size_t size() const noexcept {
     return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   }
