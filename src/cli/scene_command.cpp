@@ -122,17 +122,69 @@ SceneRun compute_scene(const SceneOptions& o) {
   return run;
 }
 
+namespace {
+
+nlohmann::json grasp_json(const RankedGrasp& rg) {
+  const Grasp& g = rg.grasp;
+  return {{"type", to_string(g.type)},
+          {"position", vec(g.position)},
+          {"orientation", quat(g.orientation)},
+          {"approach", vec(g.approach)},
+          {"closing", vec(g.closing)},
+          {"width", g.width},
+          {"pregrasp", vec(g.pregrasp)},
+          {"kappa", rg.kappa},
+          {"reachable", rg.reachable},
+          {"collision_free", rg.collision_free},
+          {"ik_solutions", rg.solutions},
+          {"base_position", vec(rg.base_position)},
+          {"base_orientation", quat(rg.base_orientation)}};
+}
+
+// One object: its cluster, the MLP's verdict, the fit and pose (null where there is none), and
+// its grasps ranked best first.
+nlohmann::json object_json(const SceneObject& ob, const std::vector<RankedGrasp>& ranked) {
+  nlohmann::json jo;
+  jo["id"] = ob.id;
+  jo["points"] = ob.indices.size();
+  jo["centroid"] = vec(ob.centroid);
+  if (ob.classification.status == Status::ok) {
+    jo["class"] = to_string(ob.cls);
+    jo["mlp_class"] = to_string(ob.classification.cls);
+    jo["scores"] = {{"box", ob.classification.scores[0]},
+                    {"cylinder", ob.classification.scores[1]},
+                    {"sphere", ob.classification.scores[2]}};
+  } else {
+    jo["class"] = nullptr;
+    jo["mlp_class"] = nullptr;
+    jo["scores"] = nullptr;
+  }
+  jo["veto"] = to_string(ob.veto);
+  jo["plausible"] = ob.plausible;
+  jo["confident"] = ob.confident;
+  jo["fit_status"] = to_string(ob.fit_status);
+  if (ob.fit_status == Status::ok) {
+    jo["primitive"] = primitive_json(ob);
+    jo["pose"] = {{"position", vec(ob.pose.center)},
+                  {"orientation", quat(ob.pose.orientation)},
+                  {"dimensions", vec(ob.pose.dimensions)}};
+  } else {
+    jo["primitive"] = nullptr;
+    jo["pose"] = nullptr;
+  }
+  nlohmann::json grasps = nlohmann::json::array();
+  for (const RankedGrasp& rg : ranked) grasps.push_back(grasp_json(rg));
+  jo["grasps"] = grasps;
+  return jo;
+}
+
+}  // namespace
+
 int run_scene(const SceneOptions& o) {
   const SceneRun run = compute_scene(o);
   const SceneResult& r = run.scene();
-  const Matrix3Xf& pts = run.pts;
+  const GraspPlan& plan = run.plan();
   const io::Cloud& cloud = run.cloud;
-  const SerialChain& arm = run.pipeline->arm();
-  const auto& camera_pose = run.camera_pose;
-  const Eigen::Isometry3d& T_base_camera = run.plan().T_base_camera;
-  const auto& ranked = run.plan().ranked;
-  const int sel_object = run.plan().selected_object, sel_grasp = run.plan().selected_grasp;
-  const PipelineTiming& tm = run.pipeline->timing();
   nlohmann::json j;
   j["file"] = o.scene;
   j["organized"] = r.organized;
@@ -145,62 +197,19 @@ int run_scene(const SceneOptions& o) {
                 {"rms", r.support.rms},
                 {"above", r.support.above.size()}};
   nlohmann::json objects = nlohmann::json::array();
-  for (const SceneObject& ob : r.objects) {
-    nlohmann::json jo;
-    jo["id"] = ob.id;
-    jo["points"] = ob.indices.size();
-    jo["centroid"] = vec(ob.centroid);
-    if (ob.classification.status == Status::ok) {
-      jo["class"] = to_string(ob.cls);
-      jo["mlp_class"] = to_string(ob.classification.cls);
-      jo["scores"] = {{"box", ob.classification.scores[0]},
-                      {"cylinder", ob.classification.scores[1]},
-                      {"sphere", ob.classification.scores[2]}};
-    } else {
-      jo["class"] = nullptr;
-      jo["mlp_class"] = nullptr;
-      jo["scores"] = nullptr;
-    }
-    jo["veto"] = to_string(ob.veto);
-    jo["plausible"] = ob.plausible;
-    jo["confident"] = ob.confident;
-    jo["fit_status"] = to_string(ob.fit_status);
-    if (ob.fit_status == Status::ok) {
-      jo["primitive"] = primitive_json(ob);
-      jo["pose"] = {{"position", vec(ob.pose.center)},
-                    {"orientation", quat(ob.pose.orientation)},
-                    {"dimensions", vec(ob.pose.dimensions)}};
-    } else {
-      jo["primitive"] = nullptr;
-      jo["pose"] = nullptr;
-    }
-    nlohmann::json grasps = nlohmann::json::array();
-    for (const RankedGrasp& rg : ranked[static_cast<std::size_t>(&ob - r.objects.data())]) {
-      const Grasp& g = rg.grasp;
-      grasps.push_back({{"type", to_string(g.type)},
-                        {"position", vec(g.position)},
-                        {"orientation", quat(g.orientation)},
-                        {"approach", vec(g.approach)},
-                        {"closing", vec(g.closing)},
-                        {"width", g.width},
-                        {"pregrasp", vec(g.pregrasp)},
-                        {"kappa", rg.kappa},
-                        {"reachable", rg.reachable},
-                        {"collision_free", rg.collision_free},
-                        {"ik_solutions", rg.solutions},
-                        {"base_position", vec(rg.base_position)},
-                        {"base_orientation", quat(rg.base_orientation)}});
-    }
-    jo["grasps"] = grasps;
-    objects.push_back(jo);
-  }
+  for (std::size_t k = 0; k < r.objects.size(); ++k) objects.push_back(object_json(r.objects[k], plan.ranked[k]));
   j["objects"] = objects;
-  if (sel_object >= 0) j["selected"] = {{"object", r.objects[static_cast<std::size_t>(sel_object)].id}, {"grasp", sel_grasp}};
-  else j["selected"] = nullptr;
-  j["arm"] = arm.name;
+  if (plan.selected_object >= 0)
+    j["selected"] = {{"object", r.objects[static_cast<std::size_t>(plan.selected_object)].id},
+                     {"grasp", plan.selected_grasp}};
+  else
+    j["selected"] = nullptr;
+  j["arm"] = run.pipeline->arm().name;
+  const Eigen::Isometry3d& T_base_camera = plan.T_base_camera;
   const Eigen::Quaterniond qc(T_base_camera.linear());
   j["camera_pose"] = {{"position", vec(T_base_camera.translation())}, {"orientation", quat(qc)},
-                      {"default", !camera_pose.has_value()}};
+                      {"default", !run.camera_pose.has_value()}};
+  const PipelineTiming& tm = run.pipeline->timing();
   j["timing_ms"] = {{"support_plane", tm.scene.support_plane}, {"clusters", tm.scene.clusters},
                     {"features", tm.scene.features},           {"classify", tm.scene.classify},
                     {"fit", tm.scene.fit},                     {"grasps", tm.grasps},
@@ -209,7 +218,8 @@ int run_scene(const SceneOptions& o) {
                     {"first_frame", true}};
   if (!o.png.empty()) {
     const std::size_t slash = o.scene.find_last_of('/');
-    write_scene_png(o.png, pts, cloud_colours(cloud), r, ranked, sel_object, slash == std::string::npos ? o.scene : o.scene.substr(slash + 1));
+    write_scene_png(o.png, run.pts, cloud_colours(cloud), r, plan.ranked, plan.selected_object,
+                    slash == std::string::npos ? o.scene : o.scene.substr(slash + 1));
     j["png"] = o.png;
   }
   print_json(j);
