@@ -277,31 +277,16 @@ Clusters euclidean_clusters(PointSpan<Scalar> points, const NeighborIndex<Scalar
   return out;
 }
 
-/// Cluster the finite points of an organized cloud (`width` x `height`, row-major) that are listed
-/// in `subset` (all finite points when `subset` is empty), with the image grid for neighbours,
-/// into `out`, with the scratch in `ws`.
-/// @param window neighbours are searched this many pixels away in x and y (>= 1)
-/// @return (in out.status) invalid_argument when width * height != points.cols(), window < 1 or the
-/// parameters are out of range; empty_input when no point qualifies
+namespace detail {
+
+// grid_clusters' first step: the finite points of `subset` (all of them when it is empty) as
+// their own roots in ws.parent (-1 elsewhere), listed in raster order in ws.pixels. The passes
+// after it visit those, not every pixel of the frame (an object subset is a few percent of it).
 template <class Scalar>
-void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<const Index> subset,
-                   const ClusterParams& params, int window, ClusterWorkspace<Scalar>& ws, Clusters& out) {
-  detail::check_scalar<Scalar>();
-  out.status = Status::ok;
-  const auto fail = [&](Status s) {
-    detail::resize_clusters(out.clusters, 0, ws.spare);
-    out.status = s;
-  };
+void take_pixels(PointSpan<Scalar> points, Span<const Index> subset, ClusterWorkspace<Scalar>& ws) {
   const Index n = static_cast<Index>(points.cols());
-  const Scalar tolerance = static_cast<Scalar>(params.tolerance);  // in the cloud's precision
-  if (!(tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size || window < 1 ||
-      width <= 0 || height <= 0 || width * height != n)
-    return fail(Status::invalid_argument);
-  // parent[i] = -1: not clustered; otherwise the union-find forest over the pixels.
   std::vector<Index>& parent = ws.parent;
   parent.assign(static_cast<std::size_t>(n), -1);
-  // The points taken, in raster order: the passes below visit them, not every pixel of the frame
-  // (an object subset is a few percent of it).
   std::vector<Index>& pixels = ws.pixels;
   pixels.clear();
   const auto take = [&](Index i) {
@@ -313,51 +298,61 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
     for (Index i = 0; i < n; ++i) take(i);
   else
     for (const Index i : subset) take(i);
-  if (pixels.empty()) return fail(Status::empty_input);
   if (!std::is_sorted(pixels.begin(), pixels.end())) std::sort(pixels.begin(), pixels.end());
-  const auto find = [&parent](Index i) { return detail::cluster_root(parent, i); };
-  const Scalar t2 = tolerance * tolerance;
-  {
-    Index y = 0;
-    for (const Index i : pixels) {
-      while (i >= (y + 1) * width) ++y;  // ascending: the row follows along
-      const Index x = i - y * width;
-      const auto p = points.col(i);
-      // The forward half of the window: every pair is visited once. i's root is found first and
-      // follows the unions it takes part in (the new root is the smaller; no other union moves
-      // it). A neighbour whose parent is that root is in i's component already: its find would
-      // return the root and change nothing, so it is skipped. The components, and their roots
-      // (each one's smallest index), do not depend on the order of the unions.
-      Index a = find(i);
-      const auto link = [&](Index j) {
-        const Index pj = parent[static_cast<std::size_t>(j)];
-        if (pj < 0 || pj == a) return;  // not taken, or joined already
-        if ((points.col(j) - p).squaredNorm() >= t2) return;
-        const Index b = find(j);
-        if (a == b) return;
-        parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-        a = std::min(a, b);
-      };
-      if (x >= window && x + window < width && y + window < height) {  // the whole window in the frame
-        for (Index dx = 1; dx <= window; ++dx) link(i + dx);
-        for (Index dy = 1; dy <= window; ++dy)
-          for (Index dx = -window; dx <= window; ++dx) link(i + dy * width + dx);
-      } else {
-        for (Index dy = 0; dy <= window && y + dy < height; ++dy) {
-          for (Index dx = dy == 0 ? 1 : -window; dx <= window; ++dx) {
-            const Index xx = x + dx;
-            if (xx < 0 || xx >= width) continue;
-            link((y + dy) * width + xx);
-          }
+}
+
+// The second: the union-find forest over the taken pixels, each joined with the taken pixels of
+// the forward half of its window closer than sqrt(t2). Every pair is visited once. i's root is
+// found first and follows the unions it takes part in (the new root is the smaller; no other union
+// moves it). A neighbour whose parent is that root is in i's component already: its find would
+// return the root and change nothing, so it is skipped. The components, and their roots (each
+// one's smallest index), do not depend on the order of the unions.
+template <class Scalar>
+void link_pixels(PointSpan<Scalar> points, Index width, Index height, int window, Scalar t2,
+                 ClusterWorkspace<Scalar>& ws) {
+  std::vector<Index>& parent = ws.parent;
+  const auto find = [&parent](Index i) { return cluster_root(parent, i); };
+  Index y = 0;
+  for (const Index i : ws.pixels) {
+    while (i >= (y + 1) * width) ++y;  // ascending: the row follows along
+    const Index x = i - y * width;
+    const auto p = points.col(i);
+    Index a = find(i);
+    const auto link = [&](Index j) {
+      const Index pj = parent[static_cast<std::size_t>(j)];
+      if (pj < 0 || pj == a) return;  // not taken, or joined already
+      if ((points.col(j) - p).squaredNorm() >= t2) return;
+      const Index b = find(j);
+      if (a == b) return;
+      parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      a = std::min(a, b);
+    };
+    if (x >= window && x + window < width && y + window < height) {  // the whole window in the frame
+      for (Index dx = 1; dx <= window; ++dx) link(i + dx);
+      for (Index dy = 1; dy <= window; ++dy)
+        for (Index dx = -window; dx <= window; ++dx) link(i + dy * width + dx);
+    } else {
+      for (Index dy = 0; dy <= window && y + dy < height; ++dy) {
+        for (Index dx = dy == 0 ? 1 : -window; dx <= window; ++dx) {
+          const Index xx = x + dx;
+          if (xx < 0 || xx >= width) continue;
+          link((y + dy) * width + xx);
         }
       }
     }
   }
-  // The components' sizes at their roots (a root is its component's smallest index); the kept
-  // roots ordered largest first, of equal sizes the smaller root first; each root's place in that
-  // order (-1: out of the size range); then the indices into their clusters, ascending.
-  // (slot is read only at the points taken, which are written first: the rest of it may hold an
-  // earlier frame's values.)
+}
+
+// The last: the components' sizes at their roots (a root is its component's smallest index); the
+// kept roots ordered largest first, of equal sizes the smaller root first; each root's place in
+// that order (-1: out of the size range); then the indices into their clusters, ascending.
+// (ws.slot is read only at the points taken, which are written first: the rest of it may hold
+// an earlier frame's values.)
+template <class Scalar>
+void gather_roots(Index n, const ClusterParams& params, ClusterWorkspace<Scalar>& ws, Clusters& out) {
+  const std::vector<Index>& parent = ws.parent;
+  const std::vector<Index>& pixels = ws.pixels;
+  const auto find = [&ws](Index i) { return cluster_root(ws.parent, i); };
   std::vector<Index>& slot = ws.slot;
   slot.resize(static_cast<std::size_t>(n));
   for (const Index i : pixels) slot[static_cast<std::size_t>(i)] = 0;
@@ -373,7 +368,7 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
     const Index sa = slot[static_cast<std::size_t>(a)], sb = slot[static_cast<std::size_t>(b)];
     return sa != sb ? sa > sb : a < b;
   });
-  detail::resize_clusters(out.clusters, roots.size(), ws.spare);
+  resize_clusters(out.clusters, roots.size(), ws.spare);
   for (std::size_t k = 0; k < roots.size(); ++k)
     out.clusters[k].indices.reserve(static_cast<std::size_t>(slot[static_cast<std::size_t>(roots[k])]));
   for (const Index r : pixels)
@@ -383,6 +378,38 @@ void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<con
     const Index s = slot[static_cast<std::size_t>(find(i))];
     if (s >= 0) out.clusters[static_cast<std::size_t>(s)].indices.push_back(i);
   }
+}
+
+}  // namespace detail
+
+/// Cluster the finite points of an organized cloud (`width` x `height`, row-major) that are listed
+/// in `subset` (all finite points when `subset` is empty), with the image grid for neighbours,
+/// into `out`, with the scratch in `ws`.
+/// @param window neighbours are searched this many pixels away in x and y (>= 1)
+/// @return (in out.status) invalid_argument when width * height != points.cols(), window < 1 or the
+/// parameters are out of range; empty_input when no point qualifies
+template <class Scalar>
+void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<const Index> subset,
+                   const ClusterParams& params, int window, ClusterWorkspace<Scalar>& ws, Clusters& out) {
+  detail::check_scalar<Scalar>();
+  out.status = Status::ok;
+  const Index n = static_cast<Index>(points.cols());
+  const Scalar tolerance = static_cast<Scalar>(params.tolerance);  // in the cloud's precision
+  Status bad = Status::ok;
+  if (!(tolerance > Scalar(0)) || params.min_size < 0 || params.max_size < params.min_size || window < 1 ||
+      width <= 0 || height <= 0 || width * height != n) {
+    bad = Status::invalid_argument;
+  } else {
+    detail::take_pixels(points, subset, ws);
+    if (ws.pixels.empty()) bad = Status::empty_input;
+  }
+  if (bad != Status::ok) {
+    detail::resize_clusters(out.clusters, 0, ws.spare);
+    out.status = bad;
+    return;
+  }
+  detail::link_pixels(points, width, height, window, tolerance * tolerance, ws);
+  detail::gather_roots(n, params, ws, out);
 }
 
 template <class Scalar>
