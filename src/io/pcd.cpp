@@ -263,57 +263,61 @@ class PcdReader {
                        " in FIELDS " + line_ref(h.fields_line));
     }
     c.fields.reserve(nf);
-    std::uint64_t point_size = 0;
     for (std::size_t i = 0; i < nf; ++i) {
       Field f;
-      f.name = std::string(h.names[i]);
-      const std::string field = "field " + quoted(f.name);
-      if (!detail::valid_field_name(f.name)) {
-        return fail_bool("invalid " + field + " (control character) in FIELDS " +
-                         line_ref(h.fields_line));
-      }
-      std::uint8_t sz = 0;
-      if (!parse_unsigned(h.sizes[i], sz) || (sz != 1 && sz != 2 && sz != 4 && sz != 8)) {
-        return fail_bool("invalid SIZE " + quoted(h.sizes[i]) + " for " + field + " " +
-                         line_ref(h.size_line) + " (expected 1, 2, 4 or 8)");
-      }
-      f.size = sz;
-      const std::string_view t = h.types[i];
-      if (t.size() != 1 || (t[0] != 'F' && t[0] != 'I' && t[0] != 'U')) {
-        return fail_bool("unknown TYPE " + quoted(t) + " for " + field + " " +
-                         line_ref(h.type_line) + " (expected F, I or U)");
-      }
-      f.type = t[0];
-      if (!valid_field_type(f.type, f.size)) {
-        return fail_bool("invalid size " + std::to_string(f.size) + " for TYPE " +
-                         std::string(1, f.type) + " of " + field + " (SIZE " +
-                         line_ref(h.size_line) + ", TYPE " + line_ref(h.type_line) +
-                         "; F takes 4 or 8)");
-      }
-      if (h.count_line != 0) {
-        std::uint64_t count = 0;
-        if (!parse_unsigned(h.counts[i], count) || count == 0 ||
-            count > static_cast<std::uint64_t>(max_field_count)) {
-          return fail_bool("invalid COUNT " + quoted(h.counts[i]) + " for " + field + " " +
-                           line_ref(h.count_line) + " (expected 1 to " +
-                           std::to_string(max_field_count) + ")");
-        }
-        f.count = static_cast<int>(count);
-      }
-      point_size += f.bytes();
+      if (!parse_field(h, i, f)) return false;
       c.fields.push_back(std::move(f));
     }
-    (void)point_size;  // bounded: nf <= file size, bytes() <= 8 * 2^24
+    // The point size is bounded: nf <= the file's size, bytes() <= 8 * 2^24.
+    return set_dimensions(h, c);
+  }
 
+  // Field i of the header: its name, SIZE, TYPE and COUNT (1 without a COUNT line).
+  bool parse_field(const Header& h, std::size_t i, Field& f) {
+    f.name = std::string(h.names[i]);
+    const std::string field = "field " + quoted(f.name);
+    if (!detail::valid_field_name(f.name)) {
+      return fail_bool("invalid " + field + " (control character) in FIELDS " + line_ref(h.fields_line));
+    }
+    std::uint8_t sz = 0;
+    if (!parse_unsigned(h.sizes[i], sz) || (sz != 1 && sz != 2 && sz != 4 && sz != 8)) {
+      return fail_bool("invalid SIZE " + quoted(h.sizes[i]) + " for " + field + " " + line_ref(h.size_line) +
+                       " (expected 1, 2, 4 or 8)");
+    }
+    f.size = sz;
+    const std::string_view t = h.types[i];
+    if (t.size() != 1 || (t[0] != 'F' && t[0] != 'I' && t[0] != 'U')) {
+      return fail_bool("unknown TYPE " + quoted(t) + " for " + field + " " + line_ref(h.type_line) +
+                       " (expected F, I or U)");
+    }
+    f.type = t[0];
+    if (!valid_field_type(f.type, f.size)) {
+      return fail_bool("invalid size " + std::to_string(f.size) + " for TYPE " + std::string(1, f.type) + " of " +
+                       field + " (SIZE " + line_ref(h.size_line) + ", TYPE " + line_ref(h.type_line) +
+                       "; F takes 4 or 8)");
+    }
+    if (h.count_line != 0) {
+      std::uint64_t count = 0;
+      if (!parse_unsigned(h.counts[i], count) || count == 0 || count > static_cast<std::uint64_t>(max_field_count)) {
+        return fail_bool("invalid COUNT " + quoted(h.counts[i]) + " for " + field + " " + line_ref(h.count_line) +
+                         " (expected 1 to " + std::to_string(max_field_count) + ")");
+      }
+      f.count = static_cast<int>(count);
+    }
+    return true;
+  }
+
+  // WIDTH, HEIGHT and POINTS into the cloud's width x height: a v0.5/0.6 file without WIDTH is one
+  // row of POINTS points; with both, they must agree.
+  bool set_dimensions(const Header& h, Cloud& c) {
     if (h.width_line == 0 && h.points_line == 0) {
       return fail_bool("missing WIDTH and POINTS lines in the header");
     }
     if (h.width_line == 0 && h.height_line != 0) {
       return fail_bool("HEIGHT " + line_ref(h.height_line) + " without a WIDTH line");
     }
-    std::uint64_t points = h.points;
+    const std::uint64_t points = h.points;
     if (h.width_line == 0) {
-      // v0.5/0.6 files: no WIDTH means one row of POINTS points.
       if (points > std::numeric_limits<std::uint32_t>::max()) {
         return fail_bool("POINTS " + std::to_string(points) + " " + line_ref(h.points_line) +
                          " exceeds the largest WIDTH 4294967295");
@@ -324,18 +328,14 @@ class PcdReader {
       c.width = h.width;
       c.height = h.height_line == 0 ? 1 : h.height;
       const std::uint64_t wh = static_cast<std::uint64_t>(c.width) * c.height;
-      if (h.points_line == 0) {
-        points = wh;
-      } else if (wh != points) {
-        return fail_bool("WIDTH * HEIGHT = " + std::to_string(c.width) + " * " +
-                         std::to_string(c.height) + " = " + std::to_string(wh) +
-                         " does not match POINTS " + std::to_string(points) + " " +
+      if (h.points_line != 0 && wh != points) {
+        return fail_bool("WIDTH * HEIGHT = " + std::to_string(c.width) + " * " + std::to_string(c.height) + " = " +
+                         std::to_string(wh) + " does not match POINTS " + std::to_string(points) + " " +
                          line_ref(h.points_line));
       }
     }
     if (c.height == 0 && c.width != 0) {
-      return fail_bool("HEIGHT 0 " + line_ref(h.height_line) + " with WIDTH " +
-                       std::to_string(c.width));
+      return fail_bool("HEIGHT 0 " + line_ref(h.height_line) + " with WIDTH " + std::to_string(c.width));
     }
     c.viewpoint = h.viewpoint;
     return true;
