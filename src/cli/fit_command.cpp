@@ -43,6 +43,71 @@ void common(nlohmann::json& j, const Fit& f, const char* what) {
   j["iterations"] = f.iterations;
 }
 
+// --plane a,b,c,d: the support, its normal made unit.
+Plane parse_plane(const std::string& text) {
+  std::istringstream in(text);
+  double v[4];
+  char c1 = 0, c2 = 0, c3 = 0;
+  if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || !in.eof())
+    throw CommandError{"--plane: expected a,b,c,d, got '" + text + "'"};
+  Plane support;
+  support.normal = Eigen::Vector3d(v[0], v[1], v[2]);
+  const double len = support.normal.norm();
+  if (!(len > 0.0) || !std::isfinite(v[3])) throw CommandError{"--plane: the normal a,b,c must be non-zero"};
+  support.normal /= len;
+  support.d = v[3] / len;
+  return support;
+}
+
+// Normals from radius neighbourhoods (the box's and the cylinder's fits need them).
+Normals<float> cluster_normals(PointSpan<float> span, const FitOptions& o) {
+  NeighborIndex<float> tree;
+  check(tree.build(span), o.cluster + ": kd-tree");
+  return estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
+}
+
+void fit_box_json(PointSpan<float> span, const FitOptions& o, const RansacParams& rp, nlohmann::json& j) {
+  const Normals<float> n = cluster_normals(span, o);
+  BoxFitParams bp;
+  bp.threshold = rp.threshold;
+  const BoxFit f = o.plane ? fit_box(span, make_point_span(n.normals), parse_plane(*o.plane), bp)
+                           : fit_box(span, make_point_span(n.normals), Eigen::Vector3d::Zero(), bp, o.seed);
+  common(j, f, o.cluster.c_str());
+  const auto& m = f.model;
+  j["center"] = vec(m.center);
+  j["axes"] = {vec(m.axes.col(0)), vec(m.axes.col(1)), vec(m.axes.col(2))};
+  j["extents"] = vec(m.extents);
+  const Eigen::Quaterniond q(m.axes);
+  j["orientation"] = {q.w(), q.x(), q.y(), q.z()};
+  const char* faces[] = {"+x", "-x", "+y", "-y", "top"};
+  nlohmann::json seen = nlohmann::json::array();
+  for (int b = 0; b < 5; ++b)
+    if (f.faces_seen & (1u << b)) seen.push_back(faces[b]);
+  j["faces_seen"] = seen;
+  nlohmann::json cov = nlohmann::json::array();
+  for (int r = 0; r < 6; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < 6; ++c) row.push_back(number_or_null(f.covariance(r, c)));
+    cov.push_back(row);
+  }
+  j["covariance"] = {{"parameters", {"yaw", "face_+x", "face_-x", "face_+y", "face_-y", "height"}}, {"matrix", cov}};
+}
+
+void fit_cylinder_json(PointSpan<float> span, const FitOptions& o, const RansacParams& rp, const RadiusLimits& limits,
+                       nlohmann::json& j) {
+  const Normals<float> n = cluster_normals(span, o);
+  const CylinderFit f = fit_cylinder(span, make_point_span(n.normals), rp, limits);
+  common(j, f, o.cluster.c_str());
+  const auto& m = f.model;
+  j["coefficients"] = {m.point.x(), m.point.y(), m.point.z(), m.axis.x(), m.axis.y(), m.axis.z(), m.radius};
+  j["center"] = vec(m.center);
+  j["axis"] = vec(m.axis);
+  j["radius"] = m.radius;
+  j["height"] = m.height;
+  j["covariance"] = {{"parameters", {"shift_e1", "shift_e2", "tilt_e1", "tilt_e2", "r"}},
+                     {"matrix", matrix<5>(f.covariance)}};
+}
+
 }  // namespace
 
 int run_fit(const FitOptions& o) {
@@ -74,62 +139,9 @@ int run_fit(const FitOptions& o) {
     j["radius"] = m.radius;
     j["covariance"] = {{"parameters", {"cx", "cy", "cz", "r"}}, {"matrix", matrix<4>(f.covariance)}};
   } else if (o.model == "box") {
-    NeighborIndex<float> tree;
-    check(tree.build(span), o.cluster + ": kd-tree");
-    const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
-    BoxFitParams bp;
-    bp.threshold = rp.threshold;
-    BoxFit f;
-    if (o.plane) {
-      std::istringstream in(*o.plane);
-      double v[4];
-      char c1 = 0, c2 = 0, c3 = 0;
-      if (!(in >> v[0] >> c1 >> v[1] >> c2 >> v[2] >> c3 >> v[3]) || c1 != ',' || c2 != ',' || c3 != ',' || !in.eof())
-        throw CommandError{"--plane: expected a,b,c,d, got '" + *o.plane + "'"};
-      Plane support;
-      support.normal = Eigen::Vector3d(v[0], v[1], v[2]);
-      const double len = support.normal.norm();
-      if (!(len > 0.0) || !std::isfinite(v[3])) throw CommandError{"--plane: the normal a,b,c must be non-zero"};
-      support.normal /= len;
-      support.d = v[3] / len;
-      f = fit_box(span, make_point_span(n.normals), support, bp);
-    } else {
-      f = fit_box(span, make_point_span(n.normals), Eigen::Vector3d::Zero(), bp, o.seed);
-    }
-    common(j, f, o.cluster.c_str());
-    const auto& m = f.model;
-    j["center"] = vec(m.center);
-    j["axes"] = {vec(m.axes.col(0)), vec(m.axes.col(1)), vec(m.axes.col(2))};
-    j["extents"] = vec(m.extents);
-    const Eigen::Quaterniond q(m.axes);
-    j["orientation"] = {q.w(), q.x(), q.y(), q.z()};
-    const char* faces[] = {"+x", "-x", "+y", "-y", "top"};
-    nlohmann::json seen = nlohmann::json::array();
-    for (int b = 0; b < 5; ++b)
-      if (f.faces_seen & (1u << b)) seen.push_back(faces[b]);
-    j["faces_seen"] = seen;
-    nlohmann::json cov = nlohmann::json::array();
-    for (int r = 0; r < 6; ++r) {
-      nlohmann::json row = nlohmann::json::array();
-      for (int c = 0; c < 6; ++c) row.push_back(number_or_null(f.covariance(r, c)));
-      cov.push_back(row);
-    }
-    j["covariance"] = {{"parameters", {"yaw", "face_+x", "face_-x", "face_+y", "face_-y", "height"}}, {"matrix", cov}};
+    fit_box_json(span, o, rp, j);
   } else {
-    // Normals from radius neighbourhoods (the cylinder's samples need them).
-    NeighborIndex<float> tree;
-    check(tree.build(span), o.cluster + ": kd-tree");
-    const Normals<float> n = estimate_normals(span, RadiusSearch<float>{tree, static_cast<float>(o.normals_radius)});
-    const CylinderFit f = fit_cylinder(span, make_point_span(n.normals), rp, limits);
-    common(j, f, o.cluster.c_str());
-    const auto& m = f.model;
-    j["coefficients"] = {m.point.x(), m.point.y(), m.point.z(), m.axis.x(), m.axis.y(), m.axis.z(), m.radius};
-    j["center"] = vec(m.center);
-    j["axis"] = vec(m.axis);
-    j["radius"] = m.radius;
-    j["height"] = m.height;
-    j["covariance"] = {{"parameters", {"shift_e1", "shift_e2", "tilt_e1", "tilt_e2", "r"}},
-                       {"matrix", matrix<5>(f.covariance)}};
+    fit_cylinder_json(span, o, rp, limits, j);
   }
   j["timing_ms"] = ms_since(t0);
   print_json(j);
