@@ -100,11 +100,10 @@ Shape table_top() {
   return Shape::box(1.6, 1.0, 0.04, Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, -0.02)));
 }
 
-bool make_object(Index family, Rng& rng, Shape& out) {
-  if (family < 0 || family >= static_cast<Index>(object_families().size())) return false;
-  const std::string_view name = object_families()[static_cast<std::size_t>(family)].name;
-  const double x = rng.uniform(-0.05, 0.05), y = rng.uniform(-0.05, 0.05);
-  const double yaw = rng.uniform(0.0, 2 * constants::pi<double>);
+namespace {
+
+// The box families (cartons, cubes, flat and soft boxes): each draws its sizes in a fixed order.
+bool make_box_family(std::string_view name, double x, double y, double yaw, Rng& rng, Shape& out) {
   const auto U = [&rng](double lo, double hi) { return rng.uniform(lo, hi); };
   if (name == "carton") {
     const double w = U(0.065, 0.1), d = U(0.065, 0.1), h = U(0.18, 0.26);
@@ -123,7 +122,23 @@ bool make_object(Index family, Rng& rng, Shape& out) {
   } else if (name == "flat_box") {
     const double sx = U(0.2, 0.35), sy = U(0.11, 0.2), sz = U(0.07, 0.13);
     out = Shape::rounded_box(sx, sy, sz, U(0.003, 0.012), resting(x, y, sz / 2, yaw, false));
-  } else if (name == "can" || name == "tube" || name == "lying_can") {
+  } else if (name == "thin_box") {
+    const double sx = U(0.08, 0.25), sy = sx * U(0.45, 0.95), sz = U(0.015, 0.04);
+    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.004), resting(x, y, sz / 2, yaw, false));
+  } else if (name == "small_cube") {
+    const double e = U(0.04, 0.06);
+    const double sx = e * U(0.92, 1.08), sy = e * U(0.92, 1.08), sz = e * U(0.92, 1.08);
+    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.005), resting(x, y, sz / 2, yaw, false));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// The solids of revolution (cans, tubes, bottles, jars, cups, mugs, discs, rods).
+bool make_revolved_family(std::string_view name, double x, double y, double yaw, Rng& rng, Shape& out) {
+  const auto U = [&rng](double lo, double hi) { return rng.uniform(lo, hi); };
+  if (name == "can" || name == "tube" || name == "lying_can") {
     const bool tube = name == "tube";
     const double r = tube ? U(0.035, 0.04) : U(0.032, 0.042);
     const double h = tube ? U(0.22, 0.26) : U(0.09, 0.16);
@@ -146,7 +161,27 @@ bool make_object(Index family, Rng& rng, Shape& out) {
     const double r = U(0.035, 0.045), h = U(0.08, 0.11), t = 0.004, rt = r * U(1.0, 1.1);
     out = Shape::revolved(round_profile({{0, 0}, {r, 0}, {rt, h}, {rt - t, h}, {r - t, 0.008}, {0, 0.008}}, 0.0015),
                           resting(x, y, 0.0, yaw, false));
-  } else if (name == "ball") {
+  } else if (name == "flat_can" || name == "disc") {
+    const bool disc = name == "disc";
+    const double r = disc ? U(0.045, 0.08) : U(0.03, 0.05);
+    const double h = 2 * r * (disc ? U(0.2, 0.3) : U(0.3, 0.5));
+    out = Shape::revolved(round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, std::min(0.003, h / 6)),
+                          resting(x, y, 0.0, yaw, false));
+  } else if (name == "rod" || name == "lying_rod") {
+    const double r = U(0.005, 0.0125), h = U(0.1, 0.2);
+    const Profile p = round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, 0.3 * r);
+    if (name == "lying_rod") out = Shape::revolved(centred(p, h), resting(x, y, r, yaw, true));
+    else out = Shape::revolved(p, resting(x, y, 0.0, yaw, false));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Spheres, ellipsoids and the lumpy fruit.
+bool make_round_family(std::string_view name, double x, double y, double yaw, Rng& rng, Shape& out) {
+  const auto U = [&rng](double lo, double hi) { return rng.uniform(lo, hi); };
+  if (name == "ball") {
     const double r = U(0.03, 0.12);
     out = Shape::sphere(r, resting(x, y, r, yaw, false));
   } else if (name == "orange") {
@@ -163,24 +198,6 @@ bool make_object(Index family, Rng& rng, Shape& out) {
   } else if (name == "lemon") {
     const double r = U(0.025, 0.035), l = r * U(1.2, 1.35);
     out = Shape::ellipsoid(l, r, r * U(0.95, 1.0), resting(x, y, r, yaw, false));
-  } else if (name == "flat_can" || name == "disc") {
-    const bool disc = name == "disc";
-    const double r = disc ? U(0.045, 0.08) : U(0.03, 0.05);
-    const double h = 2 * r * (disc ? U(0.2, 0.3) : U(0.3, 0.5));
-    out = Shape::revolved(round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, std::min(0.003, h / 6)),
-                          resting(x, y, 0.0, yaw, false));
-  } else if (name == "rod" || name == "lying_rod") {
-    const double r = U(0.005, 0.0125), h = U(0.1, 0.2);
-    const Profile p = round_profile({{0, 0}, {r, 0}, {r, h}, {0, h}}, 0.3 * r);
-    if (name == "lying_rod") out = Shape::revolved(centred(p, h), resting(x, y, r, yaw, true));
-    else out = Shape::revolved(p, resting(x, y, 0.0, yaw, false));
-  } else if (name == "thin_box") {
-    const double sx = U(0.08, 0.25), sy = sx * U(0.45, 0.95), sz = U(0.015, 0.04);
-    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.004), resting(x, y, sz / 2, yaw, false));
-  } else if (name == "small_cube") {
-    const double e = U(0.04, 0.06);
-    const double sx = e * U(0.92, 1.08), sy = e * U(0.92, 1.08), sz = e * U(0.92, 1.08);
-    out = Shape::rounded_box(sx, sy, sz, U(0.001, 0.005), resting(x, y, sz / 2, yaw, false));
   } else if (name == "small_ball") {
     const double r = U(0.015, 0.025);
     out = Shape::sphere(r, resting(x, y, r, yaw, false));
@@ -193,6 +210,17 @@ bool make_object(Index family, Rng& rng, Shape& out) {
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool make_object(Index family, Rng& rng, Shape& out) {
+  if (family < 0 || family >= static_cast<Index>(object_families().size())) return false;
+  const std::string_view name = object_families()[static_cast<std::size_t>(family)].name;
+  const double x = rng.uniform(-0.05, 0.05), y = rng.uniform(-0.05, 0.05);
+  const double yaw = rng.uniform(0.0, 2 * constants::pi<double>);
+  return make_box_family(name, x, y, yaw, rng, out) || make_revolved_family(name, x, y, yaw, rng, out) ||
+         make_round_family(name, x, y, yaw, rng, out);
 }
 
 namespace {
