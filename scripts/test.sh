@@ -7,7 +7,7 @@
 #      with CMake's find_package and again with pkg-config's surfgrasp.pc,
 #   3. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
 #      cross-built for aarch64 and for 32-bit ARM (armhf), its suite run under qemu-aarch64 and
-#      qemu-arm (armhf leaves out the simulator's data-set tests, which aarch64 runs),
+#      qemu-arm (armhf leaves out the simulator's data-set tests and the golden scenes, which aarch64 runs),
 #   4. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #   5. a short libFuzzer run of each parser.
 # SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 3 (SURFGRASP_ARMHF=0 its armhf half); SURFGRASP_WITH_PCL=0 leaves
@@ -102,7 +102,7 @@ if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
     cmake --preset armhf -DSURFGRASP_REQUIRE_DATA=$require_data >/dev/null
     cmake --build --preset armhf -j $jobs
     step "firmware tests under qemu-arm"
-    run_ctest armhf -j $jobs -E "test_sim:data sets"
+    run_ctest armhf -j $jobs -E "^test_sim:data sets|^test_golden:"
   fi
 fi
 
@@ -110,10 +110,12 @@ step "sanitizer build (ASan + UBSan)"
 cmake --preset sanitize -DSURFGRASP_REQUIRE_DATA=$require_data >/dev/null
 cmake --build --preset sanitize -j $jobs
 step "sanitizer tests"
-# cli:contract (the JSON keys against docs/cli.md) runs in the release suite only: the commands'
-# memory under hostile input is cli:hostile_input's, which runs here.
+# Left to the release and aarch64 suites (CI time): cli:contract (the JSON keys against docs/cli.md;
+# the commands' memory under hostile input is cli:hostile_input's, which runs here), the simulator's
+# data-set tests (its scenes run here in the scene tests) and the serial = parallel check on PCL's
+# mug scene (the sphere-with-holes ones run the same threads here).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_ctest sanitize -j $jobs -E "^cli:contract$"
+  run_ctest sanitize -j $jobs -E "^cli:contract$|^test_sim:data sets|^test_parallel:.*PCL's mug scene"
 
 
 step "fuzz the parsers: PCD, PLY, model and OBJ files (short run)"
