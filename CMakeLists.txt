@@ -23,6 +23,7 @@ option(SURFGRASP_REQUIRE_PEERS
 option(SURFGRASP_BENCH_WITH_PCL "Build bench/vs_pcl (needs libpcl-dev)" OFF)
 option(SURFGRASP_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
 option(SURFGRASP_WITH_OPENNI2 "Build the OpenNI2 capture adapter where libopenni2-dev is found" ON)
+option(SURFGRASP_PYTHON "Build the Python package surfgrasp (pybind11, numpy) where pybind11 is found" ${PROJECT_IS_TOP_LEVEL})
 option(SURFGRASP_FIRMWARE
        "Firmware profile: the core and its tests with -fno-exceptions -fno-rtti, float only, the native kd-tree" OFF)
 
@@ -32,7 +33,7 @@ if(SURFGRASP_FIRMWARE)
   # tree; the compiled stages exist for float alone.
   add_compile_options(-fno-exceptions -fno-rtti)
   foreach(opt SURFGRASP_BUILD_CLI SURFGRASP_BUILD_BENCH SURFGRASP_BUILD_EXAMPLES SURFGRASP_WITH_OPENNI2
-              SURFGRASP_BUILD_FUZZERS SURFGRASP_TEST_WITH_PCL SURFGRASP_BENCH_WITH_PCL)
+              SURFGRASP_BUILD_FUZZERS SURFGRASP_TEST_WITH_PCL SURFGRASP_BENCH_WITH_PCL SURFGRASP_PYTHON)
     if(${opt})
       message(STATUS "surfgrasp: ${opt} is off in the firmware profile")
       set(${opt} OFF)
@@ -50,6 +51,12 @@ if(SURFGRASP_BUILD_FUZZERS)
   # Coverage instrumentation and sanitizers for the library code the fuzzers drive.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Debian's interpreter, for which scripts/install-deps.sh installs numpy, pytest, Open3D and dask
+# (a pyenv or venv python3 earlier on PATH has none of them); -DPython3_EXECUTABLE=... picks another.
+if(PROJECT_IS_TOP_LEVEL AND NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python 3 interpreter of the tests and the package")
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -172,6 +179,12 @@ endif()
 
 if(SURFGRASP_BUILD_CLI)
   add_subdirectory(src/cli)
+endif()
+
+# The Python package (docs/python.md): not in the sanitizer or fuzzer trees, whose instrumented
+# libraries an uninstrumented interpreter cannot load.
+if(SURFGRASP_PYTHON AND NOT SURFGRASP_SANITIZE AND NOT SURFGRASP_BUILD_FUZZERS AND NOT CMAKE_CROSSCOMPILING)
+  add_subdirectory(src/python)
 endif()
 
 if(SURFGRASP_BUILD_TESTS)

@@ -9,4 +9,8 @@ cd "$(dirname "$0")/.."
 SURFGRASP_WITH_PCL=0 scripts/install-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release
-exec build/release/src/cli/surfgrasp demo "$@"
+build/release/src/cli/surfgrasp demo "$@"
+if [ -d build/release/python/surfgrasp ]; then
+  echo
+  echo "Python: PYTHONPATH=$PWD/build/release/python /usr/bin/python3 -c 'import surfgrasp' (docs/python.md)"
+fi

@@ -2,9 +2,11 @@
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 # README's second command (and what .ci/run runs): install the packages, then
-#   1. release build + the whole suite (with the PCL parity tests when PCL is installed),
+#   1. release build + the whole suite (with the PCL parity tests when PCL is installed, and the
+#      Python package's pytest suite),
 #   2. an install to a temporary prefix and the consumer project of tests/install_consumer, built
-#      with CMake's find_package and again with pkg-config's surfgrasp.pc,
+#      with CMake's find_package and again with pkg-config's surfgrasp.pc; the installed Python
+#      package imported from the prefix,
 #   3. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
 #      cross-built for aarch64 and for 32-bit ARM (armhf), its suite run under qemu-aarch64 and
 #      qemu-arm (armhf leaves out the simulator's data-set tests and the golden scenes, which aarch64 runs),
@@ -75,13 +77,20 @@ pcdir=$(dirname "$(find "$prefix" -name surfgrasp.pc | head -n 1)")
 # shellcheck disable=SC2046
 c++ -std=c++17 -O1 tests/install_consumer/main.cpp $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs surfgrasp-sim) \
   -o build/consumer/consumer_pkgconfig
+# The installed Python package, imported from the prefix's site directory (docs/python.md).
+if [ -d build/release/python/surfgrasp ]; then
+  site=$(cd "$prefix" && find . -type d -name surfgrasp -path "*dist-packages*" | head -n 1)
+  [ -n "$site" ] || { echo "the Python package was not installed under $prefix"; exit 1; }
+  (cd /tmp && PYTHONPATH="$prefix/$(dirname "$site")" /usr/bin/python3 -c \
+    "import surfgrasp, numpy; c = surfgrasp.classify(numpy.zeros((0, 3), numpy.float32)); print('installed surfgrasp', surfgrasp.__version__, 'imports:', c.status)")
+fi
 build/consumer/consumer_pkgconfig
 
 step "shared libraries (BUILD_SHARED_LIBS) + consumer project"
 shared_prefix=$(mktemp -d)
 trap 'rm -rf "$prefix" "$shared_prefix"' EXIT
 cmake -S . -B build/shared -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON -DSURFGRASP_BUILD_TESTS=OFF \
-  -DSURFGRASP_BUILD_BENCH=OFF -DSURFGRASP_BUILD_EXAMPLES=OFF -DSURFGRASP_BUILD_CLI=OFF >/dev/null
+  -DSURFGRASP_BUILD_BENCH=OFF -DSURFGRASP_BUILD_EXAMPLES=OFF -DSURFGRASP_BUILD_CLI=OFF -DSURFGRASP_PYTHON=OFF >/dev/null
 cmake --build build/shared -j $jobs
 cmake --install build/shared --prefix "$shared_prefix" >/dev/null
 cmake -S tests/install_consumer -B build/consumer_shared -G Ninja -DCMAKE_PREFIX_PATH="$shared_prefix" \

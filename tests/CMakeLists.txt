@@ -206,6 +206,23 @@ if(SURFGRASP_BUILD_CLI)
 endif()
 
 
+# The Python package (tests/python, pytest): its answers against the CLI's on the same files, the
+# copies it does not make, bad input, two Pipelines on two threads.
+if(SURFGRASP_PYTHON_BUILT AND SURFGRASP_BUILD_CLI)
+  execute_process(COMMAND ${SURFGRASP_PYTHON_EXECUTABLE} -c "import numpy, pytest"
+                  RESULT_VARIABLE python_modules OUTPUT_QUIET ERROR_QUIET)
+  if(python_modules EQUAL 0)
+    add_test(NAME python:pytest
+             COMMAND ${SURFGRASP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python:pytest PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SURFGRASP_CLI=$<TARGET_FILE:surfgrasp_cli>;SURFGRASP_SHARED_DATA_DIR=${SURFGRASP_SHARED_DATA_DIR};SURFGRASP_REQUIRE_DATA=$<BOOL:${SURFGRASP_REQUIRE_DATA}>")
+  else()
+    surfgrasp_missing_peer(python_pytest "numpy or pytest (python3-numpy, python3-pytest) not found: the Python tests do not run")
+  endif()
+elseif(SURFGRASP_PYTHON AND NOT SURFGRASP_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  surfgrasp_missing_peer(python_package "the Python package was not built: its tests do not run")
+endif()
+
 # Hostile and unconventional input (tests/robustness): each finding of issue 28 as a test.
 # The first-frame test runs the test binary again as a fresh process: not under qemu-user, which
 # cannot start another aarch64 program without binfmt (and whose fault counts are its own).

@@ -3,7 +3,7 @@
 #pragma once
 
 /// @file
-/// One-call forms for downstream code: a 3xN matrix (or a span) in, a value out. Each builds
+/// One-call forms for downstream code: a 3xN matrix or a span in, a value out. Each builds
 /// what it needs (a kd-tree, a describer, the fits' scratch) and throws it away. They are for
 /// scripts, tools and tests; a frame loop should keep the workspace forms (or `Pipeline`), which
 /// allocate nothing after their first frame.
@@ -19,6 +19,7 @@
 #include "surfgrasp/core/neighbor_index.hpp"
 #include "surfgrasp/descriptors/cluster_describer.hpp"
 #include "surfgrasp/features/normals.hpp"
+#include "surfgrasp/features/principal_curvature.hpp"
 #include "surfgrasp/features/rsd.hpp"
 #include "surfgrasp/fit/box.hpp"
 #include "surfgrasp/fit/primitives.hpp"
@@ -52,37 +53,46 @@ Normals<Scalar> normals_failed(Index n, Status status) {
 /// neighbours. status: invalid_argument for k < 1; the kd-tree's status when it cannot be built
 /// (empty_input for no finite point): every point is then NaN.
 template <class Scalar>
-Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Knn n,
-                                 const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+Normals<Scalar> estimate_normals(PointSpan<Scalar> points, Knn n, const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
   const Index count = static_cast<Index>(points.cols());
   if (n.k < 1) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
   NeighborIndex<Scalar> tree;
-  const PointSpan<Scalar> span = make_point_span(points);
-  if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
+  if (const Status built = tree.build(points); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
   NormalParams params;
   params.viewpoint = viewpoint.template cast<double>();
-  return estimate_normals(span, KnnSearch<Scalar>{tree, n.k}, params);
+  return estimate_normals(points, KnnSearch<Scalar>{tree, n.k}, params);
 }
 
 /// The same from every neighbour within a radius (invalid_argument unless it is finite and > 0).
 template <class Scalar>
-Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Within r,
+Normals<Scalar> estimate_normals(PointSpan<Scalar> points, Within r,
                                  const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
   const Index count = static_cast<Index>(points.cols());
   if (!(r.radius > 0.0 && std::isfinite(r.radius))) return detail::normals_failed<Scalar>(count, Status::invalid_argument);
   NeighborIndex<Scalar> tree;
-  const PointSpan<Scalar> span = make_point_span(points);
-  if (const Status built = tree.build(span); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
+  if (const Status built = tree.build(points); built != Status::ok) return detail::normals_failed<Scalar>(count, built);
   NormalParams params;
   params.viewpoint = viewpoint.template cast<double>();
-  return estimate_normals(span, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
+  return estimate_normals(points, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
+}
+
+/// The span forms above on a 3xN matrix.
+template <class Scalar>
+Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Knn n,
+                                 const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+  return estimate_normals(make_point_span(points), n, viewpoint);
+}
+template <class Scalar>
+Normals<Scalar> estimate_normals(const Matrix3X<Scalar>& points, Within r,
+                                 const Vector3<Scalar>& viewpoint = Vector3<Scalar>::Zero()) {
+  return estimate_normals(make_point_span(points), r, viewpoint);
 }
 
 /// RSD radii [r_min, r_max] of every point from its neighbours within `r` (docs/features.md),
 /// with `normals` one per point (estimate_normals' above). status: invalid_argument for a bad
-/// radius or a normals matrix of another size; the kd-tree's status when it cannot be built.
+/// radius or normals of another count; the kd-tree's status when it cannot be built.
 template <class Scalar>
-Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>& normals, Within r = {},
+Rsd<Scalar> estimate_rsd(PointSpan<Scalar> points, PointSpan<Scalar> normals, Within r = {},
                          RsdMethod method = RsdMethod::exact) {
   const Index count = static_cast<Index>(points.cols());
   const auto failed = [count](Status s) {
@@ -96,12 +106,39 @@ Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>&
   if (!(r.radius > 0.0 && std::isfinite(r.radius)) || normals.cols() != points.cols())
     return failed(Status::invalid_argument);
   NeighborIndex<Scalar> tree;
-  const PointSpan<Scalar> span = make_point_span(points);
-  if (const Status built = tree.build(span); built != Status::ok) return failed(built);
+  if (const Status built = tree.build(points); built != Status::ok) return failed(built);
   RsdParams params;
   params.method = method;
   params.radius = r.radius;
-  return estimate_rsd(span, make_point_span(normals), RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
+  return estimate_rsd(points, normals, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)}, params);
+}
+
+/// The span form above on 3xN matrices.
+template <class Scalar>
+Rsd<Scalar> estimate_rsd(const Matrix3X<Scalar>& points, const Matrix3X<Scalar>& normals, Within r = {},
+                         RsdMethod method = RsdMethod::exact) {
+  return estimate_rsd(make_point_span(points), make_point_span(normals), r, method);
+}
+
+/// Principal curvatures (PCL's pc1 >= pc2, the principal direction, and k1, k2 in 1/m) of every
+/// point from its neighbours within `r`, with `normals` one per point. status as estimate_rsd's.
+template <class Scalar>
+PrincipalCurvatures<Scalar> estimate_principal_curvatures(PointSpan<Scalar> points, PointSpan<Scalar> normals,
+                                                          Within r = {}) {
+  const Index count = static_cast<Index>(points.cols());
+  const auto failed = [count](Status s) {
+    PrincipalCurvatures<Scalar> out;
+    for (VectorX<Scalar>* v : {&out.pc1, &out.pc2, &out.k1, &out.k2}) v->setConstant(count, constants::nan<Scalar>);
+    out.direction.setConstant(3, count, constants::nan<Scalar>);
+    out.point_status.assign(static_cast<std::size_t>(count), PointStatus::invalid_point);
+    out.status = s;
+    return out;
+  };
+  if (!(r.radius > 0.0 && std::isfinite(r.radius)) || normals.cols() != points.cols())
+    return failed(Status::invalid_argument);
+  NeighborIndex<Scalar> tree;
+  if (const Status built = tree.build(points); built != Status::ok) return failed(built);
+  return estimate_principal_curvatures(points, normals, RadiusSearch<Scalar>{tree, static_cast<Scalar>(r.radius)});
 }
 
 /// Box, cylinder or sphere of one object's points (the segmented cluster, seen from

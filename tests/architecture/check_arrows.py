@@ -33,8 +33,8 @@ ALLOWED = {
     "grasp": {"core"},
     "sim": {"core", "io", "features", "labels", "descriptors", "classify", "segment", "fit"},
 }
-# Directories of src/ that are not modules of the library.
-NOT_MODULES = {"cli", "geometry"}
+# Directories of src/ that are not modules of the library (the front ends and shared geometry).
+NOT_MODULES = {"cli", "python", "geometry"}
 # A module's internals (fit_detail::, fit_internal::) are for that module alone: another module uses
 # its public API.
 INTERNAL = re.compile(r"\b(fit)_(detail|internal)::")
