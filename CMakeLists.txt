@@ -116,6 +116,7 @@ add_library(surfgrasp
   src/grasp/planner.cpp
   src/pipeline.cpp
   src/scene_grasps.cpp
+  src/scene_ply.cpp
   src/capture/depth_image.cpp
   src/grasp/intent.cpp
   src/classify/model_io.cpp
@@ -202,6 +203,18 @@ endif()
 
 if(SURFGRASP_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+# --- the API reference: `cmake --build --preset release --target docs` (docs/Doxyfile.in) --------
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND AND PROJECT_IS_TOP_LEVEL)
+  configure_file(docs/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/docs
+    COMMAND ${DOXYGEN_EXECUTABLE} ${PROJECT_BINARY_DIR}/Doxyfile
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMENT "API reference: ${PROJECT_BINARY_DIR}/docs/html/index.html (a warning fails: docs/warnings.log)"
+    VERBATIM)
 endif()
 
 # --- install + export ---------------------------------------------------------------------------

@@ -11,7 +11,8 @@ packages=(build-essential cmake ninja-build pkg-config python3
           libeigen3-dev libnanoflann-dev liblzf-dev
           catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev
           clang-14 libclang-rt-14-dev liborocos-kdl-dev libopenni2-dev
-          python3-dev pybind11-dev python3-numpy python3-pytest)
+          python3-dev pybind11-dev python3-numpy python3-pytest python3-open3d python3-distributed python3-tqdm
+          colcon python3-colcon-cmake doxygen)
 if [ "${SURFGRASP_WITH_PCL:-1}" != 0 ]; then packages+=(libpcl-dev); fi
 if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
   packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user liblzf-dev:arm64 liblzf-dev:armhf)

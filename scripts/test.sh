@@ -3,16 +3,18 @@
 # SPDX-FileCopyrightText: 2026 surfgrasp contributors
 # README's second command (and what .ci/run runs): install the packages, then
 #   1. release build + the whole suite (with the PCL parity tests when PCL is installed, and the
-#      Python package's pytest suite),
+#      Python package's pytest suite), and the API reference without a Doxygen warning,
 #   2. an install to a temporary prefix and the consumer project of tests/install_consumer, built
 #      with CMake's find_package and again with pkg-config's surfgrasp.pc; the installed Python
 #      package imported from the prefix,
-#   3. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
+#   3. a colcon workspace that builds surfgrasp as shared libraries and the consumer project as a
+#      second package, which finds it (docs/ros.md),
+#   4. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
 #      cross-built for aarch64 and for 32-bit ARM (armhf), its suite run under qemu-aarch64 and
 #      qemu-arm (armhf leaves out the simulator's data-set tests and the golden scenes, which aarch64 runs),
-#   4. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
-#   5. a short libFuzzer run of each parser.
-# SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 3 (SURFGRASP_ARMHF=0 its armhf half); SURFGRASP_WITH_PCL=0 leaves
+#   5. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#   6. a short libFuzzer run of each parser.
+# SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 4 (SURFGRASP_ARMHF=0 its armhf half); SURFGRASP_WITH_PCL=0 leaves
 # PCL out (its parity suites then report skipped).
 # SURFGRASP_CI=1 (.ci/run) requires everything: ../shared/data (SURFGRASP_REQUIRE_DATA) and every
 # peer of the release build (SURFGRASP_REQUIRE_PEERS), and no test may report skipped.
@@ -55,6 +57,8 @@ cmake --preset release -DSURFGRASP_TEST_WITH_PCL=$pcl -DSURFGRASP_BENCH_WITH_PCL
 cmake --build --preset release -j $jobs
 step "release tests"
 run_ctest release -j $jobs
+step "API reference (Doxygen; a warning fails it)"
+cmake --build --preset release --target docs
 [ "${SURFGRASP_QUICK:-0}" = 1 ] && exit 0
 
 step "install + consumer project"
@@ -86,19 +90,19 @@ if [ -d build/release/python/surfgrasp ]; then
 fi
 build/consumer/consumer_pkgconfig
 
-step "shared libraries (BUILD_SHARED_LIBS) + consumer project"
-shared_prefix=$(mktemp -d)
-trap 'rm -rf "$prefix" "$shared_prefix"' EXIT
-cmake -S . -B build/shared -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON -DSURFGRASP_BUILD_TESTS=OFF \
-  -DSURFGRASP_BUILD_BENCH=OFF -DSURFGRASP_BUILD_EXAMPLES=OFF -DSURFGRASP_BUILD_CLI=OFF -DSURFGRASP_PYTHON=OFF >/dev/null
-cmake --build build/shared -j $jobs
-cmake --install build/shared --prefix "$shared_prefix" >/dev/null
-cmake -S tests/install_consumer -B build/consumer_shared -G Ninja -DCMAKE_PREFIX_PATH="$shared_prefix" \
-  -DCONSUMER_WITH_OPENNI2=$openni2 >/dev/null
-cmake --build build/consumer_shared -j $jobs
-ldd build/consumer_shared/consumer | grep -q "libsurfgrasp.so" || { echo "the consumer did not link libsurfgrasp.so"; exit 1; }
-build/consumer_shared/consumer
-if [ $openni2 = ON ]; then LD_LIBRARY_PATH=$oni_root build/consumer_shared/consumer_openni2 "$synthetic"; fi
+step "colcon workspace: surfgrasp (shared libraries) + the consumer project as a second package"
+# A throw-away workspace of two packages, as a ROS 2 user builds it (docs/ros.md): colcon orders
+# them by the consumer's find_package(surfgrasp), and the consumer links libsurfgrasp.so.
+ws=$(mktemp -d)
+trap 'rm -rf "$prefix" "$ws"' EXIT
+(cd "$ws" && colcon build --paths "$OLDPWD" "$OLDPWD/tests/install_consumer" --merge-install \
+   --event-handlers console_direct- --cmake-args -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=ON -DSURFGRASP_BUILD_TESTS=OFF \
+     -DSURFGRASP_BUILD_BENCH=OFF -DSURFGRASP_BUILD_EXAMPLES=OFF -DSURFGRASP_BUILD_CLI=OFF -DSURFGRASP_PYTHON=OFF \
+     -DCONSUMER_WITH_OPENNI2=$openni2 --no-warn-unused-cli >/dev/null)
+consumer_bin="$ws/build/surfgrasp_consumer/consumer"
+ldd "$consumer_bin" | grep -q "$ws/install/lib/libsurfgrasp.so" || { echo "the consumer did not link the workspace's libsurfgrasp.so"; exit 1; }
+"$consumer_bin"
+if [ $openni2 = ON ]; then LD_LIBRARY_PATH=$oni_root "$ws/build/surfgrasp_consumer/consumer_openni2" "$synthetic"; fi
 
 if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
   step "firmware profile, cross-built for aarch64"

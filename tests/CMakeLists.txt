@@ -88,6 +88,7 @@ surfgrasp_add_test(test_scene scene/test_table_top.cpp)
 surfgrasp_add_test(test_capture capture/test_depth_image.cpp)
 surfgrasp_add_test(test_pipeline test_pipeline.cpp)
 surfgrasp_add_test(test_helpers test_helpers.cpp)
+surfgrasp_add_test(test_scene_ply test_scene_ply.cpp)
 surfgrasp_add_test(test_simd simd/test_plane_kernels.cpp)
 surfgrasp_add_test(test_grasp grasp/test_kinematics.cpp grasp/test_grasps.cpp grasp/test_intent.cpp)
 # The golden scenes (tests/golden/scenes.txt, rewritten by scripts/regen-golden.sh), checked by
@@ -215,7 +216,7 @@ if(SURFGRASP_PYTHON_BUILT AND SURFGRASP_BUILD_CLI)
     add_test(NAME python:pytest
              COMMAND ${SURFGRASP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(python:pytest PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SURFGRASP_CLI=$<TARGET_FILE:surfgrasp_cli>;SURFGRASP_SHARED_DATA_DIR=${SURFGRASP_SHARED_DATA_DIR};SURFGRASP_REQUIRE_DATA=$<BOOL:${SURFGRASP_REQUIRE_DATA}>")
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SURFGRASP_CLI=$<TARGET_FILE:surfgrasp_cli>;SURFGRASP_SHARED_DATA_DIR=${SURFGRASP_SHARED_DATA_DIR};SURFGRASP_REQUIRE_DATA=$<BOOL:${SURFGRASP_REQUIRE_DATA}>;SURFGRASP_REQUIRE_PEERS=$<BOOL:${SURFGRASP_REQUIRE_PEERS}>")
   else()
     surfgrasp_missing_peer(python_pytest "numpy or pytest (python3-numpy, python3-pytest) not found: the Python tests do not run")
   endif()

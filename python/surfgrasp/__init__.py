@@ -13,16 +13,18 @@ docs/python.md is the guide:
     for obj in result.objects:
         print(obj.cls, obj.scores, obj.primitive)
 """
-from ._core import (CLASSES, Box, Classification, Cloud, Curvatures, Cylinder, Descriptor, Fit, Grasp,
+from ._core import (CLASSES, SCENE_COLOURS, Box, Classification, Cloud, Curvatures, Cylinder, Descriptor, Fit, Grasp,
                     IntentEstimate, IntentFilter, Normals, Pipeline, Plane, Pose, Rsd, SceneObject,
-                    SceneResult, Sphere, __version__, classify, describe, estimate_normals, estimate_rsd,
-                    fit_box, fit_cylinder, fit_plane, fit_sphere, points_view, principal_curvatures,
-                    read_cloud, write_cloud)
+                    SceneResult, Sphere, UnitsCheck, __version__, check_units, classify, describe,
+                    estimate_normals, estimate_rsd,
+                    fit_box, fit_cylinder, fit_plane, fit_sphere, json_line, points_view, principal_curvatures,
+                    read_cloud, valid_points, write_cloud)
 
 __all__ = [
-    "CLASSES", "Box", "Classification", "Cloud", "Curvatures", "Cylinder", "Descriptor", "Fit", "Grasp",
+    "CLASSES", "SCENE_COLOURS", "Box", "Classification", "Cloud", "Curvatures", "Cylinder", "Descriptor", "Fit", "Grasp",
     "IntentEstimate", "IntentFilter", "Normals", "Pipeline", "Plane", "Pose", "Rsd", "SceneObject",
-    "SceneResult", "Sphere", "__version__", "classify", "describe", "estimate_normals", "estimate_rsd",
-    "fit_box", "fit_cylinder", "fit_plane", "fit_sphere", "points_view", "principal_curvatures",
-    "read_cloud", "write_cloud",
+    "SceneResult", "Sphere", "UnitsCheck", "__version__", "check_units", "classify", "describe",
+    "estimate_normals", "estimate_rsd",
+    "fit_box", "fit_cylinder", "fit_plane", "fit_sphere", "json_line", "points_view", "principal_curvatures",
+    "read_cloud", "valid_points", "write_cloud",
 ]

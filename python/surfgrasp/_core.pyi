@@ -14,6 +14,7 @@ PoseLike = Union[npt.ArrayLike, "Grasp"]
 
 __version__: str
 CLASSES: Tuple[str, str, str]
+SCENE_COLOURS: dict[str, Tuple[int, int, int]]
 
 class Cloud:
     @property
@@ -36,6 +37,7 @@ def write_cloud(path: Path, cloud: Union[Cloud, ArrayLike],
                 encoding: Literal["ascii", "binary", "binary_compressed"] = "binary",
                 width: int = 0, height: int = 0) -> None: ...
 def points_view(points: ArrayLike) -> Tuple[np.ndarray, bool]: ...
+def json_line(obj: object) -> str: ...
 
 class Normals:
     normals: np.ndarray
@@ -66,11 +68,23 @@ class Descriptor:
     bins: np.ndarray
     voxels: int
     status: str
+    @property
+    def settings(self) -> dict[str, Union[float, str]]: ...
 
 class Classification:
     cls: Optional[str]
     scores: np.ndarray
+    voxels: int
     status: str
+
+class UnitsCheck:
+    status: str
+    likely: Literal["metres", "centimetres", "millimetres"]
+    median_range: float
+    max_median_range: float
+
+def check_units(points: ArrayLike) -> UnitsCheck: ...
+def valid_points(points: ArrayLike) -> int: ...
 
 def estimate_normals(points: ArrayLike, *, k: Optional[int] = None, radius: Optional[float] = None,
                      viewpoint: ArrayLike = (0.0, 0.0, 0.0)) -> Normals: ...
@@ -202,11 +216,15 @@ class SceneResult:
     @property
     def plane_rms(self) -> float: ...
     @property
+    def plane_above(self) -> int: ...
+    @property
     def objects(self) -> list[SceneObject]: ...
     @property
     def selected(self) -> Optional[Grasp]: ...
     @property
     def selected_object(self) -> Optional[SceneObject]: ...
+    @property
+    def selection(self) -> Optional[Tuple[int, int]]: ...
     @property
     def organized(self) -> bool: ...
     @property
@@ -214,9 +232,14 @@ class SceneResult:
     @property
     def camera_pose(self) -> np.ndarray: ...
     @property
+    def camera_orientation(self) -> np.ndarray: ...
+    camera_pose_default: bool
+    arm: str
+    @property
     def timing(self) -> dict[str, float]: ...
     @property
     def points(self) -> np.ndarray: ...
+    def to_ply(self, path: Path) -> None: ...
 
 class Pipeline:
     def __init__(self, *, arm: Literal["jaco2", "ur5"] = "jaco2", camera_pose: Optional[ArrayLike] = None,

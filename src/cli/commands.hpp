@@ -97,6 +97,7 @@ struct SceneOptions {
   std::string model;
   std::uint64_t seed = 1;
   std::string png;
+  std::string ply;                   ///< the scene in 3-D (scene_ply.hpp)
   double tolerance = 0.02;           ///< cluster tolerance (m)
   std::string clusters = "grid";     ///< grid | kdtree (organized clouds; unorganized ones use the kd-tree)
   int grid_window = 2;
@@ -126,6 +127,7 @@ struct DemoOptions {
   std::string arm = "jaco2";
   std::uint64_t seed = 5;               ///< the built-in scene
   std::string png = "surfgrasp_demo.png";  ///< empty: no picture
+  std::string ply;                         ///< the scene in 3-D; empty: none
   int threads = 1;                         ///< each cluster's normals on this many threads (0: every core)
 };
 

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "scene_picture.hpp"
 #include "surfgrasp/pipeline.hpp"
+#include "surfgrasp/scene_ply.hpp"
 #include "surfgrasp/sim/scenes.hpp"
 #include "util.hpp"
 
@@ -104,6 +105,11 @@ int run_demo(const DemoOptions& o) {
   if (!o.png.empty()) {
     write_scene_png(o.png, pts, {}, scene, plan.ranked, plan.selected_object, "surfgrasp demo (seed " + std::to_string(o.seed) + ")");
     std::printf("picture: %s\n", o.png.c_str());
+  }
+  if (!o.ply.empty()) {
+    if (const io::IoResult w = write_ply_mesh(o.ply, scene_mesh(make_point_span(pts), scene, plan)); !w)
+      throw CommandError{w.message};
+    std::printf("3-D scene: %s\n", o.ply.c_str());
   }
   return 0;
 }

@@ -205,6 +205,7 @@ CLI::App* add_scene(CLI::App& app, SceneOptions& o) {
   cmd->add_option("--model", o.model, "model file (default: the built-in model of the descriptor)");
   cmd->add_option("--seed", o.seed, "RANSAC seed (default 1)")->check(kSeed);
   cmd->add_option("--png", o.png, "write a picture of the scene seen from the sensor");
+  cmd->add_option("--ply", o.ply, "write the scene in 3-D: points, primitives, grippers, the table (a PLY mesh)");
   cmd->add_option("--tolerance", o.tolerance, "largest gap inside an object (m, default 0.02)")->check(positive_finite());
   cmd->add_option("--clusters", o.clusters, "organized clouds: grid (default) or kdtree neighbours")
       ->check(CLI::IsMember({"grid", "kdtree"}));
@@ -253,6 +254,7 @@ CLI::App* add_demo(CLI::App& app, DemoOptions& o) {
   cmd->add_option("--arm", o.arm, "jaco2 (default) or ur5")->check(CLI::IsMember({"jaco2", "ur5"}));
   cmd->add_option("--seed", o.seed, "which simulated table top (default 5)")->check(kSeed);
   cmd->add_option("--png", o.png, "the picture (default surfgrasp_demo.png; '' for none)");
+  cmd->add_option("--ply", o.ply, "also write the scene in 3-D (a PLY mesh of points, primitives, grippers)");
   add_threads_option(cmd, o.threads, "each object's normals");
   return cmd;
 }

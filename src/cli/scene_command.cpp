@@ -17,6 +17,7 @@
 #include "surfgrasp/grasp/intent.hpp"
 #include "surfgrasp/pipeline.hpp"
 #include "surfgrasp/scene_grasps.hpp"
+#include "surfgrasp/scene_ply.hpp"
 #include "surfgrasp/io/pcd.hpp"
 #include "surfgrasp/scene/table_top.hpp"
 #include "surfgrasp/sim/scenes.hpp"
@@ -99,6 +100,7 @@ PipelineParams pipeline_params(const SceneOptions& o, const std::optional<Eigen:
 
 SceneRun compute_scene(const SceneOptions& o) {
   refuse_overwrite(o.png, {o.scene}, "--png");
+  refuse_overwrite(o.ply, {o.scene}, "--ply");
   SceneRun run;
   run.cloud = load_cloud(o.scene);
   run.pts = points_in_metres(run.cloud, o.scene);
@@ -221,6 +223,11 @@ int run_scene(const SceneOptions& o) {
     write_scene_png(o.png, run.pts, cloud_colours(cloud), r, plan.ranked, plan.selected_object,
                     slash == std::string::npos ? o.scene : o.scene.substr(slash + 1));
     j["png"] = o.png;
+  }
+  if (!o.ply.empty()) {
+    const SceneMesh mesh = scene_mesh(make_point_span(run.pts), r, plan);
+    if (const io::IoResult w = write_ply_mesh(o.ply, mesh); !w) throw CommandError{w.message};
+    j["ply"] = o.ply;
   }
   print_json(j);
   return 0;

@@ -73,6 +73,20 @@ double side_height(const GraspParams& p, double height) {
 
 }  // namespace
 
+std::array<GripperBox, 3> gripper_boxes(const GripperModel& m, double width) {
+  const double tip = m.tip_past_grasp;
+  const double f0 = tip - m.finger_length;  // the fingers' base, where the palm's front is
+  const double fx = 0.5 * width + 0.5 * m.finger_thickness;
+  std::array<GripperBox, 3> b;
+  b[0] = {Eigen::Vector3d(0, 0, f0 - 0.5 * m.palm_depth),
+          Eigen::Vector3d(0.5 * m.palm_width, 0.5 * m.palm_width, 0.5 * m.palm_depth)};
+  for (int s = 0; s < 2; ++s)
+    b[static_cast<std::size_t>(1 + s)] = {Eigen::Vector3d(s ? fx : -fx, 0, 0.5 * (f0 + tip)),
+                                          Eigen::Vector3d(0.5 * m.finger_thickness, 0.5 * m.finger_breadth,
+                                                          0.5 * m.finger_length)};
+  return b;
+}
+
 Eigen::Isometry3d grasp_frame(const Grasp& g) {
   Eigen::Matrix3d R;
   R.col(0) = g.closing;

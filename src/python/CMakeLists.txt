@@ -21,8 +21,8 @@ endif()
 
 set(package_dir ${PROJECT_BINARY_DIR}/python/surfgrasp)
 pybind11_add_module(surfgrasp_python MODULE
-  module.cpp arrays.cpp bind_io.cpp bind_features.cpp bind_fit.cpp bind_pipeline.cpp results.cpp)
-target_link_libraries(surfgrasp_python PRIVATE surfgrasp::surfgrasp)
+  module.cpp arrays.cpp bind_io.cpp bind_features.cpp bind_fit.cpp bind_pipeline.cpp results.cpp json_line.cpp)
+target_link_libraries(surfgrasp_python PRIVATE surfgrasp::surfgrasp nlohmann_json::nlohmann_json)
 target_compile_options(surfgrasp_python PRIVATE -Wall -Wextra)
 set_target_properties(surfgrasp_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "bindings.hpp"
+#include "surfgrasp/core/units.hpp"
 #include "surfgrasp/helpers.hpp"
 
 namespace surfgrasp::python {
@@ -50,6 +51,11 @@ struct ClassificationOut {
   py::object cls;  // str, or None when the cluster could not be described
   py::array scores;
   std::string status;
+  Index voxels = 0;  // of the descriptor the class was drawn from
+};
+struct UnitsOut {
+  std::string status, likely;
+  double median_range = 0.0;
 };
 
 double radius_arg(double r, const char* name) {
@@ -168,17 +174,50 @@ ClassificationOut classify_points(py::handle points, const std::string& descript
   const Points p = points_from(points, "points");
   const DescriptorKind kind = kind_arg(descriptor);
   const Eigen::Vector3d vp = vector3_from(viewpoint, "viewpoint");
+  // classify_cluster's steps, keeping the descriptor's voxel count (the CLI prints it).
+  const MlpModel& model = builtin_model(kind);
+  Descriptor d;
   Classification c;
   dispatch(p, [&](auto tag) {
     using S = decltype(tag);
     py::gil_scoped_release unlocked;
-    c = classify_cluster(p.span<S>(), kind, Vector3<S>(vp.cast<S>()));
+    ClusterDescriber<S> describer;
+    c.status = describer.describe(p.span<S>(), model.settings, model.descriptor, d, Vector3<S>(vp.cast<S>()));
+    if (c.status == Status::ok) c = classify(model, d);
+    else c.scores.fill(constants::nan<float>);
   });
   ClassificationOut o;
+  o.voxels = d.voxels;
   o.status = to_string(c.status);
   o.cls = c.status == Status::ok ? py::object(py::str(to_string(c.cls))) : py::none();
   o.scores = array_of(std::vector<float>(c.scores.begin(), c.scores.end()));
   return o;
+}
+
+UnitsOut units(py::handle points) {
+  const Points p = points_from(points, "points");
+  UnitsCheck u;
+  dispatch(p, [&](auto tag) { u = detect_units(p.span<decltype(tag)>()); });
+  return {to_string(u.status), to_string(u.likely), u.median_range};
+}
+
+Index valid_points(py::handle points) {
+  const Points p = points_from(points, "points");
+  return dispatch(p, [&](auto tag) {
+    const auto span = p.span<decltype(tag)>();
+    Index n = 0;
+    for (Index i = 0; i < span.cols(); ++i) n += is_valid_point(span.col(i));
+    return n;
+  });
+}
+
+py::dict settings_of(const DescriptorSettings& s) {
+  py::dict d;
+  d["voxel"] = s.voxel;
+  d["radius"] = s.radius;
+  d["normals_radius"] = s.normals_radius;
+  d["rsd_method"] = s.rsd_method == RsdMethod::pcl ? "pcl" : "exact";
+  return d;
 }
 
 }  // namespace
@@ -209,11 +248,19 @@ void bind_features(py::module_& m) {
       .def_readonly("kind", &DescriptorOut::kind)
       .def_readonly("bins", &DescriptorOut::bins)
       .def_readonly("voxels", &DescriptorOut::voxels)
+      .def_property_readonly("settings", [](const DescriptorOut&) { return settings_of(DescriptorSettings{}); },
+                             "voxel, radius, normals_radius (m) and rsd_method it was computed with")
       .def_readonly("status", &DescriptorOut::status);
   py::class_<ClassificationOut>(m, "Classification", "The MLP's class of a cluster and its scores (box, cylinder, sphere).")
       .def_readonly("cls", &ClassificationOut::cls)
       .def_readonly("scores", &ClassificationOut::scores)
+      .def_readonly("voxels", &ClassificationOut::voxels)
       .def_readonly("status", &ClassificationOut::status);
+  py::class_<UnitsOut>(m, "UnitsCheck", "Whether a cloud is plausibly in metres (core/units.hpp).")
+      .def_readonly("status", &UnitsOut::status, "ok: metres; invalid_argument: clearly not; empty_input")
+      .def_readonly("likely", &UnitsOut::likely, "metres, centimetres or millimetres")
+      .def_readonly("median_range", &UnitsOut::median_range, "of the valid points from the origin, in the cloud's units")
+      .def_property_readonly_static("max_median_range", [](py::object) { return kMaxMedianRangeMetres; });
 
   const py::tuple origin = py::make_tuple(0.0, 0.0, 0.0);
   m.def("estimate_normals", &normals, py::arg("points"), py::kw_only(), py::arg("k") = py::none(),
@@ -225,6 +272,8 @@ void bind_features(py::module_& m) {
         py::arg("radius") = 0.02, "Principal curvatures from the neighbours within radius (m).");
   m.def("describe", &describe, py::arg("points"), py::kw_only(), py::arg("descriptor") = "grsd",
         py::arg("viewpoint") = origin, "The GRSD or GPCSD of one object's points (the CLI's describe).");
+  m.def("check_units", &units, py::arg("points"), "Whether the points are plausibly in metres, and else their likely unit.");
+  m.def("valid_points", &valid_points, py::arg("points"), "How many points are measured: finite and not (0, 0, 0).");
   m.def("classify", &classify_points, py::arg("points"), py::kw_only(), py::arg("descriptor") = "grsd",
         py::arg("viewpoint") = origin, "Box, cylinder or sphere of one object's points, with the built-in model.");
 }

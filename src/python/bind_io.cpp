@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: 2026 surfgrasp contributors
 // read_cloud, write_cloud and the Cloud they pass.
+#include <cerrno>
 #include <filesystem>
 #include <memory>
 
@@ -54,17 +55,20 @@ py::array xyz_of(py::object self) {
 
 io::Cloud read(py::handle path) {
   const std::string p = path_bytes(path);
-  std::error_code ec;
-  if (!std::filesystem::exists(p, ec)) {
-    py::object err = py::module_::import("builtins").attr("FileNotFoundError")(2, "no such file", path);
-    PyErr_SetObject(PyExc_FileNotFoundError, err.ptr());
-    throw py::error_already_set();
-  }
   io::Cloud c;
   io::IoResult r;
   {
     py::gil_scoped_release unlocked;
     r = io::read_cloud(p, c);
+  }
+  std::error_code ec;
+  if (!r && !std::filesystem::exists(p, ec)) {
+    // FileNotFoundError(errno, the reader's message, the path): strerror is the CLI's message.
+    py::object message = py::reinterpret_steal<py::object>(
+        PyUnicode_DecodeFSDefaultAndSize(r.message.data(), static_cast<Py_ssize_t>(r.message.size())));
+    py::object err = py::module_::import("builtins").attr("FileNotFoundError")(ENOENT, message, path);
+    PyErr_SetObject(PyExc_FileNotFoundError, err.ptr());
+    throw py::error_already_set();
   }
   if (!r) raise_value_error(r.message);
   if (!c.has_xyz()) raise_value_error(p + ": the cloud has no x, y, z fields");

@@ -104,7 +104,7 @@ class PyPipeline {
     }
     if (st == Status::invalid_argument && pl.scene().status == Status::invalid_argument)
       raise_value_error("frame: the pipeline's parameters or the frame's shape are invalid");
-    return scene_out(pl.scene(), pl.plan(), pl.timing(), p.array);
+    return scene_out(pl.scene(), pl.plan(), pl.timing(), p.array, arm_, !params_.grasps.camera_pose.has_value());
   }
 
   SerialChain arm_;

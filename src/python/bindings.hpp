@@ -13,6 +13,7 @@ void bind_io(py::module_& m);        // read_cloud, write_cloud, Cloud
 void bind_features(py::module_& m);  // normals, RSD, principal curvatures, descriptors, classify
 void bind_fit(py::module_& m);       // the primitives and their fits
 void bind_pipeline(py::module_& m);  // Pipeline, its results, IntentFilter
+void bind_json(py::module_& m);      // json_line, the CLI's JSON text
 
 /// Run `f` with a float tag or a double tag, as the points are float32 or float64.
 template <class F>

@@ -3,6 +3,7 @@
 // surfgrasp._core: the compiled half of the Python package (python/surfgrasp/__init__.py is the
 // other). docs/python.md is its guide.
 #include "bindings.hpp"
+#include "surfgrasp/scene_ply.hpp"
 #include "surfgrasp/version.hpp"
 
 namespace surfgrasp::python {
@@ -26,10 +27,26 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "surfgrasp: surface geometry of point clouds for grasping (the compiled module)";
   m.attr("__version__") = SURFGRASP_VERSION_STRING;
   m.attr("CLASSES") = py::make_tuple("box", "cylinder", "sphere");
+  py::dict colours;  // the scene file's (scene_ply.hpp)
+  const auto rgb = [](surfgrasp::Rgb8 c) { return py::make_tuple(c.r, c.g, c.b); };
+  namespace sc = surfgrasp::scene_colours;
+  colours["table"] = rgb(sc::table);
+  colours["faded"] = rgb(sc::faded);
+  colours["plane_patch"] = rgb(sc::plane_patch);
+  colours["unclassified"] = rgb(sc::unclassified);
+  colours["selected_gripper"] = rgb(sc::selected_gripper);
+  colours["other_gripper"] = rgb(sc::other_gripper);
+  for (int k = 0; k < surfgrasp::kPrimitiveClassCount; ++k) {
+    const auto c = static_cast<surfgrasp::PrimitiveClass>(k);
+    colours[surfgrasp::to_string(c)] = rgb(surfgrasp::class_colour(c));
+    colours[(std::string(surfgrasp::to_string(c)) + "_points").c_str()] = rgb(surfgrasp::class_point_colour(c));
+  }
+  m.attr("SCENE_COLOURS") = colours;
   bind_io(m);
   bind_features(m);
   bind_fit(m);
   bind_pipeline(m);
+  bind_json(m);
   m.def("points_view", &points_view, py::arg("points"),
         "(view, in_place): the (N, 3) points every function reads, and whether they are the input's own "
         "buffer (False: a copy was made).");

@@ -5,16 +5,15 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "bindings.hpp"
+#include "surfgrasp/scene_ply.hpp"
+
 namespace surfgrasp::python {
 
-Eigen::Isometry3d GraspOut::pose() const {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = g.grasp.orientation.normalized().toRotationMatrix();
-  T.translation() = g.grasp.position;
-  return T;
-}
+Eigen::Isometry3d GraspOut::pose() const { return grasp_frame(g.grasp); }
 
-SceneOut scene_out(const SceneResult& scene, const GraspPlan& plan, const PipelineTiming& timing, py::object points) {
+SceneOut scene_out(const SceneResult& scene, const GraspPlan& plan, const PipelineTiming& timing, py::object points,
+                   const SerialChain& arm, bool camera_pose_default) {
   SceneOut out;
   out.scene = scene;
   out.objects.reserve(scene.objects.size());
@@ -24,16 +23,30 @@ SceneOut scene_out(const SceneResult& scene, const GraspPlan& plan, const Pipeli
       for (const RankedGrasp& g : plan.ranked[k]) o.grasps.push_back(GraspOut{g});
     out.objects.push_back(std::move(o));
   }
-  out.scene.objects.clear();  // held once, in `objects`
+  out.plan = plan;
   out.selected_object = plan.selected_object;
   out.selected_grasp = plan.selected_grasp;
   out.camera_pose = plan.T_base_camera;
+  out.camera_pose_default = camera_pose_default;
+  out.arm = arm.name;
   out.timing = timing;
   out.points = std::move(points);
   return out;
 }
 
 namespace {
+
+// Write the scene in 3-D (scene_ply.hpp) to `path` (str, bytes or os.PathLike).
+void to_ply(const SceneOut& s, py::handle path) {
+  const std::string p = py::bytes(py::module_::import("os").attr("fsencode")(path));
+  const Points pts = points_from(s.points, "points");
+  io::IoResult r;
+  dispatch(pts, [&](auto tag) {
+    py::gil_scoped_release unlocked;
+    r = write_ply_mesh(p, scene_mesh(pts.span<decltype(tag)>(), s.scene, s.plan));
+  });
+  if (!r) raise_value_error(r.message);
+}
 
 Eigen::Vector4d wxyz(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
@@ -132,6 +145,8 @@ void bind_results(py::module_& m) {
       .def_property_readonly("plane", [](const SceneOut& s) { return s.scene.support.plane; })
       .def_property_readonly("plane_inliers", [](const SceneOut& s) { return array_of(std::vector<Index>(s.scene.support.inliers)); })
       .def_property_readonly("plane_rms", [](const SceneOut& s) { return s.scene.support.rms; })
+      .def_property_readonly("plane_above", [](const SceneOut& s) { return s.scene.support.above.size(); },
+                             "how many points stand on the plane (the objects' candidates)")
       .def_readonly("objects", &SceneOut::objects, "largest first")
       .def_property_readonly("selected", [](const SceneOut& s) -> py::object {
         if (s.selected_object < 0) return py::none();
@@ -141,12 +156,24 @@ void bind_results(py::module_& m) {
         if (s.selected_object < 0) return py::none();
         return py::cast(s.objects[static_cast<std::size_t>(s.selected_object)], py::return_value_policy::copy);
       })
+      .def_property_readonly("selection", [](const SceneOut& s) -> py::object {
+        if (s.selected_object < 0) return py::none();
+        return py::make_tuple(s.objects[static_cast<std::size_t>(s.selected_object)].o.id, s.selected_grasp);
+      }, "(object id, index into its grasps) of the selected grasp, or None")
       .def_property_readonly("organized", [](const SceneOut& s) { return s.scene.organized; })
       .def_property_readonly("layout", [](const SceneOut& s) { return to_string(s.scene.layout); },
                              "invalid_argument: the width x height given is not the points' grid (analysed unorganized)")
       .def_property_readonly("camera_pose", [](const SceneOut& s) { return matrix_of(s.camera_pose); }, "T_base_camera, 4x4")
+      .def_property_readonly("camera_orientation", [](const SceneOut& s) {
+        return wxyz(Eigen::Quaterniond(s.camera_pose.linear()));
+      }, "T_base_camera's rotation as qw, qx, qy, qz")
+      .def_readonly("camera_pose_default", &SceneOut::camera_pose_default, "True: the arm's default mounting")
+      .def_readonly("arm", &SceneOut::arm)
       .def_property_readonly("timing", [](const SceneOut& s) { return timing_of(s.timing); }, "ms per stage")
-      .def_readonly("points", &SceneOut::points, "the frame's points");
+      .def_readonly("points", &SceneOut::points, "the frame's points")
+      .def("to_ply", &to_ply, py::arg("path"),
+           "Write the scene in 3-D as one PLY mesh: the points coloured by table, object and class, each primitive, "
+           "the table's patch, a gripper at the selected grasp and thinner ones at the other feasible grasps.");
 }
 
 }  // namespace surfgrasp::python

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <string>
 #include <vector>
 
 #include "arrays.hpp"
@@ -26,16 +27,19 @@ struct ObjectOut {
 
 struct SceneOut {
   SceneResult scene;
+  GraspPlan plan;
   std::vector<ObjectOut> objects;
   int selected_object = -1;  ///< index into objects
   int selected_grasp = -1;
-  Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();
-  bool camera_pose_default = true;
+  Eigen::Isometry3d camera_pose = Eigen::Isometry3d::Identity();  ///< T_base_camera
+  bool camera_pose_default = true;  ///< the arm's default mounting (no camera_pose was given)
+  std::string arm;
   PipelineTiming timing{};
   py::object points;  ///< the frame it was computed on (for to_ply)
 };
 
-SceneOut scene_out(const SceneResult& scene, const GraspPlan& plan, const PipelineTiming& timing, py::object points);
+SceneOut scene_out(const SceneResult& scene, const GraspPlan& plan, const PipelineTiming& timing, py::object points,
+                   const SerialChain& arm, bool camera_pose_default);
 void bind_results(py::module_& m);
 
 }  // namespace surfgrasp::python

@@ -15,3 +15,8 @@ if(CONSUMER_WITH_OPENNI2)
   add_executable(consumer_openni2 openni2.cpp)
   target_link_libraries(consumer_openni2 PRIVATE surfgrasp::openni2)
 endif()
+# Installed too, so that a colcon workspace (docs/ros.md) puts it in its install/bin.
+install(TARGETS consumer RUNTIME DESTINATION bin)
+if(CONSUMER_WITH_OPENNI2)
+  install(TARGETS consumer_openni2 RUNTIME DESTINATION bin)
+endif()

@@ -15,6 +15,13 @@ import numpy as np
 import pytest
 
 
+def need(module):
+    """Import `module`, or skip the test file when it is missing (fail in CI: SURFGRASP_REQUIRE_PEERS=1)."""
+    if os.environ.get("SURFGRASP_REQUIRE_PEERS", "0") in ("1", "ON", "TRUE", "true"):
+        return __import__(module)
+    return pytest.importorskip(module)
+
+
 def _data_dir():
     return Path(os.environ.get("SURFGRASP_SHARED_DATA_DIR", Path(__file__).resolve().parents[3] / "shared" / "data"))
 

@@ -27,7 +27,7 @@ def stub_tree():
             top[node.name] = members
         elif isinstance(node, ast.FunctionDef):
             top[node.name] = [a.arg for a in node.args.args + node.args.kwonlyargs]
-        elif isinstance(node, ast.AnnAssign) and node.target.id in ("__version__", "CLASSES"):
+        elif isinstance(node, ast.AnnAssign) and node.target.id in ("__version__", "CLASSES", "SCENE_COLOURS"):
             top[node.target.id] = None
     return top
 

@@ -19,6 +19,7 @@
 ///             does not or the object is small; lying: top grasps at three places along the axis;
 ///   sphere:   a top grasp and side grasps at `azimuths`.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -53,6 +54,17 @@ struct GripperModel {
   double tip_past_grasp = 0.01;   ///< how far the fingertips reach past the grasp point (m)
   double pinch_width = 0.025;     ///< the opening of a rim pinch (m)
 };
+
+/// A box of the gripper in its frame (x closing, y across the fingers, z approach, origin the
+/// grasp point): centre and half sizes (m).
+struct GripperBox {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+};
+
+/// The palm and the two fingers of `m` opened to `width`, in the gripper frame: what the collision
+/// test checks and what a scene file draws. The fingertips reach tip_past_grasp past the grasp point.
+std::array<GripperBox, 3> gripper_boxes(const GripperModel& m, double width);
 
 struct GraspParams {
   GripperModel gripper{};

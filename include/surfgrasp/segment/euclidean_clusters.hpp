@@ -386,7 +386,7 @@ void gather_roots(Index n, const ClusterParams& params, ClusterWorkspace<Scalar>
 /// in `subset` (all finite points when `subset` is empty), with the image grid for neighbours,
 /// into `out`, with the scratch in `ws`.
 /// @param window neighbours are searched this many pixels away in x and y (>= 1)
-/// @return (in out.status) invalid_argument when width * height != points.cols(), window < 1 or the
+/// out.status: invalid_argument when width * height != points.cols(), window < 1 or the
 /// parameters are out of range; empty_input when no point qualifies
 template <class Scalar>
 void grid_clusters(PointSpan<Scalar> points, Index width, Index height, Span<const Index> subset,
