@@ -12,7 +12,8 @@
 #   4. the firmware profile (-fno-exceptions -fno-rtti, float only, the native kd-tree)
 #      cross-built for aarch64 and for 32-bit ARM (armhf), its suite run under qemu-aarch64 and
 #      qemu-arm (armhf leaves out the simulator's data-set tests and the golden scenes, which aarch64 runs),
-#   5. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#   5. the suite again under AddressSanitizer + UndefinedBehaviorSanitizer (built with clang: 5.7 min
+#      on 2 cores where GCC took 9),
 #   6. a short libFuzzer run of each parser.
 # SURFGRASP_QUICK=1 stops after step 1; SURFGRASP_CROSS=0 skips step 4 (SURFGRASP_ARMHF=0 its armhf half); SURFGRASP_WITH_PCL=0 leaves
 # PCL out (its parity suites then report skipped).

@@ -30,6 +30,7 @@ endif()
 # The shared Catch2 main, compiled once.
 add_library(surfgrasp_test_main OBJECT support/catch_main.cpp)
 target_link_libraries(surfgrasp_test_main PUBLIC Catch2::Catch2)
+target_compile_features(surfgrasp_test_main PUBLIC cxx_std_17)  # clang's default is C++14
 target_compile_definitions(surfgrasp_test_main PRIVATE SURFGRASP_REQUIRE_DATA=${_require_data})
 
 # surfgrasp_add_test(NAME source...): one test executable per module.

@@ -75,6 +75,7 @@ double levenberg_marquardt_with(Model& m, Equations evaluate, Apply apply, Eigen
   using Vec = Eigen::Matrix<double, N, 1>;
   // The step from `at` for the damped normal matrix A and gradient Jtr, its held parameters out.
   const auto solve = [&hold](const Model& at, const Mat& A, const Vec& Jtr) {
+    static_cast<void>(hold);  // used by the held form only (if constexpr below)
     Vec step = A.ldlt().solve(-Jtr);
     if constexpr (!std::is_same<Hold, HoldNothing>::value) {
       Mat B = A;

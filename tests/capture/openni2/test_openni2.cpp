@@ -21,7 +21,9 @@
 #include <thread>
 #include <vector>
 
-#if defined(__SANITIZE_ADDRESS__)
+#include "support/sanitizers.hpp"
+
+#if SURFGRASP_TEST_ASAN
 // libOpenNI2 itself leaves one 104-byte allocation unfreed per run since the synthetic driver links
 // surfgrasp::sim (first seen at this stop; its cause inside OpenNI2 is not found yet): suppressed,
 // like OniFile's below. Allocations of surfgrasp's own code would name its frames, not these.
