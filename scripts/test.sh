@@ -127,15 +127,22 @@ step "sanitizer tests"
 # Left to the release and aarch64 suites (CI time): cli:contract (the JSON keys against docs/cli.md;
 # the commands' memory under hostile input is cli:hostile_input's, which runs here), the simulator's
 # data-set tests (its scenes run here in the scene tests) and the serial = parallel check on PCL's
-# mug scene (the sphere-with-holes ones run the same threads here).
+# mug scene (the sphere-with-holes ones run the same threads here), the golden scenes' figures (62 s;
+# the pipeline on real frames runs here in the pipeline, scene and robustness tests), and the two
+# long allocation counts, 300 OpenNI2 frames (53 s) and the pipeline's steady state (43 s): their
+# frames run here in the adapter's and the pipeline's other tests.
+sanitize_left_out="^cli:contract$|^test_sim:data sets|^test_parallel:.*PCL's mug scene|^test_golden:"
+sanitize_left_out+="|^test_openni2:openni2: 300 frames allocate nothing|^test_pipeline:pipeline: no allocation in steady state"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_ctest sanitize -j $jobs -E "^cli:contract$|^test_sim:data sets|^test_parallel:.*PCL's mug scene"
+  run_ctest sanitize -j $jobs -E "$sanitize_left_out"
 
 
 step "fuzz the parsers: PCD, PLY, model and OBJ files (short run)"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j $jobs --target fuzzers
-for f in pcd ply model obj; do
+# One fuzzer per core: the four run in two pairs, each for SURFGRASP_FUZZ_SECONDS (20 s).
+fuzz_one() {
+  local f=$1 corpus log
   corpus=$(mktemp -d)
   log=$(mktemp)
   cp tests/fuzz/corpus/$f/* "$corpus"/
@@ -143,9 +150,15 @@ for f in pcd ply model obj; do
       -max_len=65536 -timeout=5 -rss_limit_mb=1024 -print_final_stats=1 >"$log" 2>&1; then
     tail -n 60 "$log"
     echo "fuzz_$f failed"
-    exit 1
+    rm -rf "$corpus" "$log"
+    return 1
   fi
   echo "fuzz_$f: $(grep -E '^Done' "$log")"
   rm -rf "$corpus" "$log"
+}
+for pair in "pcd ply" "model obj"; do
+  pids=()
+  for f in $pair; do fuzz_one "$f" & pids+=($!); done
+  for pid in "${pids[@]}"; do wait "$pid"; done
 done
 step "all passed"

@@ -223,8 +223,10 @@ try:
         check(near is None or near in ids, f"intent nearest {near} is a real id or null")
 
     # 1. No return as (0, 0, 0): the milk frame with its NaN pixels zeroed gives the same scene.
+    # Only the CSV's x, y, z are read, so the features are made as cheap as the command allows
+    # (3 s under ASan where the default radii took 78 s).
     csvp = os.path.join(tmp, "milk.csv")
-    rc, out, err = run("features", MILK, "--k", "3", "--out", csvp)
+    rc, out, err = run("features", MILK, "--k", "3", "--rsd-radius", "0.001", "--pc-k", "3", "--out", csvp)
     check(rc == 0, f"features on milk: rc {rc}")
     pts = []
     with open(csvp) as f:
