@@ -12,7 +12,7 @@ packages=(build-essential cmake ninja-build pkg-config python3
           catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libstb-dev
           clang-14 libclang-rt-14-dev liborocos-kdl-dev libopenni2-dev
           python3-dev pybind11-dev python3-numpy python3-pytest python3-open3d python3-distributed python3-tqdm
-          colcon python3-colcon-cmake doxygen)
+          colcon python3-colcon-cmake python3-colcon-ros doxygen)
 if [ "${SURFGRASP_WITH_PCL:-1}" != 0 ]; then packages+=(libpcl-dev); fi
 if [ "${SURFGRASP_CROSS:-1}" != 0 ]; then
   packages+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user liblzf-dev:arm64 liblzf-dev:armhf)
@@ -35,4 +35,7 @@ for arch in arm64 armhf; do
   fi
 done
 "${sudo_cmd[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq "${missing[@]}"
+# Without the packages' recommendations (180 of 742 on a bare Debian 12, 110 MB: scipy, pandas,
+# matplotlib, GTK, Mesa drivers, colcon's shell extensions): nothing here uses them. colcon's
+# package.xml reader (python3-colcon-ros) is named above.
+DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
