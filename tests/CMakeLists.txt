@@ -27,6 +27,11 @@ else()
   set(_require_data 0)
 endif()
 
+# ctest starts the costliest tests first. A fresh tree (CI's) has no timings yet, and the long
+# script tests (each 15-100 s) are declared after the Catch2 cases: unmarked, they started last and
+# ran alone on one core while the other idled (100 s of the sanitizer run). They carry this cost.
+set(SURFGRASP_LONG_TEST_COST 1000)
+
 # The shared Catch2 main, compiled once.
 add_library(surfgrasp_test_main OBJECT support/catch_main.cpp)
 target_link_libraries(surfgrasp_test_main PUBLIC Catch2::Catch2)
@@ -169,6 +174,7 @@ if(Python3_FOUND AND NOT CMAKE_CROSSCOMPILING AND NOT SURFGRASP_SANITIZE)
                      ${cxx} "-I$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
                      -I${PROJECT_BINARY_DIR}/include
              COMMAND_EXPAND_LISTS)
+    set_tests_properties(architecture:headers:${_cxx_name} PROPERTIES COST ${SURFGRASP_LONG_TEST_COST})
   endforeach()
 endif()
 
@@ -192,7 +198,8 @@ if(SURFGRASP_BUILD_CLI)
     add_test(NAME cli:hostile_input
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/robustness/test_cli_hostile.py
                      $<TARGET_FILE:surfgrasp_cli> ${SURFGRASP_SHARED_DATA_DIR} ${hostile_flags})
-    set_tests_properties(cli:contract cli:hostile_input PROPERTIES SKIP_RETURN_CODE ${SURFGRASP_SKIP_CODE})
+    set_tests_properties(cli:contract cli:hostile_input PROPERTIES SKIP_RETURN_CODE ${SURFGRASP_SKIP_CODE}
+                         COST ${SURFGRASP_LONG_TEST_COST})
     # The shipped weights and docs/classification.md come from `surfgrasp train` (~1 min): checked
     # in the release build only.
     if(NOT SURFGRASP_SANITIZE)
@@ -200,7 +207,8 @@ if(SURFGRASP_BUILD_CLI)
                COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_models.py
                        $<TARGET_FILE:surfgrasp_cli> ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/docs
                        ${SURFGRASP_SHARED_MESH_DIR} ${data_flags})
-      set_tests_properties(models:reproduce PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE ${SURFGRASP_SKIP_CODE})
+      set_tests_properties(models:reproduce PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE ${SURFGRASP_SKIP_CODE}
+                           COST ${SURFGRASP_LONG_TEST_COST})
     endif()
   else()
     surfgrasp_missing_peer(python3 "Python 3 not found: the command-line contract and the model check do not run")
@@ -216,7 +224,7 @@ if(SURFGRASP_PYTHON_BUILT AND SURFGRASP_BUILD_CLI)
   if(python_modules EQUAL 0)
     add_test(NAME python:pytest
              COMMAND ${SURFGRASP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties(python:pytest PROPERTIES ENVIRONMENT
+    set_tests_properties(python:pytest PROPERTIES COST ${SURFGRASP_LONG_TEST_COST} ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SURFGRASP_CLI=$<TARGET_FILE:surfgrasp_cli>;SURFGRASP_SHARED_DATA_DIR=${SURFGRASP_SHARED_DATA_DIR};SURFGRASP_REQUIRE_DATA=$<BOOL:${SURFGRASP_REQUIRE_DATA}>;SURFGRASP_REQUIRE_PEERS=$<BOOL:${SURFGRASP_REQUIRE_PEERS}>")
   else()
     surfgrasp_missing_peer(python_pytest "numpy or pytest (python3-numpy, python3-pytest) not found: the Python tests do not run")
